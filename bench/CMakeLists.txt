@@ -1,0 +1,1 @@
+# Benchmarks print their figures beside a baseline in one run; see bench/README.md.
