@@ -1,1 +1,205 @@
-// (being written)
+#include "core/zip_mesh.h"
+
+#include <meshzipper/errors.h>
+#include <meshzipper/validation.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace meshzipper::zip {
+
+Index ZipMesh::add_vertex(Vec3 p, Index scan, std::span<const std::pair<Index, double>> blend) {
+    const auto v = static_cast<Index>(positions.size());
+    positions.push_back(p);
+    vertex_scan.push_back(scan);
+    vertex_original.push_back(0);
+    vertex_faces.emplace_back();
+    for (PropertyArray& prop : vertex_properties) {
+        double value = 0;
+        for (auto [u, w] : blend) value += w * prop.values[u];
+        prop.values.push_back(value);
+    }
+    // Normals are blended component-wise above; renormalise them as one vector.
+    PropertyArray* nx = find_property(vertex_properties, "nx");
+    PropertyArray* ny = find_property(vertex_properties, "ny");
+    PropertyArray* nz = find_property(vertex_properties, "nz");
+    if (nx && ny && nz) {
+        const Vec3 n = normalized({nx->values[v], ny->values[v], nz->values[v]});
+        nx->values[v] = n.x;
+        ny->values[v] = n.y;
+        nz->values[v] = n.z;
+    }
+    for (PropertyArray& prop : vertex_properties) prop.values[v] = cast_to_type(prop.values[v], prop.type);
+    return v;
+}
+
+Index ZipMesh::add_face(Triangle t, Index scan, bool seam) {
+    const auto f = static_cast<Index>(triangles.size());
+    MZ_CHECK(t[0] != t[1] && t[1] != t[2] && t[0] != t[2], "add_face: repeated vertex");
+    triangles.push_back(t);
+    face_scan.push_back(scan);
+    face_alive.push_back(1);
+    face_seam.push_back(seam ? 1 : 0);
+    for (Index v : t) vertex_faces[v].push_back(f);
+    ++alive_faces;
+    return f;
+}
+
+void ZipMesh::remove_face(Index f) {
+    if (!face_alive[f]) return;
+    face_alive[f] = 0;
+    --alive_faces;
+}
+
+std::vector<Index> ZipMesh::edge_faces(Index u, Index v) const {
+    std::vector<Index> out;
+    for_each_face_of_vertex(u, [&](Index f) {
+        const Triangle& t = triangles[f];
+        if (t[0] == v || t[1] == v || t[2] == v) out.push_back(f);
+    });
+    return out;
+}
+
+std::size_t ZipMesh::edge_face_count(Index u, Index v) const {
+    std::size_t n = 0;
+    for_each_face_of_vertex(u, [&](Index f) {
+        const Triangle& t = triangles[f];
+        if (t[0] == v || t[1] == v || t[2] == v) ++n;
+    });
+    return n;
+}
+
+Index ZipMesh::opposite_face(Index f, Index u, Index v) const {
+    Index other = kInvalidIndex;
+    for_each_face_of_vertex(u, [&](Index g) {
+        if (g == f) return;
+        const Triangle& t = triangles[g];
+        if (t[0] == v || t[1] == v || t[2] == v) other = g;
+    });
+    return other;
+}
+
+bool ZipMesh::is_border_vertex(Index v) const {
+    bool border = false;
+    for_each_face_of_vertex(v, [&](Index f) {
+        if (border) return;
+        const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (t[j] == v && (is_border_edge(v, t[(j + 1) % 3]) || is_border_edge(v, t[(j + 2) % 3]))) border = true;
+    });
+    return border;
+}
+
+std::vector<Index> ZipMesh::border_faces(Index scan) const {
+    std::vector<Index> out;
+    for (Index f = 0; f < triangles.size(); ++f) {
+        if (!face_alive[f] || face_scan[f] != scan) continue;
+        const Triangle& t = triangles[f];
+        if (is_border_vertex(t[0]) || is_border_vertex(t[1]) || is_border_vertex(t[2])) out.push_back(f);
+    }
+    return out;
+}
+
+std::vector<std::pair<Index, Index>> ZipMesh::border_edges(Index scan) const {
+    std::vector<std::pair<Index, Index>> out;
+    for (Index f = 0; f < triangles.size(); ++f) {
+        if (!face_alive[f] || face_scan[f] != scan) continue;
+        const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (is_border_edge(t[j], t[(j + 1) % 3])) out.emplace_back(t[j], t[(j + 1) % 3]);
+    }
+    return out;
+}
+
+Vec3 ZipMesh::face_normal(Index f) const {
+    const Triangle& t = triangles[f];
+    return normalized(cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]));
+}
+
+double ZipMesh::face_area(Index f) const {
+    const Triangle& t = triangles[f];
+    return 0.5 * norm(cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]));
+}
+
+void ZipMesh::compact_adjacency() {
+    for (auto& faces : vertex_faces)
+        faces.erase(std::remove_if(faces.begin(), faces.end(), [&](Index f) { return !face_alive[f]; }), faces.end());
+}
+
+ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
+    ZipMesh zm;
+    std::size_t nv = 0, nf = 0;
+    for (const Scan& s : scans) {
+        nv += s.mesh.positions.size();
+        nf += s.mesh.triangles.size();
+    }
+    zm.positions.reserve(nv);
+    zm.triangles.reserve(nf);
+    // United property list: every name any scan has, with the widest type seen first.
+    for (const Scan& s : scans)
+        for (const PropertyArray& p : s.mesh.vertex_properties)
+            if (!find_property(zm.vertex_properties, p.name)) zm.vertex_properties.push_back({p.name, p.type, {}});
+    for (PropertyArray& p : zm.vertex_properties) p.values.reserve(nv);
+
+    for (std::size_t si = 0; si < scans.size(); ++si) {
+        const Scan& s = scans[si];
+        const auto scan_id = static_cast<Index>(si);
+        const auto offset = static_cast<Index>(zm.positions.size());
+        zm.positions.insert(zm.positions.end(), s.mesh.positions.begin(), s.mesh.positions.end());
+        zm.vertex_scan.insert(zm.vertex_scan.end(), s.mesh.positions.size(), scan_id);
+        zm.vertex_original.insert(zm.vertex_original.end(), s.mesh.positions.size(), 1);
+        for (PropertyArray& p : zm.vertex_properties) {
+            if (const PropertyArray* sp = find_property(s.mesh.vertex_properties, p.name))
+                p.values.insert(p.values.end(), sp->values.begin(), sp->values.end());
+            else
+                p.values.insert(p.values.end(), s.mesh.positions.size(), 0.0);
+        }
+        zm.vertex_faces.resize(zm.positions.size());
+        for (const Triangle& t : s.mesh.triangles) zm.add_face({t[0] + offset, t[1] + offset, t[2] + offset}, scan_id, false);
+
+        ScanInfo info;
+        info.name = s.name;
+        info.view_direction = s.view_direction;
+        info.viewpoint = s.viewpoint;
+        info.spacing = median_edge_length(s.mesh);
+        info.input_order = si;
+        for (const Vec3& p : s.mesh.positions) info.bbox.add(p);
+        zm.scans.push_back(std::move(info));
+    }
+    return zm;
+}
+
+TriangleMesh to_triangle_mesh(const ZipMesh& zm, bool keep_unused_samples) {
+    TriangleMesh out;
+    const std::size_t nv = zm.positions.size();
+    std::vector<Index> remap(nv, kInvalidIndex);
+    std::vector<bool> used(nv, false);
+    for (Index f = 0; f < zm.triangles.size(); ++f)
+        if (zm.face_alive[f])
+            for (Index v : zm.triangles[f]) used[v] = true;
+    for (std::size_t v = 0; v < nv; ++v) {
+        if (!used[v] && !(keep_unused_samples && zm.vertex_original[v])) continue;
+        remap[v] = static_cast<Index>(out.positions.size());
+        out.positions.push_back(zm.positions[v]);
+        out.vertex_scan.push_back(zm.vertex_scan[v]);
+    }
+    for (const PropertyArray& p : zm.vertex_properties) {
+        PropertyArray q{p.name, p.type, {}};
+        q.values.reserve(out.positions.size());
+        for (std::size_t v = 0; v < nv; ++v)
+            if (remap[v] != kInvalidIndex) q.values.push_back(p.values[v]);
+        out.vertex_properties.push_back(std::move(q));
+    }
+    for (Index f = 0; f < zm.triangles.size(); ++f) {
+        if (!zm.face_alive[f]) continue;
+        const Triangle& t = zm.triangles[f];
+        out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
+        out.face_scan.push_back(zm.face_scan[f]);
+    }
+    // Float positions stay float only when every vertex is an input sample; new seam vertices are
+    // computed in double and would be rounded.
+    out.position_type = ScalarType::Float64;
+    return out;
+}
+
+}  // namespace meshzipper::zip

@@ -1,0 +1,22 @@
+// Seam cleaning (Marras et al. 2010, §2.3): repair the poorly shaped triangles that refinement and
+// retriangulation made, and only there (the faces ZipMesh::face_seam marks, and their neighbours).
+#pragma once
+
+#include "core/zip_mesh.h"
+
+#include <meshzipper/params.h>
+#include <meshzipper/zipper.h>
+
+namespace meshzipper::zip {
+
+/// Edge flips that raise the minimum angle (Delaunay-like, only between nearly coplanar faces, never
+/// flipping a normal) and collapses of tiny edges onto a kept vertex, limited to the seam band. An
+/// original sample is never moved; a collapse may remove a vertex made by clipping. The mesh stays
+/// edge-manifold and conforming. `spacing` is the typical edge length (to tell a tiny edge).
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing);
+
+/// The histogram (10° bins, [0,10) ... [50,60]) of minimum angles of the alive seam faces, and the
+/// fraction above 10°.
+void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram, double& fraction_above_10);
+
+}  // namespace meshzipper::zip

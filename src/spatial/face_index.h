@@ -1,0 +1,52 @@
+// FaceIndex: closest-point queries on the faces of one scan while erosion removes them. Removed faces
+// are skipped by the query (their alive flag is read at query time), never rebuilt for. Built on
+// Embree 3's BVH point queries (see bench/face_index_bench.cpp for the comparison with CGAL's AABB tree).
+#pragma once
+
+#include "core/zip_mesh.h"
+#include "spatial/closest_point.h"
+
+#include <memory>
+#include <vector>
+
+namespace meshzipper::spatial {
+
+struct ClosestPoint {
+    Index face = kInvalidIndex;  ///< kInvalidIndex when nothing is within the search radius
+    TrianglePoint where;
+    double distance() const { return std::sqrt(where.squared_distance); }
+    bool found() const { return face != kInvalidIndex; }
+};
+
+class FaceIndex {
+public:
+    /// Indexes the given faces of mesh (typically the alive faces of one scan). The mesh must outlive
+    /// the index; positions of indexed faces must not change while it is used.
+    FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces);
+    ~FaceIndex();
+    FaceIndex(FaceIndex&&) noexcept;
+    FaceIndex& operator=(FaceIndex&&) noexcept;
+
+    /// The closest point on an indexed face that is still alive, within max_distance of p.
+    /// Thread-safe for concurrent queries.
+    ClosestPoint closest(Vec3 p, double max_distance) const;
+
+    const std::vector<Index>& faces() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// The result of projecting a point on a scan (Marras et al. 2010, Figure 2).
+struct Projection {
+    ClosestPoint closest;
+    bool on_border = false;  ///< the closest point lies on a border edge or border vertex of the scan now
+    /// The point projects: closer than ε and its closest point not on the scan's border.
+    bool projects() const { return closest.found() && !on_border; }
+};
+
+/// Projects p on the scan indexed by `index`, within eps. The border test reads the mesh as it is now.
+Projection project(const zip::ZipMesh& mesh, const FaceIndex& index, Vec3 p, double eps);
+
+}  // namespace meshzipper::spatial
