@@ -67,6 +67,7 @@ struct AlignedFile {
     std::string path;  ///< resolved against the alignment file's folder
     Transform to_world;
     double weight = 1.0;  ///< .aln "W:" weight (1 when absent)
+    std::size_t line = 0;  ///< line of the alignment file naming it, for messages
 };
 
 /// Parses a Stanford .conf (bmesh lines; camera and unknown keywords skipped), a MeshLab .aln, chosen
