@@ -1,1 +1,186 @@
-// (being written)
+// FaceIndex on Embree 3: a BVH over the faces of one scan, queried with rtcPointQuery. Embree only
+// prunes; every distance is computed here in double precision by closest_point_on_triangle, so the
+// answer is the exact closest point of the double-precision mesh, not of a float copy.
+//
+// Why a user geometry and not Embree's triangle geometry: the bounds of a user primitive are ours to
+// give, so each box is the double-precision triangle's box rounded outwards to float, and no face can
+// be pruned by float rounding. Embree would also be free to drop degenerate triangles of a triangle
+// geometry, while a sliver face must still be found (it may be the closest one).
+#include "spatial/face_index.h"
+
+#include <meshzipper/errors.h>
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace meshzipper::spatial {
+
+namespace {
+
+// One Embree device for the whole process: creating a device starts Embree's thread pool, far more
+// costly than building one scan's BVH. Embree devices are thread-safe.
+RTCDevice shared_device() {
+    static RTCDevice device = [] {
+        RTCDevice d = rtcNewDevice(nullptr);
+        if (!d) throw InternalError("Embree: rtcNewDevice failed (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+        return d;
+    }();
+    return device;
+}
+
+float round_down(double v) {
+    auto f = static_cast<float>(v);
+    if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    return f;
+}
+
+float round_up(double v) {
+    auto f = static_cast<float>(v);
+    if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
+}
+
+double max_abs(Vec3 p) { return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}); }
+
+struct IndexData {
+    const zip::ZipMesh* mesh = nullptr;
+    std::vector<Index> faces;
+    RTCScene scene = nullptr;
+    double extent = 0;  ///< max |coordinate| of the indexed vertices: the scale of float rounding
+
+    IndexData() = default;
+    IndexData(const IndexData&) = delete;
+    IndexData& operator=(const IndexData&) = delete;
+    ~IndexData() {
+        if (scene) rtcReleaseScene(scene);
+    }
+};
+
+void face_bounds(const RTCBoundsFunctionArguments* args) {
+    const auto* impl = static_cast<const IndexData*>(args->geometryUserPtr);
+    const Triangle& t = impl->mesh->triangles[impl->faces[args->primID]];
+    Box3 b;
+    for (Index v : t) b.add(impl->mesh->positions[v]);
+    RTCBounds* o = args->bounds_o;
+    o->lower_x = round_down(b.min.x);
+    o->lower_y = round_down(b.min.y);
+    o->lower_z = round_down(b.min.z);
+    o->upper_x = round_up(b.max.x);
+    o->upper_y = round_up(b.max.y);
+    o->upper_z = round_up(b.max.z);
+}
+
+// The state of one query; lives on the caller's stack, so concurrent queries share nothing.
+struct QueryState {
+    const IndexData* impl;
+    Vec3 p;
+    double max_d2;
+    float pad;  ///< float slack added to every radius given to Embree (rounding of the query point)
+    ClosestPoint best;
+};
+
+bool visit_face(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<QueryState*>(args->userPtr);
+    const Index f = q->impl->faces[args->primID];
+    const zip::ZipMesh& mesh = *q->impl->mesh;
+    // Erosion removes faces while the index lives: a dead face is invisible, without a rebuild.
+    if (!mesh.face_alive[f]) return false;
+    const Triangle& t = mesh.triangles[f];
+    const TrianglePoint tp =
+        closest_point_on_triangle(q->p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
+    if (tp.squared_distance > q->max_d2) return false;
+    // Equal distances (a point nearest to a shared vertex or edge) go to the lowest face id, so the
+    // answer does not depend on the traversal order.
+    const bool better = tp.squared_distance < q->best.where.squared_distance ||
+                        (tp.squared_distance == q->best.where.squared_distance && f < q->best.face);
+    if (!better) return false;
+    q->best.face = f;
+    q->best.where = tp;
+    const float r = round_up(std::sqrt(tp.squared_distance)) + q->pad;
+    if (r < args->query->radius) {
+        args->query->radius = r;
+        return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+// Behind a pointer so that the address Embree's callbacks get stays valid when the index moves.
+struct FaceIndex::Impl : IndexData {};
+
+FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_(std::make_unique<Impl>()) {
+    impl_->mesh = &mesh;
+    impl_->faces = std::move(faces);
+    for (Index f : impl_->faces) {
+        MZ_CHECK(f < mesh.triangles.size(), "FaceIndex: face index out of range");
+        for (Index v : mesh.triangles[f]) impl_->extent = std::max(impl_->extent, max_abs(mesh.positions[v]));
+    }
+    if (impl_->faces.empty()) return;
+    MZ_CHECK(impl_->faces.size() <= std::numeric_limits<unsigned>::max(), "FaceIndex: too many faces");
+
+    IndexData* data = impl_.get();
+    RTCDevice device = shared_device();
+    impl_->scene = rtcNewScene(device);
+    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(impl_->faces.size()));
+    rtcSetGeometryUserData(geom, data);
+    rtcSetGeometryBoundsFunction(geom, face_bounds, data);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(impl_->scene, geom);
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(impl_->scene);
+    if (const RTCError err = rtcGetDeviceError(device); err != RTC_ERROR_NONE)
+        throw InternalError("Embree: building the face BVH failed (error " + std::to_string(err) + ")");
+}
+
+FaceIndex::~FaceIndex() = default;
+FaceIndex::FaceIndex(FaceIndex&&) noexcept = default;
+FaceIndex& FaceIndex::operator=(FaceIndex&&) noexcept = default;
+
+const std::vector<Index>& FaceIndex::faces() const { return impl_->faces; }
+
+ClosestPoint FaceIndex::closest(Vec3 p, double max_distance) const {
+    QueryState state{impl_.get(), p, 0, 0, {}};
+    if (!impl_->scene || !(max_distance >= 0) || !is_finite(p)) return state.best;
+    state.max_d2 = max_distance * max_distance;
+    // Embree sees the query point rounded to float: pad every radius by a few ulps of the scene's
+    // scale so that no face within max_distance of the exact point is pruned.
+    state.pad = round_up(8.0 * FLT_EPSILON * std::max(impl_->extent, max_abs(p)));
+
+    RTCPointQuery query;
+    query.x = static_cast<float>(p.x);
+    query.y = static_cast<float>(p.y);
+    query.z = static_cast<float>(p.z);
+    query.time = 0.0f;
+    query.radius = std::isinf(max_distance) ? std::numeric_limits<float>::infinity() : round_up(max_distance) + state.pad;
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    rtcPointQuery(impl_->scene, &query, &context, visit_face, &state);
+    return state.best;
+}
+
+Projection project(const zip::ZipMesh& mesh, const FaceIndex& index, Vec3 p, double eps) {
+    Projection out;
+    out.closest = index.closest(p, eps);
+    if (!out.closest.found()) return out;
+    // Figure 2 of Marras et al.: a point whose closest point is on the border of the scan (P1) does
+    // not project, even within ε; only a closest point inside the surface (P2) does.
+    const Triangle& t = mesh.triangles[out.closest.face];
+    const Feature feature = out.closest.where.feature;
+    if (is_edge(feature)) {
+        const int j = edge_index(feature);
+        out.on_border = mesh.is_border_edge(t[j], t[(j + 1) % 3]);
+    } else if (is_vertex(feature)) {
+        out.on_border = mesh.is_border_vertex(t[vertex_index(feature)]);
+    }
+    return out;
+}
+
+}  // namespace meshzipper::spatial
