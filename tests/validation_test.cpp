@@ -1,1 +1,282 @@
-// (being written)
+// The named checks of validation.h on hand-built meshes, one per configuration, and on the real
+// zippered bunny (whose topology the data README states).
+#include <meshzipper/errors.h>
+#include <meshzipper/io.h>
+#include <meshzipper/validation.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "support/test_data.h"
+
+namespace meshzipper {
+namespace {
+
+TriangleMesh make_mesh(std::vector<Vec3> positions, std::vector<Triangle> triangles) {
+    TriangleMesh m;
+    m.positions = std::move(positions);
+    m.triangles = std::move(triangles);
+    return m;
+}
+
+TriangleMesh single_triangle() { return make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}); }
+
+TriangleMesh tetrahedron() {
+    return make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}});
+}
+
+/// The unit square as two triangles sharing the diagonal 1-2.
+TriangleMesh two_triangles() {
+    return make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}, {{0, 1, 2}, {1, 3, 2}});
+}
+
+/// An n x n grid of unit cells in the plane z = 0, two counter-clockwise triangles per cell; cells
+/// for which `skip(i, j)` is true are left out.
+template <class Skip>
+TriangleMesh grid(std::uint32_t n, Skip skip) {
+    TriangleMesh m;
+    for (std::uint32_t j = 0; j <= n; ++j)
+        for (std::uint32_t i = 0; i <= n; ++i) m.positions.push_back({double(i), double(j), 0});
+    const auto at = [n](std::uint32_t i, std::uint32_t j) { return Index(j * (n + 1) + i); };
+    for (std::uint32_t j = 0; j < n; ++j)
+        for (std::uint32_t i = 0; i < n; ++i) {
+            if (skip(i, j)) continue;
+            m.triangles.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+            m.triangles.push_back({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    return m;
+}
+TriangleMesh full_grid(std::uint32_t n) {
+    return grid(n, [](std::uint32_t, std::uint32_t) { return false; });
+}
+
+std::size_t total_length(const std::vector<std::vector<Index>>& loops) {
+    std::size_t n = 0;
+    for (const auto& l : loops) n += l.size();
+    return n;
+}
+
+TEST(CheckMesh, SingleTriangle) {
+    const MeshCheck c = check_mesh(single_triangle());
+    EXPECT_EQ(c.vertices, 3u);
+    EXPECT_EQ(c.faces, 1u);
+    EXPECT_EQ(c.unreferenced_vertices, 0u);
+    EXPECT_EQ(c.boundary_edges, 3u);
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.duplicate_faces, 0u);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.median_edge, 1.0);  // edges 1, 1, sqrt 2
+    EXPECT_EQ(c.bbox.min, (Vec3{0, 0, 0}));
+    EXPECT_EQ(c.bbox.max, (Vec3{1, 1, 0}));
+}
+
+TEST(CheckMesh, ClosedTetrahedronHasNoBoundary) {
+    const TriangleMesh m = tetrahedron();
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.boundary_edges, 0u);
+    EXPECT_EQ(c.boundary_loops, 0u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_TRUE(boundary_loops(m).empty());
+    EXPECT_NEAR(surface_area(m), 1.5 + std::sqrt(3.0) / 2, 1e-12);
+}
+
+TEST(CheckMesh, TwoTrianglesSharingAnEdge) {
+    const TriangleMesh m = two_triangles();
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.boundary_edges, 4u);
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_TRUE(c.is_clean());
+    const auto loops = boundary_loops(m);
+    ASSERT_EQ(loops.size(), 1u);
+    EXPECT_EQ(loops[0].size(), 4u);
+    EXPECT_EQ(median_edge_length(m), 1.0);  // 1, 1, 1, 1, sqrt 2
+    EXPECT_DOUBLE_EQ(surface_area(m), 1.0);
+}
+
+TEST(CheckMesh, BoundaryLoopFollowsFaceOrientation) {
+    const auto loops = boundary_loops(single_triangle());
+    ASSERT_EQ(loops.size(), 1u);
+    std::vector<Index> loop = loops[0];
+    std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+    EXPECT_EQ(loop, (std::vector<Index>{0, 1, 2}));
+}
+
+TEST(CheckMesh, BowtieVertexIsNonManifold) {
+    // Two triangles meeting only at vertex 0.
+    const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.non_manifold_vertices, 1u);
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_FALSE(c.is_manifold());
+    EXPECT_EQ(c.connected_components, 2u);  // edge-connected: the shared vertex does not join them
+    EXPECT_EQ(c.boundary_edges, 6u);
+    const auto loops = boundary_loops(m);
+    EXPECT_EQ(total_length(loops), 6u);  // every boundary edge in exactly one loop
+}
+
+TEST(CheckMesh, FanAroundAVertexIsManifold) {
+    // A closed fan (the interior vertex of a grid) and an open fan (a boundary vertex) are one fan.
+    const MeshCheck c = check_mesh(full_grid(3));
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.boundary_edges, 12u);
+}
+
+TEST(CheckMesh, ThreeFacesOnOneEdge) {
+    const TriangleMesh m =
+        make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}});
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.non_manifold_edges, 1u);
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.boundary_edges, 6u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_FALSE(c.is_manifold());
+}
+
+TEST(CheckMesh, DuplicateFace) {
+    TriangleMesh m = two_triangles();
+    m.triangles.push_back({2, 0, 1});  // the first face again, rotated
+    m.triangles.push_back({0, 2, 1});  // and once more, flipped
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.duplicate_faces, 2u);
+    EXPECT_FALSE(c.is_clean());
+}
+
+TEST(CheckMesh, DegenerateFaces) {
+    TriangleMesh m = two_triangles();
+    m.positions.push_back({2, 0, 0});
+    m.triangles.push_back({0, 0, 1});  // a repeated index
+    m.triangles.push_back({0, 1, 4});  // collinear: zero area
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.degenerate_faces, 2u);
+    EXPECT_FALSE(c.is_clean());
+    EXPECT_EQ(min_angle_degrees(m, 2), 0.0);
+    EXPECT_NEAR(min_angle_degrees(m, 3), 0.0, 1e-9);
+}
+
+TEST(CheckMesh, NearlyFlatButValidFaceIsNotDegenerate) {
+    const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {0.5, 1e-6, 0}}, {{0, 1, 2}});
+    EXPECT_EQ(check_mesh(m).degenerate_faces, 0u);
+}
+
+TEST(CheckMesh, GridWithAHoleHasTwoLoops) {
+    const TriangleMesh m = grid(6, [](std::uint32_t i, std::uint32_t j) { return i >= 2 && i <= 3 && j >= 2 && j <= 3; });
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.boundary_loops, 2u);
+    EXPECT_EQ(c.boundary_edges, 24u + 8u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(c.unreferenced_vertices, 1u);  // the vertex in the middle of the hole
+    EXPECT_TRUE(c.is_clean());
+    auto loops = boundary_loops(m);
+    ASSERT_EQ(loops.size(), 2u);
+    std::vector<std::size_t> sizes{loops[0].size(), loops[1].size()};
+    std::sort(sizes.begin(), sizes.end());
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{8, 24}));
+}
+
+TEST(CheckMesh, FlippedFace) {
+    TriangleMesh m = two_triangles();
+    std::swap(m.triangles[1][0], m.triangles[1][1]);
+    EXPECT_EQ(check_mesh(m).inconsistent_orientation_edges, 1u);
+
+    // An interior face of a grid flipped: all three of its edges disagree with the neighbours.
+    TriangleMesh g = full_grid(4);
+    std::swap(g.triangles[9][1], g.triangles[9][2]);
+    const MeshCheck c = check_mesh(g);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 3u);
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_TRUE(c.is_manifold());
+}
+
+TEST(CheckMesh, UnreferencedVerticesAndEmptyMesh) {
+    TriangleMesh m = single_triangle();
+    m.positions.push_back({5, 5, 5});
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.unreferenced_vertices, 1u);
+    EXPECT_EQ(c.bbox.max, (Vec3{5, 5, 5}));
+
+    const MeshCheck empty = check_mesh(TriangleMesh{});
+    EXPECT_EQ(empty.faces, 0u);
+    EXPECT_EQ(empty.median_edge, 0.0);
+    EXPECT_EQ(empty.connected_components, 0u);
+    EXPECT_TRUE(empty.bbox.empty());
+}
+
+TEST(CheckMesh, IndexOutOfRangeIsInvalidInput) {
+    TriangleMesh m = single_triangle();
+    m.triangles.push_back({0, 1, 7});
+    EXPECT_THROW(check_mesh(m), InvalidInput);
+    EXPECT_THROW(boundary_loops(m), InvalidInput);
+}
+
+TEST(FaceComponents, LabelsInOrderOfFirstFace) {
+    // The square of two_triangles() and a separate triangle, which comes first.
+    const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}},
+                                     {{4, 5, 6}, {0, 1, 2}, {1, 3, 2}});
+    std::size_t count = 0;
+    const std::vector<Index> label = face_components(m, &count);
+    EXPECT_EQ(count, 2u);
+    EXPECT_EQ(label, (std::vector<Index>{0, 1, 1}));
+    EXPECT_EQ(check_mesh(m).connected_components, 2u);
+}
+
+TEST(Measures, MinAngleAndArea) {
+    const TriangleMesh eq = make_mesh({{0, 0, 0}, {1, 0, 0}, {0.5, std::sqrt(3.0) / 2, 0}}, {{0, 1, 2}});
+    EXPECT_NEAR(min_angle_degrees(eq, 0), 60.0, 1e-9);
+    EXPECT_NEAR(min_angle_degrees(single_triangle(), 0), 45.0, 1e-9);
+    EXPECT_NEAR(surface_area(eq), std::sqrt(3.0) / 4, 1e-12);
+}
+
+TEST(CheckMesh, MillionFaceGrid) {
+    // 1000 x 500 cells: 1,000,000 faces. Also the size the "well under a second" target is about.
+    TriangleMesh m;
+    const std::uint32_t nx = 1000, ny = 500;
+    for (std::uint32_t j = 0; j <= ny; ++j)
+        for (std::uint32_t i = 0; i <= nx; ++i) m.positions.push_back({double(i), double(j), 0});
+    for (std::uint32_t j = 0; j < ny; ++j)
+        for (std::uint32_t i = 0; i < nx; ++i) {
+            const Index a = j * (nx + 1) + i;
+            m.triangles.push_back({a, a + 1, a + nx + 1});
+            m.triangles.push_back({a + 1, a + nx + 2, a + nx + 1});
+        }
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.faces, 1000000u);
+    EXPECT_EQ(c.boundary_edges, 2u * (nx + ny));
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.median_edge, 1.0);
+}
+
+TEST(CheckMesh, BunnyReference) {
+    const TriangleMesh m = read_mesh(test::bunny_reference());
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.vertices, 35947u);
+    EXPECT_EQ(c.faces, 69451u);
+    EXPECT_EQ(c.boundary_loops, 5u);
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(c.unreferenced_vertices, 1113u);
+    EXPECT_NEAR(c.median_edge, 1.47e-3, 0.01e-3);
+    // The README's loop sizes: 80, 42, 40, 39 and 22 edges (the holes in the bottom).
+    auto loops = boundary_loops(m);
+    std::vector<std::size_t> sizes;
+    for (const auto& l : loops) sizes.push_back(l.size());
+    std::sort(sizes.begin(), sizes.end());
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{22, 39, 40, 42, 80}));
+}
+
+}  // namespace
+}  // namespace meshzipper

@@ -1,1 +1,332 @@
-// (being written)
+// Mesh checks. Everything is built on one structure: the half-edges of the mesh sorted by their
+// undirected edge (lower vertex, higher vertex), so that the faces of one edge sit side by side.
+// The sort is a counting sort on the lower vertex followed by a tiny sort per vertex, which is
+// linear in the size of the mesh and needs no hash map.
+#include <meshzipper/errors.h>
+#include <meshzipper/validation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+namespace meshzipper {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool has_repeated_index(const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[2] == t[0]; }
+
+/// Twice the area vector of a triangle.
+Vec3 area_vector(const TriangleMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    return cross(b - a, c - a);
+}
+
+/// Zero area up to rounding: the area is compared with the longest edge squared, so that the test
+/// does not depend on the units of the mesh.
+bool has_zero_area(const TriangleMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+    return norm(cross(b - a, c - a)) <= 1e-12 * longest;
+}
+
+void check_indices(const TriangleMesh& mesh) {
+    const std::size_t nv = mesh.positions.size();
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        for (Index v : mesh.triangles[f])
+            if (v >= nv)
+                throw InvalidInput("face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " of " +
+                                   std::to_string(nv));
+}
+
+/// The half-edges grouped by undirected edge. Half-edge h = 3*f + j is edge j of face f (corner j to
+/// corner j+1, see mesh.h). Faces with a repeated index have no surface and take no part: their
+/// half-edges are left out.
+struct EdgeGroups {
+    std::vector<Index> sorted;      ///< half-edges, grouped by edge (ascending lower, then higher vertex)
+    std::vector<Index> begin;       ///< group g is sorted[begin[g] .. begin[g+1])
+    std::vector<Index> edge_of;     ///< group of each half-edge (kInvalidIndex when left out)
+
+    std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
+    std::size_t size(std::size_t g) const { return begin[g + 1] - begin[g]; }
+};
+
+Index he_from(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][h % 3]; }
+Index he_to(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][(h % 3 + 1) % 3]; }
+
+EdgeGroups group_edges(const TriangleMesh& mesh) {
+    check_indices(mesh);
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    if (3 * nf >= kInvalidIndex) throw InvalidInput("mesh has too many faces for 32-bit half-edge indices");
+    EdgeGroups g;
+    g.edge_of.assign(3 * nf, kInvalidIndex);
+
+    // Counting sort by the lower vertex of each half-edge.
+    std::vector<Index> start(nv + 1, 0);
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) continue;
+        for (int j = 0; j < 3; ++j) ++start[std::min(t[j], t[(j + 1) % 3]) + 1];
+    }
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    g.sorted.resize(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) continue;
+        for (int j = 0; j < 3; ++j) g.sorted[fill[std::min(t[j], t[(j + 1) % 3])]++] = static_cast<Index>(3 * f + j);
+    }
+
+    // Within one lower vertex (a handful of half-edges), order by the higher vertex, then cut groups.
+    const auto higher = [&](Index h) { return std::max(he_from(mesh, h), he_to(mesh, h)); };
+    g.begin.reserve(g.sorted.size() / 2 + 1);
+    for (std::size_t v = 0; v < nv; ++v) {
+        const auto first = g.sorted.begin() + start[v], last = g.sorted.begin() + start[v + 1];
+        std::sort(first, last, [&](Index a, Index b) {
+            const Index ha = higher(a), hb = higher(b);
+            return ha != hb ? ha < hb : a < b;
+        });
+        for (auto it = first; it != last; ++it) {
+            if (it == first || higher(*it) != higher(*(it - 1)))
+                g.begin.push_back(static_cast<Index>(it - g.sorted.begin()));
+            g.edge_of[*it] = static_cast<Index>(g.begin.size() - 1);
+        }
+    }
+    g.begin.push_back(static_cast<Index>(g.sorted.size()));
+    return g;
+}
+
+/// Union-find with path halving; small enough to keep here.
+struct DisjointSets {
+    std::vector<Index> parent;
+    explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), Index{0}); }
+    Index find(Index x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    }
+    bool unite(Index a, Index b) {
+        a = find(a);
+        b = find(b);
+        if (a == b) return false;
+        parent[std::max(a, b)] = std::min(a, b);
+        return true;
+    }
+};
+
+std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& g, std::size_t* count) {
+    const std::size_t nf = mesh.triangles.size();
+    DisjointSets sets(nf);
+    for (std::size_t e = 0; e < g.count(); ++e)
+        for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i) sets.unite(g.sorted[g.begin[e]] / 3, g.sorted[i] / 3);
+    // Relabel 0..n-1 in order of first face.
+    std::vector<Index> label(nf, kInvalidIndex), root_label(nf, kInvalidIndex);
+    Index next = 0;
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Index r = sets.find(static_cast<Index>(f));
+        if (root_label[r] == kInvalidIndex) root_label[r] = next++;
+        label[f] = root_label[r];
+    }
+    if (count) *count = next;
+    return label;
+}
+
+double median_of(std::vector<double>& values) {
+    if (values.empty()) return 0;
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    if (values.size() % 2 == 1) return *mid;
+    // Even count: the mean of the two middle values.
+    const double upper = *mid;
+    const double lower = *std::max_element(values.begin(), mid);
+    return 0.5 * (lower + upper);
+}
+
+double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
+    std::vector<double> lengths(g.count());
+    for (std::size_t e = 0; e < g.count(); ++e) {
+        const Index h = g.sorted[g.begin[e]];
+        lengths[e] = distance(mesh.positions[he_from(mesh, h)], mesh.positions[he_to(mesh, h)]);
+    }
+    return median_of(lengths);
+}
+
+/// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across
+/// every edge at that vertex that they share (including non-manifold edges, which are counted on
+/// their own), and a vertex with more than one resulting group is a bowtie.
+std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    std::vector<Index> start(nv + 1, 0);
+    for (const Triangle& t : mesh.triangles)
+        if (!has_repeated_index(t))
+            for (Index v : t) ++start[v + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<Index> corners(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+        if (!has_repeated_index(mesh.triangles[f]))
+            for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+
+    std::size_t bowties = 0;
+    std::vector<std::pair<Index, Index>> edge_face;  // (edge group, local face), reused per vertex
+    std::vector<Index> parent;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = start[v + 1] - start[v];
+        if (n < 2) continue;
+        edge_face.clear();
+        for (Index i = 0; i < n; ++i) {
+            const Index c = corners[start[v] + i];
+            const Index f = c / 3, j = c % 3;
+            edge_face.emplace_back(g.edge_of[3 * f + j], i);              // the edge leaving v
+            edge_face.emplace_back(g.edge_of[3 * f + (j + 2) % 3], i);    // the edge arriving at v
+        }
+        std::sort(edge_face.begin(), edge_face.end());
+        parent.resize(n);
+        std::iota(parent.begin(), parent.end(), Index{0});
+        const auto find = [&](Index x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        Index fans = n;
+        for (std::size_t i = 1; i < edge_face.size(); ++i) {
+            if (edge_face[i].first != edge_face[i - 1].first) continue;
+            const Index a = find(edge_face[i].second), b = find(edge_face[i - 1].second);
+            if (a != b) {
+                parent[std::max(a, b)] = std::min(a, b);
+                --fans;
+            }
+        }
+        if (fans > 1) ++bowties;
+    }
+    return bowties;
+}
+
+std::vector<std::vector<Index>> loops_of(const TriangleMesh& mesh, const EdgeGroups& g) {
+    std::vector<Index> boundary;  // boundary half-edges, in the direction their face gives them
+    for (std::size_t e = 0; e < g.count(); ++e)
+        if (g.size(e) == 1) boundary.push_back(g.sorted[g.begin[e]]);
+    if (boundary.empty()) return {};
+
+    // Boundary edges incident to each vertex (both ends), as a compact adjacency list.
+    const std::size_t nv = mesh.positions.size();
+    std::vector<Index> start(nv + 1, 0);
+    for (Index h : boundary) {
+        ++start[he_from(mesh, h) + 1];
+        ++start[he_to(mesh, h) + 1];
+    }
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<Index> incident(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (Index b = 0; b < boundary.size(); ++b) {
+        incident[fill[he_from(mesh, boundary[b])]++] = b;
+        incident[fill[he_to(mesh, boundary[b])]++] = b;
+    }
+
+    // Walk: from the current vertex take an unused boundary edge, preferring one that leaves it in
+    // its face's direction (so that loops of a consistently oriented mesh come out in boundary
+    // order); fall back to any unused one so that inconsistent orientation cannot strand an edge.
+    std::vector<bool> used(boundary.size(), false);
+    const auto next_edge = [&](Index v) -> Index {
+        Index any = kInvalidIndex;
+        for (Index i = start[v]; i < start[v + 1]; ++i) {
+            const Index b = incident[i];
+            if (used[b]) continue;
+            if (he_from(mesh, boundary[b]) == v) return b;
+            if (any == kInvalidIndex) any = b;
+        }
+        return any;
+    };
+    std::vector<std::vector<Index>> loops;
+    for (Index first = 0; first < boundary.size(); ++first) {
+        if (used[first]) continue;
+        used[first] = true;
+        const Index origin = he_from(mesh, boundary[first]);
+        std::vector<Index> loop{origin};
+        Index v = he_to(mesh, boundary[first]);
+        while (v != origin) {
+            const Index b = next_edge(v);
+            if (b == kInvalidIndex) break;  // an open chain (not possible in a valid mesh): keep it as is
+            used[b] = true;
+            loop.push_back(v);
+            const Index from = he_from(mesh, boundary[b]);
+            v = from == v ? he_to(mesh, boundary[b]) : from;
+        }
+        loops.push_back(std::move(loop));
+    }
+    return loops;
+}
+
+}  // namespace
+
+MeshCheck check_mesh(const TriangleMesh& mesh) {
+    const EdgeGroups g = group_edges(mesh);  // also checks the indices
+    MeshCheck c;
+    c.vertices = mesh.positions.size();
+    c.faces = mesh.triangles.size();
+    for (const Vec3& p : mesh.positions) c.bbox.add(p);
+
+    std::vector<bool> used(mesh.positions.size(), false);
+    for (const Triangle& t : mesh.triangles) {
+        for (Index v : t) used[v] = true;
+        if (has_repeated_index(t) || has_zero_area(mesh, t)) ++c.degenerate_faces;
+    }
+    c.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), false));
+
+    // Duplicates: the same vertex set, whatever the order or orientation.
+    std::vector<Triangle> keys(mesh.triangles);
+    for (Triangle& t : keys) std::sort(t.begin(), t.end());
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t i = 1; i < keys.size(); ++i)
+        if (keys[i] == keys[i - 1]) ++c.duplicate_faces;
+
+    for (std::size_t e = 0; e < g.count(); ++e) {
+        const std::size_t n = g.size(e);
+        if (n == 1) {
+            ++c.boundary_edges;
+        } else if (n == 2) {
+            // Consistent neighbours traverse their shared edge in opposite directions.
+            const Index a = g.sorted[g.begin[e]], b = g.sorted[g.begin[e] + 1];
+            if (he_from(mesh, a) == he_from(mesh, b)) ++c.inconsistent_orientation_edges;
+        } else {
+            ++c.non_manifold_edges;
+        }
+    }
+    c.median_edge = median_edge(mesh, g);
+    label_components(mesh, g, &c.connected_components);
+    c.non_manifold_vertices = count_bowtie_vertices(mesh, g);
+    c.boundary_loops = loops_of(mesh, g).size();
+    return c;
+}
+
+std::vector<std::vector<Index>> boundary_loops(const TriangleMesh& mesh) { return loops_of(mesh, group_edges(mesh)); }
+
+std::vector<Index> face_components(const TriangleMesh& mesh, std::size_t* count) {
+    return label_components(mesh, group_edges(mesh), count);
+}
+
+double median_edge_length(const TriangleMesh& mesh) { return median_edge(mesh, group_edges(mesh)); }
+
+double min_angle_degrees(const TriangleMesh& mesh, Index f) {
+    const Triangle& t = mesh.triangles.at(f);
+    if (has_repeated_index(t)) return 0;
+    double smallest = 180;
+    for (int j = 0; j < 3; ++j) {
+        const Vec3 p = mesh.positions.at(t[j]);
+        const Vec3 a = mesh.positions.at(t[(j + 1) % 3]) - p, b = mesh.positions.at(t[(j + 2) % 3]) - p;
+        if (squared_norm(a) == 0 || squared_norm(b) == 0) return 0;
+        // atan2 of |a x b| and a.b is accurate for tiny and near-straight angles alike.
+        smallest = std::min(smallest, std::atan2(norm(cross(a, b)), dot(a, b)) * 180 / kPi);
+    }
+    return smallest;
+}
+
+double surface_area(const TriangleMesh& mesh) {
+    check_indices(mesh);
+    double twice = 0;
+    for (const Triangle& t : mesh.triangles) twice += norm(area_vector(mesh, t));
+    return 0.5 * twice;
+}
+
+}  // namespace meshzipper
