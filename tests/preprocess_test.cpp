@@ -1,1 +1,168 @@
-// (being written)
+// Preprocessing of raw triangulations: after it, check_mesh finds a manifold, clean mesh.
+#include "pipeline/preprocess.h"
+
+#include <meshzipper/validation.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace meshzipper {
+namespace {
+
+// An (nx+1) x (ny+1) grid of unit spacing in z = 0, starting at `origin`, appended to mesh.
+void add_grid(TriangleMesh& m, int nx, int ny, Vec3 origin = {}) {
+    const auto base = static_cast<Index>(m.positions.size());
+    for (int j = 0; j <= ny; ++j)
+        for (int i = 0; i <= nx; ++i) m.positions.push_back(origin + Vec3{double(i), double(j), 0});
+    const auto id = [&](int i, int j) { return base + static_cast<Index>(j * (nx + 1) + i); };
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+}
+
+PreprocessParams keep_small() {
+    PreprocessParams p;
+    p.min_component_faces = 0;
+    return p;
+}
+
+TEST(Preprocess, CleanGridIsUntouched) {
+    TriangleMesh m;
+    add_grid(m, 8, 8);
+    const TriangleMesh before = m;
+    PreprocessReport r;
+    zip::preprocess_mesh(m, {}, r);
+    EXPECT_EQ(m.triangles, before.triangles);
+    EXPECT_EQ(m.positions, before.positions);
+    EXPECT_EQ(r.split_vertices + r.removed_nonmanifold_edge_faces + r.removed_small_component_faces +
+                  r.removed_degenerate_faces + r.removed_duplicate_faces + r.removed_isolated_vertices,
+              0u);
+}
+
+TEST(Preprocess, SplitsBowtieAndCopiesVertexData) {
+    // Two triangles meeting only at vertex 0: the raw grid's diagonal-cell bowtie.
+    TriangleMesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    m.triangles = {{0, 1, 2}, {0, 3, 4}};
+    m.vertex_scan = {7, 7, 7, 7, 7};
+    add_property(m.vertex_properties, "confidence", ScalarType::Float32, 5, 0.5).values[0] = 0.25;
+    ASSERT_EQ(check_mesh(m).non_manifold_vertices, 1u);
+
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.split_vertices, 1u);
+    ASSERT_EQ(m.positions.size(), 6u);
+    EXPECT_EQ(m.positions[5], m.positions[0]);
+    EXPECT_EQ(m.vertex_scan[5], 7u);
+    EXPECT_EQ(find_property(m.vertex_properties, "confidence")->values[5], 0.25);
+    EXPECT_EQ(m.triangles[0], (Triangle{0, 1, 2}));  // the first fan keeps the vertex
+    EXPECT_EQ(m.triangles[1], (Triangle{5, 3, 4}));
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_TRUE(c.is_clean());
+}
+
+TEST(Preprocess, SplitsGridBowtie) {
+    // A grid with two diagonal cells removed around vertex (2,2): two fans meet there.
+    TriangleMesh m;
+    add_grid(m, 4, 4);
+    std::vector<bool> keep(m.triangles.size(), true);
+    const auto cell = [](int i, int j) { return static_cast<std::size_t>(2 * (j * 4 + i)); };
+    for (auto c : {cell(1, 1), cell(2, 2)}) keep[c] = keep[c + 1] = false;
+    filter_faces(m, keep);
+    const std::size_t bowties = check_mesh(m).non_manifold_vertices;
+    ASSERT_GE(bowties, 1u);
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.split_vertices, bowties);
+    EXPECT_TRUE(check_mesh(m).is_clean());
+    EXPECT_EQ(m.triangles.size(), 32u - 4u);
+}
+
+TEST(Preprocess, DropsSmallComponent) {
+    TriangleMesh m;
+    add_grid(m, 6, 6);                // 72 faces
+    add_grid(m, 1, 1, {20, 0, 0});    // 2 faces
+    const auto b = static_cast<Index>(m.positions.size());
+    m.positions.push_back({30, 0, 0});
+    m.positions.push_back({31, 0, 0});
+    m.positions.push_back({31, 1, 0});
+    m.positions.push_back({30, 1, 0});
+    m.positions.push_back({29, 1, 0});
+    m.triangles.push_back({b, b + 1, b + 2});  // a 3-face fan: one more component
+    m.triangles.push_back({b, b + 2, b + 3});
+    m.triangles.push_back({b, b + 3, b + 4});
+    PreprocessReport r;
+    PreprocessParams p;
+    p.min_component_faces = 50;
+    zip::preprocess_mesh(m, p, r);
+    EXPECT_EQ(m.triangles.size(), 72u);
+    EXPECT_EQ(r.removed_small_components, 2u);
+    EXPECT_EQ(r.removed_small_component_faces, 5u);
+    EXPECT_EQ(r.removed_isolated_vertices, 9u);  // left in the mesh, counted
+    EXPECT_EQ(check_mesh(m).connected_components, 1u);
+}
+
+TEST(Preprocess, FixesNonManifoldEdgeKeepingConsistentPair) {
+    TriangleMesh m;
+    add_grid(m, 4, 4);
+    // Interior edge (1,1)-(2,2) = vertices 6-12 has two faces: 10 runs 12 -> 6, 11 runs 6 -> 12.
+    // A fin that also runs 6 -> 12 makes it non-manifold; 10 and 11 are the consistent pair.
+    const auto apex = static_cast<Index>(m.positions.size());
+    m.positions.push_back({1.5, 1.5, 1.0});
+    m.triangles.push_back({6, 12, apex});
+    ASSERT_EQ(check_mesh(m).non_manifold_edges, 1u);
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.removed_nonmanifold_edge_faces, 1u);
+    EXPECT_EQ(m.triangles.size(), 32u);  // the fin went: it is the one that breaks orientation
+    const MeshCheck c = check_mesh(m);
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+}
+
+TEST(Preprocess, RemovesDegenerateAndDuplicateFaces) {
+    TriangleMesh m;
+    add_grid(m, 3, 3);  // 18 faces
+    m.triangles.push_back({0, 0, 1});                    // repeated index
+    m.positions.push_back({0.5, 0, 0});                  // collinear with vertices 0 and 1
+    m.triangles.push_back({0, 1, static_cast<Index>(m.positions.size() - 1)});
+    m.triangles.push_back(m.triangles[3]);               // exact duplicate
+    m.triangles.push_back({m.triangles[4][2], m.triangles[4][1], m.triangles[4][0]});  // flipped duplicate
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.removed_degenerate_faces, 2u);
+    EXPECT_EQ(r.removed_duplicate_faces, 2u);
+    EXPECT_EQ(m.triangles.size(), 18u);
+    EXPECT_TRUE(check_mesh(m).is_clean());
+}
+
+TEST(Preprocess, KeepsFacePropertiesAligned) {
+    TriangleMesh m;
+    add_grid(m, 2, 2);  // 8 faces
+    m.face_scan.assign(m.triangles.size(), 3);
+    m.triangles.push_back({0, 0, 1});
+    m.face_scan.push_back(99);
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    ASSERT_EQ(m.face_scan.size(), m.triangles.size());
+    EXPECT_TRUE(std::all_of(m.face_scan.begin(), m.face_scan.end(), [](Index s) { return s == 3; }));
+}
+
+TEST(Preprocess, ScansAccumulateOneReport) {
+    std::vector<Scan> scans(2);
+    for (Scan& s : scans) {
+        add_grid(s.mesh, 10, 10);
+        add_grid(s.mesh, 1, 1, {50, 0, 0});
+    }
+    const PreprocessReport r = zip::preprocess_scans(scans, {});
+    EXPECT_EQ(r.removed_small_components, 2u);
+    EXPECT_EQ(r.removed_small_component_faces, 4u);
+    for (const Scan& s : scans) EXPECT_EQ(s.mesh.triangles.size(), 200u);
+}
+
+}  // namespace
+}  // namespace meshzipper

@@ -1,1 +1,254 @@
-// (being written)
+// Preprocessing of raw range-grid triangulations. Erosion and clipping walk borders and fans
+// (Marras et al. 2010, §2.1-2.2), which are only well defined on a manifold mesh with boundary; a raw
+// grid has bowtie vertices where two diagonal cells meet, the odd sliver, and specks of a few faces
+// (the "tiny components" of the bunny scans). The repairs run in this order, each on what the
+// previous ones left:
+//   degenerate faces -> duplicate faces -> faces on non-manifold edges -> small components
+//   -> bowtie vertices split.
+// Splitting goes last because removing faces can make or unmake bowties; the earlier steps never
+// create a non-manifold edge.
+#include "pipeline/preprocess.h"
+
+#include <algorithm>
+#include <numeric>
+#include <tuple>
+#include <vector>
+
+namespace meshzipper::zip {
+
+namespace {
+
+bool has_repeated_index(const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[2] == t[0]; }
+
+// The same tolerance as check_mesh (src/core/validation.cpp): the area against the longest edge
+// squared, so the test does not depend on the mesh's units.
+bool has_zero_area(const TriangleMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+    return norm(cross(b - a, c - a)) <= 1e-12 * longest;
+}
+
+std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
+    std::size_t n = 0;
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        if (keep[f] && (has_repeated_index(mesh.triangles[f]) || has_zero_area(mesh, mesh.triangles[f]))) {
+            keep[f] = false;
+            ++n;
+        }
+    return n;
+}
+
+// A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
+// the same three samples make every one of their edges non-manifold or doubled.
+std::size_t drop_duplicates(const TriangleMesh& mesh, std::vector<bool>& keep) {
+    std::vector<std::pair<Triangle, Index>> keys;
+    keys.reserve(mesh.triangles.size());
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+        if (!keep[f]) continue;
+        Triangle t = mesh.triangles[f];
+        std::sort(t.begin(), t.end());
+        keys.emplace_back(t, static_cast<Index>(f));
+    }
+    std::sort(keys.begin(), keys.end());
+    std::size_t n = 0;
+    for (std::size_t i = 1; i < keys.size(); ++i)
+        if (keys[i].first == keys[i - 1].first) {
+            keep[keys[i].second] = false;
+            ++n;
+        }
+    return n;
+}
+
+// One half-edge: edge j of a face, keyed by its undirected vertex pair.
+struct HalfEdge {
+    Index lo, hi;
+    Index face;
+    bool forward;  ///< the face traverses it lo -> hi
+};
+
+std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
+    std::vector<HalfEdge> he;
+    he.reserve(3 * mesh.triangles.size());
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (!keep[f] || has_repeated_index(t)) continue;
+        for (int j = 0; j < 3; ++j) {
+            const Index u = t[j], v = t[(j + 1) % 3];
+            he.push_back({std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v});
+        }
+    }
+    std::sort(he.begin(), he.end(),
+              [](const HalfEdge& a, const HalfEdge& b) { return std::tie(a.lo, a.hi, a.face) < std::tie(b.lo, b.hi, b.face); });
+    return he;
+}
+
+// Calls fn(first, last) for each run of half-edges on one undirected edge.
+template <class Fn>
+void for_each_edge(const std::vector<HalfEdge>& he, Fn&& fn) {
+    for (std::size_t i = 0; i < he.size();) {
+        std::size_t j = i + 1;
+        while (j < he.size() && he[j].lo == he[i].lo && he[j].hi == he[i].hi) ++j;
+        fn(i, j);
+        i = j;
+    }
+}
+
+// An edge with more than two faces keeps two: the lowest face, and with it the first face that
+// traverses the edge the other way (the pair that can be consistently oriented), else the next face.
+// Dropping faces only lowers other edges' counts, so one pass leaves no non-manifold edge.
+std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, std::vector<bool>& keep) {
+    const std::vector<HalfEdge> he = sorted_half_edges(mesh, keep);
+    std::size_t n = 0;
+    std::vector<std::size_t> alive;
+    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+        if (last - first <= 2) return;
+        alive.clear();
+        for (std::size_t i = first; i < last; ++i)
+            if (keep[he[i].face]) alive.push_back(i);
+        if (alive.size() <= 2) return;
+        const std::size_t a = alive[0];
+        std::size_t b = alive[1];
+        for (std::size_t k = 1; k < alive.size(); ++k)
+            if (he[alive[k]].forward != he[a].forward) {
+                b = alive[k];
+                break;
+            }
+        for (std::size_t i : alive)
+            if (i != a && i != b) {
+                keep[he[i].face] = false;
+                ++n;
+            }
+    });
+    return n;
+}
+
+Index find_root(std::vector<Index>& parent, Index x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+}
+
+void unite(std::vector<Index>& parent, Index a, Index b) {
+    a = find_root(parent, a);
+    b = find_root(parent, b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+}
+
+// Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
+// scanner's background, too small to zip against anything.
+void drop_small_components(const TriangleMesh& mesh, std::vector<bool>& keep, std::size_t min_faces,
+                           PreprocessReport& report) {
+    if (min_faces <= 1) return;
+    const std::size_t nf = mesh.triangles.size();
+    std::vector<Index> parent(nf);
+    std::iota(parent.begin(), parent.end(), Index{0});
+    const std::vector<HalfEdge> he = sorted_half_edges(mesh, keep);
+    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+        for (std::size_t i = first + 1; i < last; ++i) unite(parent, he[first].face, he[i].face);
+    });
+    std::vector<std::size_t> size(nf, 0);
+    for (std::size_t f = 0; f < nf; ++f)
+        if (keep[f]) ++size[find_root(parent, static_cast<Index>(f))];
+    for (std::size_t r = 0; r < nf; ++r)
+        if (size[r] > 0 && size[r] < min_faces) ++report.removed_small_components;
+    for (std::size_t f = 0; f < nf; ++f) {
+        if (!keep[f]) continue;
+        if (size[find_root(parent, static_cast<Index>(f))] < min_faces) {
+            keep[f] = false;
+            ++report.removed_small_component_faces;
+        }
+    }
+}
+
+// A new vertex that copies every per-vertex value of v (position, properties, provenance).
+Index duplicate_vertex(TriangleMesh& mesh, Index v) {
+    const auto nv = static_cast<Index>(mesh.positions.size());
+    mesh.positions.push_back(mesh.positions[v]);
+    if (!mesh.vertex_scan.empty()) mesh.vertex_scan.push_back(mesh.vertex_scan[v]);
+    for (PropertyArray& p : mesh.vertex_properties) p.values.push_back(p.values[v]);
+    return nv;
+}
+
+// A vertex whose faces form several fans (edge-connected around it) is a bowtie: its border is not a
+// simple loop, so "the border vertex" of erosion and clipping is ambiguous. Each fan after the first
+// gets its own copy of the vertex. Returns the number of vertices split.
+std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    // Corners (3*f + j) grouped by vertex.
+    std::vector<Index> start(nv + 1, 0);
+    for (const Triangle& t : mesh.triangles)
+        for (Index v : t) ++start[v + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<Index> corners(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+
+    std::size_t split = 0;
+    std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face), per vertex
+    std::vector<Index> parent;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = start[v + 1] - start[v];
+        if (n < 2) continue;
+        neighbour.clear();
+        for (Index i = 0; i < n; ++i) {
+            const Index c = corners[start[v] + i];
+            const Triangle& t = mesh.triangles[c / 3];
+            const int j = static_cast<int>(c % 3);
+            neighbour.emplace_back(t[(j + 1) % 3], i);
+            neighbour.emplace_back(t[(j + 2) % 3], i);
+        }
+        std::sort(neighbour.begin(), neighbour.end());
+        parent.resize(n);
+        std::iota(parent.begin(), parent.end(), Index{0});
+        for (std::size_t k = 1; k < neighbour.size(); ++k)
+            if (neighbour[k].first == neighbour[k - 1].first) unite(parent, neighbour[k].second, neighbour[k - 1].second);
+        // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
+        std::vector<Index> copy_of_root(n, kInvalidIndex);
+        bool was_split = false;
+        for (Index i = 0; i < n; ++i) {
+            const Index r = find_root(parent, i);
+            if (r == 0) continue;
+            if (copy_of_root[r] == kInvalidIndex) {
+                copy_of_root[r] = duplicate_vertex(mesh, static_cast<Index>(v));
+                was_split = true;
+            }
+            const Index c = corners[start[v] + i];
+            mesh.triangles[c / 3][c % 3] = copy_of_root[r];
+        }
+        if (was_split) ++split;
+    }
+    return split;
+}
+
+std::size_t count_unreferenced(const TriangleMesh& mesh) {
+    std::vector<bool> used(mesh.positions.size(), false);
+    for (const Triangle& t : mesh.triangles)
+        for (Index v : t) used[v] = true;
+    return static_cast<std::size_t>(std::count(used.begin(), used.end(), false));
+}
+
+}  // namespace
+
+void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, PreprocessReport& report) {
+    validate_layout(mesh);
+    std::vector<bool> keep(mesh.triangles.size(), true);
+    if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
+    if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, keep);
+    if (params.remove_nonmanifold_edges) report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, keep);
+    drop_small_components(mesh, keep, params.min_component_faces, report);
+    if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
+    // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
+    // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
+    if (params.split_nonmanifold_vertices) report.split_vertices += split_bowtie_vertices(mesh);
+    // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
+    // and left out of the output by the caller.
+    report.removed_isolated_vertices += count_unreferenced(mesh);
+}
+
+PreprocessReport preprocess_scans(std::vector<Scan>& scans, const PreprocessParams& params) {
+    PreprocessReport report;
+    for (Scan& s : scans) preprocess_mesh(s.mesh, params, report);
+    return report;
+}
+
+}  // namespace meshzipper::zip
