@@ -85,9 +85,10 @@ TriangleMesh read_off(const std::string& path, const ReadOptions& options, ReadR
     const std::size_t nv = parse_count(tv, where, "vertex");
     const std::size_t nf = parse_count(tf, where, "face");
     if (next_token(rest, te)) parse_count(te, where, "edge");
-    // Each vertex line needs at least "0 0 0\n" and each face "3 0 0 0\n".
+    // Each vertex line needs at least "0 0 0\n" and each face "3 0 0 0\n" (the last line may lack
+    // its line end).
     const std::size_t remaining = lines.remaining();
-    if (nv > remaining / 6 || nf > remaining / 8 || nv * 6 + nf * 8 > remaining)
+    if (nv > (remaining + 1) / 6 || nf > (remaining + 1) / 8 || nv * 6 + nf * 8 > remaining + 1)
         throw InvalidInput(where + ": the header announces " + std::to_string(nv) + " vertices and " +
                            std::to_string(nf) + " faces, more than the " + std::to_string(remaining) +
                            " remaining bytes can hold");
