@@ -161,6 +161,8 @@ TEST(Obj, RoundTripIsBitExactWithNormalsAndColours) {
     add_property(m.vertex_properties, "blue", ScalarType::Float32, 4, 1);
     const std::vector<double> red = {0.25, 0.5, 1, 0};
     find_property(m.vertex_properties, "red")->values = red;
+    add_property(m.vertex_properties, "texture_u", ScalarType::Float32, 4, 0.75);
+    add_property(m.vertex_properties, "texture_v", ScalarType::Float32, 4, 0.375);
     const std::string path = test::temp_path("roundtrip.obj");
     write_mesh(path, m);
     ReadReport report;
@@ -172,6 +174,8 @@ TEST(Obj, RoundTripIsBitExactWithNormalsAndColours) {
     ASSERT_TRUE(has_normals(back));
     for (Index v = 0; v < 4; ++v) EXPECT_EQ(vertex_normal(back, v), vertex_normal(m, v));
     EXPECT_EQ(find_property(back.vertex_properties, "red")->values, red);
+    ASSERT_NE(find_property(back.vertex_properties, "texture_v"), nullptr);
+    EXPECT_EQ(find_property(back.vertex_properties, "texture_v")->values, std::vector<double>(4, 0.375));
 }
 
 TEST(Obj, FloatDataStaysFloat) {

@@ -209,8 +209,9 @@ TriangleMesh to_mesh(ObjData& d, const std::string& path, ReadReport* report) {
                           PropertyArray& w = add_property(mesh.vertex_properties, "texture_v", ScalarType::Float32, n);
                           for (std::size_t v = 0; v < n; ++v)
                               if (refs[v] >= 0) {
-                                  u.values[v] = d.texcoords[static_cast<std::size_t>(refs[v])][0];
-                                  w.values[v] = d.texcoords[static_cast<std::size_t>(refs[v])][1];
+                                  const auto& uv = d.texcoords[static_cast<std::size_t>(refs[v])];
+                                  u.values[v] = cast_to_type(uv[0], ScalarType::Float32);
+                                  w.values[v] = cast_to_type(uv[1], ScalarType::Float32);
                               }
                       });
     return mesh;
