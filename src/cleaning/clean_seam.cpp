@@ -1,1 +1,475 @@
-// (being written)
+// Seam cleaning (Marras et al. 2010, §2.3). The paper's observation is that the zippered mesh is a
+// constrained triangulation whose poor faces are all in one known place: the band that refinement
+// and clipping made ("almost planar subdivision" and "planar retriangulations"). So this stage
+// never looks at the rest of the mesh; it works on the faces ZipMesh::face_seam marks and, only
+// when a bad seam face needs it, on their edge-neighbours.
+//
+// Two local operations, both checked before they are applied so that the mesh stays
+// edge-manifold, consistently oriented and without degenerate faces:
+//  * collapse of a short edge onto the end that is kept. Only a vertex made by refinement or
+//    clipping (vertex_original == 0) is ever removed; the kept end keeps its exact position, so no
+//    input sample moves and none is lost.
+//  * flip of the diagonal of two nearly coplanar faces when that raises the smaller of their
+//    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
+#include "cleaning/clean_seam.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <iterator>
+#include <utility>
+#include <vector>
+
+namespace meshzipper::zip {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+/// Edges shorter than this fraction of the spacing are "tiny" (clipping's vertex next to a vertex).
+constexpr double kTinyEdgeFraction = 0.1;
+/// A collapse or flip must not turn any face by more than this (cos 60°).
+constexpr double kMinNormalAgreement = 0.5;
+/// An operation chosen for quality must raise the local minimum angle by at least this (degrees):
+/// it keeps ties from flipping back and forth and so bounds the number of operations.
+constexpr double kMinGainDeg = 1e-3;
+/// 2·area / longest_edge² below this is a degenerate face (its height is ~1e-9 of its length).
+constexpr double kDegenerateShape = 1e-9;
+constexpr int kMaxRounds = 8;
+constexpr int kMaxFlipPasses = 64;
+
+/// Smallest interior angle, in degrees; 0 for a face with a zero-length edge.
+double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
+    const std::array<Vec3, 3> p{a, b, c};
+    double smallest = 180;
+    for (int j = 0; j < 3; ++j) {
+        const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+        if (squared_norm(u) == 0 || squared_norm(v) == 0) return 0;
+        // atan2 stays accurate for the near-0° and near-180° corners that slivers have.
+        smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / kPi);
+    }
+    return smallest;
+}
+
+bool is_degenerate(Vec3 a, Vec3 b, Vec3 c) {
+    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+    return !(norm(cross(b - a, c - a)) > kDegenerateShape * longest);
+}
+
+Vec3 triangle_normal(Vec3 a, Vec3 b, Vec3 c) { return normalized(cross(b - a, c - a)); }
+
+bool contains(const Triangle& t, Index v) { return t[0] == v || t[1] == v || t[2] == v; }
+
+/// The vertex of t that is neither u nor v.
+Index third_vertex(const Triangle& t, Index u, Index v) {
+    for (Index w : t)
+        if (w != u && w != v) return w;
+    return kInvalidIndex;
+}
+
+/// True when t traverses the edge u -> v (rather than v -> u).
+bool traverses(const Triangle& t, Index u, Index v) {
+    for (int j = 0; j < 3; ++j)
+        if (t[j] == u && t[(j + 1) % 3] == v) return true;
+    return false;
+}
+
+/// The cleaner's working state: the band of faces it may touch and the counts for the report.
+class SeamCleaner {
+public:
+    SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double tiny_length)
+        : mesh_(mesh), params_(params), tiny_length_(tiny_length),
+          cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
+        for (Index f = 0; f < mesh_.face_count(); ++f)
+            if (in_band(f)) band_.push_back(f);
+        // The one ring of non-seam faces around the band as found: the only faces outside it that a
+        // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
+        // chain of flips could walk out into the untouched scan.
+        ring_.assign(mesh_.face_count(), 0);
+        for (Index f : band_) {
+            const Triangle& t = mesh_.triangles[f];
+            for (int j = 0; j < 3; ++j)
+                for (Index g : mesh_.edge_faces(t[j], t[(j + 1) % 3]))
+                    if (!mesh_.face_seam[g]) ring_[g] = 1;
+        }
+    }
+
+    std::size_t band_size() const { return band_.size(); }
+    std::size_t flips() const { return flips_; }
+    std::size_t collapses() const { return collapses_; }
+
+    void run() {
+        // Tiny edges first: the slivers they make cannot be flipped into anything good, and
+        // removing the vertex is what the clipping would have done had it snapped. Then flips, which
+        // handle bad diagonals and caps without touching vertices. What is still bad after that may
+        // be fixed by removing one of its made vertices if the neighbourhood gets better.
+        for (int round = 0; round < kMaxRounds; ++round) {
+            std::size_t done = collapse_tiny_edges();
+            done += flip_to_fixpoint();
+            done += collapse_for_quality();
+            if (done == 0) break;
+        }
+    }
+
+private:
+    bool in_band(Index f) const { return mesh_.face_alive[f] && mesh_.face_seam[f]; }
+
+    double face_min_angle(Index f) const {
+        const Triangle& t = mesh_.triangles[f];
+        return min_angle_deg(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
+    }
+    bool is_bad(Index f) const { return face_min_angle(f) < params_.min_angle_deg; }
+
+    /// Drops faces that died from the band list (between passes, never during one).
+    void compact_band() {
+        band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }), band_.end());
+    }
+
+    Index replace_face(Triangle t, Index scan) {
+        const Index f = mesh_.add_face(t, scan, true);
+        band_.push_back(f);
+        return f;
+    }
+
+    // --- flips ---------------------------------------------------------------------------------
+
+    struct FlipPlan {
+        Index f = kInvalidIndex, g = kInvalidIndex;
+        Triangle t1{}, t2{};
+        double gain = 0;  ///< new min angle − old min angle, degrees
+    };
+
+    /// The flip of edge (t[j], t[j+1]) of face f, if it is allowed and raises the pair's minimum
+    /// angle. `allow_outside` lets the other face be a non-seam face (only for a bad seam face).
+    bool plan_flip(Index f, int j, bool allow_outside, FlipPlan& plan) const {
+        const Triangle& tf = mesh_.triangles[f];
+        const Index a = tf[j], b = tf[(j + 1) % 3], c = tf[(j + 2) % 3];
+        // A border edge (one face) is never flipped: that would change the boundary. An edge with
+        // more than two faces is not ours to repair.
+        const std::vector<Index> faces = mesh_.edge_faces(a, b);
+        if (faces.size() != 2) return false;
+        const Index g = faces[0] == f ? faces[1] : faces[0];
+        if (!mesh_.face_seam[g] && !(allow_outside && g < ring_.size() && ring_[g])) return false;
+        const Triangle& tg = mesh_.triangles[g];
+        if (!traverses(tg, b, a)) return false;  // inconsistent orientation: leave it alone
+        const Index d = third_vertex(tg, a, b);
+        if (d == c || mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
+
+        const Vec3 pa = mesh_.positions[a], pb = mesh_.positions[b], pc = mesh_.positions[c],
+                   pd = mesh_.positions[d];
+        Vec3 nf = triangle_normal(pa, pb, pc), ng = triangle_normal(pb, pa, pd);
+        // A zero-area sliver (a vertex exactly on the opposite edge) has no normal of its own; the
+        // other face's stands for both, which is what lets a flip repair it.
+        if (squared_norm(nf) == 0) nf = ng;
+        if (squared_norm(ng) == 0) ng = nf;
+        if (squared_norm(nf) == 0) return false;
+        // Only nearly coplanar pairs: across a crease the flip would change the shape (§2.3 asks to
+        // improve the faces, not to remesh the surface).
+        if (dot(nf, ng) < cos_max_dihedral_) return false;
+        // The quad a-d-b-c split the other way.
+        const Triangle t1{a, d, c}, t2{d, b, c};
+        if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return false;
+        const Vec3 n1 = triangle_normal(pa, pd, pc), n2 = triangle_normal(pd, pb, pc);
+        // A non-convex quad gives a face folded back over the other: its normal disagrees.
+        for (Vec3 n : {n1, n2})
+            if (dot(n, nf) < kMinNormalAgreement || dot(n, ng) < kMinNormalAgreement) return false;
+        const double old_min = std::min(min_angle_deg(pa, pb, pc), min_angle_deg(pb, pa, pd));
+        const double new_min = std::min(min_angle_deg(pa, pd, pc), min_angle_deg(pd, pb, pc));
+        if (new_min < old_min + kMinGainDeg) return false;
+        plan = {f, g, t1, t2, new_min - old_min};
+        return true;
+    }
+
+    void apply_flip(const FlipPlan& p) {
+        const Index scan_f = mesh_.face_scan[p.f], scan_g = mesh_.face_scan[p.g];
+        mesh_.remove_face(p.f);
+        mesh_.remove_face(p.g);
+        replace_face(p.t1, scan_f);
+        replace_face(p.t2, scan_g);
+        ++flips_;
+    }
+
+    /// One pass over the band: each face takes its best improving flip. Only faces with an id from
+    /// `first_face` on are looked at: a pair that did not improve before still does not unless one of
+    /// its faces is new (the criterion is symmetric), and face ids only grow. Returns the flips made.
+    std::size_t flip_pass(bool allow_outside, Index first_face) {
+        std::size_t done = 0;
+        const std::size_t n = band_.size();  // faces made during the pass wait for the next one
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index f = band_[i];
+            if (f < first_face || !in_band(f)) continue;
+            if (allow_outside && !is_bad(f)) continue;
+            FlipPlan best, plan;
+            for (int j = 0; j < 3; ++j)
+                if (plan_flip(f, j, allow_outside, plan) && plan.gain > best.gain) best = plan;
+            if (best.f == kInvalidIndex) continue;
+            apply_flip(best);
+            ++done;
+        }
+        compact_band();
+        return done;
+    }
+
+    Index next_face_id() const { return static_cast<Index>(mesh_.face_count()); }
+
+    /// Passes inside the band until no flip improves, looking first at the faces from `first_face`
+    /// on and then only at the ones each pass made. Returns the flips made.
+    std::size_t flip_band_to_fixpoint(Index first_face) {
+        std::size_t done = 0;
+        for (int pass = 0; pass < kMaxFlipPasses; ++pass) {
+            const Index next = next_face_id();
+            const std::size_t n = flip_pass(false, first_face);
+            first_face = next;
+            done += n;
+            if (n == 0) break;
+        }
+        return done;
+    }
+
+    /// Flips inside the band first; only the faces still bad then flip with a neighbour outside
+    /// the band (which becomes a seam face), and the band is settled again after each such pass.
+    std::size_t flip_to_fixpoint() {
+        std::size_t done = flip_band_to_fixpoint(0);
+        for (int pass = 0; pass < kMaxFlipPasses; ++pass) {
+            const Index next = next_face_id();
+            const std::size_t n = flip_pass(true, 0);
+            if (n == 0) break;
+            done += n + flip_band_to_fixpoint(next);
+        }
+        return done;
+    }
+
+    // --- collapses -----------------------------------------------------------------------------
+
+    struct CollapsePlan {
+        Index removed = kInvalidIndex, kept = kInvalidIndex;
+        std::vector<Index> old_faces;                     ///< every alive face of `removed`
+        std::vector<std::pair<Triangle, Index>> new_faces;  ///< with the scan of the face replaced
+        double new_min = 0, old_min = 0;
+    };
+
+    /// The neighbours of v (the other vertices of its alive faces), sorted, unique.
+    std::vector<Index> neighbours(Index v) const {
+        std::vector<Index> out;
+        mesh_.for_each_face_of_vertex(v, [&](Index f) {
+            for (Index w : mesh_.triangles[f])
+                if (w != v) out.push_back(w);
+        });
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+        return out;
+    }
+
+    /// Border edges at v (edges of v's faces that only one face has).
+    std::size_t border_edge_count(Index v) const {
+        std::size_t n = 0;
+        for (Index w : neighbours(v))
+            if (mesh_.edge_face_count(v, w) == 1) ++n;
+        return n;
+    }
+
+    /// Merging `removed` into `kept` along their edge, if that is allowed.
+    bool plan_collapse(Index removed, Index kept, CollapsePlan& plan) const {
+        if (mesh_.vertex_original[removed]) return false;  // an input sample is never removed
+        std::vector<Index> old_faces;
+        bool all_seam = true;
+        mesh_.for_each_face_of_vertex(removed, [&](Index f) {
+            old_faces.push_back(f);
+            all_seam = all_seam && mesh_.face_seam[f];
+        });
+        // Every face the collapse changes must be in the band.
+        if (!all_seam) return false;
+        const std::vector<Index> edge = mesh_.edge_faces(removed, kept);
+        if (edge.empty() || edge.size() > 2) return false;
+        if (old_faces.size() <= edge.size()) return false;  // the fan would vanish entirely
+
+        // Border rules: a border vertex may only slide along its own border (a border edge), and
+        // only when it is a plain border vertex (one fan, two border edges); an interior edge
+        // between a border vertex and anything would pinch the boundary.
+        const bool border_edge = edge.size() == 1;
+        const std::size_t removed_border_edges = border_edge_count(removed);
+        if (border_edge ? removed_border_edges != 2 : removed_border_edges != 0) return false;
+
+        // Link condition: the two ends share exactly the vertices opposite the edge, else the
+        // collapse would make an edge with three faces or a duplicate face.
+        std::vector<Index> opposite;
+        for (Index f : edge) opposite.push_back(third_vertex(mesh_.triangles[f], removed, kept));
+        std::sort(opposite.begin(), opposite.end());
+        const std::vector<Index> nr = neighbours(removed), nk = neighbours(kept);
+        std::vector<Index> common;
+        std::set_intersection(nr.begin(), nr.end(), nk.begin(), nk.end(), std::back_inserter(common));
+        if (common != opposite) return false;
+
+        plan.removed = removed;
+        plan.kept = kept;
+        plan.old_min = 180;
+        plan.new_min = 180;
+        plan.new_faces.clear();
+        const Vec3 pk = mesh_.positions[kept];
+        // A degenerate old face has no normal to keep; the fan's area-weighted normal stands in.
+        Vec3 fan_normal{};
+        for (Index f : old_faces) {
+            const Triangle& t = mesh_.triangles[f];
+            fan_normal += cross(mesh_.positions[t[1]] - mesh_.positions[t[0]], mesh_.positions[t[2]] - mesh_.positions[t[0]]);
+        }
+        fan_normal = normalized(fan_normal);
+        for (Index f : old_faces) {
+            const Triangle& t = mesh_.triangles[f];
+            plan.old_min = std::min(plan.old_min, face_min_angle(f));
+            if (contains(t, kept)) continue;  // the faces on the edge disappear
+            Triangle nt = t;
+            for (Index& w : nt)
+                if (w == removed) w = kept;
+            const Vec3 p0 = nt[0] == kept ? pk : mesh_.positions[nt[0]];
+            const Vec3 p1 = nt[1] == kept ? pk : mesh_.positions[nt[1]];
+            const Vec3 p2 = nt[2] == kept ? pk : mesh_.positions[nt[2]];
+            if (is_degenerate(p0, p1, p2)) return false;
+            Vec3 old_normal = mesh_.face_normal(f);
+            if (squared_norm(old_normal) == 0) old_normal = fan_normal;
+            if (dot(triangle_normal(p0, p1, p2), old_normal) < kMinNormalAgreement) return false;
+            plan.new_min = std::min(plan.new_min, min_angle_deg(p0, p1, p2));
+            plan.new_faces.emplace_back(nt, mesh_.face_scan[f]);
+        }
+        plan.old_faces = std::move(old_faces);
+        return true;
+    }
+
+    /// The better allowed direction of edge (u, v) (the one whose new faces have the larger minimum
+    /// angle); with `need_gain`, only a direction that raises the minimum angle around the removed
+    /// vertex counts.
+    bool plan_edge_collapse(Index u, Index v, bool need_gain, CollapsePlan& plan) const {
+        bool found = false;
+        for (auto [removed, kept] : {std::pair{u, v}, std::pair{v, u}}) {
+            CollapsePlan candidate;
+            if (!plan_collapse(removed, kept, candidate)) continue;
+            if (need_gain && candidate.new_min < candidate.old_min + kMinGainDeg) continue;
+            if (found && candidate.new_min <= plan.new_min) continue;
+            plan = std::move(candidate);
+            found = true;
+        }
+        return found;
+    }
+
+    void apply_collapse(const CollapsePlan& p) {
+        for (Index f : p.old_faces) mesh_.remove_face(f);
+        for (const auto& [t, scan] : p.new_faces) replace_face(t, scan);
+        ++collapses_;
+    }
+
+    /// Collapses every seam edge shorter than the tiny length that may be collapsed.
+    std::size_t collapse_tiny_edges() {
+        std::size_t done = 0;
+        if (!(tiny_length_ > 0)) return 0;
+        const std::size_t n = band_.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index f = band_[i];
+            if (!in_band(f)) continue;
+            // Shortest edge first: that is the one making the sliver.
+            const Triangle t = mesh_.triangles[f];
+            std::array<int, 3> order{0, 1, 2};
+            auto len = [&](int j) { return distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]); };
+            std::sort(order.begin(), order.end(), [&](int x, int y) { return len(x) < len(y); });
+            for (int j : order) {
+                if (len(j) >= tiny_length_) break;
+                CollapsePlan plan;
+                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, plan)) continue;
+                apply_collapse(plan);
+                ++done;
+                break;  // f is gone
+            }
+        }
+        compact_band();
+        return done;
+    }
+
+    /// For a seam face still below the angle threshold, removes one of its made vertices when that
+    /// raises the minimum angle around it (a needle whose short edge is not tiny, a cap on a border
+    /// edge that no flip can reach).
+    std::size_t collapse_for_quality() {
+        std::size_t done = 0;
+        const std::size_t n = band_.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index f = band_[i];
+            if (!in_band(f) || !is_bad(f)) continue;
+            const Triangle t = mesh_.triangles[f];
+            CollapsePlan best, plan;
+            bool found = false;
+            for (int j = 0; j < 3; ++j) {
+                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], true, plan)) continue;
+                if (!found || plan.new_min > best.new_min) best = std::move(plan);
+                found = true;
+            }
+            if (!found) continue;
+            apply_collapse(best);
+            ++done;
+        }
+        compact_band();
+        return done;
+    }
+
+    ZipMesh& mesh_;
+    const SeamCleaningParams& params_;
+    double tiny_length_;
+    double cos_max_dihedral_;
+    std::vector<Index> band_;  ///< seam faces, alive ones and (until compacted) dead ones
+    std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
+    std::size_t flips_ = 0;
+    std::size_t collapses_ = 0;
+};
+
+/// Median edge length of the alive seam faces: the spacing to use when the caller has none.
+double median_seam_edge(const ZipMesh& mesh) {
+    std::vector<double> lengths;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.face_alive[f] || !mesh.face_seam[f]) continue;
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j) lengths.push_back(distance(mesh.positions[t[j]], mesh.positions[t[(j + 1) % 3]]));
+    }
+    if (lengths.empty()) return 0;
+    auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
+    std::nth_element(lengths.begin(), mid, lengths.end());
+    return *mid;
+}
+
+std::size_t alive_seam_faces(const ZipMesh& mesh) {
+    std::size_t n = 0;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.face_alive[f] && mesh.face_seam[f]) ++n;
+    return n;
+}
+
+}  // namespace
+
+void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram, double& fraction_above_10) {
+    histogram.assign(6, 0);
+    std::size_t total = 0, above = 0;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.face_alive[f] || !mesh.face_seam[f]) continue;
+        const Triangle& t = mesh.triangles[f];
+        const double a = min_angle_deg(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
+        // The minimum angle of a triangle is at most 60°, so the last bin is closed: [50,60].
+        const auto bin = std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10));
+        ++histogram[bin];
+        ++total;
+        if (a > 10) ++above;
+    }
+    // No seam at all has nothing badly shaped in it.
+    fraction_above_10 = total == 0 ? 1.0 : static_cast<double>(above) / static_cast<double>(total);
+}
+
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing) {
+    SeamCleaningReport report;
+    seam_angle_statistics(mesh, report.min_angle_histogram_before, report.fraction_above_10deg_before);
+    report.seam_faces = alive_seam_faces(mesh);
+    if (params.enabled && report.seam_faces > 0) {
+        if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
+        SeamCleaner cleaner(mesh, params, kTinyEdgeFraction * spacing);
+        cleaner.run();
+        report.flips = cleaner.flips();
+        report.collapses = cleaner.collapses();
+    }
+    seam_angle_statistics(mesh, report.min_angle_histogram_after, report.fraction_above_10deg_after);
+    return report;
+}
+
+}  // namespace meshzipper::zip
