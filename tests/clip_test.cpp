@@ -1,1 +1,231 @@
-// (being written)
+// Clipping (Marras et al. 2010, §2.2): one fixture per refinement case of §2.2.1 and per
+// retriangulation case of §2.2.2, named after the case, plus invariants of a whole clipping step.
+#include "clipping/clipping.h"
+#include "core/zip_mesh.h"
+#include "spatial/face_index.h"
+
+#include <meshzipper/validation.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <iostream>
+
+namespace meshzipper::zip {
+namespace {
+
+/// A planar grid scan z = height over [x0, x0 + nx*step] x [y0, y0 + ny*step], counter-clockwise
+/// seen from +z, with a confidence property so attribute interpolation can be checked.
+Scan grid_scan(const std::string& name, double x0, double y0, int nx, int ny, double step, double height,
+               const std::function<bool(double, double)>& keep_cell = {}) {
+    Scan s;
+    s.name = name;
+    s.view_direction = Vec3{0, 0, -1};
+    s.transform_applied = true;
+    for (int j = 0; j <= ny; ++j)
+        for (int i = 0; i <= nx; ++i) s.mesh.positions.push_back({x0 + i * step, y0 + j * step, height});
+    const auto id = [&](int i, int j) { return static_cast<Index>(j * (nx + 1) + i); };
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            if (keep_cell && !keep_cell(x0 + (i + 0.5) * step, y0 + (j + 0.5) * step)) continue;
+            s.mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+            s.mesh.triangles.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    PropertyArray& conf = add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32,
+                                       s.mesh.positions.size());
+    for (std::size_t v = 0; v < conf.values.size(); ++v) conf.values[v] = static_cast<float>(s.mesh.positions[v].x);
+    return s;
+}
+
+Scan triangle_scan(const std::string& name, Vec3 a, Vec3 b, Vec3 c) {
+    Scan s;
+    s.name = name;
+    s.transform_applied = true;
+    s.mesh.positions = {a, b, c};
+    s.mesh.triangles = {{0, 1, 2}};
+    return s;
+}
+
+struct Pair {
+    ZipMesh mesh;
+    std::vector<std::uint8_t> group_b;
+    std::unique_ptr<spatial::FaceIndex> b_index;
+    ClipTarget target;
+};
+
+/// A is scan 0, B is scan 1; B is indexed.
+Pair make_pair(const Scan& a, const Scan& b) {
+    Pair p;
+    p.mesh = build_zip_mesh({a, b});
+    p.group_b = {0, 1};
+    std::vector<Index> faces;
+    for (Index f = 0; f < p.mesh.face_count(); ++f)
+        if (p.mesh.face_scan[f] == 1) faces.push_back(f);
+    p.b_index = std::make_unique<spatial::FaceIndex>(p.mesh, faces);
+    p.target = ClipTarget{p.b_index.get(), p.group_b};
+    return p;
+}
+
+ProjectionCase case_of_edge(Pair& p, Index u, Index v, double eps) {
+    const Anchor au = anchor_on(p.mesh, p.target, u, eps), av = anchor_on(p.mesh, p.target, v, eps);
+    return classify_edge(p.mesh, p.target, au, av);
+}
+
+// B: one big quad (two triangles) over [0,1]^2, split along the diagonal (1,0)-(0,1).
+Scan coarse_quad() { return grid_scan("B", 0, 0, 1, 1, 1.0, 0.0); }
+
+constexpr double kEps = 0.05;
+
+TEST(RefineCase, SameFace) {
+    // Both ends of A's edge lie above the lower-left triangle of B.
+    Pair p = make_pair(triangle_scan("A", {0.1, 0.1, 0.01}, {0.3, 0.1, 0.01}, {0.1, 0.3, 0.01}), coarse_quad());
+    EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::SameFace);
+    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    EXPECT_EQ(r.vertices_inserted, 0u);
+    EXPECT_EQ(r.midpoint_splits, 0u);
+    ASSERT_EQ(r.segments_by_face.size(), 1u);  // all three edges in the same face of B
+    EXPECT_EQ(r.segments_by_face.begin()->second.size(), 3u);
+}
+
+TEST(RefineCase, AdjacentFaces) {
+    // The edge from (0.2,0.2) to (0.8,0.8) crosses B's diagonal once: a vertex is made on it.
+    Pair p = make_pair(triangle_scan("A", {0.2, 0.2, 0.01}, {0.8, 0.8, 0.01}, {0.2, 0.7, 0.01}), coarse_quad());
+    EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::AdjacentFaces);
+    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    EXPECT_GE(r.vertices_inserted, 1u);
+    // The new vertex lies on B's diagonal x + y = 1, at B's height, and got blended attributes.
+    bool found = false;
+    const PropertyArray* conf = find_property(p.mesh.vertex_properties, "confidence");
+    for (const auto& [edge, verts] : r.on_edge_vertices)
+        for (Index w : verts) {
+            const Vec3 x = p.mesh.positions[w];
+            EXPECT_NEAR(x.x + x.y, 1.0, 1e-12);
+            EXPECT_NEAR(x.z, 0.0, 1e-12);
+            EXPECT_EQ(p.mesh.vertex_original[w], 0);
+            EXPECT_NEAR(conf->values[w], 0.0, 1e-6);  // A has no confidence: blended zeros
+            found = true;
+        }
+    EXPECT_TRUE(found);
+    // Every border edge is now associated with one face of B: the edge was split, not left.
+    for (const auto& [f, segs] : r.segments_by_face)
+        for (const auto& [u, v] : segs)
+            EXPECT_EQ(case_of_edge(p, u, v, kEps), ProjectionCase::SameFace);
+}
+
+TEST(RefineCase, NonAdjacentFaces) {
+    // A long edge over a fine B crosses many faces: it is split at midpoints until each piece lies in
+    // one face or two adjacent faces.
+    Pair p = make_pair(triangle_scan("A", {0.05, 0.23, 0.01}, {0.95, 0.27, 0.01}, {0.5, 0.9, 0.01}),
+                       grid_scan("B", 0, 0, 10, 10, 0.1, 0.0));
+    EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::NonAdjacentFaces);
+    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    EXPECT_GT(r.midpoint_splits, 0u);
+    EXPECT_EQ(r.unassigned_edges, 0u);
+    std::size_t pieces = 0;
+    for (const auto& [f, segs] : r.segments_by_face) pieces += segs.size();
+    EXPECT_GT(pieces, 10u);
+}
+
+TEST(RefineCase, OneEndProjects) {
+    // A's edge runs from above B to beyond B's border at x = 1: it is cut where it crosses that border,
+    // and the piece beyond stays a border edge of A.
+    Pair p = make_pair(triangle_scan("A", {0.6, 0.3, 0.01}, {1.4, 0.35, 0.01}, {0.6, 0.7, 0.01}), coarse_quad());
+    EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::OneEndProjects);
+    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    bool on_border = false;
+    for (const auto& [edge, verts] : r.on_edge_vertices)
+        for (Index w : verts)
+            if (std::fabs(p.mesh.positions[w].x - 1.0) < 1e-12) on_border = true;
+    EXPECT_TRUE(on_border) << "no vertex was put on B's border edge x = 1";
+    EXPECT_GE(r.case_counts[static_cast<int>(ProjectionCase::OneEndProjects)], 1u);
+}
+
+TEST(RefineCase, NoEndProjects) {
+    // A lies far above B (beyond eps): nothing projects, nothing changes.
+    Pair p = make_pair(triangle_scan("A", {0.2, 0.2, 0.5}, {0.8, 0.2, 0.5}, {0.2, 0.8, 0.5}), coarse_quad());
+    EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::NoEndProjects);
+    const std::size_t faces_before = p.mesh.face_count();
+    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    EXPECT_EQ(p.mesh.face_count(), faces_before);
+    EXPECT_TRUE(r.segments_by_face.empty());
+}
+
+/// Clips A into B and returns the output mesh.
+TriangleMesh clip_and_export(const Scan& a, const Scan& b, double eps, ClipReport& report) {
+    ZipMesh mesh = build_zip_mesh({a, b});
+    clip_scan_into(mesh, 0, {0, 1}, eps, {}, report);
+    for (const auto& [why, n] : report.cut_failures) std::cerr << "  cut failure " << why << ": " << n << "\n";
+    for (const auto& [c, n] : report.refinement_cases) std::cerr << "  case " << c << ": " << n << "\n";
+    return to_triangle_mesh(mesh);
+}
+
+TEST(RetriangulateCase, PolylineAcrossFaces) {
+    // A covers x < 1.02, B covers x > 0.9 (one face of overlap). After clipping: one conforming sheet.
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.102, 0.002);
+    const Scan b = grid_scan("B", 0.9, 0, 10, 10, 0.1, 0.0);
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(a, b, 0.05, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
+                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces;
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    EXPECT_GT(report.faces_clipped, 0u);
+    EXPECT_GT(report.faces_discarded + report.faces_clipped, 0u);
+}
+
+TEST(RetriangulateCase, TwoRemainingPolygons) {
+    // Figure 7c: a narrow strip of A crosses one big face of B; the face keeps two polygons, one on
+    // each side of the strip.
+    const Scan a = grid_scan("A", 0.45, -0.5, 1, 20, 0.1, 0.001);
+    const Scan b = triangle_scan("B", {0, 0, 0}, {1, 0, 0}, {0.5, 1, 0});
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(a, b, 0.05, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(report.faces_clipped, 1u);
+    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    // B's triangles on the left (x < 0.45) and on the right (x > 0.55) both survive.
+    bool left = false, right = false;
+    for (std::size_t f = 0; f < out.triangles.size(); ++f) {
+        if (out.face_scan[f] != 1) continue;
+        const Triangle& t = out.triangles[f];
+        const double cx = (out.positions[t[0]].x + out.positions[t[1]].x + out.positions[t[2]].x) / 3;
+        left |= cx < 0.45;
+        right |= cx > 0.55;
+        EXPECT_FALSE(cx > 0.46 && cx < 0.54) << "a piece of B was kept under A";
+    }
+    EXPECT_TRUE(left);
+    EXPECT_TRUE(right);
+    EXPECT_EQ(c.connected_components, 1u);
+}
+
+TEST(RetriangulateCase, HoleCoveredByQuad) {
+    // The paper's Figure 8: a dense grid with a hole, covered by a single quad: one conforming
+    // manifold mesh whose only boundary is the outer square.
+    const Scan dense = grid_scan("dense", 0, 0, 20, 20, 0.05, 0.0, [](double x, double y) {
+        return std::fabs(x - 0.5) > 0.16 || std::fabs(y - 0.5) > 0.16;
+    });
+    const Scan quad = grid_scan("quad", 0.3113, 0.3071, 1, 1, 0.3817, 0.003);
+    // The quad is A (its border is clipped into the dense scan around the hole).
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(quad, dense, 0.02, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
+                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces
+                              << ", duplicate " << c.duplicate_faces;
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    // The outer boundary is the square of side 1: its length is 4.
+    double boundary_length = 0;
+    for (const auto& loop : boundary_loops(out))
+        for (std::size_t i = 0; i < loop.size(); ++i)
+            boundary_length += distance(out.positions[loop[i]], out.positions[loop[(i + 1) % loop.size()]]);
+    EXPECT_NEAR(boundary_length, 4.0, 1e-9);  // the dense grid is 20 x 0.05 = 1 wide
+}
+
+}  // namespace
+}  // namespace meshzipper::zip

@@ -11,6 +11,7 @@
 #include <meshzipper/scan.h>
 #include <meshzipper/validation.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ struct ClipReport {
     std::size_t faces_discarded = 0;            ///< faces of the cut scan under the other one
     std::size_t faces_left_unclipped = 0;       ///< faces whose cut could not be made (kept whole)
     std::size_t triangles_created = 0;
+    std::size_t vertex_snaps = 0;               ///< border edges split at a vertex of B they pass through
+    std::size_t unassigned_edges = 0;           ///< border edges over B left unzipped (too short to split)
+    std::map<std::string, std::size_t> refinement_cases;  ///< how often each case of §2.2.1 was met
+    std::map<std::string, std::size_t> cut_failures;      ///< why faces were left unclipped
     std::vector<std::string> order;             ///< "A -> B" per clipping step, in order
 };
 

@@ -1,1 +1,298 @@
-// (being written)
+// Refinement of A's border (Marras et al. 2010, §2.2.1, Figures 5 and 6).
+#include "clipping/clipping.h"
+#include "clipping/segment_geometry.h"
+
+#include <meshzipper/errors.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace meshzipper::zip {
+
+std::string_view projection_case_name(ProjectionCase c) {
+    switch (c) {
+        case ProjectionCase::SameFace: return "same-face";
+        case ProjectionCase::AdjacentFaces: return "adjacent-faces";
+        case ProjectionCase::NonAdjacentFaces: return "non-adjacent-faces";
+        case ProjectionCase::OneEndProjects: return "one-end-projects";
+        case ProjectionCase::NoEndProjects: return "no-end-projects";
+    }
+    return "?";
+}
+
+namespace {
+
+// A point this close (as a fraction of the edge) to an end of one of B's edges is treated as lying
+// in a face next to that corner, not on the edge: an edge split there would make a sliver.
+constexpr double kEdgeEndFraction = 1e-3;
+// Barycentric weights of anchors inside a face are pulled at least this far from 0, so that the
+// point is strictly inside the face in the face's plane.
+constexpr double kInsideWeight = 1e-4;
+
+Vec3 pull_inside(Vec3 w) {
+    for (int i = 0; i < 3; ++i) w[i] = std::max(w[i], kInsideWeight);
+    return w / (w.x + w.y + w.z);
+}
+
+/// The faces of B an anchor belongs to: one for a point inside a face, the faces of the edge for a
+/// point on an edge.
+std::vector<Index> candidate_faces(const ZipMesh& mesh, const ClipTarget& target, const Anchor& a) {
+    std::vector<Index> out;
+    if (a.kind == Anchor::Kind::InFace) {
+        out.push_back(a.face);
+    } else if (a.kind == Anchor::Kind::OnEdge) {
+        for (Index f : mesh.edge_faces(a.p, a.q))
+            if (target.contains_face(mesh, f)) out.push_back(f);
+    } else if (a.kind == Anchor::Kind::AtVertex) {
+        mesh.for_each_face_of_vertex(a.p, [&](Index f) {
+            if (target.contains_face(mesh, f)) out.push_back(f);
+        });
+    }
+    return out;
+}
+
+int shared_vertex_count(const Triangle& a, const Triangle& b, std::pair<Index, Index>* shared) {
+    int n = 0;
+    Index s[3];
+    for (Index x : a)
+        if (x == b[0] || x == b[1] || x == b[2]) s[n++] = x;
+    if (n == 2 && shared) *shared = {std::min(s[0], s[1]), std::max(s[0], s[1])};
+    return n;
+}
+
+/// The alive face of scan A that traverses u -> v, or kInvalidIndex.
+Index face_with_directed_edge(const ZipMesh& mesh, Index scan_a, Index u, Index v) {
+    Index found = kInvalidIndex;
+    mesh.for_each_face_of_vertex(u, [&](Index f) {
+        if (mesh.face_scan[f] != scan_a) return;
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (t[j] == u && t[(j + 1) % 3] == v) found = f;
+    });
+    return found;
+}
+
+/// Replaces A's face (u, v, o), whose edge u -> v is a border edge, by (u, w, o) and (w, v, o).
+void split_border_face(ZipMesh& mesh, Index f, Index u, Index v, Index w) {
+    const Triangle t = mesh.triangles[f];
+    int j = 0;
+    while (!(t[j] == u && t[(j + 1) % 3] == v)) ++j;
+    const Index o = t[(j + 2) % 3];
+    const Index scan = mesh.face_scan[f];
+    mesh.remove_face(f);
+    mesh.add_face({u, w, o}, scan, true);
+    mesh.add_face({w, v, o}, scan, true);
+}
+
+Anchor on_edge_anchor(Index a, Index b, double t_from_a) {
+    Anchor an;
+    an.kind = Anchor::Kind::OnEdge;
+    an.p = std::min(a, b);
+    an.q = std::max(a, b);
+    an.t = (a == an.p) ? t_from_a : 1 - t_from_a;
+    return an;
+}
+
+}  // namespace
+
+Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
+    const spatial::Projection pr = spatial::project(mesh, *target.index, mesh.positions[v], eps);
+    Anchor an;
+    if (!pr.projects()) return an;
+    const Triangle& t = mesh.triangles[pr.closest.face];
+    const spatial::TrianglePoint& w = pr.closest.where;
+    if (spatial::is_edge(w.feature)) {
+        const int j = spatial::edge_index(w.feature);
+        const double s = w.barycentric[(j + 1) % 3];  // from corner j towards corner j+1
+        if (s >= kEdgeEndFraction && s <= 1 - kEdgeEndFraction) return on_edge_anchor(t[j], t[(j + 1) % 3], s);
+    }
+    an.kind = Anchor::Kind::InFace;
+    an.face = pr.closest.face;
+    an.barycentric = pull_inside(w.barycentric);
+    return an;
+}
+
+ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, const Anchor& au, const Anchor& av,
+                             Index* common_face, std::pair<Index, Index>* shared_edge) {
+    const bool pu = au.kind != Anchor::Kind::None, pv = av.kind != Anchor::Kind::None;
+    if (!pu && !pv) return ProjectionCase::NoEndProjects;
+    if (!pu || !pv) return ProjectionCase::OneEndProjects;
+    const std::vector<Index> cu = candidate_faces(mesh, target, au), cv = candidate_faces(mesh, target, av);
+    for (Index f : cu)
+        if (std::find(cv.begin(), cv.end(), f) != cv.end()) {
+            if (common_face) *common_face = f;
+            return ProjectionCase::SameFace;
+        }
+    for (Index f0 : cu)
+        for (Index f1 : cv)
+            if (shared_vertex_count(mesh.triangles[f0], mesh.triangles[f1], shared_edge) == 2)
+                return ProjectionCase::AdjacentFaces;
+    return ProjectionCase::NonAdjacentFaces;
+}
+
+Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, double eps, const ClipParams& params) {
+    Refinement out;
+    const std::vector<std::pair<Index, Index>> border = mesh.border_edges(scan_a);
+    out.border_edges = border.size();
+    std::deque<std::pair<Index, Index>> work(border.begin(), border.end());
+
+    // The spacing of B bounds how short a split edge may get (guards endless splitting at a corner).
+    double b_spacing = 0;
+    for (std::size_t s = 0; s < mesh.scans.size(); ++s)
+        if (target.in_group[s]) b_spacing = std::max(b_spacing, mesh.scans[s].spacing);
+    const double min_length = std::max(params.min_split_fraction, 1e-6) * std::max(b_spacing, eps * 1e-3);
+    // Every split halves an edge or moves a vertex onto B; this bound only protects against a bug.
+    const std::size_t max_steps = 64 * border.size() + 1024;
+
+    const auto anchor_of = [&](Index v) -> const Anchor& {
+        auto it = out.anchors.find(v);
+        if (it == out.anchors.end()) it = out.anchors.emplace(v, anchor_on(mesh, target, v, eps)).first;
+        return it->second;
+    };
+    const auto insert_on_edge = [&](Index f, Index u, Index v, double s, Index p, Index q, double t) {
+        const Vec3 pos = mesh.positions[p] + t * (mesh.positions[q] - mesh.positions[p]);
+        const std::pair<Index, double> blend[2] = {{u, 1 - s}, {v, s}};
+        const Index w = mesh.add_vertex(pos, scan_a, blend);
+        out.anchors[w] = on_edge_anchor(p, q, t);
+        out.on_edge_vertices[{std::min(p, q), std::max(p, q)}].push_back(w);
+        split_border_face(mesh, f, u, v, w);
+        ++out.vertices_inserted;
+        work.emplace_back(u, w);
+        work.emplace_back(w, v);
+    };
+    const auto split_midpoint = [&](Index f, Index u, Index v) {
+        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) return false;
+        const std::pair<Index, double> blend[2] = {{u, 0.5}, {v, 0.5}};
+        const Index m = mesh.add_vertex(0.5 * (mesh.positions[u] + mesh.positions[v]), scan_a, blend);
+        split_border_face(mesh, f, u, v, m);
+        ++out.midpoint_splits;
+        work.emplace_back(u, m);
+        work.emplace_back(m, v);
+        return true;
+    };
+
+    // The edge passes (almost) through vertex b of B, where the faces of its two ends meet only at b:
+    // A's border is made to pass through b itself, so that b is shared and no sliver is made.
+    const auto snap_to_vertex = [&](Index f, Index u, Index v, Index b) {
+        if (b == u || b == v) return false;
+        const Vec3 xu = mesh.positions[u], xv = mesh.positions[v], xb = mesh.positions[b];
+        const double len2 = squared_norm(xv - xu);
+        if (!(len2 > 0)) return false;
+        const double s = dot(xb - xu, xv - xu) / len2;
+        if (s <= kEdgeEndFraction || s >= 1 - kEdgeEndFraction) return false;
+        if (distance(xu + s * (xv - xu), xb) >= eps) return false;
+        // b must not already be a vertex of the A face being split (that would make a degenerate face).
+        const Triangle& t = mesh.triangles[f];
+        if (t[0] == b || t[1] == b || t[2] == b) return false;
+        Anchor an;
+        an.kind = Anchor::Kind::AtVertex;
+        an.p = b;
+        out.anchors[b] = an;
+        split_border_face(mesh, f, u, v, b);
+        ++out.vertex_snaps;
+        work.emplace_back(u, b);
+        work.emplace_back(b, v);
+        return true;
+    };
+    // A vertex of B shared by a face of each candidate set, nearest to the segment.
+    const auto shared_corner = [&](const Anchor& au, const Anchor& av) {
+        Index best = kInvalidIndex;
+        for (Index f0 : candidate_faces(mesh, target, au))
+            for (Index f1 : candidate_faces(mesh, target, av))
+                for (Index x : mesh.triangles[f0])
+                    if (x == mesh.triangles[f1][0] || x == mesh.triangles[f1][1] || x == mesh.triangles[f1][2])
+                        best = x;
+        return best;
+    };
+
+    for (std::size_t step = 0; !work.empty(); ++step) {
+        MZ_CHECK(step < max_steps, "refine_border does not terminate");
+        const auto [u, v] = work.front();
+        work.pop_front();
+        const Index f = face_with_directed_edge(mesh, scan_a, u, v);
+        if (f == kInvalidIndex || !mesh.is_border_edge(u, v)) continue;
+        const Anchor au = anchor_of(u), av = anchor_of(v);
+        Index common = kInvalidIndex;
+        std::pair<Index, Index> shared{kInvalidIndex, kInvalidIndex};
+        const ProjectionCase c = classify_edge(mesh, target, au, av, &common, &shared);
+        ++out.case_counts[static_cast<std::size_t>(c)];
+        const Vec3 xu = mesh.positions[u], xv = mesh.positions[v];
+        switch (c) {
+            case ProjectionCase::SameFace:
+                out.segments_by_face[common].emplace_back(u, v);
+                break;
+            case ProjectionCase::AdjacentFaces: {
+                // Figure 5b: the new vertex sits on the shared edge e_S, at its point closest to e0.
+                const auto [p, q] = shared;
+                const SegmentClosest sc = closest_between_segments(xu, xv, mesh.positions[p], mesh.positions[q]);
+                if (sc.t >= kEdgeEndFraction && sc.t <= 1 - kEdgeEndFraction && sc.s > kEdgeEndFraction &&
+                    sc.s < 1 - kEdgeEndFraction) {
+                    insert_on_edge(f, u, v, sc.s, p, q, sc.t);
+                } else if (!snap_to_vertex(f, u, v, sc.t < 0.5 ? p : q) && !split_midpoint(f, u, v)) {
+                    ++out.unassigned_edges;
+                }
+                break;
+            }
+            case ProjectionCase::NonAdjacentFaces:
+                // Figure 5c: split at the middle of the border edge and try both halves again; when the
+                // two faces meet at a vertex the edge passes through, split there instead.
+                if (const Index b = shared_corner(au, av); b != kInvalidIndex && snap_to_vertex(f, u, v, b)) break;
+                if (!split_midpoint(f, u, v)) ++out.unassigned_edges;
+                break;
+            case ProjectionCase::OneEndProjects: {
+                // Figure 6a: the end that does not project lies on an ideal face beyond B's border,
+                // adjacent to B through a border edge of B. Cut the edge where it crosses that border.
+                const bool u_in = au.kind != Anchor::Kind::None;
+                const Anchor& inside = u_in ? au : av;
+                double best = eps;
+                SegmentClosest best_sc{};
+                Index bp = kInvalidIndex, bq = kInvalidIndex;
+                for (Index g : candidate_faces(mesh, target, inside)) {
+                    const Triangle& t = mesh.triangles[g];
+                    for (int j = 0; j < 3; ++j) {
+                        const Index p = t[j], q = t[(j + 1) % 3];
+                        if (mesh.edge_face_count(p, q) != 1) continue;
+                        const SegmentClosest sc = closest_between_segments(xu, xv, mesh.positions[p], mesh.positions[q]);
+                        // s measured from the projecting end: the crossing must be away from it.
+                        const double s_from_inside = u_in ? sc.s : 1 - sc.s;
+                        if (sc.t < kEdgeEndFraction || sc.t > 1 - kEdgeEndFraction) continue;
+                        if (s_from_inside <= kEdgeEndFraction) continue;
+                        if (sc.distance < best) {
+                            best = sc.distance;
+                            best_sc = sc;
+                            bp = p;
+                            bq = q;
+                        }
+                    }
+                }
+                const double s_far = u_in ? best_sc.s : 1 - best_sc.s;  // from the projecting end
+                if (bp != kInvalidIndex && s_far < 1 - kEdgeEndFraction) {
+                    insert_on_edge(f, u, v, best_sc.s, bp, bq, best_sc.t);
+                } else if (bp != kInvalidIndex) {
+                    // The far end itself lies on B's border edge (within eps): anchor it there.
+                    const Index far = u_in ? v : u;
+                    out.anchors[far] = on_edge_anchor(bp, bq, best_sc.t);
+                    work.emplace_back(u, v);
+                } else {
+                    split_midpoint(f, u, v);  // a short edge partly over B stays a border edge
+                }
+                break;
+            }
+            case ProjectionCase::NoEndProjects: break;  // Figure 6b: nothing to do
+        }
+    }
+    // A's own vertices that project onto an edge of B split both faces of that edge, like the
+    // vertices refinement put there.
+    for (const auto& [f, segments] : out.segments_by_face)
+        for (const auto& [u, v] : segments)
+            for (Index x : {u, v}) {
+                const Anchor& an = out.anchors.at(x);
+                if (an.kind != Anchor::Kind::OnEdge) continue;
+                std::vector<Index>& list = out.on_edge_vertices[{an.p, an.q}];
+                if (std::find(list.begin(), list.end(), x) == list.end()) list.push_back(x);
+            }
+    return out;
+}
+
+}  // namespace meshzipper::zip

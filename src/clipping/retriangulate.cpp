@@ -1,1 +1,330 @@
-// (being written)
+// Removal and retriangulation (Marras et al. 2010, §2.2.2, Figure 7): each face of B that A's refined
+// border crosses is cut along the border polylines; the part under A is discarded and the rest is
+// triangulated again with a constrained Delaunay triangulation in the face's plane. The new
+// triangles use A's border vertices, so A and B become one conforming mesh along the seam.
+#include "clipping/clipping.h"
+
+#include <meshzipper/errors.h>
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_face_base_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_data_structure_2.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace meshzipper::zip {
+namespace {
+
+struct PointInfo {
+    Index id = kInvalidIndex;
+    std::uint8_t sides = 0;  ///< bit j: the point lies on side j (corner j to corner j+1) of the face
+};
+
+enum Label : int { kUnset = 0, kKeep = 1, kDiscard = 2 };
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<PointInfo, Kernel>;
+using FaceInfoBase = CGAL::Triangulation_face_base_with_info_2<int, Kernel>;
+using FaceBase = CGAL::Constrained_triangulation_face_base_2<Kernel, FaceInfoBase>;
+using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
+// Exact predicates decide every orientation and in-circle test exactly: the topology of the cut
+// cannot be wrong because of rounding.
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
+
+/// The outcome of cutting one face of B.
+struct FacePlan {
+    bool ok = false;
+    CutFailure failure = CutFailure::Count;
+    std::vector<Triangle> kept;
+    std::array<bool, 3> side_discard{};  ///< some discarded piece touches side j
+    std::array<bool, 3> side_keep{};
+};
+
+struct FaceFrame {
+    Vec3 origin, e1, e2;
+    std::array<double, 2> to_2d(Vec3 p) const { return {dot(p - origin, e1), dot(p - origin, e2)}; }
+};
+
+FaceFrame face_frame(const ZipMesh& mesh, Index f) {
+    const Triangle& t = mesh.triangles[f];
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const Vec3 n = normalized(cross(b - a, c - a));
+    const Vec3 e1 = normalized(b - a);
+    return {a, e1, cross(n, e1)};
+}
+
+/// Cuts face f of B along `segments` (directed border edges of A, A on their left when A and B face
+/// the same way) and retriangulates; `whole_label` labels a face that has no segment.
+FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Index, Index>>& segments,
+                   const Refinement& refinement, Label whole_label) {
+    FacePlan plan;
+    Cdt cdt;
+    const auto fail = [&](CutFailure why) {
+        plan.failure = why;
+        if (std::getenv("MZ_DEBUG_CUT")) {
+            for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
+                std::fprintf(stderr, "  cdt face label %d:", fh->info());
+                for (int i = 0; i < 3; ++i)
+                    std::fprintf(stderr, " %u(%.6f,%.6f)%s", fh->vertex(i)->info().id, fh->vertex(i)->point().x(),
+                                 fh->vertex(i)->point().y(), fh->is_constrained(i) ? "c" : "");
+                std::fprintf(stderr, "\n");
+            }
+            std::fprintf(stderr, "cut failure %d at face %u (%u %u %u)\n", int(why), f, mesh.triangles[f][0],
+                         mesh.triangles[f][1], mesh.triangles[f][2]);
+            for (const auto& [u, v] : segments) {
+                const auto& au = refinement.anchors.at(u);
+                const auto& av = refinement.anchors.at(v);
+                std::fprintf(stderr, "  seg %u(%d %u %u %.4f) -> %u(%d %u %u %.4f)  %.5f %.5f -> %.5f %.5f\n", u,
+                             int(au.kind), au.p, au.q, au.t, v, int(av.kind), av.p, av.q, av.t, mesh.positions[u].x,
+                             mesh.positions[u].y, mesh.positions[v].x, mesh.positions[v].y);
+            }
+        }
+        return plan;
+    };
+    const Triangle& tri = mesh.triangles[f];
+    const FaceFrame frame = face_frame(mesh, f);
+    const Vec3 fnormal = mesh.face_normal(f);
+    std::array<std::array<double, 2>, 3> corner2d;
+    for (int j = 0; j < 3; ++j) corner2d[j] = frame.to_2d(mesh.positions[tri[j]]);
+
+    std::unordered_map<Index, Cdt::Vertex_handle> handle;
+    bool clash = false;
+    const auto add_point = [&](Index id, std::array<double, 2> xy, std::uint8_t sides) {
+        if (handle.count(id)) return;
+        const Cdt::Vertex_handle vh = cdt.insert(Cdt::Point(xy[0], xy[1]));
+        if (vh->info().id != kInvalidIndex && vh->info().id != id) clash = true;  // two ids at one point
+        vh->info() = {id, sides};
+        handle[id] = vh;
+    };
+    for (int j = 0; j < 3; ++j)
+        add_point(tri[j], corner2d[j], static_cast<std::uint8_t>((1u << j) | (1u << ((j + 2) % 3))));
+    // The points on each side, in order from corner j: the sides are constrained too, so that a point
+    // that rounding put a hair inside the face cannot open a passage between the two sides of a cut.
+    std::array<std::vector<std::pair<double, Index>>, 3> side_points;
+    for (int j = 0; j < 3; ++j) {
+        const Index a = tri[j], b = tri[(j + 1) % 3];
+        side_points[j] = {{0.0, a}, {1.0, b}};
+        const auto it = refinement.on_edge_vertices.find({std::min(a, b), std::max(a, b)});
+        if (it == refinement.on_edge_vertices.end()) continue;
+        for (Index w : it->second) {
+            const Anchor& an = refinement.anchors.at(w);
+            const double s = (a == an.p) ? an.t : 1 - an.t;  // from corner j
+            const std::array<double, 2> xy{corner2d[j][0] + s * (corner2d[(j + 1) % 3][0] - corner2d[j][0]),
+                                           corner2d[j][1] + s * (corner2d[(j + 1) % 3][1] - corner2d[j][1])};
+            add_point(w, xy, static_cast<std::uint8_t>(1u << j));
+            side_points[j].emplace_back(s, w);
+        }
+    }
+    for (const auto& [u, v] : segments)
+        for (Index x : {u, v}) {
+            if (handle.count(x)) continue;
+            const Anchor& an = refinement.anchors.at(x);
+            if (an.kind != Anchor::Kind::InFace || an.face != f) return fail(CutFailure::AnchorOutsideFace);
+            const Vec3& w = an.barycentric;
+            add_point(x,
+                      {w.x * corner2d[0][0] + w.y * corner2d[1][0] + w.z * corner2d[2][0],
+                       w.x * corner2d[0][1] + w.y * corner2d[1][1] + w.z * corner2d[2][1]},
+                      0);
+        }
+    if (clash) return fail(CutFailure::CoincidentPoints);
+    for (auto& pts : side_points) {
+        std::sort(pts.begin(), pts.end());
+        for (std::size_t k = 0; k + 1 < pts.size(); ++k)
+            if (pts[k].second != pts[k + 1].second) cdt.insert_constraint(handle[pts[k].second], handle[pts[k + 1].second]);
+    }
+
+    // Which side of each segment is covered: the left one when A and B face the same way.
+    std::unordered_map<std::uint64_t, bool> left_is_covered;
+    const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
+    for (const auto& [u, v] : segments) {
+        if (u == v) return fail(CutFailure::CoincidentPoints);
+        // The normal of A near the segment: the A face on it.
+        Vec3 na{};
+        mesh.for_each_face_of_vertex(u, [&](Index g) {
+            const Triangle& t = mesh.triangles[g];
+            for (int j = 0; j < 3; ++j)
+                if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
+        });
+        left_is_covered[key(u, v)] = dot(na, fnormal) >= 0;
+        cdt.insert_constraint(handle[u], handle[v]);
+    }
+    // A constraint crossing another makes a point of its own: the border folds over itself here.
+    if (cdt.number_of_vertices() != handle.size()) return fail(CutFailure::CrossingSegments);
+
+    std::deque<Cdt::Face_handle> queue;
+    for (Cdt::Face_handle fh : cdt.finite_face_handles()) fh->info() = kUnset;
+    for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
+        for (int i = 0; i < 3; ++i) {
+            if (!fh->is_constrained(i)) continue;
+            const PointInfo& pa = fh->vertex(Cdt::ccw(i))->info();
+            const PointInfo& pb = fh->vertex(Cdt::cw(i))->info();
+            if (pa.sides & pb.sides) continue;  // a piece of a side of the face, not of A's border
+            // fh lies on the left of the directed edge vertex(ccw(i)) -> vertex(cw(i)).
+            const Index a = pa.id, b = pb.id;
+            Label label;
+            if (auto it = left_is_covered.find(key(a, b)); it != left_is_covered.end())
+                label = it->second ? kDiscard : kKeep;
+            else if (auto jt = left_is_covered.find(key(b, a)); jt != left_is_covered.end())
+                label = jt->second ? kKeep : kDiscard;
+            else
+                return fail(CutFailure::SplitSegment);
+            if (fh->info() != kUnset && fh->info() != label) return fail(CutFailure::NotSeparated);
+            if (fh->info() == kUnset) {
+                fh->info() = label;
+                queue.push_back(fh);
+            }
+        }
+    }
+    while (!queue.empty()) {
+        const Cdt::Face_handle fh = queue.front();
+        queue.pop_front();
+        for (int i = 0; i < 3; ++i) {
+            if (fh->is_constrained(i)) continue;
+            const Cdt::Face_handle nb = fh->neighbor(i);
+            if (cdt.is_infinite(nb)) continue;
+            if (nb->info() == kUnset) {
+                nb->info() = fh->info();
+                queue.push_back(nb);
+            } else if (nb->info() != fh->info()) {
+                return fail(CutFailure::NotSeparated);  // a dangling polyline: both labels reach one region
+            }
+        }
+    }
+    for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
+        if (fh->info() == kUnset) fh->info() = whole_label;
+        const PointInfo &a = fh->vertex(0)->info(), &b = fh->vertex(1)->info(), &c = fh->vertex(2)->info();
+        for (int i = 0; i < 3; ++i) {
+            if (!cdt.is_infinite(fh->neighbor(i))) continue;
+            const std::uint8_t common = fh->vertex(Cdt::ccw(i))->info().sides & fh->vertex(Cdt::cw(i))->info().sides;
+            for (int j = 0; j < 3; ++j)
+                if (common & (1u << j)) (fh->info() == kDiscard ? plan.side_discard : plan.side_keep)[j] = true;
+        }
+        // A triangle whose corners all lie on one side of F is a sliver along that side (the points
+        // on a side are only collinear up to rounding): it has no area in 3-D either.
+        if ((a.sides & b.sides & c.sides) != 0) continue;
+        if (fh->info() == kKeep) plan.kept.push_back({a.id, b.id, c.id});
+    }
+    plan.ok = true;
+    return plan;
+}
+
+/// True when face g of B lies under A: its centroid projects on A (not on A's border) and its
+/// corners are within eps of A. This bounds the flood that discards B's faces under A.
+bool covered_by(const ZipMesh& mesh, Index g, const spatial::FaceIndex& a_index, double eps) {
+    const Triangle& t = mesh.triangles[g];
+    const Vec3 centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    if (!spatial::project(mesh, a_index, centroid, eps).projects()) return false;
+    for (Index v : t)
+        if (!a_index.closest(mesh.positions[v], eps).found()) return false;
+    return true;
+}
+
+}  // namespace
+
+std::string_view cut_failure_name(CutFailure f) {
+    switch (f) {
+        case CutFailure::AnchorOutsideFace: return "anchor-outside-face";
+        case CutFailure::CoincidentPoints: return "coincident-points";
+        case CutFailure::CrossingSegments: return "crossing-segments";
+        case CutFailure::SplitSegment: return "split-segment";
+        case CutFailure::NotSeparated: return "not-separated";
+        case CutFailure::NonManifoldEdge: return "non-manifold-edge";
+        case CutFailure::Count: break;
+    }
+    return "?";
+}
+
+RetriangulationResult retriangulate(ZipMesh& mesh, Index scan_a, const ClipTarget& target, const Refinement& refinement,
+                                    const spatial::FaceIndex& a_index, double eps) {
+    (void)scan_a;
+    RetriangulationResult result;
+    // The faces to cut: those with segments, and those with a vertex on one of their edges (they must
+    // be split too, or the mesh would have a T-junction there).
+    std::set<Index> affected;
+    for (const auto& [f, segs] : refinement.segments_by_face)
+        if (target.contains_face(mesh, f)) affected.insert(f);
+    for (const auto& [edge, verts] : refinement.on_edge_vertices)
+        for (Index f : mesh.edge_faces(edge.first, edge.second))
+            if (target.contains_face(mesh, f)) affected.insert(f);
+
+    static const std::vector<std::pair<Index, Index>> kNoSegments;
+    std::unordered_map<Index, FacePlan> plans;
+    for (Index f : affected) {
+        const auto it = refinement.segments_by_face.find(f);
+        const bool has_segments = it != refinement.segments_by_face.end();
+        // A face with only points on its edges is kept whole or dropped whole.
+        const Label whole = (!has_segments && covered_by(mesh, f, a_index, eps)) ? kDiscard : kKeep;
+        plans[f] = plan_face(mesh, f, has_segments ? it->second : kNoSegments, refinement, whole);
+    }
+
+    // Flood the discarded label from the cut faces into the untouched faces of B under A.
+    std::unordered_set<Index> discarded;
+    std::deque<Index> flood;
+    const auto push_neighbours = [&](Index f, const std::array<bool, 3>* sides) {
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            if (sides && !(*sides)[j]) continue;
+            const Index g = mesh.opposite_face(f, t[j], t[(j + 1) % 3]);
+            if (g == kInvalidIndex || !target.contains_face(mesh, g) || affected.count(g) || discarded.count(g))
+                continue;
+            flood.push_back(g);
+        }
+    };
+    for (const auto& [f, plan] : plans) {
+        if (!plan.ok) continue;
+        std::array<bool, 3> only_discard{};
+        for (int j = 0; j < 3; ++j) only_discard[j] = plan.side_discard[j] && !plan.side_keep[j];
+        push_neighbours(f, &only_discard);
+    }
+    while (!flood.empty()) {
+        const Index g = flood.front();
+        flood.pop_front();
+        if (discarded.count(g) || !covered_by(mesh, g, a_index, eps)) continue;
+        discarded.insert(g);
+        push_neighbours(g, nullptr);
+    }
+
+    std::vector<Index> created;
+    for (const auto& [f, plan] : plans) {
+        const Index scan = mesh.face_scan[f];
+        mesh.remove_face(f);
+        if (!plan.ok) {
+            ++result.faces_failed;
+            ++result.failures[static_cast<std::size_t>(plan.failure)];
+            continue;
+        }
+        ++result.faces_clipped;
+        for (const Triangle& t : plan.kept) created.push_back(mesh.add_face(t, scan, true));
+    }
+    for (Index g : discarded) mesh.remove_face(g);
+    result.faces_discarded = discarded.size();
+
+    // Safety net: an edge that now has more than two faces means a cut went wrong locally; drop the
+    // new triangles on it (a small hole is better than a non-manifold seam).
+    std::size_t dropped = 0;
+    for (Index f : created) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 2) {
+                mesh.remove_face(f);
+                ++dropped;
+                ++result.failures[static_cast<std::size_t>(CutFailure::NonManifoldEdge)];
+                break;
+            }
+    }
+    result.triangles_created = created.size() - dropped;
+    result.faces_failed += dropped;
+    return result;
+}
+
+}  // namespace meshzipper::zip

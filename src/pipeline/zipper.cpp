@@ -1,1 +1,252 @@
-// (being written)
+// The orchestrator: validate -> preprocess -> index -> erode -> clip (refine + retriangulate)
+// -> clean -> compact, with per-stage timing. Each stage lives in its own folder; this file only
+// decides the order and what each stage is given.
+#include <meshzipper/errors.h>
+#include <meshzipper/validation.h>
+#include <meshzipper/zipper.h>
+
+#include "cleaning/clean_seam.h"
+#include "clipping/clipping.h"
+#include "core/zip_mesh.h"
+#include "erosion/erosion.h"
+#include "pipeline/preprocess.h"
+#include "spatial/face_index.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace meshzipper {
+namespace {
+
+class StageClock {
+public:
+    explicit StageClock(ZipperReport& report, const ZipperParams& params) : report_(report), params_(params) {}
+    void start(std::string stage) {
+        stage_ = std::move(stage);
+        if (params_.progress) params_.progress(stage_, 0.0);
+        begin_ = std::chrono::steady_clock::now();
+    }
+    void stop() {
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin_).count();
+        report_.times.push_back({stage_, s});
+        if (params_.progress) params_.progress(stage_, 1.0);
+    }
+
+private:
+    ZipperReport& report_;
+    const ZipperParams& params_;
+    std::string stage_;
+    std::chrono::steady_clock::time_point begin_;
+};
+
+void validate_scans(const std::vector<Scan>& scans) {
+    if (scans.empty()) throw InvalidInput("zipper: no scans given");
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+        const Scan& s = scans[i];
+        if (!s.transform_applied && !s.to_world.is_identity())
+            throw InvalidInput("zipper: scan " + std::to_string(i) + " (" + s.name +
+                               ") has a pose that was not applied; call apply_transform() or load_project()");
+        validate_layout(s.mesh);
+        for (std::size_t v = 0; v < s.mesh.positions.size(); ++v)
+            if (!is_finite(s.mesh.positions[v]))
+                throw InvalidInput("zipper: scan " + s.name + ": vertex " + std::to_string(v) +
+                                   " has a non-finite coordinate");
+    }
+}
+
+/// A key that depends on the content of a scan only, so that the zipping order (and with an
+/// order-free criterion, the output) does not depend on the order of the inputs.
+struct ContentKey {
+    std::size_t faces;
+    double cx, cy, cz;
+    auto operator<=>(const ContentKey&) const = default;
+};
+
+ContentKey content_key(const zip::ZipMesh& mesh, Index s) {
+    std::size_t faces = 0;
+    Vec3 sum{};
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && mesh.face_scan[f] == s) {
+            ++faces;
+            const Triangle& t = mesh.triangles[f];
+            sum += (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+        }
+    if (faces) sum = sum / static_cast<double>(faces);
+    return {faces, sum.x, sum.y, sum.z};
+}
+
+double box_overlap_volume(const Box3& a, const Box3& b, double margin) {
+    double v = 1;
+    for (int i = 0; i < 3; ++i) {
+        const double lo = std::max(a.min[i], b.min[i]) - margin, hi = std::min(a.max[i], b.max[i]) + margin;
+        if (hi <= lo) return 0;
+        v *= hi - lo;
+    }
+    return v;
+}
+
+/// The order in which scans are zipped into the growing mesh: the largest scan first, then always
+/// the remaining scan whose box overlaps the merged ones most (content ties broken by ContentKey).
+std::vector<Index> zipping_order(const zip::ZipMesh& mesh, double eps) {
+    const std::size_t n = mesh.scans.size();
+    std::vector<ContentKey> keys(n);
+    for (Index s = 0; s < n; ++s) keys[s] = content_key(mesh, s);
+    std::vector<Index> order;
+    std::vector<bool> used(n, false);
+    Index first = 0;
+    for (Index s = 1; s < n; ++s)
+        if (keys[s] > keys[first]) first = s;
+    order.push_back(first);
+    used[first] = true;
+    while (order.size() < n) {
+        Index best = kInvalidIndex;
+        double best_overlap = -1;
+        for (Index s = 0; s < n; ++s) {
+            if (used[s]) continue;
+            double overlap = 0;
+            for (Index g : order) overlap += box_overlap_volume(mesh.scans[s].bbox, mesh.scans[g].bbox, eps);
+            if (overlap > best_overlap || (overlap == best_overlap && keys[s] > keys[best])) {
+                best = s;
+                best_overlap = overlap;
+            }
+        }
+        order.push_back(best);
+        used[best] = true;
+    }
+    return order;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+}
+
+}  // namespace
+
+ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
+    ZipperResult result;
+    ZipperReport& report = result.report;
+    StageClock clock(report, params);
+    validate_scans(scans);
+
+    for (const Scan& s : scans) {
+        ScanSummary summary;
+        summary.name = s.name;
+        summary.input_faces = s.mesh.triangles.size();
+        summary.input_area = surface_area(s.mesh);
+        report.scans.push_back(summary);
+    }
+
+    clock.start("preprocess");
+    report.preprocess = zip::preprocess_scans(scans, params.preprocess);
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+        report.scans[i].faces_after_preprocess = scans[i].mesh.triangles.size();
+        if (scans[i].mesh.triangles.empty())
+            report.warnings.push_back("scan " + scans[i].name + " has no faces (after preprocessing); it is left out");
+    }
+    zip::ZipMesh mesh = zip::build_zip_mesh(scans);
+    scans.clear();  // the working mesh holds everything from here on
+    clock.stop();
+
+    // ε: a multiple of the sample spacing by default, so that it follows the scanner's resolution.
+    Box3 all;
+    std::vector<double> spacings;
+    for (const zip::ScanInfo& info : mesh.scans) {
+        if (!info.bbox.empty()) {
+            all.add(info.bbox.min);
+            all.add(info.bbox.max);
+        }
+        if (info.spacing > 0) spacings.push_back(info.spacing);
+    }
+    report.spacing = median(spacings);
+    for (std::size_t i = 0; i < mesh.scans.size(); ++i) report.scans[i].spacing = mesh.scans[i].spacing;
+    const double diagonal = all.diagonal();
+    const double eps = params.epsilon.resolve(diagonal, report.spacing);
+    report.epsilon = eps;
+    if (!(eps > 0) || !std::isfinite(eps))
+        throw InvalidInput("zipper: epsilon must be positive (got " + std::to_string(eps) + ")");
+    if (report.spacing > 0 && eps < 0.5 * report.spacing)
+        report.warnings.push_back("epsilon " + std::to_string(eps) + " is below half the sample spacing (" +
+                                  std::to_string(report.spacing) +
+                                  "): noise and alignment error will stop most faces from projecting");
+    if (diagonal > 0 && eps > 0.2 * diagonal)
+        report.warnings.push_back("epsilon " + std::to_string(eps) + " is over 20% of the bounding-box diagonal (" +
+                                  std::to_string(diagonal) + "): distinct parts of the object may be merged");
+
+    clock.start("index");
+    const std::size_t n = mesh.scans.size();
+    std::vector<spatial::FaceIndex> indices;
+    indices.reserve(n);
+    {
+        std::vector<std::vector<Index>> faces_of(n);
+        for (Index f = 0; f < mesh.face_count(); ++f) faces_of[mesh.face_scan[f]].push_back(f);
+        for (std::size_t s = 0; s < n; ++s) indices.emplace_back(mesh, std::move(faces_of[s]));
+    }
+    std::vector<std::vector<Index>> overlaps(n);
+    for (Index a = 0; a < n; ++a)
+        for (Index b = a + 1; b < n; ++b)
+            if (mesh.scans[a].bbox.overlaps(mesh.scans[b].bbox, eps)) {
+                overlaps[a].push_back(b);
+                overlaps[b].push_back(a);
+                report.overlapping_pairs.emplace_back(a, b);
+            }
+    clock.stop();
+
+    clock.start("erosion");
+    report.erosion = zip::erode_borders(mesh, indices, overlaps, eps, params.erosion);
+    mesh.compact_adjacency();
+    clock.stop();
+    indices.clear();
+
+    clock.start("clipping");
+    const std::vector<Index> order = zipping_order(mesh, eps);
+    std::vector<std::uint8_t> group(n, 0);
+    group[order.front()] = 1;
+    for (std::size_t k = 1; k < order.size(); ++k) {
+        const Index s = order[k];
+        bool touches = false;
+        for (Index g : overlaps[s]) touches |= group[g] != 0;
+        if (touches && params.clip.enabled) {
+            std::string into;
+            for (std::size_t j = 0; j < k; ++j) into += (j ? "+" : "") + mesh.scans[order[j]].name;
+            report.clip.order.push_back(mesh.scans[s].name + " -> " + into);
+            zip::clip_scan_into(mesh, s, group, eps, params.clip, report.clip);
+        }
+        group[s] = 1;
+    }
+    clock.stop();
+
+    clock.start("cleaning");
+    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before, report.cleaning.fraction_above_10deg_before);
+    if (params.cleaning.enabled) {
+        const auto before_hist = report.cleaning.min_angle_histogram_before;
+        const double before_frac = report.cleaning.fraction_above_10deg_before;
+        report.cleaning = zip::clean_seam(mesh, params.cleaning, report.spacing);
+        report.cleaning.min_angle_histogram_before = before_hist;
+        report.cleaning.fraction_above_10deg_before = before_frac;
+    }
+    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after, report.cleaning.fraction_above_10deg_after);
+    clock.stop();
+
+    clock.start("output");
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        ScanSummary& s = report.scans[mesh.face_scan[f]];
+        s.area_kept += mesh.face_area(f);
+        if (!mesh.face_seam[f]) ++s.faces_kept;
+    }
+    for (Index a = 0; a < n; ++a) report.scans[a].overlaps_any = !overlaps[a].empty();
+    for (Index a = 0; a < n; ++a)
+        if (overlaps[a].empty() && n > 1)
+            report.warnings.push_back("scan " + mesh.scans[a].name + " overlaps no other scan; passed through unchanged");
+    result.mesh = zip::to_triangle_mesh(mesh);
+    report.output_check = check_mesh(result.mesh);
+    clock.stop();
+    return result;
+}
+
+}  // namespace meshzipper
