@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 
 namespace meshzipper::zip {
@@ -107,6 +109,20 @@ Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double 
         const double s = w.barycentric[(j + 1) % 3];  // from corner j towards corner j+1
         if (s >= kEdgeEndFraction && s <= 1 - kEdgeEndFraction) return on_edge_anchor(t[j], t[(j + 1) % 3], s);
     }
+    if (spatial::is_vertex(w.feature)) {
+        // Right above a vertex of B (to rounding, in B's tangent plane): the border will pass through
+        // that vertex, since no face of B holds the point better than the others.
+        const Index b = t[spatial::vertex_index(w.feature)];
+        const Vec3 d = mesh.positions[v] - mesh.positions[b];
+        const Vec3 n = mesh.face_normal(pr.closest.face);
+        const double tangential2 = squared_norm(d) - dot(d, n) * dot(d, n);
+        const double spacing = mesh.scans[mesh.face_scan[pr.closest.face]].spacing;
+        if (tangential2 <= (kEdgeEndFraction * spacing) * (kEdgeEndFraction * spacing)) {
+            an.kind = Anchor::Kind::AtVertex;
+            an.p = b;
+            return an;
+        }
+    }
     an.kind = Anchor::Kind::InFace;
     an.face = pr.closest.face;
     an.barycentric = pull_inside(w.barycentric);
@@ -162,7 +178,13 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
         work.emplace_back(w, v);
     };
     const auto split_midpoint = [&](Index f, Index u, Index v) {
-        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) return false;
+        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) {
+            if (std::getenv("MZ_DEBUG_CUT"))
+                std::fprintf(stderr, "unassigned %u (%.6f %.6f) -> %u (%.6f %.6f) kinds %d %d\n", u, mesh.positions[u].x,
+                             mesh.positions[u].y, v, mesh.positions[v].x, mesh.positions[v].y, int(anchor_of(u).kind),
+                             int(anchor_of(v).kind));
+            return false;
+        }
         const std::pair<Index, double> blend[2] = {{u, 0.5}, {v, 0.5}};
         const Index m = mesh.add_vertex(0.5 * (mesh.positions[u] + mesh.positions[v]), scan_a, blend);
         split_border_face(mesh, f, u, v, m);
@@ -206,12 +228,58 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
         return best;
     };
 
+    // A's border vertex x lies right above B's vertex b: x is merged into b (A's faces use b), so that
+    // the two scans share that point. x is an input sample within a rounding distance of b.
+    const auto merge_into = [&](Index x, Index b) {
+        bool already = false;
+        mesh.for_each_face_of_vertex(x, [&](Index g) {
+            const Triangle& t = mesh.triangles[g];
+            already |= t[0] == b || t[1] == b || t[2] == b;
+        });
+        if (already) return false;
+        std::vector<Index> faces;
+        mesh.for_each_face_of_vertex(x, [&](Index g) { faces.push_back(g); });
+        for (Index g : faces) {
+            Triangle t = mesh.triangles[g];
+            for (Index& c : t)
+                if (c == x) c = b;
+            const Index scan = mesh.face_scan[g];
+            mesh.remove_face(g);
+            mesh.add_face(t, scan, true);
+        }
+        Anchor an;
+        an.kind = Anchor::Kind::AtVertex;
+        an.p = b;
+        out.anchors[b] = an;
+        ++out.samples_merged;
+        mesh.for_each_face_of_vertex(b, [&](Index g) {
+            if (mesh.face_scan[g] != scan_a) return;
+            const Triangle& t = mesh.triangles[g];
+            for (int j = 0; j < 3; ++j)
+                if ((t[j] == b || t[(j + 1) % 3] == b) && mesh.is_border_edge(t[j], t[(j + 1) % 3]))
+                    work.emplace_back(t[j], t[(j + 1) % 3]);
+        });
+        return true;
+    };
+
     for (std::size_t step = 0; !work.empty(); ++step) {
         MZ_CHECK(step < max_steps, "refine_border does not terminate");
         const auto [u, v] = work.front();
         work.pop_front();
         const Index f = face_with_directed_edge(mesh, scan_a, u, v);
         if (f == kInvalidIndex || !mesh.is_border_edge(u, v)) continue;
+        {
+            const Anchor& au0 = anchor_of(u);
+            if (au0.kind == Anchor::Kind::AtVertex && au0.p != u) {
+                if (merge_into(u, au0.p)) continue;
+                out.anchors[u] = Anchor{};  // cannot merge: u is treated as not projecting
+            }
+            const Anchor& av0 = anchor_of(v);
+            if (av0.kind == Anchor::Kind::AtVertex && av0.p != v) {
+                if (merge_into(v, av0.p)) continue;
+                out.anchors[v] = Anchor{};
+            }
+        }
         const Anchor au = anchor_of(u), av = anchor_of(v);
         Index common = kInvalidIndex;
         std::pair<Index, Index> shared{kInvalidIndex, kInvalidIndex};
