@@ -1,1 +1,115 @@
-// (being written)
+// Border erosion (Marras et al. 2010, §2.1, Figure 4): one queue over the border faces of all scans,
+// lowest quality first. The face at the front is tested once; if it is redundant it is removed and
+// the faces around it, now on the border, join the queue. The queue runs until it is empty.
+//
+// Within one pass of the queue a face is tested at most once: the other scans only lose faces, so a
+// sample that did not project mostly cannot project later. "Mostly": on a curved surface, removing the
+// face of B that held a sample's closest point (on B's border) can hand the sample to another part of
+// B, inside it and still within ε (on bun000+bun045 this happens to about one face per scan). So when
+// the queue runs dry, the faces then on the border are queued once more, and the passes repeat until
+// one removes nothing: at the end no border face is redundant, which clipping relies on (§2.2: "every
+// face on the border of a patch is only partially overlapping the other patch").
+//
+// The redundancy test reads the mesh and the indices only, so a batch of equal-priority tests could
+// run in parallel; the queue itself stays sequential, because each removal changes what the next test
+// sees.
+#include "erosion/erosion.h"
+
+#include <algorithm>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <tuple>
+
+namespace meshzipper::zip {
+
+namespace {
+
+// Ties in quality go to the lower scan id, then the lower face id, so the result is deterministic.
+using Entry = std::tuple<double, Index, Index>;  // quality, scan, face
+using MinQueue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+
+bool is_border_face(const ZipMesh& mesh, Index f) {
+    const Triangle& t = mesh.triangles[f];
+    return mesh.is_border_vertex(t[0]) || mesh.is_border_vertex(t[1]) || mesh.is_border_vertex(t[2]);
+}
+
+// The sample gap for the faces of scan s: a fraction of ε and of the finest spacing among the scans
+// it is tested against, so that a hole in the other scan larger than its own faces is seen (Figure 1).
+double max_gap_for(const ZipMesh& mesh, const std::vector<Index>& others, double eps, const ErosionParams& params) {
+    double finest = eps;
+    for (Index o : others)
+        if (mesh.scans[o].spacing > 0) finest = std::min(finest, mesh.scans[o].spacing);
+    return params.sample_spacing_factor * finest;
+}
+
+struct Eroder {
+    ZipMesh& mesh;
+    const std::vector<spatial::FaceIndex>& indices;
+    const std::vector<std::vector<Index>>& overlaps;
+    double eps;
+    std::vector<double> quality;
+    std::vector<double> max_gap;       ///< per scan
+    std::vector<std::uint8_t> queued;  ///< per face: pushed once, so tested at most once
+    MinQueue queue;
+    ErosionReport report;
+
+    bool erodible(Index scan) const { return scan < overlaps.size() && !overlaps[scan].empty(); }
+
+    void push(Index f) {
+        if (queued[f]) return;
+        queued[f] = 1;
+        queue.emplace(quality[f], mesh.face_scan[f], f);
+    }
+
+    void push_border_faces() {
+        for (Index s = 0; s < mesh.scans.size(); ++s)
+            if (erodible(s))
+                for (Index f : mesh.border_faces(s)) push(f);
+    }
+
+    void run() {
+        push_border_faces();
+        drain();
+        for (;;) {  // the confirming passes (see the top of the file)
+            const std::size_t removed = report.faces_removed;
+            std::fill(queued.begin(), queued.end(), std::uint8_t{0});
+            push_border_faces();
+            drain();
+            if (report.faces_removed == removed) break;
+        }
+    }
+
+    void drain() {
+        while (!queue.empty()) {
+            const Index f = std::get<2>(queue.top());
+            queue.pop();
+            if (!mesh.alive(f)) continue;
+            const Index s = mesh.face_scan[f];
+            ++report.faces_tested;
+            if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested)) continue;
+            mesh.remove_face(f);
+            ++report.faces_removed;
+            // Removing f can only put faces that share a vertex with it on the border.
+            for (Index v : mesh.triangles[f])
+                mesh.for_each_face_of_vertex(v, [&](Index g) {
+                    if (!queued[g] && erodible(mesh.face_scan[g]) && is_border_face(mesh, g)) push(g);
+                });
+        }
+    }
+};
+
+}  // namespace
+
+ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+                            const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params) {
+    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, {}};
+    e.max_gap.resize(mesh.scans.size(), 0);
+    for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
+        e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
+    e.queued.assign(mesh.face_count(), 0);
+    e.run();
+    return e.report;
+}
+
+}  // namespace meshzipper::zip

@@ -1,1 +1,204 @@
-// (being written)
+// The quality of a face under each criterion of erosion (Marras et al. 2010, §2.1: "a quality value
+// that we may use, for example, to preserve faces with lower estimated acquisition error, or with a
+// better aspect ratio"). Erosion tests the lowest quality first, so of two redundant layers the one
+// with the lower quality is the one eaten away. One small function per criterion; each returns one
+// value per face of the mesh (dead faces get a value too, never used).
+#include "erosion/erosion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
+
+namespace meshzipper::zip {
+
+namespace {
+
+using Qualities = std::vector<double>;
+
+Qualities by_order(const ZipMesh& mesh, double sign) {
+    Qualities q(mesh.face_count());
+    for (Index f = 0; f < q.size(); ++f) q[f] = sign * static_cast<double>(mesh.scans[mesh.face_scan[f]].input_order);
+    return q;
+}
+
+// Earlier scans win: the first input keeps its faces, the later ones are eroded back to it.
+Qualities order_quality(const ZipMesh& mesh) { return by_order(mesh, -1.0); }
+Qualities reverse_order_quality(const ZipMesh& mesh) { return by_order(mesh, +1.0); }
+
+// The length at which border distance saturates for scan s: deep inside a scan every face is as good
+// as any other, and saturating keeps the frontier of a wide overlap where the criteria that multiply
+// by it (Default) put it.
+double saturation_length(const ZipMesh& mesh, Index scan, const ErosionParams& params) {
+    return params.border_distance_saturation * mesh.scans[scan].spacing;
+}
+
+// Per-vertex shortest-path distance along the edges of each scan's alive faces from that scan's border
+// as it is now (the start of erosion), capped at the saturation length. Dijkstra from all border
+// vertices at once; scans share no vertices before clipping, so one run serves all of them.
+std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionParams& params) {
+    const double inf = std::numeric_limits<double>::infinity();
+    const std::size_t nv = mesh.vertex_count();
+    std::vector<double> dist(nv, inf);
+    using Item = std::pair<double, Index>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (mesh.is_border_edge(t[j], t[(j + 1) % 3]))
+                for (Index v : {t[j], t[(j + 1) % 3]})
+                    if (dist[v] != 0) {
+                        dist[v] = 0;
+                        queue.emplace(0.0, v);
+                    }
+    }
+    while (!queue.empty()) {
+        const auto [d, v] = queue.top();
+        queue.pop();
+        if (d > dist[v]) continue;
+        mesh.for_each_face_of_vertex(v, [&](Index f) {
+            const double cap = saturation_length(mesh, mesh.face_scan[f], params);
+            for (Index w : mesh.triangles[f]) {
+                if (w == v) continue;
+                const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
+                // Past the cap every vertex is saturated: no need to explore further.
+                if (dw < dist[w] && d < cap) {
+                    dist[w] = dw;
+                    queue.emplace(dw, w);
+                }
+            }
+        });
+    }
+    for (Index v = 0; v < nv; ++v) {
+        const double cap = params.border_distance_saturation * mesh.scans[mesh.vertex_scan[v]].spacing;
+        dist[v] = std::min(dist[v], cap);  // unreachable vertices (no border at all) are saturated too
+    }
+    return dist;
+}
+
+// Distance from the scan's own border: the frontier between two scans runs mid-way through their
+// overlap (Figure 3(d) of the paper), as both are eroded at the same pace.
+Qualities border_distance_quality(const ZipMesh& mesh, const ErosionParams& params) {
+    const std::vector<double> vd = vertex_border_distance(mesh, params);
+    Qualities q(mesh.face_count());
+    for (Index f = 0; f < q.size(); ++f) {
+        const Triangle& t = mesh.triangles[f];
+        q[f] = (vd[t[0]] + vd[t[1]] + vd[t[2]]) / 3.0;
+    }
+    return q;
+}
+
+// The direction each scan looked from: its view direction, or, when the file did not say, the mean
+// face normal of the scan (a range scan's faces mostly face its scanner). Returned as the unit vector
+// from the surface towards the scanner, the normal of a face seen head-on.
+std::vector<Vec3> towards_scanner(const ZipMesh& mesh) {
+    std::vector<Vec3> dir(mesh.scans.size());
+    std::vector<Vec3> area_normal(mesh.scans.size());
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        area_normal[mesh.face_scan[f]] += cross(mesh.positions[t[1]] - mesh.positions[t[0]],
+                                                mesh.positions[t[2]] - mesh.positions[t[0]]);
+    }
+    for (std::size_t s = 0; s < dir.size(); ++s) {
+        const auto& vd = mesh.scans[s].view_direction;
+        dir[s] = vd ? normalized(-*vd) : normalized(area_normal[s]);
+    }
+    return dir;
+}
+
+// Cosine of the angle between the face normal and the direction to its scanner: a face seen head-on
+// was sampled densely and precisely (1); one seen at grazing angle is the least reliable (0 or less).
+Qualities view_angle_quality(const ZipMesh& mesh) {
+    const std::vector<Vec3> dir = towards_scanner(mesh);
+    Qualities q(mesh.face_count());
+    for (Index f = 0; f < q.size(); ++f) q[f] = dot(mesh.face_normal(f), dir[mesh.face_scan[f]]);
+    return q;
+}
+
+// 2 r / R (inradius over circumradius): 1 for an equilateral triangle, 0 for a degenerate one.
+// With sides a, b, c, area A and semi-perimeter s: r = A / s and R = a b c / (4 A).
+double aspect_ratio(Vec3 p0, Vec3 p1, Vec3 p2) {
+    const double a = distance(p1, p2), b = distance(p2, p0), c = distance(p0, p1);
+    const double area = 0.5 * norm(cross(p1 - p0, p2 - p0));
+    const double s = 0.5 * (a + b + c);
+    const double abc = a * b * c;
+    if (!(area > 0) || !(abc > 0)) return 0.0;
+    return 8.0 * area * area / (s * abc);
+}
+
+Qualities aspect_ratio_quality(const ZipMesh& mesh) {
+    Qualities q(mesh.face_count());
+    for (Index f = 0; f < q.size(); ++f) {
+        const Triangle& t = mesh.triangles[f];
+        q[f] = aspect_ratio(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
+    }
+    return q;
+}
+
+// The finer scan wins: minus the sample spacing, so a coarse scan is eroded under a fine one (the
+// multi-device case of §2.1).
+Qualities resolution_quality(const ZipMesh& mesh) {
+    Qualities q(mesh.face_count());
+    for (Index f = 0; f < q.size(); ++f) q[f] = -mesh.scans[mesh.face_scan[f]].spacing;
+    return q;
+}
+
+// Turk & Levoy's confidence: the view angle, ramped down to 0 towards the scan's border (where range
+// data is least reliable) over the saturation length.
+Qualities default_quality(const ZipMesh& mesh, const ErosionParams& params) {
+    Qualities q = view_angle_quality(mesh);
+    const Qualities bd = border_distance_quality(mesh, params);
+    for (Index f = 0; f < q.size(); ++f) {
+        const double cap = saturation_length(mesh, mesh.face_scan[f], params);
+        const double ramp = cap > 0 ? std::min(1.0, bd[f] / cap) : 1.0;
+        q[f] *= ramp;
+    }
+    return q;
+}
+
+const PropertyArray* confidence_of(const ZipMesh& mesh) {
+    if (const PropertyArray* p = find_property(mesh.vertex_properties, "confidence")) return p;
+    return find_property(mesh.vertex_properties, "quality");
+}
+
+// The scanner's own per-vertex confidence, averaged over the face. Without a "confidence" or
+// "quality" property this is Default's value: the caller checks for the property and warns, since it
+// is the one that can tell the user.
+Qualities confidence_quality(const ZipMesh& mesh, const ErosionParams& params) {
+    const PropertyArray* conf = confidence_of(mesh);
+    if (!conf) return default_quality(mesh, params);
+    Qualities q(mesh.face_count());
+    for (Index f = 0; f < q.size(); ++f) {
+        const Triangle& t = mesh.triangles[f];
+        q[f] = (conf->values[t[0]] + conf->values[t[1]] + conf->values[t[2]]) / 3.0;
+    }
+    return q;
+}
+
+}  // namespace
+
+std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
+                                 double /*eps: no criterion uses it yet; kept so one can (e.g. a ramp in ε)*/) {
+    Qualities q;
+    switch (criterion) {
+        case QualityCriterion::Order: q = order_quality(mesh); break;
+        case QualityCriterion::ReverseOrder: q = reverse_order_quality(mesh); break;
+        case QualityCriterion::BorderDistance: q = border_distance_quality(mesh, params); break;
+        case QualityCriterion::Confidence: q = confidence_quality(mesh, params); break;
+        case QualityCriterion::ViewAngle: q = view_angle_quality(mesh); break;
+        case QualityCriterion::AspectRatio: q = aspect_ratio_quality(mesh); break;
+        case QualityCriterion::Resolution: q = resolution_quality(mesh); break;
+        case QualityCriterion::Default: q = default_quality(mesh, params); break;
+    }
+    // A NaN (from a NaN coordinate that slipped through) would break the queue's ordering; such a
+    // face is the least trustworthy of all.
+    for (double& v : q)
+        if (std::isnan(v)) v = -std::numeric_limits<double>::infinity();
+    return q;
+}
+
+}  // namespace meshzipper::zip
