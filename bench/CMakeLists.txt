@@ -1,1 +1,8 @@
 # Benchmarks print their figures beside a baseline in one run; see bench/README.md.
+
+# Closest-point queries: FaceIndex (Embree 3) against CGAL's AABB tree (bench/face_index_bench.cpp).
+add_executable(meshzipper_bench_face_index face_index_bench.cpp)
+target_link_libraries(meshzipper_bench_face_index PRIVATE meshzipper::meshzipper benchmark::benchmark CGAL::CGAL embree)
+target_include_directories(meshzipper_bench_face_index PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(meshzipper_bench_face_index PRIVATE MESHZIPPER_BENCH_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+meshzipper_warnings(meshzipper_bench_face_index)
