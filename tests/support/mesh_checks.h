@@ -108,7 +108,7 @@ struct DoubleLayers {
     double total_area = 0;
     double affected_area = 0;     ///< area of the affected faces
     double area_fraction = 0;
-    std::vector<Index> examples;  ///< up to 20 affected faces
+    std::vector<Index> affected;  ///< all affected faces, ascending
     std::string to_string() const;
 };
 
@@ -277,7 +277,12 @@ struct ZipperChecks {
     SeamAngles angles;        ///< of the seam faces
     SamplePreservation samples;
     AttributeSurvival attributes;
-    std::vector<std::pair<std::string, double>> seconds;  ///< time per check
+    struct Time {
+        std::string check;
+        double wall = 0;  ///< seconds
+        double cpu = 0;   ///< seconds of processor time (the checks are single-threaded)
+    };
+    std::vector<Time> times;
     std::string to_string() const;
 };
 

@@ -129,15 +129,15 @@ Scan build_grid_scan(const GridSpec& spec, Random& random) {
 
     if (spec.attributes) {
         set_vertex_normals(mesh, true_normals);
-        // Confidence falls off towards the patch border, as a scanner's does at grazing angles and
-        // silhouettes; stored at float precision so that it survives a float property exactly.
-        PropertyArray& conf = add_property(mesh.vertex_properties, "confidence", ScalarType::Float32, kept);
         const auto colour = scan_colour(spec.index);
-        PropertyArray* rgb[3] = {&add_property(mesh.vertex_properties, "red", ScalarType::UInt8, kept, colour[0]),
-                                 &add_property(mesh.vertex_properties, "green", ScalarType::UInt8, kept, colour[1]),
-                                 &add_property(mesh.vertex_properties, "blue", ScalarType::UInt8, kept, colour[2])};
-        (void)rgb;
-        // Computed from the grid cell, not the (possibly misaligned) position.
+        add_property(mesh.vertex_properties, "red", ScalarType::UInt8, kept, colour[0]);
+        add_property(mesh.vertex_properties, "green", ScalarType::UInt8, kept, colour[1]);
+        add_property(mesh.vertex_properties, "blue", ScalarType::UInt8, kept, colour[2]);
+        // Added last: a reference into vertex_properties would dangle once the vector grows.
+        PropertyArray& conf = add_property(mesh.vertex_properties, "confidence", ScalarType::Float32, kept);
+        // Confidence falls off towards the patch border, as a scanner's does at grazing angles and
+        // silhouettes; computed from the grid cell, not the (possibly misaligned) position, and rounded
+        // to float so that it survives a float property exactly.
         for (std::uint32_t r = 0; r < rows; ++r) {
             for (std::uint32_t c = 0; c < cols; ++c) {
                 const std::int32_t v = grid.at(r, c);
