@@ -54,6 +54,7 @@ meshzipper_test(test_zipper unit
 meshzipper_test(test_stanford_zipper scan
   stanford_zipper_test.cpp
 )
+meshzipper_test(test_support unit support_test.cpp)
 target_link_libraries(test_zipper PRIVATE CGAL::CGAL embree)
 
 # The command line: exit codes and the main job, through the real executable.
