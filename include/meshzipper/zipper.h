@@ -59,6 +59,8 @@ struct ClipReport {
     std::size_t faces_left_unclipped = 0;       ///< faces whose cut could not be made (kept whole)
     std::size_t triangles_created = 0;
     std::size_t vertex_snaps = 0;               ///< border edges split at a vertex of B they pass through
+    std::size_t samples_merged = 0;             ///< A border samples right above a B vertex, merged into it
+    std::size_t extended_ends = 0;              ///< A's border ending inside a face of B, joined to a corner
     std::size_t unassigned_edges = 0;           ///< border edges over B left unzipped (too short to split)
     std::map<std::string, std::size_t> refinement_cases;  ///< how often each case of §2.2.1 was met
     std::map<std::string, std::size_t> cut_failures;      ///< why faces were left unclipped
@@ -77,6 +79,15 @@ struct SeamCleaningReport {
     std::vector<std::size_t> min_angle_histogram_after;
 };
 
+/// What the seam repair had to do where clipping could not cut exactly.
+struct SeamRepairReport {
+    std::size_t holes_filled = 0;
+    std::size_t hole_triangles = 0;
+    std::size_t holes_left = 0;        ///< seam holes too large to fill, or whose filling failed
+    std::size_t fans_removed = 0;      ///< small seam fans detached from a non-manifold vertex
+    std::size_t vertices_split = 0;    ///< non-manifold vertices given one copy per extra fan
+};
+
 struct ZipperReport {
     double epsilon = 0;  ///< the ε used, absolute
     double spacing = 0;  ///< median edge length of the inputs
@@ -86,6 +97,7 @@ struct ZipperReport {
     ErosionReport erosion;
     ClipReport clip;
     SeamCleaningReport cleaning;
+    SeamRepairReport repair;
     std::vector<StageTime> times;
     MeshCheck output_check;
     std::vector<std::string> warnings;

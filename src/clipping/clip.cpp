@@ -35,6 +35,8 @@ void clip_scan_into(ZipMesh& mesh, Index scan_a, const std::vector<std::uint8_t>
         report.refinement_cases[std::string(projection_case_name(static_cast<ProjectionCase>(i)))] +=
             refinement.case_counts[i];
     report.vertex_snaps += refinement.vertex_snaps;
+    report.samples_merged += refinement.samples_merged;
+    report.extended_ends += r.extended_ends;
     report.unassigned_edges += refinement.unassigned_edges;
 }
 

@@ -99,6 +99,7 @@ std::string_view cut_failure_name(CutFailure f);
 struct RetriangulationResult {
     std::array<std::size_t, static_cast<std::size_t>(CutFailure::Count)> failures{};
     std::size_t faces_clipped = 0;
+    std::size_t extended_ends = 0;  ///< polylines ending inside a face, joined to a corner of it
     std::size_t faces_discarded = 0;
     std::size_t faces_failed = 0;  ///< faces whose cut could not be made and were removed
     std::size_t triangles_created = 0;

@@ -31,6 +31,10 @@ constexpr double kEdgeEndFraction = 1e-3;
 // Barycentric weights of anchors inside a face are pulled at least this far from 0, so that the
 // point is strictly inside the face in the face's plane.
 constexpr double kInsideWeight = 1e-4;
+// A border of A passing (or a border vertex of A lying) closer than this fraction of B's spacing to a
+// vertex of B, measured in B's tangent plane, is made to go through that vertex: cutting B's faces
+// that close to their corner would only make slivers, and the recursion of §2.2.1 would not end.
+constexpr double kSnapFraction = 0.1;
 
 Vec3 pull_inside(Vec3 w) {
     for (int i = 0; i < 3; ++i) w[i] = std::max(w[i], kInsideWeight);
@@ -117,7 +121,7 @@ Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double 
         const Vec3 n = mesh.face_normal(pr.closest.face);
         const double tangential2 = squared_norm(d) - dot(d, n) * dot(d, n);
         const double spacing = mesh.scans[mesh.face_scan[pr.closest.face]].spacing;
-        if (tangential2 <= (kEdgeEndFraction * spacing) * (kEdgeEndFraction * spacing)) {
+        if (tangential2 <= (kSnapFraction * spacing) * (kSnapFraction * spacing)) {
             an.kind = Anchor::Kind::AtVertex;
             an.p = b;
             return an;
@@ -204,9 +208,18 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
         const double s = dot(xb - xu, xv - xu) / len2;
         if (s <= kEdgeEndFraction || s >= 1 - kEdgeEndFraction) return false;
         if (distance(xu + s * (xv - xu), xb) >= eps) return false;
-        // b must not already be a vertex of the A face being split (that would make a degenerate face).
+        Vec3 n{};
+        mesh.for_each_face_of_vertex(b, [&](Index g) {
+            if (target.contains_face(mesh, g)) n += mesh.face_normal(g);
+        });
+        n = normalized(n);
+        const Vec3 d = xu + s * (xv - xu) - xb;
+        if (squared_norm(d - dot(d, n) * n) >= (kSnapFraction * b_spacing) * (kSnapFraction * b_spacing)) return false;
+        // b must not already be joined to a corner of the A face being split: the new faces would fold
+        // onto the faces that made that edge (b is already on A's border next to u or v).
         const Triangle& t = mesh.triangles[f];
-        if (t[0] == b || t[1] == b || t[2] == b) return false;
+        for (Index c : t)
+            if (c == b || mesh.edge_face_count(c, b) > 0) return false;
         Anchor an;
         an.kind = Anchor::Kind::AtVertex;
         an.p = b;
@@ -237,6 +250,13 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
             already |= t[0] == b || t[1] == b || t[2] == b;
         });
         if (already) return false;
+        // Nor may x's neighbours be joined to b already (the merged faces would fold onto those).
+        bool joined = false;
+        mesh.for_each_face_of_vertex(x, [&](Index g) {
+            for (Index c : mesh.triangles[g])
+                if (c != x && mesh.edge_face_count(c, b) > 0) joined = true;
+        });
+        if (joined) return false;
         std::vector<Index> faces;
         mesh.for_each_face_of_vertex(x, [&](Index g) { faces.push_back(g); });
         for (Index g : faces) {

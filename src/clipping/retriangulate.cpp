@@ -14,6 +14,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
@@ -44,6 +45,7 @@ using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_
 struct FacePlan {
     bool ok = false;
     CutFailure failure = CutFailure::Count;
+    std::size_t extended_ends = 0;  ///< dangling polyline ends joined to a corner
     std::vector<Triangle> kept;
     std::array<bool, 3> side_discard{};  ///< some discarded piece touches side j
     std::array<bool, 3> side_keep{};
@@ -156,6 +158,42 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
         });
         left_is_covered[key(u, v)] = dot(na, fnormal) >= 0;
         cdt.insert_constraint(handle[u], handle[v]);
+    }
+    // A polyline that ends inside the face (A's border leaves B's surface here without crossing B's
+    // border) cannot separate it. Its free end is joined to the corner of the face that lies ahead of
+    // it, as if the border went on in a straight line: the face is then cut in two, and the new edge
+    // joins B's kept part to the end of A's border, which stays a border there.
+    std::unordered_map<Index, int> degree;
+    for (const auto& [u, v] : segments) {
+        ++degree[u];
+        ++degree[v];
+    }
+    for (const auto& [u, v] : std::vector<std::pair<Index, Index>>(segments)) {
+        for (const bool at_end : {true, false}) {
+            const Index x = at_end ? v : u, w = at_end ? u : v;
+            if (degree[x] != 1 || handle[x]->info().sides != 0) continue;
+            const Cdt::Point px = handle[x]->point(), pw = handle[w]->point();
+            const double dx = px.x() - pw.x(), dy = px.y() - pw.y();
+            int best = -1;
+            double best_cos = -2;
+            for (int j = 0; j < 3; ++j) {
+                const double cx = corner2d[j][0] - px.x(), cy = corner2d[j][1] - px.y();
+                const double c = (cx * dx + cy * dy) / std::sqrt((cx * cx + cy * cy) * (dx * dx + dy * dy) + 1e-300);
+                if (c > best_cos) {
+                    best_cos = c;
+                    best = j;
+                }
+            }
+            const Index c = tri[best];
+            const bool covered_left = left_is_covered[key(u, v)];
+            if (at_end)
+                left_is_covered[key(x, c)] = covered_left;
+            else
+                left_is_covered[key(c, x)] = covered_left;
+            cdt.insert_constraint(handle[x], handle[c]);
+            degree[x] = 2;
+            ++plan.extended_ends;
+        }
     }
     // A constraint crossing another makes a point of its own: the border folds over itself here.
     if (cdt.number_of_vertices() != handle.size()) return fail(CutFailure::CrossingSegments);
@@ -303,6 +341,7 @@ RetriangulationResult retriangulate(ZipMesh& mesh, Index scan_a, const ClipTarge
             continue;
         }
         ++result.faces_clipped;
+        result.extended_ends += plan.extended_ends;
         for (const Triangle& t : plan.kept) created.push_back(mesh.add_face(t, scan, true));
     }
     for (Index g : discarded) mesh.remove_face(g);

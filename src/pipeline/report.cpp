@@ -98,6 +98,8 @@ std::string ZipperReport::to_json() const {
                      {"faces_left_unclipped", clip.faces_left_unclipped},
                      {"triangles_created", clip.triangles_created},
                      {"vertex_snaps", clip.vertex_snaps},
+                     {"samples_merged", clip.samples_merged},
+                     {"extended_ends", clip.extended_ends},
                      {"unassigned_edges", clip.unassigned_edges},
                      {"refinement_cases", clip.refinement_cases},
                      {"cut_failures", clip.cut_failures}};
@@ -108,6 +110,11 @@ std::string ZipperReport::to_json() const {
                      {"fraction_min_angle_above_10deg_after", cleaning.fraction_above_10deg_after},
                      {"min_angle_histogram_before", cleaning.min_angle_histogram_before},
                      {"min_angle_histogram_after", cleaning.min_angle_histogram_after}};
+    j["repair"] = {{"holes_filled", repair.holes_filled},
+                   {"hole_triangles", repair.hole_triangles},
+                   {"holes_left", repair.holes_left},
+                   {"fans_removed", repair.fans_removed},
+                   {"vertices_split", repair.vertices_split}};
     j["output"] = check_json(output_check);
     j["warnings"] = warnings;
     return j.dump(2);

@@ -6,6 +6,7 @@
 #include <meshzipper/zipper.h>
 
 #include "cleaning/clean_seam.h"
+#include "cleaning/repair.h"
 #include "clipping/clipping.h"
 #include "core/zip_mesh.h"
 #include "erosion/erosion.h"
@@ -220,6 +221,11 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     }
     clock.stop();
 
+    clock.start("repair");
+    // Where a cut could not be made exactly, close the small holes it left and separate fans.
+    report.repair = zip::repair_seam(mesh, 48);
+    clock.stop();
+
     clock.start("cleaning");
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before, report.cleaning.fraction_above_10deg_before);
     if (params.cleaning.enabled) {
@@ -230,6 +236,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.cleaning.fraction_above_10deg_before = before_frac;
     }
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after, report.cleaning.fraction_above_10deg_after);
+    // The guarantee: every vertex has one fan, whatever the stages above left.
+    report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     clock.stop();
 
     clock.start("output");

@@ -1,0 +1,24 @@
+// Seam repair: the guarantee behind the clipping. Where a cut could not be made exactly (a face of B
+// the projected border crosses twice, a border that folds over itself), clipping leaves a small hole
+// or a vertex where two fans meet. This pass closes those holes and separates those fans, only in the
+// seam, so that the output is always an edge- and vertex-manifold mesh; its report counts what it did.
+#pragma once
+
+#include "core/zip_mesh.h"
+
+#include <meshzipper/zipper.h>
+
+#include <cstddef>
+
+namespace meshzipper::zip {
+
+
+/// Fills the holes of at most `max_hole_edges` edges that touch the seam (CGAL's minimum-weight hole
+/// triangulation) and makes every vertex manifold (small seam fans removed, other extra fans given a
+/// vertex of their own). Vertices are never moved.
+SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges);
+
+/// Only the vertex part of repair_seam: afterwards every vertex has one fan.
+std::size_t split_nonmanifold_vertices(ZipMesh& mesh);
+
+}  // namespace meshzipper::zip
