@@ -425,6 +425,35 @@ TEST(CleanSeam, DoesNotFlipAcrossCrease) {
     EXPECT_EQ(r.flips, 0u);
 }
 
+TEST(CleanSeam, SliverNormalDoesNotBlockItsFlip) {
+    // A made vertex 0.007 beside the diagonal 22-33 and 0.02 above the plane: the cap's normal is
+    // tilted ~70°, but only because it is a sliver; the four points are nearly coplanar.
+    ZipMesh m = zip_of(unit_grid(6));
+    const Index p22 = grid_vertex(6, 2, 2), p32 = grid_vertex(6, 3, 2), p33 = grid_vertex(6, 3, 3),
+                p23 = grid_vertex(6, 2, 3);
+    const Index f = find_face(m, p22, p32, p33);
+    ASSERT_NE(f, kInvalidIndex);
+    const Index w = split_face(m, f, {2.505, 2.495, 0.02});
+    const Index cap = find_face(m, p33, p22, w);
+    ASSERT_NE(cap, kInvalidIndex);
+    ASSERT_LT(alive_min_angle(m, cap), 3.0);
+    ASSERT_LT(dot(m.face_normal(cap), m.face_normal(find_face(m, p22, p33, p23))), std::cos(30 * kPi / 180));
+    const Snapshot before(m);
+
+    const SeamCleaningReport r = clean(m);
+    EXPECT_EQ(r.flips, 1u);
+    EXPECT_DOUBLE_EQ(r.fraction_above_10deg_after, 1.0);
+    EXPECT_EQ(m.edge_face_count(w, p23), 2u);
+    for (const auto& [v, bits] : before.samples) {
+        const auto now = std::bit_cast<std::array<std::uint64_t, 3>>(m.positions[v]);
+        EXPECT_EQ(now, bits);
+    }
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(c.boundary_edges, before.boundary_edges);
+}
+
 TEST(CleanSeam, StatisticsBinMinimumAngles) {
     TriangleMesh q;
     // Min angles: 45° (right isosceles), 60° (equilateral), ~5.7° (a needle).

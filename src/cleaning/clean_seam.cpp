@@ -35,6 +35,9 @@ constexpr double kMinNormalAgreement = 0.5;
 constexpr double kMinGainDeg = 1e-3;
 /// 2·area / longest_edge² below this is a degenerate face (its height is ~1e-9 of its length).
 constexpr double kDegenerateShape = 1e-9;
+/// A face with a smaller minimum angle has no trustworthy normal: its height is under ~5 % of its
+/// length, so depth noise of a few percent of the spacing turns it by tens of degrees.
+constexpr double kSliverNormalDeg = 3.0;
 constexpr int kMaxRounds = 8;
 constexpr int kMaxFlipPasses = 64;
 
@@ -57,6 +60,32 @@ bool is_degenerate(Vec3 a, Vec3 b, Vec3 c) {
 }
 
 Vec3 triangle_normal(Vec3 a, Vec3 b, Vec3 c) { return normalized(cross(b - a, c - a)); }
+
+enum class FlipGeometry { Ok, Creased, Degenerate, Folded };
+
+/// Whether the quad a-d-b-c, split now by a-b into (a,b,c), (b,a,d), may be split by c-d into
+/// (a,d,c), (d,b,c) instead.
+FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral) {
+    if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return FlipGeometry::Degenerate;
+    const Vec3 old1 = cross(pb - pa, pc - pa), old2 = cross(pa - pb, pd - pb);  // twice the area vectors
+    const Vec3 new1 = cross(pd - pa, pc - pa), new2 = cross(pb - pd, pc - pd);
+    // The flip must not change the shape: only two nearly coplanar faces are flipped (§2.3 improves
+    // the faces, it does not remesh the surface across a crease). But a sliver's normal is noise
+    // (lift a vertex lying near the opposite edge by a hair and it turns by any angle), so when the
+    // current split has such a face, the new split, if better shaped, judges the coplanarity of
+    // the four points instead.
+    const double old_min = std::min(min_angle_deg(pa, pb, pc), min_angle_deg(pb, pa, pd));
+    const double new_min = std::min(min_angle_deg(pa, pd, pc), min_angle_deg(pd, pb, pc));
+    const bool judge_new = old_min < kSliverNormalDeg && new_min > old_min;
+    const double cos_dihedral = judge_new ? dot(normalized(new1), normalized(new2)) : dot(normalized(old1), normalized(old2));
+    if (cos_dihedral < cos_max_dihedral) return FlipGeometry::Creased;
+    // A non-convex quad split the other way folds one face back over the other. The quad's vector
+    // area (the same for both splits) is the area-weighted mean of the old normals.
+    const Vec3 quad = normalized(old1 + old2);
+    if (dot(normalized(new1), quad) < kMinNormalAgreement || dot(normalized(new2), quad) < kMinNormalAgreement)
+        return FlipGeometry::Folded;
+    return FlipGeometry::Ok;
+}
 
 bool contains(const Triangle& t, Index v) { return t[0] == v || t[1] == v || t[2] == v; }
 
@@ -157,22 +186,8 @@ private:
 
         const Vec3 pa = mesh_.positions[a], pb = mesh_.positions[b], pc = mesh_.positions[c],
                    pd = mesh_.positions[d];
-        Vec3 nf = triangle_normal(pa, pb, pc), ng = triangle_normal(pb, pa, pd);
-        // A zero-area sliver (a vertex exactly on the opposite edge) has no normal of its own; the
-        // other face's stands for both, which is what lets a flip repair it.
-        if (squared_norm(nf) == 0) nf = ng;
-        if (squared_norm(ng) == 0) ng = nf;
-        if (squared_norm(nf) == 0) return false;
-        // Only nearly coplanar pairs: across a crease the flip would change the shape (§2.3 asks to
-        // improve the faces, not to remesh the surface).
-        if (dot(nf, ng) < cos_max_dihedral_) return false;
-        // The quad a-d-b-c split the other way.
+        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_) != FlipGeometry::Ok) return false;
         const Triangle t1{a, d, c}, t2{d, b, c};
-        if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return false;
-        const Vec3 n1 = triangle_normal(pa, pd, pc), n2 = triangle_normal(pd, pb, pc);
-        // A non-convex quad gives a face folded back over the other: its normal disagrees.
-        for (Vec3 n : {n1, n2})
-            if (dot(n, nf) < kMinNormalAgreement || dot(n, ng) < kMinNormalAgreement) return false;
         const double old_min = std::min(min_angle_deg(pa, pb, pc), min_angle_deg(pb, pa, pd));
         const double new_min = std::min(min_angle_deg(pa, pd, pc), min_angle_deg(pd, pb, pc));
         if (new_min < old_min + kMinGainDeg) return false;
