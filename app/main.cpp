@@ -29,8 +29,6 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
-#include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -70,7 +68,8 @@ ReadOptions make_read_options(const ReadFlags& flags) {
 
 std::string lower_extension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     return ext;
 }
 
@@ -97,8 +96,9 @@ void add_project_flags(CLI::App& cmd, ProjectFlags& flags, const std::string& wh
     CLI::Option* conf = cmd.add_option("--conf", flags.conf, "Stanford .conf alignment file: " + what)
                             ->type_name("F")
                             ->check(extension_is(".conf"));
-    CLI::Option* aln =
-        cmd.add_option("--aln", flags.aln, "MeshLab .aln alignment file: " + what)->type_name("F")->check(extension_is(".aln"));
+    CLI::Option* aln = cmd.add_option("--aln", flags.aln, "MeshLab .aln alignment file: " + what)
+                           ->type_name("F")
+                           ->check(extension_is(".aln"));
     conf->excludes(aln);
 }
 
@@ -116,7 +116,8 @@ struct InfoArgs {
 };
 
 CLI::App* add_info_command(CLI::App& app, InfoArgs& args) {
-    CLI::App* cmd = app.add_subcommand("info", "Report counts, properties and topology checks of meshes or scans");
+    CLI::App* cmd =
+        app.add_subcommand("info", "Report counts, properties and topology checks of meshes or scans");
     cmd->add_option("FILE", args.files, "Meshes or scans to report (.ply .obj .off .stl)");
     add_project_flags(*cmd, args.project, "report every scan it names, aligned");
     cmd->add_flag("--synthetic", args.synthetic,
@@ -156,7 +157,8 @@ Json info_json(const InfoRecord& r, const MeshCheck& c) {
     j["vertices"] = c.vertices;
     j["faces"] = c.faces;
     j["unreferenced_vertices"] = c.unreferenced_vertices;
-    j["bbox"] = c.bbox.empty() ? Json(nullptr) : Json{{"min", to_json(c.bbox.min)}, {"max", to_json(c.bbox.max)}};
+    j["bbox"] =
+        c.bbox.empty() ? Json(nullptr) : Json{{"min", to_json(c.bbox.min)}, {"max", to_json(c.bbox.max)}};
     j["bbox_diagonal"] = c.bbox.diagonal();
     j["vertex_properties"] = property_list(m, true);
     j["face_properties"] = property_list(m, false);
@@ -173,7 +175,8 @@ Json info_json(const InfoRecord& r, const MeshCheck& c) {
     j["is_clean"] = c.is_clean();
     j["comments"] = m.comments.size();
     j["obj_info"] = m.obj_info.size();
-    j["range_grid"] = r.scan.grid ? Json{{"cols", r.scan.grid->cols}, {"rows", r.scan.grid->rows}} : Json(nullptr);
+    j["range_grid"] =
+        r.scan.grid ? Json{{"cols", r.scan.grid->cols}, {"rows", r.scan.grid->rows}} : Json(nullptr);
     j["transform_applied"] = r.scan.transform_applied;
     j["read"] = {{"dropped_non_finite_vertices", r.report.dropped_non_finite_vertices},
                  {"dropped_faces", r.report.dropped_faces},
@@ -207,26 +210,33 @@ void print_info_text(std::ostream& out, const InfoRecord& r, const MeshCheck& c)
     line("vertices", std::to_string(c.vertices));
     line("faces", std::to_string(c.faces));
     line("unreferenced vertices", std::to_string(c.unreferenced_vertices));
-    line("bbox", c.bbox.empty() ? "(empty)" : fmt(c.bbox.min) + " .. " + fmt(c.bbox.max) + ", diagonal " + fmt(c.bbox.diagonal()));
+    line("bbox", c.bbox.empty()
+                     ? "(empty)"
+                     : fmt(c.bbox.min) + " .. " + fmt(c.bbox.max) + ", diagonal " + fmt(c.bbox.diagonal()));
     line("vertex properties", join(property_list(m, true)));
     line("face properties", join(property_list(m, false)));
     line("median edge", fmt(c.median_edge));
-    line("boundary", std::to_string(c.boundary_edges) + " edges in " + std::to_string(c.boundary_loops) + " loops");
+    line("boundary",
+         std::to_string(c.boundary_edges) + " edges in " + std::to_string(c.boundary_loops) + " loops");
     line("components", std::to_string(c.connected_components));
-    line("non-manifold", std::to_string(c.non_manifold_edges) + " edges, " + std::to_string(c.non_manifold_vertices) +
-                             " vertices" + (c.is_manifold() ? " (manifold)" : ""));
+    line("non-manifold", std::to_string(c.non_manifold_edges) + " edges, " +
+                             std::to_string(c.non_manifold_vertices) + " vertices" +
+                             (c.is_manifold() ? " (manifold)" : ""));
     line("duplicate faces", std::to_string(c.duplicate_faces));
     line("degenerate faces", std::to_string(c.degenerate_faces));
     line("inconsistent edges", std::to_string(c.inconsistent_orientation_edges) + " (orientation)");
-    line("comments / obj_info", std::to_string(m.comments.size()) + " / " + std::to_string(m.obj_info.size()));
-    line("range grid", r.scan.grid ? std::to_string(r.scan.grid->cols) + " x " + std::to_string(r.scan.grid->rows)
-                                   : std::string("no"));
+    line("comments / obj_info",
+         std::to_string(m.comments.size()) + " / " + std::to_string(m.obj_info.size()));
+    line("range grid", r.scan.grid
+                           ? std::to_string(r.scan.grid->cols) + " x " + std::to_string(r.scan.grid->rows)
+                           : std::string("no"));
     if (r.report.grid_triangles_dropped > 0)
         line("grid triangles dropped", std::to_string(r.report.grid_triangles_dropped) + " (edge limit)");
     if (r.report.dropped_non_finite_vertices > 0)
         line("non-finite dropped", std::to_string(r.report.dropped_non_finite_vertices) + " vertices, " +
                                        std::to_string(r.report.dropped_faces) + " faces");
-    if (r.report.triangulated_polygons > 0) line("polygons fanned", std::to_string(r.report.triangulated_polygons));
+    if (r.report.triangulated_polygons > 0)
+        line("polygons fanned", std::to_string(r.report.triangulated_polygons));
 }
 
 /// The scan `info --synthetic` reports: the demo's blob (5 cm, like the bunny) seen by a 200 x 200
@@ -301,19 +311,24 @@ struct ConvertArgs {
 
 CLI::App* add_convert_command(CLI::App& app, ConvertArgs& args) {
     CLI::App* cmd = app.add_subcommand(
-        "convert", "Convert a mesh to another format, or write all scans of an aligned project into one mesh");
-    cmd->add_option("FILES", args.files, "IN OUT, or only OUT with --conf/--aln (format by extension: .ply .obj .off .stl)")
+        "convert",
+        "Convert a mesh to another format, or write all scans of an aligned project into one mesh");
+    cmd->add_option("FILES", args.files,
+                    "IN OUT, or only OUT with --conf/--aln (format by extension: .ply .obj .off .stl)")
         ->type_name("PATH")
         ->required();
     add_project_flags(*cmd, args.project, "merge every scan it names, aligned, into OUT");
-    cmd->add_flag("--ascii", args.ascii, "Write ASCII PLY / STL instead of binary (other formats are text anyway)");
+    cmd->add_flag("--ascii", args.ascii,
+                  "Write ASCII PLY / STL instead of binary (other formats are text anyway)");
     add_read_flags(*cmd, args.read);
-    cmd->footer(std::string("Forms:\n"
-                            "  meshzipper convert [OPTIONS] IN OUT\n"
-                            "  meshzipper convert [OPTIONS] --conf F OUT   (or --aln F)\n"
-                            "The second writes every scan of the project, aligned (not zippered), into OUT; a PLY\n"
-                            "gets a per-vertex and per-face int property 'scan' (the scan's place in the file).\n\n") +
-                kExitCodeHelp);
+    cmd->footer(
+        std::string(
+            "Forms:\n"
+            "  meshzipper convert [OPTIONS] IN OUT\n"
+            "  meshzipper convert [OPTIONS] --conf F OUT   (or --aln F)\n"
+            "The second writes every scan of the project, aligned (not zippered), into OUT; a PLY\n"
+            "gets a per-vertex and per-face int property 'scan' (the scan's place in the file).\n\n") +
+        kExitCodeHelp);
     return cmd;
 }
 
@@ -326,8 +341,8 @@ void check_convert_args(const ConvertArgs& args) {
 /// All scans of a project in one mesh, with the scan index of every vertex and face.
 TriangleMesh merge_project(const std::string& path, std::vector<Scan> scans) {
     TriangleMesh all;
-    all.comments.push_back("meshzipper convert: the scans of " + std::filesystem::path(path).filename().string() +
-                           ", aligned, not zippered");
+    all.comments.push_back("meshzipper convert: the scans of " +
+                           std::filesystem::path(path).filename().string() + ", aligned, not zippered");
     for (std::size_t i = 0; i < scans.size(); ++i) {
         TriangleMesh& m = scans[i].mesh;
         m.vertex_scan.assign(m.positions.size(), static_cast<Index>(i));
@@ -347,7 +362,8 @@ int run_convert(const ConvertArgs& args) {
         write.stl_binary = false;
     }
     if (args.project.given()) {
-        write_mesh(args.output(), merge_project(args.project.path(), load_project(args.project.path(), options)), write);
+        write_mesh(args.output(),
+                   merge_project(args.project.path(), load_project(args.project.path(), options)), write);
     } else {
         ReadReport report;
         const Scan scan = read_scan(args.files.front(), options, &report);
@@ -365,8 +381,9 @@ int report_error(const char* kind, const std::exception& e, int code) {
 }
 
 int run(int argc, char** argv) {
-    CLI::App app("meshzipper: zipper aligned range scans into one mesh (Turk & Levoy 1994, Marras et al. 2010)",
-                 "meshzipper");
+    CLI::App app(
+        "meshzipper: zipper aligned range scans into one mesh (Turk & Levoy 1994, Marras et al. 2010)",
+        "meshzipper");
     app.require_subcommand(1);
     set_footer(app);
 

@@ -52,7 +52,8 @@ TEST(Transform, QuaternionIsHamiltonAndNormalised) {
     // The data README's worked example: bun045 reads (x,y,z,w) and conjugates.
     const Transform bun045 = Transform::from_quaternion(0.955586, -0.00548449, 0.294635, 0.0038555,
                                                         {-0.0520211, -0.000383981, -0.0109223});
-    expect_near(bun045.apply_point({-0.0075, 0.0342091, 0.0703997}), {-0.018942368, 0.034688879, 0.051193095}, 1e-6);
+    expect_near(bun045.apply_point({-0.0075, 0.0342091, 0.0703997}), {-0.018942368, 0.034688879, 0.051193095},
+                1e-6);
 }
 
 TEST(Transform, ApplyNormalUsesInverseTranspose) {
@@ -92,7 +93,8 @@ TEST(Mesh, PropertiesAndNormals) {
     PropertyArray& c = add_property(m.vertex_properties, "confidence", ScalarType::Float32, 4, 0.5);
     EXPECT_EQ(c.values.size(), 4u);
     EXPECT_EQ(confidence_property(m), find_property(m.vertex_properties, "confidence"));
-    EXPECT_EQ(&add_property(m.vertex_properties, "confidence", ScalarType::Float32, 4), confidence_property(m));
+    EXPECT_EQ(&add_property(m.vertex_properties, "confidence", ScalarType::Float32, 4),
+              confidence_property(m));
     EXPECT_NO_THROW(validate_layout(m));
 }
 

@@ -25,7 +25,8 @@ TriangleMesh make_mesh(std::vector<Vec3> positions, std::vector<Triangle> triang
 TriangleMesh single_triangle() { return make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}); }
 
 TriangleMesh tetrahedron() {
-    return make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}});
+    return make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+                     {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}});
 }
 
 /// The unit square as two triangles sharing the diagonal 1-2.
@@ -115,7 +116,8 @@ TEST(CheckMesh, BoundaryLoopFollowsFaceOrientation) {
 
 TEST(CheckMesh, BowtieVertexIsNonManifold) {
     // Two triangles meeting only at vertex 0.
-    const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
+    const TriangleMesh m =
+        make_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
     const MeshCheck c = check_mesh(m);
     EXPECT_EQ(c.non_manifold_vertices, 1u);
     EXPECT_EQ(c.non_manifold_edges, 0u);
@@ -135,8 +137,8 @@ TEST(CheckMesh, FanAroundAVertexIsManifold) {
 }
 
 TEST(CheckMesh, ThreeFacesOnOneEdge) {
-    const TriangleMesh m =
-        make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}});
+    const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}},
+                                     {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}});
     const MeshCheck c = check_mesh(m);
     EXPECT_EQ(c.non_manifold_edges, 1u);
     EXPECT_EQ(c.non_manifold_vertices, 0u);
@@ -172,7 +174,8 @@ TEST(CheckMesh, NearlyFlatButValidFaceIsNotDegenerate) {
 }
 
 TEST(CheckMesh, GridWithAHoleHasTwoLoops) {
-    const TriangleMesh m = grid(6, [](std::uint32_t i, std::uint32_t j) { return i >= 2 && i <= 3 && j >= 2 && j <= 3; });
+    const TriangleMesh m =
+        grid(6, [](std::uint32_t i, std::uint32_t j) { return i >= 2 && i <= 3 && j >= 2 && j <= 3; });
     const MeshCheck c = check_mesh(m);
     EXPECT_EQ(c.boundary_loops, 2u);
     EXPECT_EQ(c.boundary_edges, 24u + 8u);
@@ -219,12 +222,16 @@ TEST(CheckMesh, IndexOutOfRangeIsInvalidInput) {
     m.triangles.push_back({0, 1, 7});
     EXPECT_THROW(check_mesh(m), InvalidInput);
     EXPECT_THROW(boundary_loops(m), InvalidInput);
+    EXPECT_THROW(surface_area(m), InvalidInput);
+    EXPECT_THROW(min_angle_degrees(m, 1), InvalidInput);
+    EXPECT_THROW(min_angle_degrees(m, 2), InvalidInput);
 }
 
 TEST(FaceComponents, LabelsInOrderOfFirstFace) {
     // The square of two_triangles() and a separate triangle, which comes first.
-    const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}},
-                                     {{4, 5, 6}, {0, 1, 2}, {1, 3, 2}});
+    const TriangleMesh m =
+        make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}},
+                  {{4, 5, 6}, {0, 1, 2}, {1, 3, 2}});
     std::size_t count = 0;
     const std::vector<Index> label = face_components(m, &count);
     EXPECT_EQ(count, 2u);

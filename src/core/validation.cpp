@@ -2,6 +2,11 @@
 // undirected edge (lower vertex, higher vertex), so that the faces of one edge sit side by side.
 // The sort is a counting sort on the lower vertex followed by a tiny sort per vertex, which is
 // linear in the size of the mesh and needs no hash map.
+//
+// Faces with a repeated vertex index have no surface: they count as degenerate (and as duplicates
+// when their vertex set repeats) but take no part in the edge analysis (boundary, manifoldness,
+// orientation, fans); each forms a component of its own. Zero-area faces with three distinct
+// vertices are degenerate too but are ordinary faces for the topology.
 #include <meshzipper/errors.h>
 #include <meshzipper/validation.h>
 
@@ -38,17 +43,17 @@ void check_indices(const TriangleMesh& mesh) {
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
         for (Index v : mesh.triangles[f])
             if (v >= nv)
-                throw InvalidInput("face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " of " +
-                                   std::to_string(nv));
+                throw InvalidInput("face " + std::to_string(f) + " uses vertex " + std::to_string(v) +
+                                   " of " + std::to_string(nv));
 }
 
 /// The half-edges grouped by undirected edge. Half-edge h = 3*f + j is edge j of face f (corner j to
 /// corner j+1, see mesh.h). Faces with a repeated index have no surface and take no part: their
 /// half-edges are left out.
 struct EdgeGroups {
-    std::vector<Index> sorted;      ///< half-edges, grouped by edge (ascending lower, then higher vertex)
-    std::vector<Index> begin;       ///< group g is sorted[begin[g] .. begin[g+1])
-    std::vector<Index> edge_of;     ///< group of each half-edge (kInvalidIndex when left out)
+    std::vector<Index> sorted;   ///< half-edges, grouped by edge (ascending lower, then higher vertex)
+    std::vector<Index> begin;    ///< group g is sorted[begin[g] .. begin[g+1])
+    std::vector<Index> edge_of;  ///< group of each half-edge (kInvalidIndex when left out)
 
     std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
     std::size_t size(std::size_t g) const { return begin[g + 1] - begin[g]; }
@@ -77,7 +82,8 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     for (std::size_t f = 0; f < nf; ++f) {
         const Triangle& t = mesh.triangles[f];
         if (has_repeated_index(t)) continue;
-        for (int j = 0; j < 3; ++j) g.sorted[fill[std::min(t[j], t[(j + 1) % 3])]++] = static_cast<Index>(3 * f + j);
+        for (int j = 0; j < 3; ++j)
+            g.sorted[fill[std::min(t[j], t[(j + 1) % 3])]++] = static_cast<Index>(3 * f + j);
     }
 
     // Within one lower vertex (a handful of half-edges), order by the higher vertex, then cut groups.
@@ -120,7 +126,8 @@ std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& 
     const std::size_t nf = mesh.triangles.size();
     DisjointSets sets(nf);
     for (std::size_t e = 0; e < g.count(); ++e)
-        for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i) sets.unite(g.sorted[g.begin[e]] / 3, g.sorted[i] / 3);
+        for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i)
+            sets.unite(g.sorted[g.begin[e]] / 3, g.sorted[i] / 3);
     // Relabel 0..n-1 in order of first face.
     std::vector<Index> label(nf, kInvalidIndex), root_label(nf, kInvalidIndex);
     Index next = 0;
@@ -179,8 +186,8 @@ std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g)
         for (Index i = 0; i < n; ++i) {
             const Index c = corners[start[v] + i];
             const Index f = c / 3, j = c % 3;
-            edge_face.emplace_back(g.edge_of[3 * f + j], i);              // the edge leaving v
-            edge_face.emplace_back(g.edge_of[3 * f + (j + 2) % 3], i);    // the edge arriving at v
+            edge_face.emplace_back(g.edge_of[3 * f + j], i);            // the edge leaving v
+            edge_face.emplace_back(g.edge_of[3 * f + (j + 2) % 3], i);  // the edge arriving at v
         }
         std::sort(edge_face.begin(), edge_face.end());
         parent.resize(n);
@@ -300,7 +307,9 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     return c;
 }
 
-std::vector<std::vector<Index>> boundary_loops(const TriangleMesh& mesh) { return loops_of(mesh, group_edges(mesh)); }
+std::vector<std::vector<Index>> boundary_loops(const TriangleMesh& mesh) {
+    return loops_of(mesh, group_edges(mesh));
+}
 
 std::vector<Index> face_components(const TriangleMesh& mesh, std::size_t* count) {
     return label_components(mesh, group_edges(mesh), count);
@@ -309,12 +318,18 @@ std::vector<Index> face_components(const TriangleMesh& mesh, std::size_t* count)
 double median_edge_length(const TriangleMesh& mesh) { return median_edge(mesh, group_edges(mesh)); }
 
 double min_angle_degrees(const TriangleMesh& mesh, Index f) {
-    const Triangle& t = mesh.triangles.at(f);
+    if (f >= mesh.triangles.size())
+        throw InvalidInput("min_angle_degrees: face " + std::to_string(f) + " of " +
+                           std::to_string(mesh.triangles.size()));
+    const Triangle& t = mesh.triangles[f];
+    for (Index v : t)
+        if (v >= mesh.positions.size())
+            throw InvalidInput("min_angle_degrees: face " + std::to_string(f) + " uses a missing vertex");
     if (has_repeated_index(t)) return 0;
     double smallest = 180;
     for (int j = 0; j < 3; ++j) {
-        const Vec3 p = mesh.positions.at(t[j]);
-        const Vec3 a = mesh.positions.at(t[(j + 1) % 3]) - p, b = mesh.positions.at(t[(j + 2) % 3]) - p;
+        const Vec3 p = mesh.positions[t[j]];
+        const Vec3 a = mesh.positions[t[(j + 1) % 3]] - p, b = mesh.positions[t[(j + 2) % 3]] - p;
         if (squared_norm(a) == 0 || squared_norm(b) == 0) return 0;
         // atan2 of |a x b| and a.b is accurate for tiny and near-straight angles alike.
         smallest = std::min(smallest, std::atan2(norm(cross(a, b)), dot(a, b)) * 180 / kPi);

@@ -40,7 +40,8 @@ std::optional<std::pair<double, double>> ray_ball(Vec3 origin, Vec3 dir, Vec3 ce
 /// The bumps of the blob: smooth, low frequency, |f| <= 1, and |grad f| <= 3.1 over the unit sphere
 /// (0.5 * sqrt(5^2 + 2^2 + 3^2)), which bounds the marching step below.
 double blob_bumps(Vec3 d) {
-    return 0.5 * (std::sin(3 * d.x + 0.3) * std::sin(2 * d.y + 1.1) + std::cos(3 * d.z + 0.7) * std::sin(2 * d.x - 0.4));
+    return 0.5 * (std::sin(3 * d.x + 0.3) * std::sin(2 * d.y + 1.1) +
+                  std::cos(3 * d.z + 0.7) * std::sin(2 * d.x - 0.4));
 }
 
 /// The scanner pose: the rotation whose columns are the scanner's x (right), y (up) and z (back
@@ -58,8 +59,8 @@ Transform scanner_pose(const VirtualScanParams& p) {
 void check_params(const VirtualScanParams& p) {
     if (p.cols < 2 || p.rows < 2) throw InvalidInput("virtual_scan: the grid needs at least 2 x 2 samples");
     if (std::size_t(p.cols) * p.rows > (std::size_t(1) << 28))
-        throw InvalidInput("virtual_scan: grid of " + std::to_string(p.cols) + " x " + std::to_string(p.rows) +
-                           " samples is too large");
+        throw InvalidInput("virtual_scan: grid of " + std::to_string(p.cols) + " x " +
+                           std::to_string(p.rows) + " samples is too large");
     if (!(p.width > 0) || !(p.height > 0) || !std::isfinite(p.width) || !std::isfinite(p.height))
         throw InvalidInput("virtual_scan: width and height must be positive");
     if (!(p.noise >= 0) || !std::isfinite(p.noise)) throw InvalidInput("virtual_scan: noise must be >= 0");
@@ -189,7 +190,8 @@ VirtualSurface make_height_field(std::function<double(double, double)> h, double
 
 Scan virtual_scan(const VirtualSurface& surface, const VirtualScanParams& params, const std::string& name) {
     check_params(params);
-    if (!surface.intersect) throw InvalidInput("virtual_scan: the surface '" + surface.name + "' cannot be cast against");
+    if (!surface.intersect)
+        throw InvalidInput("virtual_scan: the surface '" + surface.name + "' cannot be cast against");
     const Transform pose = scanner_pose(params);
     const Vec3 right = pose.apply_vector({1, 0, 0}), up = pose.apply_vector({0, 1, 0});
     const Vec3 ray = pose.apply_vector({0, 0, -1});
@@ -197,7 +199,9 @@ Scan virtual_scan(const VirtualSurface& surface, const VirtualScanParams& params
     const double cos_limit = std::cos(params.max_view_angle_deg * kPi / 180);
 
     // The depth t of the ray through scanner-frame point (x, y, 0), if it hits.
-    const auto cast = [&](double x, double y) { return surface.intersect(params.viewpoint + x * right + y * up, ray); };
+    const auto cast = [&](double x, double y) {
+        return surface.intersect(params.viewpoint + x * right + y * up, ray);
+    };
 
     std::mt19937_64 rng(params.seed);
     std::normal_distribution<double> noise(0.0, params.noise > 0 ? params.noise : 1.0);
@@ -211,6 +215,8 @@ Scan virtual_scan(const VirtualSurface& surface, const VirtualScanParams& params
     std::vector<Vec3> positions;
     for (std::uint32_t r = 0; r < params.rows; ++r) {
         for (std::uint32_t c = 0; c < params.cols; ++c) {
+            // Normalised image coordinates of the cell centre: u along the columns (+x), v along the rows
+            // (+y).
             const double u = (c + 0.5) / params.cols, v = (r + 0.5) / params.rows;
             if (in_hole(params, u, v)) continue;
             const double x = (u - 0.5) * params.width, y = (v - 0.5) * params.height;
