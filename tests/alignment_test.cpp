@@ -22,6 +22,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace meshzipper {
@@ -76,10 +77,22 @@ TEST(Conf, BunnyWorkedExampleMatrix) {
         EXPECT_EQ(files[i].line, i + 2);  // line 1 is the camera
     }
     EXPECT_TRUE(files[0].to_world.is_identity());
-    const std::array<double, 16> want = {0.826350588,  -0.010600376, 0.563056248, -0.0520211,
-                                         0.004136681,  0.999910111,  0.012753743, -0.000383981,
-                                         -0.563140830, -0.008209879, 0.826320158, -0.0109223,
-                                         0,            0,            0,           1};
+    const std::array<double, 16> want = {0.826350588,
+                                         -0.010600376,
+                                         0.563056248,
+                                         -0.0520211,
+                                         0.004136681,
+                                         0.999910111,
+                                         0.012753743,
+                                         -0.000383981,
+                                         -0.563140830,
+                                         -0.008209879,
+                                         0.826320158,
+                                         -0.0109223,
+                                         0,
+                                         0,
+                                         0,
+                                         1};
     const Transform& m = entry_named(files, "bun045.ply").to_world;
     for (std::size_t i = 0; i < 16; ++i) EXPECT_NEAR(m.m[i], want[i], 1e-6) << "entry " << i;
 }
@@ -198,15 +211,16 @@ OverlapResult point_to_plane(const std::vector<Vec3>& moving, const std::vector<
     return r;
 }
 
-constexpr double kBunnySpacing = 0.516e-3;     // median NN spacing of bun000 and bun045 (README)
+constexpr double kBunnySpacing = 0.516e-3;      // median NN spacing of bun000 and bun045 (README)
 constexpr double kAlignedMedianBound = 0.2e-3;  // README measured 0.087 mm
 
 TEST(Conf, BunnyScansCoincideUnderTheVerifiedConvention) {
     const std::vector<Scan>& scans = bunny_project();
-    const OverlapResult r = point_to_plane(scans[1].mesh.positions, scans[0].mesh.positions, 2 * kBunnySpacing);
+    const OverlapResult r =
+        point_to_plane(scans[1].mesh.positions, scans[0].mesh.positions, 2 * kBunnySpacing);
     RecordProperty("median_point_to_plane_mm", std::to_string(r.median_point_to_plane * 1e3));
-    std::cout << "bun045 -> bun000, verified convention: overlap " << r.overlap_fraction << ", median point-to-plane "
-              << r.median_point_to_plane * 1e3 << " mm\n";
+    std::cout << "bun045 -> bun000, verified convention: overlap " << r.overlap_fraction
+              << ", median point-to-plane " << r.median_point_to_plane * 1e3 << " mm\n";
     EXPECT_GT(r.overlap_fraction, 0.8);  // README: 0.916
     EXPECT_LT(r.median_point_to_plane, kAlignedMedianBound);
 }
@@ -254,11 +268,12 @@ std::string write_triangle_obj(const std::string& name) {
 TEST(Conf, SkipsCameraUnknownKeywordsAndBlankLinesAndResolvesPaths) {
     write_triangle_obj("conf_ok/a.obj");
     write_triangle_obj("conf_ok/sub/b.obj");
-    const std::string conf = write_text("conf_ok/scene.conf",
-                                        "camera -0.0172 -0.0936 -0.734  -0.0461723 0.970603 -0.235889 0.0124573\n\n"
-                                        "mesh cylinder.ply 0 0 0 0 0 0 1\n"
-                                        "bmesh a.obj 1 2 3 0 0 0 1\r\n"
-                                        "bmesh sub/b.obj 0 0 0 0 0.7071068 0 0.7071068\n\n");
+    const std::string conf =
+        write_text("conf_ok/scene.conf",
+                   "camera -0.0172 -0.0936 -0.734  -0.0461723 0.970603 -0.235889 0.0124573\n\n"
+                   "mesh cylinder.ply 0 0 0 0 0 0 1\n"
+                   "bmesh a.obj 1 2 3 0 0 0 1\r\n"
+                   "bmesh sub/b.obj 0 0 0 0 0.7071068 0 0.7071068\n\n");
     const std::vector<AlignedFile> files = read_alignment(conf);
     ASSERT_EQ(files.size(), 2u);
     const std::filesystem::path folder = std::filesystem::path(conf).parent_path();
@@ -281,7 +296,8 @@ TEST(Conf, SkipsCameraUnknownKeywordsAndBlankLinesAndResolvesPaths) {
 }
 
 TEST(Conf, RejectsMalformedQuaternion) {
-    const std::string conf = write_text("bad_q.conf", "camera 0 0 0 0 0 0 1\nbmesh a.obj 0 0 0 0 0 0.5 0.5\n");
+    const std::string conf =
+        write_text("bad_q.conf", "camera 0 0 0 0 0 0 1\nbmesh a.obj 0 0 0 0 0 0.5 0.5\n");
     const std::string msg = error_message([&] { read_alignment(conf); });
     EXPECT_THAT(msg, HasSubstr(conf + ":2"));
     EXPECT_THAT(msg, HasSubstr("norm"));
@@ -290,7 +306,8 @@ TEST(Conf, RejectsMalformedQuaternion) {
 }
 
 TEST(Conf, RejectsNonNumericField) {
-    const std::string conf = write_text("non_numeric.conf", "bmesh a.obj 0 0 0\nbmesh b.obj 0 0 zero 0 0 0 1\n");
+    const std::string conf =
+        write_text("non_numeric.conf", "bmesh a.obj 0 0 0\nbmesh b.obj 0 0 zero 0 0 0 1\n");
     const std::string msg = error_message([&] { read_alignment(conf); });
     EXPECT_THAT(msg, HasSubstr(conf + ":1"));  // the short first line fails first
     const std::string conf2 = write_text("non_numeric2.conf", "bmesh b.obj 0 0 zero 0 0 0 1\n");
@@ -310,8 +327,9 @@ TEST(Conf, MissingMeshIsReportedWithTheConfLine) {
 }
 
 TEST(Conf, RejectsAFileNamedTwice) {
-    const std::string conf = write_text("twice.conf", "bmesh a.obj 0 0 0 0 0 0 1\nbmesh b.obj 0 0 0 0 0 0 1\n"
-                                                      "bmesh ./a.obj 1 0 0 0 0 0 1\n");
+    const std::string conf = write_text("twice.conf",
+                                        "bmesh a.obj 0 0 0 0 0 0 1\nbmesh b.obj 0 0 0 0 0 0 1\n"
+                                        "bmesh ./a.obj 1 0 0 0 0 0 1\n");
     const std::string msg = error_message([&] { read_alignment(conf); });
     EXPECT_THAT(msg, HasSubstr(conf + ":3"));
     EXPECT_THAT(msg, HasSubstr("line 1"));
@@ -327,9 +345,10 @@ TEST(Conf, RejectsAFileWithoutScans) {
 TEST(Aln, ReadsMeshLabFormatWithWeightsSpacesAndCrlf) {
     write_triangle_obj("aln_ok/scan one.obj");
     write_triangle_obj("aln_ok/scan_2.obj");
-    const std::string aln = write_text("aln_ok/project.aln",
-                                       "2\r\nscan one.obj\r\n#\r\n1 0 0 10\r\n0 1 0 20\r\n0 0 1 30\r\n0 0 0 1\r\n"
-                                       "scan_2.obj\r\n# W: 0.5\r\n0 -1 0 0\r\n1 0 0 0\r\n0 0 1 0\r\n0 0 0 1\r\n0\r\n");
+    const std::string aln =
+        write_text("aln_ok/project.aln",
+                   "2\r\nscan one.obj\r\n#\r\n1 0 0 10\r\n0 1 0 20\r\n0 0 1 30\r\n0 0 0 1\r\n"
+                   "scan_2.obj\r\n# W: 0.5\r\n0 -1 0 0\r\n1 0 0 0\r\n0 0 1 0\r\n0 0 0 1\r\n0\r\n");
     const std::vector<AlignedFile> files = read_alignment(aln);
     ASSERT_EQ(files.size(), 2u);
     EXPECT_EQ(std::filesystem::path(files[0].path).filename(), "scan one.obj");
@@ -372,8 +391,9 @@ TEST(Aln, RejectsAShortMatrix) {
 }
 
 TEST(Aln, RejectsFewerMeshesThanAnnounced) {
-    const std::string aln = write_text("few.aln", "3\na.obj\n#\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
-                                                  "b.obj\n#\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+    const std::string aln = write_text("few.aln",
+                                       "3\na.obj\n#\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+                                       "b.obj\n#\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
     const std::string msg = error_message([&] { read_alignment(aln); });
     EXPECT_THAT(msg, HasSubstr(aln + ":13"));
     EXPECT_THAT(msg, HasSubstr("mesh 3 of 3"));
@@ -388,7 +408,8 @@ TEST(Xf, ReadsSixteenNumbersAndLoadScansAppliesIt) {
     const Transform t = read_xf(test::temp_path("xf/posed.xf"));
     expect_near(t.apply_point({1, 0, 0}), {1, 3, 3}, 0);
 
-    const std::vector<Scan> scans = load_scans({test::temp_path("xf/posed.obj"), test::temp_path("xf/plain.obj")});
+    const std::vector<Scan> scans =
+        load_scans({test::temp_path("xf/posed.obj"), test::temp_path("xf/plain.obj")});
     ASSERT_EQ(scans.size(), 2u);
     expect_near(scans[0].mesh.positions[0], {1, 3, 3}, 0);
     EXPECT_TRUE(scans[1].to_world.is_identity());
@@ -401,6 +422,31 @@ TEST(Xf, RejectsFifteenNumbers) {
     const std::string msg = error_message([&] { read_xf(xf); });
     EXPECT_THAT(msg, HasSubstr(xf + ":4"));
     EXPECT_THAT(msg, HasSubstr("found 15"));
+}
+
+TEST(AlignmentFiles, EveryPrefixReadsOrFailsCleanly) {
+    const std::vector<std::pair<std::string, std::string>> files = {
+        {"prefix.conf",
+         "camera 0 0 0 0 0 0 1\nbmesh a.obj 1 2 3 0 0 0 1\nbmesh b.obj 0 0 0 0 0.7071068 0 0.7071068\n"},
+        {"prefix.aln",
+         "2\na.obj\n#\n1 0 0 10\n0 1 0 20\n0 0 1 30\n0 0 0 1\nb.obj\n# W: 2\n1 0 0 0\n0 1 0 0\n"
+         "0 0 1 0\n0 0 0 1\n0\n"},
+        {"prefix.xf", "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"}};
+    for (const auto& [name, content] : files) {
+        const std::string path = test::temp_path(name);
+        for (std::size_t n = 0; n <= content.size(); ++n) {
+            std::ofstream(path, std::ios::binary | std::ios::trunc) << content.substr(0, n);
+            try {
+                if (name == "prefix.xf")
+                    read_xf(path);
+                else
+                    read_alignment(path);
+            } catch (const InvalidInput&) {
+            } catch (const std::exception& e) {
+                ADD_FAILURE() << name << " cut at " << n << " bytes: " << e.what();
+            }
+        }
+    }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -47,7 +48,8 @@ std::string invalid_input_message(F f) {
 TriangleMesh awkward_tetrahedron() {
     TriangleMesh m;
     m.position_type = ScalarType::Float64;
-    m.positions = {{1.0 / 3, 0.1, -0.0}, {1e-300, 2.0 / 3, 123456.789}, {-7.25e10, 1.0 / 7, 0.2}, {5e-324, -1.1, 3.3}};
+    m.positions = {
+        {1.0 / 3, 0.1, -0.0}, {1e-300, 2.0 / 3, 123456.789}, {-7.25e10, 1.0 / 7, 0.2}, {5e-324, -1.1, 3.3}};
     m.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
     return m;
 }
@@ -66,7 +68,8 @@ void expect_bit_exact_positions(const TriangleMesh& a, const TriangleMesh& b) {
     ASSERT_EQ(a.positions.size(), b.positions.size());
     for (std::size_t v = 0; v < a.positions.size(); ++v)
         for (int i = 0; i < 3; ++i)
-            EXPECT_EQ(std::bit_cast<std::uint64_t>(a.positions[v][i]), std::bit_cast<std::uint64_t>(b.positions[v][i]))
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(a.positions[v][i]),
+                      std::bit_cast<std::uint64_t>(b.positions[v][i]))
                 << "vertex " << v << " coordinate " << i;
 }
 
@@ -143,7 +146,8 @@ TEST(Obj, NegativeIndicesAreRelativeAndPolygonsFanned) {
 }
 
 TEST(Obj, VertexColoursBecomeFloatProperties) {
-    const std::string path = write_text("colour.obj", "v 0 0 0 1 0.5 0\nv 1 0 0 0 0 1\nv 0 1 0 0.25 0.75 1\nf 1 2 3\n");
+    const std::string path =
+        write_text("colour.obj", "v 0 0 0 1 0.5 0\nv 1 0 0 0 0 1\nv 0 1 0 0.25 0.75 1\nf 1 2 3\n");
     const TriangleMesh m = read_mesh(path);
     const PropertyArray* g = find_property(m.vertex_properties, "green");
     ASSERT_NE(g, nullptr);
@@ -207,7 +211,8 @@ TEST(Obj, RejectsBadInput) {
 }
 
 TEST(Obj, DropPolicyRemovesNonFiniteVertices) {
-    const std::string path = write_text("nan_drop.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 1 3 4\n");
+    const std::string path =
+        write_text("nan_drop.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 1 3 4\n");
     ReadOptions options;
     options.non_finite = NonFinitePolicy::Drop;
     ReadReport report;
@@ -234,20 +239,23 @@ TEST(Off, ReadsHeaderVariantsCommentsAndPolygons) {
     EXPECT_EQ(report.triangulated_polygons, 1u);
     EXPECT_EQ(report.warnings.size(), 1u);  // the face colour was not kept
 
-    const TriangleMesh same_line = read_mesh(write_text("inline.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+    const TriangleMesh same_line =
+        read_mesh(write_text("inline.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
     EXPECT_EQ(same_line.triangles.size(), 1u);
 }
 
 TEST(Off, ReadsColoursAndNormals) {
-    const TriangleMesh c = read_mesh(write_text("c.off", "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
-                                                         "0 1 0 0 0 255 128\n3 0 1 2\n"));
+    const TriangleMesh c = read_mesh(write_text("c.off",
+                                                "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
+                                                "0 1 0 0 0 255 128\n3 0 1 2\n"));
     const PropertyArray* red = find_property(c.vertex_properties, "red");
     ASSERT_NE(red, nullptr);
     EXPECT_EQ(red->type, ScalarType::UInt8);
     EXPECT_EQ(red->values, (std::vector<double>{255, 0, 0}));
     EXPECT_EQ(find_property(c.vertex_properties, "alpha")->values[2], 128);
 
-    const TriangleMesh n = read_mesh(write_text("n.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 1 0\n3 0 1 2\n"));
+    const TriangleMesh n =
+        read_mesh(write_text("n.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 1 0\n3 0 1 2\n"));
     ASSERT_TRUE(has_normals(n));
     EXPECT_EQ(vertex_normal(n, 2), (Vec3{0, 1, 0}));
 }
@@ -279,8 +287,8 @@ TEST(Off, RejectsBadInput) {
     check("empty.off", "", "", "empty");
     check("not_off.off", "PLY\n3 1 0\n", ":1", "not an OFF");
     check("truncated.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1", ":6", "face 0");
-    check("missing_face.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 # and nothing else, padded to size\n", ":6",
-          "ends at face 1");
+    check("missing_face.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 # and nothing else, padded to size\n",
+          ":6", "ends at face 1");
     check("out_of_range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", ":6", "out of range");
     check("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", ":6", "out of range");
     check("two_corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1 # padding\n", ":6", ">= 3");
@@ -295,8 +303,9 @@ TEST(Off, DropPolicyRemovesNonFiniteVertices) {
     ReadOptions options;
     options.non_finite = NonFinitePolicy::Drop;
     ReadReport report;
-    const TriangleMesh m = read_mesh(write_text("nan_drop.off", "OFF\n4 2 0\n0 0 0\nnan 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 0 2 3\n"),
-                                     options, &report);
+    const TriangleMesh m =
+        read_mesh(write_text("nan_drop.off", "OFF\n4 2 0\n0 0 0\nnan 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 0 2 3\n"),
+                  options, &report);
     EXPECT_EQ(m.positions.size(), 3u);
     EXPECT_EQ(m.triangles, (std::vector<Triangle>{{0, 1, 2}}));
     EXPECT_EQ(report.dropped_non_finite_vertices, 1u);
@@ -359,9 +368,9 @@ std::string binary_stl(const std::string& header80, const std::vector<std::array
 }
 
 TEST(Stl, BinaryWhoseHeaderSaysSolidIsReadAsBinary) {
-    const std::string path =
-        write_text("solid_header.stl", binary_stl("solid exported by a CAD tool", {{0, 0, 0, 1, 0, 0, 0, 1, 0},
-                                                                                 {1, 0, 0, 1, 1, 0, 0, 1, 0}}));
+    const std::string path = write_text(
+        "solid_header.stl", binary_stl("solid exported by a CAD tool",
+                                       {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}}));
     const TriangleMesh m = read_mesh(path);
     EXPECT_EQ(m.positions.size(), 4u);
     EXPECT_EQ(m.triangles, (std::vector<Triangle>{{0, 1, 2}, {1, 3, 2}}));
@@ -375,34 +384,39 @@ TEST(Stl, RejectsBadInput) {
         EXPECT_THAT(msg, HasSubstr(path + where)) << name;
         EXPECT_THAT(msg, HasSubstr(what)) << name;
     };
-    const std::string facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+    const std::string facet =
+        "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
     check("empty.stl", "", "", "empty");
     check("short.stl", "not an stl", ": byte offset 0", "too short");
     // Binary, cut in the middle of the second facet: the size rule fails and there is no "solid".
-    std::string cut = binary_stl("meshzipper test", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}});
+    std::string cut =
+        binary_stl("meshzipper test", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}});
     cut.resize(cut.size() - 20);
     check("truncated_binary.stl", cut, ": byte offset 80", "announces 2 triangles");
     // A count far larger than the file: refused from the size, nothing reserved.
     std::string huge = binary_stl("meshzipper test", {{0, 0, 0, 1, 0, 0, 0, 1, 0}});
     huge[80] = huge[81] = huge[82] = huge[83] = '\xff';
     check("huge_count.stl", huge, ": byte offset 80", "announces 4294967295 triangles");
-    check("truncated_ascii.stl", "solid t\n" + facet + "facet normal 0 0 1\nouter loop\nvertex 0 0 0\n", ":11",
-          "ends inside");
-    check("two_vertices.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", ":6",
+    check("truncated_ascii.stl", "solid t\n" + facet + "facet normal 0 0 1\nouter loop\nvertex 0 0 0\n",
+          ":11", "ends inside");
+    check("two_vertices.stl",
+          "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", ":6",
           "2 vertices");
-    check("non_numeric.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 O 0\n", ":5", "'O'");
+    check("non_numeric.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 O 0\n", ":5",
+          "'O'");
     check("garbage.stl", "solid t\n" + facet + "hello\n", ":9", "'hello'");
     check("nan_ascii.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n", ":5",
           "non-finite");
     check("nan_binary.stl",
-          binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, std::numeric_limits<float>::quiet_NaN(), 1, 0, 0, 1, 0}}),
+          binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0},
+                           {1, 0, 0, std::numeric_limits<float>::quiet_NaN(), 1, 0, 0, 1, 0}}),
           ": byte offset 158", "triangle 1");
 }
 
 TEST(Stl, DropPolicyRemovesNonFiniteCorners) {
     const std::string path = write_text(
-        "nan_drop.stl",
-        binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, std::numeric_limits<float>::infinity(), 1, 0, 0, 1, 0}}));
+        "nan_drop.stl", binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0},
+                                         {1, 0, 0, std::numeric_limits<float>::infinity(), 1, 0, 0, 1, 0}}));
     ReadOptions options;
     options.non_finite = NonFinitePolicy::Drop;
     ReadReport report;
@@ -411,6 +425,41 @@ TEST(Stl, DropPolicyRemovesNonFiniteCorners) {
     EXPECT_EQ(m.triangles, (std::vector<Triangle>{{0, 1, 2}}));
     EXPECT_EQ(report.dropped_non_finite_vertices, 1u);
     EXPECT_EQ(report.dropped_faces, 1u);
+}
+
+// ------------------------------------------------------------------------------ every truncation
+
+/// Every prefix of a valid file either reads or throws InvalidInput: no crash, no other exception
+/// (run under ASan/UBSan this also checks that no prefix reads out of bounds).
+void expect_every_prefix_reads_or_fails_cleanly(const std::string& name, const std::string& content) {
+    const std::string path = test::temp_path(name);
+    for (std::size_t n = 0; n <= content.size(); ++n) {
+        std::ofstream(path, std::ios::binary | std::ios::trunc) << content.substr(0, n);
+        try {
+            const TriangleMesh m = read_mesh(path);
+            validate_layout(m);
+        } catch (const InvalidInput&) {
+        } catch (const std::exception& e) {
+            ADD_FAILURE() << name << " cut at " << n << " bytes: " << e.what();
+        }
+    }
+}
+
+TEST(AllFormats, EveryPrefixReadsOrFailsCleanly) {
+    TriangleMesh m = awkward_tetrahedron();
+    set_vertex_normals(m, {{0, 0, 1}, {0.6, 0.8, 0}, {1, 0, 0}, {0, -1, 0}});
+    for (const std::string ext : {".obj", ".off", ".stl"}) {
+        for (bool binary : {false, true}) {
+            if (binary && ext != ".stl") continue;
+            const std::string path = test::temp_path("prefix_source" + ext);
+            WriteOptions wo;
+            wo.stl_binary = binary;
+            write_mesh(path, m, wo);
+            std::ifstream in(path, std::ios::binary);
+            const std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+            expect_every_prefix_reads_or_fails_cleanly("prefix" + ext, content);
+        }
+    }
 }
 
 }  // namespace

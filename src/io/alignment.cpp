@@ -37,7 +37,8 @@ double finite_number(std::string_view token, const std::string& where, const std
 }
 
 /// Rejects a file named twice: zipping a scan with itself would make every point redundant.
-void check_unique(const std::vector<AlignedFile>& files, const AlignedFile& added, const std::string& alignment_path) {
+void check_unique(const std::vector<AlignedFile>& files, const AlignedFile& added,
+                  const std::string& alignment_path) {
     for (const AlignedFile& f : files)
         if (f.path == added.path)
             throw InvalidInput(io::at_line(alignment_path, added.line) + ": '" + added.path +
@@ -47,8 +48,10 @@ void check_unique(const std::vector<AlignedFile>& files, const AlignedFile& adde
 /// The affine part of a row-major 4x4; the last row must be 0 0 0 1 (no projective maps).
 Transform affine_from_rows(const std::array<double, 16>& m, const std::string& where) {
     const double tol = 1e-6;
-    if (std::fabs(m[12]) > tol || std::fabs(m[13]) > tol || std::fabs(m[14]) > tol || std::fabs(m[15] - 1) > tol)
-        throw InvalidInput(where + ": the last matrix row is not '0 0 0 1' (projective transforms are not supported)");
+    if (std::fabs(m[12]) > tol || std::fabs(m[13]) > tol || std::fabs(m[14]) > tol ||
+        std::fabs(m[15] - 1) > tol)
+        throw InvalidInput(
+            where + ": the last matrix row is not '0 0 0 1' (projective transforms are not supported)");
     Transform t;
     for (int i = 0; i < 12; ++i) t.m[static_cast<std::size_t>(i)] = m[static_cast<std::size_t>(i)];
     return t;
@@ -69,16 +72,17 @@ std::vector<AlignedFile> read_conf(const std::string& path, const std::string& d
         std::string_view token;
         while (io::next_token(rest, token)) fields.push_back(token);
         if (fields.size() != 8)
-            throw InvalidInput(where + ": 'bmesh' needs a file name and 7 numbers (tx ty tz qx qy qz qw), found " +
+            throw InvalidInput(where +
+                               ": 'bmesh' needs a file name and 7 numbers (tx ty tz qx qy qz qw), found " +
                                std::to_string(fields.size()) + " fields");
         const char* names[7] = {"tx", "ty", "tz", "qx", "qy", "qz", "qw"};
         double v[7];
         for (int i = 0; i < 7; ++i) v[i] = finite_number(fields[std::size_t(i) + 1], where, names[i]);
         const double qnorm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
         if (std::fabs(qnorm - 1) > kQuaternionNormTolerance)
-            throw InvalidInput(where + ": the quaternion (" + std::string(fields[4]) + " " + std::string(fields[5]) +
-                               " " + std::string(fields[6]) + " " + std::string(fields[7]) + ") has norm " +
-                               std::to_string(qnorm) + ", not 1");
+            throw InvalidInput(where + ": the quaternion (" + std::string(fields[4]) + " " +
+                               std::string(fields[5]) + " " + std::string(fields[6]) + " " +
+                               std::string(fields[7]) + ") has norm " + std::to_string(qnorm) + ", not 1");
         AlignedFile f;
         f.path = resolve(path, fields[0]);
         // The file stores the conjugate of the pose's rotation, vector part first (Scanalyze
@@ -113,11 +117,13 @@ double aln_weight(std::string_view comment, const std::string& where) {
 std::vector<AlignedFile> read_aln(const std::string& path, const std::string& data) {
     io::LineCursor lines(data);
     std::string_view line;
-    if (!next_nonblank(lines, line)) throw InvalidInput(path + ": empty file (expected the number of meshes)");
+    if (!next_nonblank(lines, line))
+        throw InvalidInput(path + ": empty file (expected the number of meshes)");
     const auto count = io::parse_int(io::trim(line));
     if (!count || *count < 1)
-        throw InvalidInput(io::at_line(path, lines.line()) + ": expected the number of meshes (>= 1), found '" +
-                           std::string(io::trim(line)) + "'");
+        throw InvalidInput(io::at_line(path, lines.line()) +
+                           ": expected the number of meshes (>= 1), found '" + std::string(io::trim(line)) +
+                           "'");
     std::vector<AlignedFile> files;
     for (std::int64_t i = 0; i < *count; ++i) {
         const std::string which = "mesh " + std::to_string(i + 1) + " of " + std::to_string(*count);
@@ -130,26 +136,29 @@ std::vector<AlignedFile> read_aln(const std::string& path, const std::string& da
         const std::string_view name = io::trim(line);
         f.path = resolve(path, name);
         if (!next_nonblank(lines, line) || io::trim(line).front() != '#')
-            throw InvalidInput(io::at_line(path, lines.line()) + ": expected a comment line starting with '#' after "
-                               "the file name of " + which + " ('" + std::string(name) + "')");
+            throw InvalidInput(io::at_line(path, lines.line()) +
+                               ": expected a comment line starting with '#' after "
+                               "the file name of " +
+                               which + " ('" + std::string(name) + "')");
         f.weight = aln_weight(line, io::at_line(path, lines.line()));
         std::array<double, 16> m{};
         for (int row = 0; row < 4; ++row) {
             if (!next_nonblank(lines, line))
-                throw InvalidInput(io::at_line(path, lines.line()) + ": the file ends in the matrix of " + which);
+                throw InvalidInput(io::at_line(path, lines.line()) + ": the file ends in the matrix of " +
+                                   which);
             const std::string where = io::at_line(path, lines.line());
             std::string_view rest = line, token;
             int col = 0;
             while (io::next_token(rest, token)) {
                 if (col == 4)
-                    throw InvalidInput(where + ": row " + std::to_string(row + 1) + " of the matrix of " + which +
-                                       " has more than 4 values");
+                    throw InvalidInput(where + ": row " + std::to_string(row + 1) + " of the matrix of " +
+                                       which + " has more than 4 values");
                 m[std::size_t(row * 4 + col)] = finite_number(token, where, "matrix value");
                 ++col;
             }
             if (col != 4)
-                throw InvalidInput(where + ": row " + std::to_string(row + 1) + " of the matrix of " + which + " has " +
-                                   std::to_string(col) + " values, expected 4");
+                throw InvalidInput(where + ": row " + std::to_string(row + 1) + " of the matrix of " + which +
+                                   " has " + std::to_string(col) + " values, expected 4");
         }
         f.to_world = affine_from_rows(m, io::at_line(path, lines.line()));
         check_unique(files, f, path);

@@ -18,8 +18,8 @@
 namespace meshzipper::io {
 namespace {
 
-constexpr std::int64_t kNoRef = -1;     // corner without a vt/vn
-constexpr std::int64_t kUnseen = -2;    // vertex used by no corner yet
+constexpr std::int64_t kNoRef = -1;   // corner without a vt/vn
+constexpr std::int64_t kUnseen = -2;  // vertex used by no corner yet
 
 struct Corner {
     Index v = 0;
@@ -48,14 +48,14 @@ double number_or_throw(std::string_view token, const std::string& where, const c
 }
 
 /// Reads up to `max` numbers of a v/vt/vn line; throws if fewer than `min` or a token is no number.
-std::vector<double> read_numbers(std::string_view rest, std::size_t min, std::size_t max, const std::string& where,
-                                 std::string_view keyword) {
+std::vector<double> read_numbers(std::string_view rest, std::size_t min, std::size_t max,
+                                 const std::string& where, std::string_view keyword) {
     std::vector<double> out;
     std::string_view token;
     while (next_token(rest, token)) {
         if (out.size() == max)
-            throw InvalidInput(where + ": '" + std::string(keyword) + "' has more than " + std::to_string(max) +
-                               " values");
+            throw InvalidInput(where + ": '" + std::string(keyword) + "' has more than " +
+                               std::to_string(max) + " values");
         out.push_back(number_or_throw(token, where, "value"));
     }
     if (out.size() < min)
@@ -66,7 +66,8 @@ std::vector<double> read_numbers(std::string_view rest, std::size_t min, std::si
 
 /// An OBJ reference (1-based; negative counts back from the last element defined so far) as a
 /// 0-based index into `count` elements.
-std::int64_t resolve_index(std::string_view token, std::size_t count, const char* what, const std::string& where) {
+std::int64_t resolve_index(std::string_view token, std::size_t count, const char* what,
+                           const std::string& where) {
     const auto i = parse_int(token);
     if (!i) throw InvalidInput(where + ": " + what + " index '" + std::string(token) + "' is not an integer");
     if (*i == 0) throw InvalidInput(where + ": " + what + " index 0 is invalid (OBJ indices start at 1)");
@@ -98,7 +99,8 @@ Corner parse_corner(std::string_view token, const ObjData& d, const std::string&
 
 /// Records which vt/vn vertex v is used with; a second, different one makes the attribute
 /// per-corner, which this mesh model cannot hold.
-void note_reference(std::vector<std::int64_t>& per_vertex, Index v, std::int64_t ref, bool& conflict, bool& any) {
+void note_reference(std::vector<std::int64_t>& per_vertex, Index v, std::int64_t ref, bool& conflict,
+                    bool& any) {
     if (ref != kNoRef) any = true;
     std::int64_t& slot = per_vertex[v];
     if (slot == kUnseen)
@@ -112,7 +114,8 @@ void parse_face(std::string_view rest, ObjData& d, const std::string& where, Rea
     std::string_view token;
     while (next_token(rest, token)) corners.push_back(parse_corner(token, d, where));
     if (corners.size() < 3)
-        throw InvalidInput(where + ": a face needs at least 3 corners, found " + std::to_string(corners.size()));
+        throw InvalidInput(where + ": a face needs at least 3 corners, found " +
+                           std::to_string(corners.size()));
     d.vertex_vt.resize(d.positions.size(), kUnseen);
     d.vertex_vn.resize(d.positions.size(), kUnseen);
     for (const Corner& c : corners) {
@@ -129,12 +132,14 @@ void parse_vertex(std::string_view rest, ObjData& d, const std::string& where, c
     const std::vector<double> values = read_numbers(rest, 3, 7, where, "v");
     const Vec3 p{values[0], values[1], values[2]};
     if (options.non_finite == NonFinitePolicy::Error && !is_finite(p))
-        throw InvalidInput(where + ": vertex " + std::to_string(d.positions.size()) +
-                           " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
+        throw InvalidInput(
+            where + ": vertex " + std::to_string(d.positions.size()) +
+            " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
     d.positions.push_back(p);
     // "v x y z w" (4 values) is a rational weight, not a colour; 6 or 7 values carry a colour.
     if (values.size() >= 6)
-        d.colours.push_back({cast_to_type(values[3], ScalarType::Float32), cast_to_type(values[4], ScalarType::Float32),
+        d.colours.push_back({cast_to_type(values[3], ScalarType::Float32),
+                             cast_to_type(values[4], ScalarType::Float32),
                              cast_to_type(values[5], ScalarType::Float32)});
     else
         ++d.vertices_without_colour;
@@ -142,9 +147,9 @@ void parse_vertex(std::string_view rest, ObjData& d, const std::string& where, c
 
 /// Moves a per-vertex attribute into the mesh when it is consistent; warns otherwise.
 template <class Store>
-void resolve_attribute(const std::vector<std::int64_t>& per_vertex, bool conflict, bool any_ref, std::size_t defined,
-                       std::size_t vertex_count, const std::string& path, const char* what, ReadReport* report,
-                       Store store) {
+void resolve_attribute(const std::vector<std::int64_t>& per_vertex, bool conflict, bool any_ref,
+                       std::size_t defined, std::size_t vertex_count, const std::string& path,
+                       const char* what, ReadReport* report, Store store) {
     if (defined == 0) return;
     const auto warn = [&](const std::string& why) {
         if (report) report->warnings.push_back(path + ": " + what + " dropped: " + why);
@@ -203,10 +208,13 @@ TriangleMesh to_mesh(ObjData& d, const std::string& path, ReadReport* report) {
                               if (refs[v] >= 0) normals[v] = d.normals[static_cast<std::size_t>(refs[v])];
                           set_vertex_normals(mesh, normals);
                       });
-    resolve_attribute(d.vertex_vt, d.vt_conflict, d.any_vt_ref, d.texcoords.size(), n, path, "texture coordinates",
-                      report, [&](const std::vector<std::int64_t>& refs) {
-                          PropertyArray& u = add_property(mesh.vertex_properties, "texture_u", ScalarType::Float32, n);
-                          PropertyArray& w = add_property(mesh.vertex_properties, "texture_v", ScalarType::Float32, n);
+    resolve_attribute(d.vertex_vt, d.vt_conflict, d.any_vt_ref, d.texcoords.size(), n, path,
+                      "texture coordinates", report, [&](const std::vector<std::int64_t>& refs) {
+                          // Both added before either is used: a second add may move the first.
+                          add_property(mesh.vertex_properties, "texture_u", ScalarType::Float32, n);
+                          add_property(mesh.vertex_properties, "texture_v", ScalarType::Float32, n);
+                          PropertyArray& u = *find_property(mesh.vertex_properties, "texture_u");
+                          PropertyArray& w = *find_property(mesh.vertex_properties, "texture_v");
                           for (std::size_t v = 0; v < n; ++v)
                               if (refs[v] >= 0) {
                                   const auto& uv = d.texcoords[static_cast<std::size_t>(refs[v])];
@@ -248,8 +256,9 @@ TriangleMesh read_obj(const std::string& path, const ReadOptions& options, ReadR
     }
     if (d.positions.empty()) throw InvalidInput(path + ": no vertices (empty or not an OBJ file)");
     if (d.ignored_elements > 0 && report)
-        report->warnings.push_back(path + ": ignored " + std::to_string(d.ignored_elements) +
-                                   " lines that are not v, vt, vn or f (lines, points, curves, unknown keywords)");
+        report->warnings.push_back(
+            path + ": ignored " + std::to_string(d.ignored_elements) +
+            " lines that are not v, vt, vn or f (lines, points, curves, unknown keywords)");
     TriangleMesh mesh = to_mesh(d, path, report);
     apply_non_finite_policy(mesh, options.non_finite, path, report);
     return mesh;
@@ -302,7 +311,8 @@ void write_obj(std::ostream& out, const TriangleMesh& mesh) {
     for (std::size_t v = 0; v < n; ++v) {
         const Vec3 p = mesh.positions[v];
         if (colours)
-            append_values("v", {p.x, p.y, p.z, unit_colour(*red, v), unit_colour(*green, v), unit_colour(*blue, v)});
+            append_values(
+                "v", {p.x, p.y, p.z, unit_colour(*red, v), unit_colour(*green, v), unit_colour(*blue, v)});
         else
             append_values("v", {p.x, p.y, p.z});
     }

@@ -61,7 +61,9 @@ std::size_t parse_count(std::string_view token, const std::string& where, const 
 }
 
 /// True when the token is written as a float: OFF colours are 0..1 floats or 0..255 integers.
-bool looks_like_float(std::string_view token) { return token.find_first_of(".eEnN") != std::string_view::npos; }
+bool looks_like_float(std::string_view token) {
+    return token.find_first_of(".eEnN") != std::string_view::npos;
+}
 
 }  // namespace
 
@@ -75,7 +77,8 @@ TriangleMesh read_off(const std::string& path, const ReadOptions& options, ReadR
     const OffHeader header = parse_keyword(token, at_line(path, lines.line()));
     // The counts may follow the keyword on the same line or come on the next one.
     if (trim(rest).empty()) {
-        if (!next_content_line(lines, line)) throw InvalidInput(at_line(path, lines.line()) + ": missing the counts line");
+        if (!next_content_line(lines, line))
+            throw InvalidInput(at_line(path, lines.line()) + ": missing the counts line");
         rest = line;
     }
     std::string where = at_line(path, lines.line());
@@ -104,26 +107,29 @@ TriangleMesh read_off(const std::string& path, const ReadOptions& options, ReadR
     const std::size_t min_values = 3 + (header.normals ? 3 : 0) + (header.colours ? 3 : 0);
     for (std::size_t v = 0; v < nv; ++v) {
         if (!next_content_line(lines, line))
-            throw InvalidInput(at_line(path, lines.line()) + ": the file ends at vertex " + std::to_string(v) + " of " +
-                               std::to_string(nv));
+            throw InvalidInput(at_line(path, lines.line()) + ": the file ends at vertex " +
+                               std::to_string(v) + " of " + std::to_string(nv));
         where = at_line(path, lines.line());
         std::vector<double> values;
         rest = line;
         while (next_token(rest, token)) {
             const auto x = parse_double(token);
-            if (!x) throw InvalidInput(where + ": '" + std::string(token) + "' is not a number (vertex " +
-                                       std::to_string(v) + ")");
+            if (!x)
+                throw InvalidInput(where + ": '" + std::string(token) + "' is not a number (vertex " +
+                                   std::to_string(v) + ")");
             if (header.colours && values.size() >= min_values - 3) float_colours |= looks_like_float(token);
             values.push_back(*x);
         }
         if (values.size() < min_values || values.size() > min_values + 1)
-            throw InvalidInput(where + ": vertex " + std::to_string(v) + " has " + std::to_string(values.size()) +
-                               " values, expected " + std::to_string(min_values) +
+            throw InvalidInput(where + ": vertex " + std::to_string(v) + " has " +
+                               std::to_string(values.size()) + " values, expected " +
+                               std::to_string(min_values) +
                                (header.colours ? " or " + std::to_string(min_values + 1) : std::string()));
         const Vec3 p{values[0], values[1], values[2]};
         if (options.non_finite == NonFinitePolicy::Error && !is_finite(p))
-            throw InvalidInput(where + ": vertex " + std::to_string(v) +
-                               " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
+            throw InvalidInput(
+                where + ": vertex " + std::to_string(v) +
+                " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
         float_exact = float_exact && is_float_exact(p.x) && is_float_exact(p.y) && is_float_exact(p.z);
         mesh.positions.push_back(p);
         std::size_t k = 3;
@@ -134,47 +140,52 @@ TriangleMesh read_off(const std::string& path, const ReadOptions& options, ReadR
         if (header.colours) {
             const std::size_t channels = values.size() - k;
             if (v > 0 && channels != colour_channels)
-                throw InvalidInput(where + ": vertex " + std::to_string(v) + " has " + std::to_string(channels) +
-                                   " colour values, the vertices before it " + std::to_string(colour_channels));
+                throw InvalidInput(where + ": vertex " + std::to_string(v) + " has " +
+                                   std::to_string(channels) + " colour values, the vertices before it " +
+                                   std::to_string(colour_channels));
             colour_channels = channels;
             colours.push_back({values[k], values[k + 1], values[k + 2], channels == 4 ? values[k + 3] : 1.0});
         } else if (values.size() != min_values) {
-            throw InvalidInput(where + ": vertex " + std::to_string(v) + " has " + std::to_string(values.size()) +
-                               " values, expected " + std::to_string(min_values));
+            throw InvalidInput(where + ": vertex " + std::to_string(v) + " has " +
+                               std::to_string(values.size()) + " values, expected " +
+                               std::to_string(min_values));
         }
     }
     std::size_t ignored_face_values = 0;
     for (std::size_t f = 0; f < nf; ++f) {
         if (!next_content_line(lines, line))
-            throw InvalidInput(at_line(path, lines.line()) + ": the file ends at face " + std::to_string(f) + " of " +
-                               std::to_string(nf));
+            throw InvalidInput(at_line(path, lines.line()) + ": the file ends at face " + std::to_string(f) +
+                               " of " + std::to_string(nf));
         where = at_line(path, lines.line());
         rest = line;
         next_token(rest, token);
         const auto corners = parse_int(token);
         if (!corners || *corners < 3)
-            throw InvalidInput(where + ": face " + std::to_string(f) + ": corner count '" + std::string(token) +
-                               "' is not an integer >= 3");
+            throw InvalidInput(where + ": face " + std::to_string(f) + ": corner count '" +
+                               std::string(token) + "' is not an integer >= 3");
         std::vector<Index> poly;
         for (std::int64_t c = 0; c < *corners; ++c) {
             if (!next_token(rest, token))
-                throw InvalidInput(where + ": face " + std::to_string(f) + " announces " + std::to_string(*corners) +
-                                   " corners but has " + std::to_string(c));
+                throw InvalidInput(where + ": face " + std::to_string(f) + " announces " +
+                                   std::to_string(*corners) + " corners but has " + std::to_string(c));
             const auto i = parse_int(token);
-            if (!i) throw InvalidInput(where + ": face " + std::to_string(f) + ": index '" + std::string(token) +
-                                       "' is not an integer");
+            if (!i)
+                throw InvalidInput(where + ": face " + std::to_string(f) + ": index '" + std::string(token) +
+                                   "' is not an integer");
             if (*i < 0 || static_cast<std::uint64_t>(*i) >= nv)
-                throw InvalidInput(where + ": face " + std::to_string(f) + ": vertex index " + std::to_string(*i) +
-                                   " is out of range (0.." + std::to_string(nv) + ")");
+                throw InvalidInput(where + ": face " + std::to_string(f) + ": vertex index " +
+                                   std::to_string(*i) + " is out of range (0.." + std::to_string(nv) + ")");
             poly.push_back(static_cast<Index>(*i));
         }
         if (next_token(rest, token)) ++ignored_face_values;  // a face colour: not kept
-        for (std::size_t i = 1; i + 1 < poly.size(); ++i) mesh.triangles.push_back({poly[0], poly[i], poly[i + 1]});
+        for (std::size_t i = 1; i + 1 < poly.size(); ++i)
+            mesh.triangles.push_back({poly[0], poly[i], poly[i + 1]});
         if (poly.size() > 3 && report) ++report->triangulated_polygons;
     }
     if (nv == 0) throw InvalidInput(path + ": the header announces no vertices");
     if (report && ignored_face_values > 0)
-        report->warnings.push_back(path + ": ignored the colours of " + std::to_string(ignored_face_values) + " faces");
+        report->warnings.push_back(path + ": ignored the colours of " + std::to_string(ignored_face_values) +
+                                   " faces");
 
     mesh.position_type = float_exact ? ScalarType::Float32 : ScalarType::Float64;
     if (header.normals) set_vertex_normals(mesh, normals);
@@ -193,10 +204,9 @@ TriangleMesh read_off(const std::string& path, const ReadOptions& options, ReadR
 
 void write_off(std::ostream& out, const TriangleMesh& mesh) {
     const bool normals = has_normals(mesh);
-    const PropertyArray* rgba[4] = {find_property(mesh.vertex_properties, "red"),
-                                    find_property(mesh.vertex_properties, "green"),
-                                    find_property(mesh.vertex_properties, "blue"),
-                                    find_property(mesh.vertex_properties, "alpha")};
+    const PropertyArray* rgba[4] = {
+        find_property(mesh.vertex_properties, "red"), find_property(mesh.vertex_properties, "green"),
+        find_property(mesh.vertex_properties, "blue"), find_property(mesh.vertex_properties, "alpha")};
     const bool colours = rgba[0] && rgba[1] && rgba[2];
     std::string buf = std::string(colours ? "C" : "") + (normals ? "N" : "") + "OFF\n";
     buf += std::to_string(mesh.positions.size()) + " " + std::to_string(mesh.triangles.size()) + " 0\n";

@@ -33,7 +33,8 @@ std::vector<Scan> load_project(const std::string& alignment_path, const ReadOpti
         // only that some mesh cannot be opened.
         std::error_code ec;
         if (!std::filesystem::is_regular_file(f.path, ec))
-            throw IoError(io::at_line(alignment_path, f.line) + ": mesh file '" + f.path + "' does not exist");
+            throw IoError(io::at_line(alignment_path, f.line) + ": mesh file '" + f.path +
+                          "' does not exist");
         Scan scan = read_scan(f.path, options);
         place_scan(scan, f.to_world, i);
         scans.push_back(std::move(scan));
@@ -49,7 +50,8 @@ std::vector<Scan> load_scans(const std::vector<std::string>& paths, const ReadOp
         // Scanalyze keeps a scan's pose beside it: bun000.ply -> bun000.xf.
         const std::filesystem::path xf = std::filesystem::path(paths[i]).replace_extension(".xf");
         std::error_code ec;
-        const Transform pose = std::filesystem::is_regular_file(xf, ec) ? read_xf(xf.string()) : Transform::identity();
+        const Transform pose =
+            std::filesystem::is_regular_file(xf, ec) ? read_xf(xf.string()) : Transform::identity();
         place_scan(scan, pose, i);
         scans.push_back(std::move(scan));
     }

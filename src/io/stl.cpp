@@ -88,8 +88,9 @@ TriangleMesh read_binary(const std::string& data, const std::string& path, const
             const char* p = data.data() + at;
             const Vec3 v{read_f32_le(p), read_f32_le(p + 4), read_f32_le(p + 8)};
             if (options.non_finite == NonFinitePolicy::Error && !is_finite(v))
-                throw InvalidInput(path + ": byte offset " + std::to_string(at) + ": triangle " + std::to_string(f) +
-                                   " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
+                throw InvalidInput(
+                    path + ": byte offset " + std::to_string(at) + ": triangle " + std::to_string(f) +
+                    " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
             t[c] = soup.add_vertex(v);
         }
         soup.add_triangle(t);
@@ -121,8 +122,8 @@ TriangleMesh read_ascii(const std::string& data, const std::string& path, const 
         if (!next_token(rest, token)) continue;
         const std::string where = at_line(path, lines.line());
         const auto unexpected = [&](const char* wanted) {
-            return InvalidInput(where + ": expected " + std::string(wanted) + ", found '" + std::string(trim(line)) +
-                                "'");
+            return InvalidInput(where + ": expected " + std::string(wanted) + ", found '" +
+                                std::string(trim(line)) + "'");
         };
         switch (state) {
             case State::BeforeSolid:
@@ -148,22 +149,27 @@ TriangleMesh read_ascii(const std::string& data, const std::string& path, const 
                 if (token_is(token, "vertex")) {
                     double xyz[3];
                     for (double& x : xyz) {
-                        if (!next_token(rest, token)) throw InvalidInput(where + ": a vertex needs 3 coordinates");
+                        if (!next_token(rest, token))
+                            throw InvalidInput(where + ": a vertex needs 3 coordinates");
                         const auto v = parse_double(token);
                         if (!v) throw InvalidInput(where + ": '" + std::string(token) + "' is not a number");
                         x = *v;
                     }
-                    if (next_token(rest, token)) throw InvalidInput(where + ": a vertex has more than 3 coordinates");
+                    if (next_token(rest, token))
+                        throw InvalidInput(where + ": a vertex has more than 3 coordinates");
                     const Vec3 p{xyz[0], xyz[1], xyz[2]};
                     if (options.non_finite == NonFinitePolicy::Error && !is_finite(p))
-                        throw InvalidInput(where + ": non-finite coordinate (NaN or Inf); use the drop option to "
-                                                   "remove such vertices");
+                        throw InvalidInput(where +
+                                           ": non-finite coordinate (NaN or Inf); use the drop option to "
+                                           "remove such vertices");
                     loop.push_back(soup.add_vertex(p));
                 } else if (token_is(token, "endloop")) {
                     if (loop.size() < 3)
-                        throw InvalidInput(where + ": the facet of line " + std::to_string(facet_line) + " has " +
-                                           std::to_string(loop.size()) + " vertices, at least 3 are needed");
-                    for (std::size_t i = 1; i + 1 < loop.size(); ++i) soup.add_triangle({loop[0], loop[i], loop[i + 1]});
+                        throw InvalidInput(where + ": the facet of line " + std::to_string(facet_line) +
+                                           " has " + std::to_string(loop.size()) +
+                                           " vertices, at least 3 are needed");
+                    for (std::size_t i = 1; i + 1 < loop.size(); ++i)
+                        soup.add_triangle({loop[0], loop[i], loop[i + 1]});
                     if (loop.size() > 3 && report) ++report->triangulated_polygons;
                     state = State::EndLoop;
                 } else {
@@ -182,7 +188,8 @@ TriangleMesh read_ascii(const std::string& data, const std::string& path, const 
         }
     }
     if (state != State::Done)
-        throw InvalidInput(at_line(path, lines.line()) + ": the file ends inside a solid (truncated ASCII STL?)");
+        throw InvalidInput(at_line(path, lines.line()) +
+                           ": the file ends inside a solid (truncated ASCII STL?)");
     return soup.finish();
 }
 
@@ -196,7 +203,9 @@ void put_u32_le(std::string& out, std::uint32_t v) {
     for (int i = 0; i < 4; ++i) out += static_cast<char>((v >> (8 * i)) & 0xff);
 }
 
-void put_f32_le(std::string& out, double v) { put_u32_le(out, std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
+void put_f32_le(std::string& out, double v) {
+    put_u32_le(out, std::bit_cast<std::uint32_t>(static_cast<float>(v)));
+}
 
 Vec3 facet_normal(const TriangleMesh& mesh, const Triangle& t) {
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
@@ -211,18 +220,19 @@ TriangleMesh read_stl(const std::string& path, const ReadOptions& options, ReadR
     TriangleMesh mesh;
     // Binary files may also begin with "solid" (many exporters put it in the header), so the exact
     // binary size is the test that decides; only then the keyword.
-    const bool sized_binary =
-        data.size() >= kHeaderBytes && (data.size() - kHeaderBytes) % kFacetBytes == 0 &&
-        (data.size() - kHeaderBytes) / kFacetBytes == read_u32_le(data.data() + 80);
+    const bool sized_binary = data.size() >= kHeaderBytes &&
+                              (data.size() - kHeaderBytes) % kFacetBytes == 0 &&
+                              (data.size() - kHeaderBytes) / kFacetBytes == read_u32_le(data.data() + 80);
     if (sized_binary) {
         mesh = read_binary(data, path, options);
     } else if (starts_with_solid(data)) {
         mesh = read_ascii(data, path, options, report);
     } else if (data.size() >= kHeaderBytes) {
         const std::uint64_t n = read_u32_le(data.data() + 80);
-        throw InvalidInput(path + ": byte offset 80: binary STL announces " + std::to_string(n) + " triangles (" +
-                           std::to_string(kHeaderBytes + n * kFacetBytes) + " bytes) but the file has " +
-                           std::to_string(data.size()) + " bytes (truncated or not an STL file)");
+        throw InvalidInput(path + ": byte offset 80: binary STL announces " + std::to_string(n) +
+                           " triangles (" + std::to_string(kHeaderBytes + n * kFacetBytes) +
+                           " bytes) but the file has " + std::to_string(data.size()) +
+                           " bytes (truncated or not an STL file)");
     } else {
         throw InvalidInput(path + ": byte offset 0: " + std::to_string(data.size()) +
                            " bytes are too short for a binary STL and there is no 'solid' keyword");
@@ -241,7 +251,8 @@ void write_stl(std::ostream& out, const TriangleMesh& mesh, bool binary) {
         }
     };
     if (binary) {
-        if (mesh.triangles.size() > 0xffffffffu) throw InvalidInput("binary STL holds at most 2^32-1 triangles");
+        if (mesh.triangles.size() > 0xffffffffu)
+            throw InvalidInput("binary STL holds at most 2^32-1 triangles");
         // The header must not begin with "solid", or ASCII-first readers would misread the file.
         std::string header = "binary STL written by meshzipper";
         header.resize(80, ' ');

@@ -90,7 +90,9 @@ inline std::optional<std::int64_t> parse_int(std::string_view token) {
 }
 
 /// "<path>:<line>", the prefix of every message about a text file.
-inline std::string at_line(const std::string& path, std::size_t line) { return path + ":" + std::to_string(line); }
+inline std::string at_line(const std::string& path, std::size_t line) {
+    return path + ":" + std::to_string(line);
+}
 
 /// The shortest decimal form that reads back to exactly `v` (so text round trips are bit-exact).
 inline void append_double(std::string& out, double v) {
