@@ -77,8 +77,8 @@ std::vector<AlignedFile> read_alignment(const std::string& path);
 Transform read_xf(const std::string& path);
 
 /// Reads every scan an alignment file names and applies its transform once (positions, normals,
-/// view direction). If a scan has a `<name>.xf` beside it and the alignment file is a .conf, the .xf
-/// is NOT applied (the .conf wins); load_scans_with_xf applies .xf files on their own.
+/// view direction). A `<name>.xf` beside a scan is not applied here (the alignment file wins);
+/// load_scans applies .xf files for plain lists of files.
 std::vector<Scan> load_project(const std::string& alignment_path, const ReadOptions& options = {});
 
 /// Reads plain files that are already in one frame, applying a `<file>.xf` (same base name) when one

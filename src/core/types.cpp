@@ -27,8 +27,9 @@ Vec3 Transform::apply_normal(Vec3 n) const {
     const Scalar c10 = c * h - b * i, c11 = a * i - c * g, c12 = b * g - a * h;
     const Scalar c20 = b * f - c * e, c21 = c * d - a * f, c22 = a * e - b * d;
     const Scalar det = a * c00 + b * c01 + c * c02;
-    const Vec3 r{c00 * n.x + c10 * n.y + c20 * n.z, c01 * n.x + c11 * n.y + c21 * n.z,
-                 c02 * n.x + c12 * n.y + c22 * n.z};
+    // (M^-1)^T = C / det, with C the cofactor matrix: n' = C n.
+    const Vec3 r{c00 * n.x + c01 * n.y + c02 * n.z, c10 * n.x + c11 * n.y + c12 * n.z,
+                 c20 * n.x + c21 * n.y + c22 * n.z};
     return normalized(det < 0 ? -r : r);
 }
 
