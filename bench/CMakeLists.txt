@@ -1,5 +1,10 @@
 # Benchmarks print their figures beside a baseline in one run; see bench/README.md.
 
+# PLY read speed: binary, ASCII with fast_float, and an iostream baseline (bench/ply_bench.cpp).
+add_executable(meshzipper_bench_ply ply_bench.cpp)
+target_link_libraries(meshzipper_bench_ply PRIVATE meshzipper::meshzipper benchmark::benchmark)
+meshzipper_warnings(meshzipper_bench_ply)
+
 # Closest-point queries: FaceIndex (Embree 3) against CGAL's AABB tree (bench/face_index_bench.cpp).
 add_executable(meshzipper_bench_face_index face_index_bench.cpp)
 target_link_libraries(meshzipper_bench_face_index PRIVATE meshzipper::meshzipper benchmark::benchmark CGAL::CGAL embree)

@@ -464,6 +464,64 @@ void read_fixed_binary(BinarySource<Swap>& src, const Element& e, const std::vec
     src.advance(count * stride);
 }
 
+/// The usual face element, a single list of integer indices: one loop per (count type, index type)
+/// pair, with the bounds checked once per face instead of once per value.
+template <typename C, typename I, bool Swap>
+void decode_faces(BinarySource<Swap>& src, const Element& e, Builder& b) {
+    const char* p = src.cursor();
+    const char* const end = p + src.remaining();
+    const std::uint64_t nv = b.vertex_count;
+    std::vector<Triangle>& tris = b.mesh.triangles;
+    const auto fail_here = [&](const char* at, const std::string& what) {
+        src.advance(std::size_t(at - src.cursor()));
+        src.fail(what);
+    };
+    for (std::uint64_t i = 0; i < e.count; ++i) {
+        if (std::size_t(end - p) < sizeof(C))
+            fail_here(p, "truncated body: the file ends inside instance " + std::to_string(i) + " of element 'face'");
+        const C count = io::ply::load<C, Swap>(p);
+        const char* items = p + sizeof(C);
+        if (!(count >= C(3))) fail_here(p + sizeof(C), "a face with " + std::to_string(count) + " corners (at least 3 are needed)");
+        const auto n = std::uint64_t(count);
+        if (n > std::size_t(end - items) / sizeof(I))
+            fail_here(items, "truncated body: a list of " + std::to_string(n) + " values does not fit in the " +
+                                 std::to_string(end - items) + " bytes left");
+        b.polygon.resize(std::size_t(n));
+        for (std::size_t j = 0; j < n; ++j) {
+            const I v = io::ply::load<I, Swap>(items + j * sizeof(I));
+            if (v < I(0) || std::uint64_t(v) >= nv)
+                fail_here(items + j * sizeof(I), "face vertex index " + std::to_string(v) +
+                                                     " is out of range (the file has " + std::to_string(nv) + " vertices)");
+            b.polygon[j] = Index(v);
+        }
+        if (n == 3) {
+            tris.push_back({b.polygon[0], b.polygon[1], b.polygon[2]});
+        } else {
+            ++b.triangulated_polygons;
+            for (std::size_t k = 1; k + 1 < n; ++k) tris.push_back({b.polygon[0], b.polygon[k], b.polygon[k + 1]});
+        }
+        p = items + n * sizeof(I);
+    }
+    src.advance(std::size_t(p - src.cursor()));
+    b.polygon.clear();
+}
+
+/// Whether decode_faces applies: a face element made of one integer index list only.
+bool is_plain_face_element(const Element& e, const std::vector<Slot>& slots) {
+    return e.props.size() == 1 && slots[0].kind == SlotKind::FaceIndices && is_integer_type(e.props[0].type);
+}
+
+template <bool Swap>
+void read_plain_faces(BinarySource<Swap>& src, const Element& e, Builder& b) {
+    visit_type(e.props[0].count_type, [&](auto count_tag) {
+        visit_type(e.props[0].type, [&](auto index_tag) {
+            using C = decltype(count_tag);
+            using I = decltype(index_tag);
+            if constexpr (std::is_integral_v<C> && std::is_integral_v<I>) decode_faces<C, I, Swap>(src, e, b);
+        });
+    });
+}
+
 /// The smallest number of bytes one instance can take: in binary, its scalars plus the list counts;
 /// in ASCII, a digit and a separator per property (a newline for an empty instance).
 std::size_t min_instance_bytes(const Element& e, Format f) {
@@ -628,6 +686,10 @@ void read_body(Source& src, const Header& h, Builder& b, RangeGrid* grid, ReadRe
         if constexpr (!std::is_same_v<Source, AsciiSource>) {
             if (!has_list(e)) {
                 read_fixed_binary(src, e, slots, b);
+                continue;
+            }
+            if (is_plain_face_element(e, slots)) {
+                read_plain_faces(src, e, b);
                 continue;
             }
         }
