@@ -3,8 +3,8 @@
 
 namespace meshzipper::zip {
 
-void clip_scan_into(ZipMesh& mesh, Index scan_a, const std::vector<std::uint8_t>& group_b, double eps,
-                    const ClipParams& params, ClipReport& report) {
+void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const std::vector<std::uint8_t>& group_b,
+                     double eps, const ClipParams& params, ClipReport& report) {
     std::vector<Index> b_faces, a_faces;
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
@@ -14,12 +14,12 @@ void clip_scan_into(ZipMesh& mesh, Index scan_a, const std::vector<std::uint8_t>
     // B's faces were changed by the previous steps: index them as they are now.
     const spatial::FaceIndex b_index(mesh, std::move(b_faces));
     ClipTarget target{&b_index, group_b};
-    const Refinement refinement = refine_border(mesh, scan_a, target, eps, params);
+    const Refinement refinement = refine_border(mesh, group_a, target, eps, params);
 
     for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && mesh.face_scan[f] == scan_a) a_faces.push_back(f);
+        if (mesh.alive(f) && group_a[mesh.face_scan[f]]) a_faces.push_back(f);
     const spatial::FaceIndex a_index(mesh, std::move(a_faces));
-    const RetriangulationResult r = retriangulate(mesh, scan_a, target, refinement, a_index, eps);
+    const RetriangulationResult r = retriangulate(mesh, target, refinement, a_index, eps);
 
     ++report.pairs_clipped;
     report.border_edges += refinement.border_edges;

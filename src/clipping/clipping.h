@@ -82,7 +82,9 @@ ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, cons
                              Index* common_face = nullptr, std::pair<Index, Index>* shared_edge = nullptr);
 
 /// §2.2.1: refines A's border faces until every border edge over B is associated with one face of B.
-Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, double eps, const ClipParams& params);
+/// `group_a` flags (per scan id) the scans whose border is refined: one scan, or a merged group.
+Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const ClipTarget& target, double eps,
+                         const ClipParams& params);
 
 /// Why a face of B could not be cut (it is then removed, leaving a small hole).
 enum class CutFailure : std::uint8_t {
@@ -108,11 +110,12 @@ struct RetriangulationResult {
 /// §2.2.2: cuts B's faces along A's refined border, discards what lies under A, retriangulates the
 /// rest (CGAL constrained Delaunay triangulation with exact predicates). `a_index` indexes A's faces
 /// after refinement; it bounds the discarded region to what A really covers.
-RetriangulationResult retriangulate(ZipMesh& mesh, Index scan_a, const ClipTarget& target, const Refinement& refinement,
+RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement,
                                     const spatial::FaceIndex& a_index, double eps);
 
-/// Both steps for one pair: A's border zipped into group B. Fills the clip part of the report.
-void clip_scan_into(ZipMesh& mesh, Index scan_a, const std::vector<std::uint8_t>& group_b, double eps,
-                    const ClipParams& params, ClipReport& report);
+/// Both steps for one pair: the border of group A zipped into group B (flags per scan id). Fills the
+/// clip part of the report.
+void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const std::vector<std::uint8_t>& group_b,
+                     double eps, const ClipParams& params, ClipReport& report);
 
 }  // namespace meshzipper::zip

@@ -68,10 +68,10 @@ int shared_vertex_count(const Triangle& a, const Triangle& b, std::pair<Index, I
 }
 
 /// The alive face of scan A that traverses u -> v, or kInvalidIndex.
-Index face_with_directed_edge(const ZipMesh& mesh, Index scan_a, Index u, Index v) {
+Index face_with_directed_edge(const ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, Index u, Index v) {
     Index found = kInvalidIndex;
     mesh.for_each_face_of_vertex(u, [&](Index f) {
-        if (mesh.face_scan[f] != scan_a) return;
+        if (!group_a[mesh.face_scan[f]]) return;
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j)
             if (t[j] == u && t[(j + 1) % 3] == v) found = f;
@@ -151,9 +151,15 @@ ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, cons
     return ProjectionCase::NonAdjacentFaces;
 }
 
-Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, double eps, const ClipParams& params) {
+Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const ClipTarget& target, double eps,
+                         const ClipParams& params) {
     Refinement out;
-    const std::vector<std::pair<Index, Index>> border = mesh.border_edges(scan_a);
+    std::vector<std::pair<Index, Index>> border;
+    for (Index s = 0; s < group_a.size(); ++s)
+        if (group_a[s]) {
+            const auto edges = mesh.border_edges(s);
+            border.insert(border.end(), edges.begin(), edges.end());
+        }
     out.border_edges = border.size();
     std::deque<std::pair<Index, Index>> work(border.begin(), border.end());
 
@@ -173,7 +179,7 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
     const auto insert_on_edge = [&](Index f, Index u, Index v, double s, Index p, Index q, double t) {
         const Vec3 pos = mesh.positions[p] + t * (mesh.positions[q] - mesh.positions[p]);
         const std::pair<Index, double> blend[2] = {{u, 1 - s}, {v, s}};
-        const Index w = mesh.add_vertex(pos, scan_a, blend);
+        const Index w = mesh.add_vertex(pos, mesh.face_scan[f], blend);
         out.anchors[w] = on_edge_anchor(p, q, t);
         out.on_edge_vertices[{std::min(p, q), std::max(p, q)}].push_back(w);
         split_border_face(mesh, f, u, v, w);
@@ -190,7 +196,7 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
             return false;
         }
         const std::pair<Index, double> blend[2] = {{u, 0.5}, {v, 0.5}};
-        const Index m = mesh.add_vertex(0.5 * (mesh.positions[u] + mesh.positions[v]), scan_a, blend);
+        const Index m = mesh.add_vertex(0.5 * (mesh.positions[u] + mesh.positions[v]), mesh.face_scan[f], blend);
         split_border_face(mesh, f, u, v, m);
         ++out.midpoint_splits;
         work.emplace_back(u, m);
@@ -273,7 +279,7 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
         out.anchors[b] = an;
         ++out.samples_merged;
         mesh.for_each_face_of_vertex(b, [&](Index g) {
-            if (mesh.face_scan[g] != scan_a) return;
+            if (!group_a[mesh.face_scan[g]]) return;
             const Triangle& t = mesh.triangles[g];
             for (int j = 0; j < 3; ++j)
                 if ((t[j] == b || t[(j + 1) % 3] == b) && mesh.is_border_edge(t[j], t[(j + 1) % 3]))
@@ -282,11 +288,20 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
         return true;
     };
 
+    std::unordered_map<std::uint64_t, int> visits;
     for (std::size_t step = 0; !work.empty(); ++step) {
-        MZ_CHECK(step < max_steps, "refine_border does not terminate");
+        if (step >= max_steps) {
+            std::string counts;
+            for (std::size_t c = 0; c < out.case_counts.size(); ++c)
+                counts += " " + std::string(projection_case_name(static_cast<ProjectionCase>(c))) + "=" +
+                          std::to_string(out.case_counts[c]);
+            MZ_CHECK(false, "refine_border does not terminate after " + std::to_string(step) + " steps (" +
+                                std::to_string(border.size()) + " border edges;" + counts + ", merges " +
+                                std::to_string(out.samples_merged) + ", snaps " + std::to_string(out.vertex_snaps) + ")");
+        }
         const auto [u, v] = work.front();
         work.pop_front();
-        const Index f = face_with_directed_edge(mesh, scan_a, u, v);
+        const Index f = face_with_directed_edge(mesh, group_a, u, v);
         if (f == kInvalidIndex || !mesh.is_border_edge(u, v)) continue;
         {
             const Anchor& au0 = anchor_of(u);
@@ -301,6 +316,9 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
             }
         }
         const Anchor au = anchor_of(u), av = anchor_of(v);
+        if (std::getenv("MZ_DEBUG_CUT") && ++visits[(std::uint64_t(u) << 32) | v] == 5)
+            std::fprintf(stderr, "edge %u -> %u visited 5 times: kinds %d %d (p %u q %u) (p %u q %u)\n", u, v, int(au.kind),
+                         int(av.kind), au.p, au.q, av.p, av.q);
         Index common = kInvalidIndex;
         std::pair<Index, Index> shared{kInvalidIndex, kInvalidIndex};
         const ProjectionCase c = classify_edge(mesh, target, au, av, &common, &shared);
@@ -333,6 +351,9 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
                 // adjacent to B through a border edge of B. Cut the edge where it crosses that border.
                 const bool u_in = au.kind != Anchor::Kind::None;
                 const Anchor& inside = u_in ? au : av;
+                // The inside end already sits on B's border: the edge has left B there (done).
+                if (inside.kind == Anchor::Kind::OnEdge && mesh.edge_face_count(inside.p, inside.q) == 1) break;
+                if (inside.kind == Anchor::Kind::AtVertex && mesh.is_border_vertex(inside.p)) break;
                 double best = eps;
                 SegmentClosest best_sc{};
                 Index bp = kInvalidIndex, bq = kInvalidIndex;
@@ -341,6 +362,13 @@ Refinement refine_border(ZipMesh& mesh, Index scan_a, const ClipTarget& target, 
                     for (int j = 0; j < 3; ++j) {
                         const Index p = t[j], q = t[(j + 1) % 3];
                         if (mesh.edge_face_count(p, q) != 1) continue;
+                        // The edge the inside end already lies on is where it came from, not a crossing.
+                        if (inside.kind == Anchor::Kind::OnEdge && std::min(p, q) == inside.p && std::max(p, q) == inside.q)
+                            continue;
+                        if (inside.kind == Anchor::Kind::AtVertex && (p == inside.p || q == inside.p)) continue;
+                        // A border edge of A running along B's border does not cross it.
+                        const Vec3 da = normalized(xv - xu), db = normalized(mesh.positions[q] - mesh.positions[p]);
+                        if (std::fabs(dot(da, db)) > 0.985) continue;
                         const SegmentClosest sc = closest_between_segments(xu, xv, mesh.positions[p], mesh.positions[q]);
                         // s measured from the projecting end: the crossing must be away from it.
                         const double s_from_inside = u_in ? sc.s : 1 - sc.s;

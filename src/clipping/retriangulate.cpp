@@ -281,9 +281,8 @@ std::string_view cut_failure_name(CutFailure f) {
     return "?";
 }
 
-RetriangulationResult retriangulate(ZipMesh& mesh, Index scan_a, const ClipTarget& target, const Refinement& refinement,
+RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement,
                                     const spatial::FaceIndex& a_index, double eps) {
-    (void)scan_a;
     RetriangulationResult result;
     // The faces to cut: those with segments, and those with a vertex on one of their edges (they must
     // be split too, or the mesh would have a T-junction there).
