@@ -81,7 +81,7 @@ TEST(RefineCase, SameFace) {
     // Both ends of A's edge lie above the lower-left triangle of B.
     Pair p = make_pair(triangle_scan("A", {0.1, 0.1, 0.01}, {0.3, 0.1, 0.01}, {0.1, 0.3, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::SameFace);
-    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_EQ(r.vertices_inserted, 0u);
     EXPECT_EQ(r.midpoint_splits, 0u);
     ASSERT_EQ(r.segments_by_face.size(), 1u);  // all three edges in the same face of B
@@ -92,7 +92,7 @@ TEST(RefineCase, AdjacentFaces) {
     // The edge from (0.2,0.2) to (0.8,0.8) crosses B's diagonal once: a vertex is made on it.
     Pair p = make_pair(triangle_scan("A", {0.2, 0.2, 0.01}, {0.8, 0.8, 0.01}, {0.2, 0.7, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::AdjacentFaces);
-    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_GE(r.vertices_inserted, 1u);
     // The new vertex lies on B's diagonal x + y = 1, at B's height, and got blended attributes.
     bool found = false;
@@ -119,7 +119,7 @@ TEST(RefineCase, NonAdjacentFaces) {
     Pair p = make_pair(triangle_scan("A", {0.05, 0.23, 0.01}, {0.95, 0.27, 0.01}, {0.5, 0.9, 0.01}),
                        grid_scan("B", 0, 0, 10, 10, 0.1, 0.0));
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::NonAdjacentFaces);
-    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_GT(r.midpoint_splits, 0u);
     EXPECT_EQ(r.unassigned_edges, 0u);
     std::size_t pieces = 0;
@@ -132,7 +132,7 @@ TEST(RefineCase, OneEndProjects) {
     // and the piece beyond stays a border edge of A.
     Pair p = make_pair(triangle_scan("A", {0.6, 0.3, 0.01}, {1.4, 0.35, 0.01}, {0.6, 0.7, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::OneEndProjects);
-    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     bool on_border = false;
     for (const auto& [edge, verts] : r.on_edge_vertices)
         for (Index w : verts)
@@ -146,7 +146,7 @@ TEST(RefineCase, NoEndProjects) {
     Pair p = make_pair(triangle_scan("A", {0.2, 0.2, 0.5}, {0.8, 0.2, 0.5}, {0.2, 0.8, 0.5}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::NoEndProjects);
     const std::size_t faces_before = p.mesh.face_count();
-    const Refinement r = refine_border(p.mesh, 0, p.target, kEps, {});
+    const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_EQ(p.mesh.face_count(), faces_before);
     EXPECT_TRUE(r.segments_by_face.empty());
 }
@@ -154,7 +154,7 @@ TEST(RefineCase, NoEndProjects) {
 /// Clips A into B and returns the output mesh.
 TriangleMesh clip_and_export(const Scan& a, const Scan& b, double eps, ClipReport& report) {
     ZipMesh mesh = build_zip_mesh({a, b});
-    clip_scan_into(mesh, 0, {0, 1}, eps, {}, report);
+    clip_group_into(mesh, {1, 0}, {0, 1}, eps, {}, report);
     for (const auto& [why, n] : report.cut_failures) std::cerr << "  cut failure " << why << ": " << n << "\n";
     for (const auto& [c, n] : report.refinement_cases) std::cerr << "  case " << c << ": " << n << "\n";
     return to_triangle_mesh(mesh);

@@ -215,7 +215,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
             std::string into;
             for (std::size_t j = 0; j < k; ++j) into += (j ? "+" : "") + mesh.scans[order[j]].name;
             report.clip.order.push_back(mesh.scans[s].name + " -> " + into);
-            zip::clip_scan_into(mesh, s, group, eps, params.clip, report.clip);
+            std::vector<std::uint8_t> single(n, 0);
+            single[s] = 1;
+            zip::clip_group_into(mesh, single, group, eps, params.clip, report.clip);
         }
         group[s] = 1;
     }
