@@ -14,7 +14,8 @@ void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, co
     // B's faces were changed by the previous steps: index them as they are now.
     const spatial::FaceIndex b_index(mesh, std::move(b_faces));
     ClipTarget target{&b_index, group_b};
-    const Refinement refinement = refine_border(mesh, group_a, target, eps, params);
+    Refinement refinement = refine_border(mesh, group_a, target, eps, params);
+    report.extended_ends += extend_dangling_ends(mesh, refinement);
 
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && group_a[mesh.face_scan[f]]) a_faces.push_back(f);
@@ -36,7 +37,6 @@ void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, co
             refinement.case_counts[i];
     report.vertex_snaps += refinement.vertex_snaps;
     report.samples_merged += refinement.samples_merged;
-    report.extended_ends += r.extended_ends;
     report.unassigned_edges += refinement.unassigned_edges;
 }
 

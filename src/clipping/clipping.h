@@ -64,6 +64,8 @@ struct Refinement {
     std::unordered_map<Index, Anchor> anchors;
     /// Vertices that lie on an edge of B, by edge (p < q): these split B's faces on both sides.
     std::map<std::pair<Index, Index>, std::vector<Index>> on_edge_vertices;
+    /// Cuts that continue A's border past a free end (see extend_dangling_ends): which side is under A.
+    std::unordered_map<std::uint64_t, bool> extension_left_covered;
     std::size_t border_edges = 0;
     std::size_t vertices_inserted = 0;
     std::size_t midpoint_splits = 0;
@@ -98,10 +100,15 @@ enum class CutFailure : std::uint8_t {
 };
 std::string_view cut_failure_name(CutFailure f);
 
+/// A's border polylines that end inside a face of B (the border leaves B's surface there without
+/// crossing B's border) cannot cut that face. Each free end is continued in a straight line to where
+/// it leaves the face, with a new vertex of B on that edge (shared with the face beyond it), so the
+/// cut separates the face. Returns the number of ends extended.
+std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement);
+
 struct RetriangulationResult {
     std::array<std::size_t, static_cast<std::size_t>(CutFailure::Count)> failures{};
     std::size_t faces_clipped = 0;
-    std::size_t extended_ends = 0;  ///< polylines ending inside a face, joined to a corner of it
     std::size_t faces_discarded = 0;
     std::size_t faces_failed = 0;  ///< faces whose cut could not be made and were removed
     std::size_t triangles_created = 0;

@@ -14,6 +14,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,7 +46,6 @@ using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_
 struct FacePlan {
     bool ok = false;
     CutFailure failure = CutFailure::Count;
-    std::size_t extended_ends = 0;  ///< dangling polyline ends joined to a corner
     std::vector<Triangle> kept;
     std::array<bool, 3> side_discard{};  ///< some discarded piece touches side j
     std::array<bool, 3> side_keep{};
@@ -156,44 +156,12 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             for (int j = 0; j < 3; ++j)
                 if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
         });
-        left_is_covered[key(u, v)] = dot(na, fnormal) >= 0;
+        if (const auto ext = refinement.extension_left_covered.find(key(u, v));
+            ext != refinement.extension_left_covered.end())
+            left_is_covered[key(u, v)] = ext->second;  // a cut extended past the end of A's border
+        else
+            left_is_covered[key(u, v)] = dot(na, fnormal) >= 0;
         cdt.insert_constraint(handle[u], handle[v]);
-    }
-    // A polyline that ends inside the face (A's border leaves B's surface here without crossing B's
-    // border) cannot separate it. Its free end is joined to the corner of the face that lies ahead of
-    // it, as if the border went on in a straight line: the face is then cut in two, and the new edge
-    // joins B's kept part to the end of A's border, which stays a border there.
-    std::unordered_map<Index, int> degree;
-    for (const auto& [u, v] : segments) {
-        ++degree[u];
-        ++degree[v];
-    }
-    for (const auto& [u, v] : std::vector<std::pair<Index, Index>>(segments)) {
-        for (const bool at_end : {true, false}) {
-            const Index x = at_end ? v : u, w = at_end ? u : v;
-            if (degree[x] != 1 || handle[x]->info().sides != 0) continue;
-            const Cdt::Point px = handle[x]->point(), pw = handle[w]->point();
-            const double dx = px.x() - pw.x(), dy = px.y() - pw.y();
-            int best = -1;
-            double best_cos = -2;
-            for (int j = 0; j < 3; ++j) {
-                const double cx = corner2d[j][0] - px.x(), cy = corner2d[j][1] - px.y();
-                const double c = (cx * dx + cy * dy) / std::sqrt((cx * cx + cy * cy) * (dx * dx + dy * dy) + 1e-300);
-                if (c > best_cos) {
-                    best_cos = c;
-                    best = j;
-                }
-            }
-            const Index c = tri[best];
-            const bool covered_left = left_is_covered[key(u, v)];
-            if (at_end)
-                left_is_covered[key(x, c)] = covered_left;
-            else
-                left_is_covered[key(c, x)] = covered_left;
-            cdt.insert_constraint(handle[x], handle[c]);
-            degree[x] = 2;
-            ++plan.extended_ends;
-        }
     }
     // A constraint crossing another makes a point of its own: the border folds over itself here.
     if (cdt.number_of_vertices() != handle.size()) return fail(CutFailure::CrossingSegments);
@@ -268,6 +236,101 @@ bool covered_by(const ZipMesh& mesh, Index g, const spatial::FaceIndex& a_index,
 
 }  // namespace
 
+namespace {
+
+constexpr double kSideEndFraction = 1e-3;
+
+/// The position of an anchored vertex in face f's plane coordinates (see plan_face).
+std::array<double, 2> anchor_2d(const ZipMesh& mesh, Index f, const FaceFrame& frame, const Anchor& an, Index v) {
+    const Triangle& t = mesh.triangles[f];
+    if (an.kind == Anchor::Kind::InFace && an.face == f) {
+        Vec3 p{};
+        for (int j = 0; j < 3; ++j) p += an.barycentric[j] * mesh.positions[t[j]];
+        return frame.to_2d(p);
+    }
+    if (an.kind == Anchor::Kind::OnEdge)
+        return frame.to_2d(mesh.positions[an.p] + an.t * (mesh.positions[an.q] - mesh.positions[an.p]));
+    if (an.kind == Anchor::Kind::AtVertex) return frame.to_2d(mesh.positions[an.p]);
+    return frame.to_2d(mesh.positions[v]);
+}
+
+}  // namespace
+
+std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
+    std::size_t extended = 0;
+    std::vector<std::pair<Index, std::pair<Index, Index>>> added;
+    for (const auto& [f, segments] : refinement.segments_by_face) {
+        std::unordered_map<Index, int> degree;
+        for (const auto& [u, v] : segments) {
+            ++degree[u];
+            ++degree[v];
+        }
+        const Triangle tri = mesh.triangles[f];
+        const FaceFrame frame = face_frame(mesh, f);
+        const Vec3 fnormal = mesh.face_normal(f);
+        std::array<std::array<double, 2>, 3> c2;
+        for (int j = 0; j < 3; ++j) c2[j] = frame.to_2d(mesh.positions[tri[j]]);
+        for (const auto& [u, v] : segments) {
+            for (const bool at_end : {true, false}) {
+                const Index x = at_end ? v : u, w = at_end ? u : v;
+                const Anchor& ax = refinement.anchors.at(x);
+                if (degree[x] != 1 || ax.kind != Anchor::Kind::InFace || ax.face != f) continue;
+                const auto x2 = anchor_2d(mesh, f, frame, ax, x), w2 = anchor_2d(mesh, f, frame, refinement.anchors.at(w), w);
+                const double dx = x2[0] - w2[0], dy = x2[1] - w2[1];
+                if (!(dx * dx + dy * dy > 0)) continue;
+                // Where the straight continuation of the border leaves the face.
+                int side = -1;
+                double best_s = std::numeric_limits<double>::infinity(), side_t = 0;
+                for (int j = 0; j < 3; ++j) {
+                    const auto& a = c2[j];
+                    const auto& b = c2[(j + 1) % 3];
+                    const double ex = b[0] - a[0], ey = b[1] - a[1];
+                    const double den = dx * ey - dy * ex;
+                    if (std::fabs(den) < 1e-300) continue;
+                    const double rx = a[0] - x2[0], ry = a[1] - x2[1];
+                    const double s_ray = (rx * ey - ry * ex) / den, t_side = (rx * dy - ry * dx) / den;
+                    if (s_ray > 0 && t_side >= 0 && t_side <= 1 && s_ray < best_s) {
+                        best_s = s_ray;
+                        side = j;
+                        side_t = t_side;
+                    }
+                }
+                if (side < 0) continue;
+                const Index p = tri[side], q = tri[(side + 1) % 3];
+                Index e;
+                if (side_t < kSideEndFraction || side_t > 1 - kSideEndFraction) {
+                    e = side_t < 0.5 ? p : q;  // straight into a corner
+                } else {
+                    const std::pair<Index, double> blend[2] = {{p, 1 - side_t}, {q, side_t}};
+                    e = mesh.add_vertex(mesh.positions[p] + side_t * (mesh.positions[q] - mesh.positions[p]),
+                                        mesh.face_scan[f], blend);
+                    Anchor an;
+                    an.kind = Anchor::Kind::OnEdge;
+                    an.p = std::min(p, q);
+                    an.q = std::max(p, q);
+                    an.t = (p == an.p) ? side_t : 1 - side_t;
+                    refinement.anchors[e] = an;
+                    refinement.on_edge_vertices[{an.p, an.q}].push_back(e);
+                }
+                // The side of the extension that is covered is the side of the segment it continues.
+                Vec3 na{};
+                mesh.for_each_face_of_vertex(u, [&](Index g) {
+                    const Triangle& t = mesh.triangles[g];
+                    for (int j = 0; j < 3; ++j)
+                        if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
+                });
+                const std::pair<Index, Index> ext = at_end ? std::pair{x, e} : std::pair{e, x};
+                refinement.extension_left_covered[(std::uint64_t(ext.first) << 32) | ext.second] = dot(na, fnormal) >= 0;
+                added.push_back({f, ext});
+                degree[x] = 2;
+                ++extended;
+            }
+        }
+    }
+    for (const auto& [f, seg] : added) refinement.segments_by_face[f].push_back(seg);
+    return extended;
+}
+
 std::string_view cut_failure_name(CutFailure f) {
     switch (f) {
         case CutFailure::AnchorOutsideFace: return "anchor-outside-face";
@@ -340,7 +403,6 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
             continue;
         }
         ++result.faces_clipped;
-        result.extended_ends += plan.extended_ends;
         for (const Triangle& t : plan.kept) created.push_back(mesh.add_face(t, scan, true));
     }
     for (Index g : discarded) mesh.remove_face(g);

@@ -225,7 +225,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
 
     clock.start("repair");
     // Where a cut could not be made exactly, close the small holes it left and separate fans.
-    report.repair = zip::repair_seam(mesh, 48);
+    report.repair = zip::repair_seam(mesh, getenv("MZ_HOLE") ? atoi(getenv("MZ_HOLE")) : 48);
     clock.stop();
 
     clock.start("cleaning");
