@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <deque>
 
 namespace meshzipper::zip {
@@ -188,13 +186,7 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
         work.emplace_back(w, v);
     };
     const auto split_midpoint = [&](Index f, Index u, Index v) {
-        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) {
-            if (std::getenv("MZ_DEBUG_CUT"))
-                std::fprintf(stderr, "unassigned %u (%.6f %.6f) -> %u (%.6f %.6f) kinds %d %d\n", u, mesh.positions[u].x,
-                             mesh.positions[u].y, v, mesh.positions[v].x, mesh.positions[v].y, int(anchor_of(u).kind),
-                             int(anchor_of(v).kind));
-            return false;
-        }
+        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) return false;
         const std::pair<Index, double> blend[2] = {{u, 0.5}, {v, 0.5}};
         const Index m = mesh.add_vertex(0.5 * (mesh.positions[u] + mesh.positions[v]), mesh.face_scan[f], blend);
         split_border_face(mesh, f, u, v, m);
@@ -288,7 +280,6 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
         return true;
     };
 
-    std::unordered_map<std::uint64_t, int> visits;
     for (std::size_t step = 0; !work.empty(); ++step) {
         if (step >= max_steps) {
             std::string counts;
@@ -316,9 +307,6 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
             }
         }
         const Anchor au = anchor_of(u), av = anchor_of(v);
-        if (std::getenv("MZ_DEBUG_CUT") && ++visits[(std::uint64_t(u) << 32) | v] == 5)
-            std::fprintf(stderr, "edge %u -> %u visited 5 times: kinds %d %d (p %u q %u) (p %u q %u)\n", u, v, int(au.kind),
-                         int(av.kind), au.p, au.q, av.p, av.q);
         Index common = kInvalidIndex;
         std::pair<Index, Index> shared{kInvalidIndex, kInvalidIndex};
         const ProjectionCase c = classify_edge(mesh, target, au, av, &common, &shared);

@@ -16,8 +16,6 @@
 #include <algorithm>
 #include <limits>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <deque>
 #include <set>
 #include <unordered_map>
@@ -72,24 +70,6 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     Cdt cdt;
     const auto fail = [&](CutFailure why) {
         plan.failure = why;
-        if (std::getenv("MZ_DEBUG_CUT")) {
-            for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
-                std::fprintf(stderr, "  cdt face label %d:", fh->info());
-                for (int i = 0; i < 3; ++i)
-                    std::fprintf(stderr, " %u(%.6f,%.6f)%s", fh->vertex(i)->info().id, fh->vertex(i)->point().x(),
-                                 fh->vertex(i)->point().y(), fh->is_constrained(i) ? "c" : "");
-                std::fprintf(stderr, "\n");
-            }
-            std::fprintf(stderr, "cut failure %d at face %u (%u %u %u)\n", int(why), f, mesh.triangles[f][0],
-                         mesh.triangles[f][1], mesh.triangles[f][2]);
-            for (const auto& [u, v] : segments) {
-                const auto& au = refinement.anchors.at(u);
-                const auto& av = refinement.anchors.at(v);
-                std::fprintf(stderr, "  seg %u(%d %u %u %.4f) -> %u(%d %u %u %.4f)  %.5f %.5f -> %.5f %.5f\n", u,
-                             int(au.kind), au.p, au.q, au.t, v, int(av.kind), av.p, av.q, av.t, mesh.positions[u].x,
-                             mesh.positions[u].y, mesh.positions[v].x, mesh.positions[v].y);
-            }
-        }
         return plan;
     };
     const Triangle& tri = mesh.triangles[f];

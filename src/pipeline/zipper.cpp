@@ -22,6 +22,11 @@
 namespace meshzipper {
 namespace {
 
+// Holes that clipping leaves where it cannot cut exactly are a few faces across; a loop of at most
+// this many edges that touches the seam is closed by the repair. The scans' own holes are larger or
+// do not touch the seam.
+constexpr std::size_t kMaxRepairHoleEdges = 48;
+
 class StageClock {
 public:
     explicit StageClock(ZipperReport& report, const ZipperParams& params) : report_(report), params_(params) {}
@@ -225,7 +230,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
 
     clock.start("repair");
     // Where a cut could not be made exactly, close the small holes it left and separate fans.
-    report.repair = zip::repair_seam(mesh, getenv("MZ_HOLE") ? atoi(getenv("MZ_HOLE")) : 48);
+    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges);
     clock.stop();
 
     clock.start("cleaning");
