@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <numeric>
 #include <vector>
@@ -399,10 +400,17 @@ TEST(Erosion, CoarseFaceOverHoleInFineScanSurvives) {
 // --- the real scans -------------------------------------------------------------------------------
 
 TEST(ErosionBunny, Bun000Bun045ThinOverlap) {
-    std::vector<Scan> all = load_project(test::bunny_conf());
+    // The two scans of the reference pair, posed by bun.conf as load_project does (without reading
+    // the other eight).
     std::vector<Scan> scans;
-    for (Scan& s : all)
-        if (s.name == "bun000.ply" || s.name == "bun045.ply") scans.push_back(std::move(s));
+    for (const AlignedFile& a : read_alignment(test::bunny_conf())) {
+        const std::string name = std::filesystem::path(a.path).filename().string();
+        if (name != "bun000.ply" && name != "bun045.ply") continue;
+        Scan s = read_scan(a.path);
+        s.to_world = a.to_world;
+        apply_transform(s);
+        scans.push_back(std::move(s));
+    }
     ASSERT_EQ(scans.size(), 2u);
     const PreprocessReport pre = zip::preprocess_scans(scans, {});
     for (const Scan& s : scans) {
