@@ -412,6 +412,11 @@ TEST(ErosionBunny, Bun000Bun045ThinOverlap) {
         scans.push_back(std::move(s));
     }
     ASSERT_EQ(scans.size(), 2u);
+    for (const Scan& s : scans) {
+        const MeshCheck c = check_mesh(s.mesh);
+        std::printf("%s raw: %zu faces, %zu bowtie vertices, %zu non-manifold edges, %zu components\n", s.name.c_str(),
+                    c.faces, c.non_manifold_vertices, c.non_manifold_edges, c.connected_components);
+    }
     const PreprocessReport pre = zip::preprocess_scans(scans, {});
     for (const Scan& s : scans) {
         const MeshCheck c = check_mesh(s.mesh);
