@@ -22,12 +22,15 @@ TEST(PlyCorpus, EveryKeptInputReadsOrFailsCleanly) {
         const std::string data = io::read_file(entry.path().string());
         ++files;
         const std::string file = entry.path().filename().string();
-        // Seeds are valid files (NaN ones once dropped); the other inputs may be rejected.
+        // Seeds are valid files (NaN ones once dropped), reject_* inputs must fail; others may do either.
         if (file.rfind("seed_", 0) == 0) {
             ++seeds;
             ReadOptions drop;
             drop.non_finite = NonFinitePolicy::Drop;
             EXPECT_NO_THROW(validate_layout(read_ply_buffer(data.data(), data.size(), file, drop).mesh)) << file;
+        }
+        if (file.rfind("reject_", 0) == 0) {
+            EXPECT_THROW(read_ply_buffer(data.data(), data.size(), file), InvalidInput) << file;
         }
         for (NonFinitePolicy policy : {NonFinitePolicy::Error, NonFinitePolicy::Drop}) {
             ReadOptions o;
