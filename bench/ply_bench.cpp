@@ -165,10 +165,14 @@ int main(int argc, char** argv) {
     const double binary = find_rate(reporter.mb_per_s, "BinaryRead");
     const double fast = find_rate(reporter.mb_per_s, "AsciiReadFastFloat");
     const double baseline = find_rate(reporter.mb_per_s, "AsciiIstream");
-    std::printf("\n(MB = 10^6 bytes; the table above uses 2^20)\nbinary read: %.0f MB/s\nASCII read (fast_float): %.0f MB/s\n"
-                "ASCII istringstream >> double: %.0f MB/s\n",
-                binary, fast, baseline);
-    if (baseline > 0) std::printf("ASCII fast_float / istringstream: %.1fx\n", fast / baseline);
+    std::printf("\n(MB = 10^6 bytes; the table above uses 2^20)\n");
+    const auto line = [](const char* what, double rate) {
+        if (rate > 0) std::printf("%s: %.0f MB/s\n", what, rate);
+    };
+    line("binary read", binary);
+    line("ASCII read (fast_float)", fast);
+    line("ASCII istringstream >> double", baseline);
+    if (fast > 0 && baseline > 0) std::printf("ASCII fast_float / istringstream: %.1fx\n", fast / baseline);
     benchmark::Shutdown();
     g_files = nullptr;
     return 0;

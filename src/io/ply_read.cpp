@@ -288,7 +288,6 @@ public:
         while (p_ < end_ && (is_blank(*p_) || *p_ == '\n')) ++p_;
         return p_ < end_;
     }
-    std::size_t remaining() const { return std::size_t(end_ - p_); }
     std::size_t line() const { return line_; }
     /// A location to report later: the line.
     std::size_t here() const { return line_; }
