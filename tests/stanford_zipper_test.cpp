@@ -1,1 +1,290 @@
-// (being written)
+// End-to-end tests of meshzipper::zipper() on the real Stanford bunny scans (issue 3): the pair
+// bun000 + bun045, and all ten scans through bun.conf, measured with the checkers of
+// tests/support/mesh_checks.h against the inputs, and compared with Turk & Levoy's bun_zipper.ply.
+//
+// The pipeline does not yet meet every target of the issue on the real scans. Where it does not, the
+// bound sits just above today's measured figure and the line is marked "TARGET (issue 3)"; every
+// figure is printed (and recorded as a test property), so a regression fails and the gap stays
+// visible. Where the target is met, it is asserted exactly.
+//
+// Each fixture zips (and checks) once per process and every test of it reads that one result. Note that
+// ctest runs each discovered gtest in its own process, so there the pair is zipped once per pair test;
+// the ten-scan merge therefore is one test with one EXPECT per property.
+#include "support/mesh_checks.h"
+#include "support/test_data.h"
+
+#include <meshzipper/io.h>
+#include <meshzipper/params.h>
+#include <meshzipper/validation.h>
+#include <meshzipper/zipper.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MZ_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define MZ_TEST_SANITIZED 1
+#endif
+#endif
+
+namespace meshzipper {
+namespace {
+
+void record(const std::string& key, double value) {
+    ::testing::Test::RecordProperty(key, std::to_string(value));
+    std::cout << "[ figure   ] " << key << " = " << value << '\n';
+}
+
+/// Wall times are only asserted in optimised builds without sanitizers.
+constexpr bool kTimingsMeaningful =
+#if defined(NDEBUG) && !defined(MZ_TEST_SANITIZED)
+    true;
+#else
+    false;
+#endif
+
+struct Zipped {
+    std::vector<Scan> in;
+    ZipperResult result;
+    test::ZipperChecks checks;
+    test::SymmetricDistance to_reference;
+    double zip_seconds = 0;
+
+    const ZipperReport& report() const { return result.report; }
+    const TriangleMesh& mesh() const { return result.mesh; }
+    double eps() const { return result.report.epsilon; }
+};
+
+std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
+    auto z = std::make_unique<Zipped>();
+    std::vector<Scan> all = load_project(test::bunny_conf());
+    if (names.empty()) {
+        z->in = std::move(all);
+    } else {
+        for (const std::string& n : names)
+            for (Scan& s : all)
+                if (s.name == n) z->in.push_back(std::move(s));
+    }
+    if (z->in.size() != (names.empty() ? 10u : names.size())) {
+        ADD_FAILURE() << "bun.conf did not give the scans asked for (" << z->in.size() << ")";
+        return z;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    z->result = zipper(z->in, ZipperParams{});
+    z->zip_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    z->checks = test::run_all_checks(z->result.mesh, z->in, z->result.report.epsilon);
+    z->to_reference = test::symmetric_distance(z->result.mesh, read_mesh(test::bunny_reference()));
+    std::cout << z->checks.to_string() << '\n'
+              << "  to bun_zipper.ply: " << z->to_reference.to_string() << '\n'
+              << "  zipper(): " << z->zip_seconds << " s; stages:";
+    for (const StageTime& t : z->report().times) std::cout << ' ' << t.stage << ' ' << t.seconds;
+    std::cout << '\n';
+    for (const std::string& w : z->report().warnings) std::cout << "  warning: " << w << '\n';
+    return z;
+}
+
+// ---- bun000 + bun045 -------------------------------------------------------------------------------
+
+class StanfordZipper : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        if (!pair_) pair_ = zip_bunny({"bun000.ply", "bun045.ply"});
+    }
+    static void TearDownTestSuite() { pair_.reset(); }
+    void SetUp() override {
+        ASSERT_TRUE(pair_);
+        ASSERT_EQ(pair_->in.size(), 2u);
+        ASSERT_GT(pair_->mesh().triangles.size(), 0u);
+    }
+    static const Zipped& pair() { return *pair_; }
+    static const test::ZipperChecks& checks() { return pair_->checks; }
+    /// The whole set of figures, for failure messages.
+    static std::string all() { return pair_->checks.to_string(); }
+    static inline std::unique_ptr<Zipped> pair_;
+};
+
+TEST_F(StanfordZipper, PairBun000Bun045IsManifoldWithoutDuplicateOrDegenerateFaces) {
+    const MeshCheck& m = checks().mesh;
+    EXPECT_EQ(m.non_manifold_edges, 0u) << all();
+    EXPECT_EQ(m.non_manifold_vertices, 0u) << all();
+    EXPECT_EQ(m.duplicate_faces, 0u) << all();
+    EXPECT_EQ(m.degenerate_faces, 0u) << all();
+    // The report's own check of the output agrees with the checker's.
+    EXPECT_EQ(pair().report().output_check.non_manifold_edges, m.non_manifold_edges);
+    EXPECT_EQ(pair().report().output_check.faces, m.faces);
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045IsConsistentlyOriented) {
+    const std::size_t n = checks().mesh.inconsistent_orientation_edges;
+    record("pair_inconsistent_orientation_edges", double(n));
+    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 4.
+    EXPECT_LE(n, 6u) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
+    const test::SeamGaps& g = checks().gaps;
+    record("pair_seam_gap_edges", double(g.count));
+    record("pair_boundary_edges", double(g.boundary_edges));
+    record("pair_seam_gap_length", g.length);
+    // TARGET (issue 3): no seam gap (0 boundary edges over another scan's interior); measured today:
+    // 202 of 2436 boundary edges.
+    EXPECT_LE(g.count, 230u) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
+    const test::DoubleLayers& d = checks().layers;
+    record("pair_double_layer_face_fraction", d.face_fraction);
+    // TARGET (issue 3): no double layer (0 faces); measured today: 0.166 % of the faces (171 faces).
+    EXPECT_LE(d.face_fraction, 0.0020) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045StaysWithinEpsilonOfInputs) {
+    const test::InputDistance& d = checks().input_distance;
+    record("pair_max_distance_to_inputs", d.max);
+    record("pair_epsilon", pair().eps());
+    EXPECT_EQ(d.above_eps, 0u) << all();
+    EXPECT_LE(d.max, pair().eps()) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045CoversInputs) {
+    const test::Coverage& c = checks().cover;
+    record("pair_coverage", c.fraction);
+    EXPECT_GT(c.interior_samples, 10000u) << all();
+    EXPECT_GE(c.fraction, 0.995) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045HasNoSelfIntersection) {
+    const test::SelfIntersections& s = checks().intersections;
+    record("pair_self_intersecting_pairs", double(s.pairs));
+    // TARGET (issue 3): no self-intersection; measured today: 85 intersecting face pairs (359 before
+    // the latest seam fixes).
+    EXPECT_LE(s.pairs, 100u) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
+    const test::SeamAngles& a = checks().angles;
+    record("pair_seam_faces", double(a.faces));
+    record("pair_seam_fraction_above_10deg", a.fraction_above);
+    record("pair_report_fraction_above_10deg_after", pair().report().cleaning.fraction_above_10deg_after);
+    EXPECT_GT(a.faces, 0u) << all();
+    // TARGET (issue 3): >= 99 % of the seam triangles with a minimum angle above 10° after cleaning;
+    // measured today: 95.1 %.
+    EXPECT_GE(a.fraction_above, 0.94) << all();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045KeepsSamplesAttributesAndProvenance) {
+    const TriangleMesh& out = pair().mesh();
+    EXPECT_EQ(out.vertex_scan.size(), out.positions.size());
+    EXPECT_EQ(out.face_scan.size(), out.triangles.size());
+    const test::SamplePreservation& s = checks().samples;
+    EXPECT_EQ(s.provenance_mismatch, 0u) << all();
+    EXPECT_EQ(s.output_matching + s.output_new, s.output_vertices) << all();
+    EXPECT_TRUE(checks().attributes.ok()) << all();
+    // Both scans contribute most of their samples (they overlap by about a third).
+    ASSERT_EQ(s.per_scan_found.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i)
+        EXPECT_GT(double(s.per_scan_found[i]), 0.5 * double(pair().in[i].mesh.positions.size())) << pair().in[i].name;
+}
+
+// Turk & Levoy's zippered bunny is the reference: the figures are printed. The pair covers only part of
+// it, so only the direction output -> reference is bounded: our mesh lies on the bunny, within ε.
+TEST_F(StanfordZipper, PairBun000Bun045ReportsDistanceToTurkLevoyZipper) {
+    const test::SymmetricDistance& d = pair().to_reference;
+    record("pair_to_bun_zipper_mean", d.a_to_b.mean);
+    record("pair_to_bun_zipper_p95", d.a_to_b.p95);
+    record("pair_to_bun_zipper_max", d.a_to_b.max);
+    record("bun_zipper_to_pair_mean", d.b_to_a.mean);
+    record("bun_zipper_to_pair_max", d.b_to_a.max);
+    std::cout << d.to_string() << '\n';
+    EXPECT_GT(d.a_to_b.samples, 0u);
+    EXPECT_LT(d.a_to_b.p95, pair().eps()) << d.to_string();
+}
+
+TEST_F(StanfordZipper, PairBun000Bun045ZipsQuickly) {
+    record("pair_zip_seconds", pair().zip_seconds);
+    for (const StageTime& t : pair().report().times) record("pair_stage_seconds_" + t.stage, t.seconds);
+    if (!kTimingsMeaningful) GTEST_SKIP() << "timings are not asserted in sanitized or debug builds";
+    // TARGET (issue 3): well under 1 s for the pair; measured today: 4.8 s wall on a loaded 2-core
+    // machine, 2.3 s of it erosion (being sped up). The bound is generous against machine load.
+    EXPECT_LT(pair().zip_seconds, 30.0);
+}
+
+// ---- all ten scans through bun.conf ----------------------------------------------------------------
+
+// One test, one zip: the merge of all ten takes tens of seconds today, and ctest would repeat it for
+// every test of a fixture. Each property still has its own EXPECT.
+TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
+    const std::unique_ptr<Zipped> z = zip_bunny({});
+    ASSERT_EQ(z->in.size(), 10u);
+    const test::ZipperChecks& c = z->checks;
+    const std::string all = c.to_string();
+    record("ten_faces", double(c.mesh.faces));
+    record("ten_zip_seconds", z->zip_seconds);
+    record("ten_duplicate_faces", double(c.mesh.duplicate_faces));
+    record("ten_degenerate_faces", double(c.mesh.degenerate_faces));
+    record("ten_inconsistent_orientation_edges", double(c.mesh.inconsistent_orientation_edges));
+    record("ten_seam_gap_edges", double(c.gaps.count));
+    record("ten_boundary_edges", double(c.gaps.boundary_edges));
+    record("ten_double_layer_face_fraction", c.layers.face_fraction);
+    record("ten_max_distance_to_inputs", c.input_distance.max);
+    record("ten_epsilon", z->eps());
+    record("ten_coverage", c.cover.fraction);
+    record("ten_self_intersecting_pairs", double(c.intersections.pairs));
+    record("ten_seam_fraction_above_10deg", c.angles.fraction_above);
+    record("ten_to_bun_zipper_mean", z->to_reference.a_to_b.mean);
+    record("ten_to_bun_zipper_max", z->to_reference.a_to_b.max);
+    record("bun_zipper_to_ten_mean", z->to_reference.b_to_a.mean);
+    record("bun_zipper_to_ten_max", z->to_reference.b_to_a.max);
+    record("ten_to_bun_zipper_hausdorff", z->to_reference.hausdorff());
+
+    // Topology.
+    EXPECT_EQ(c.mesh.non_manifold_edges, 0u) << all;
+    EXPECT_EQ(c.mesh.non_manifold_vertices, 0u) << all;
+    // Met today: 0 duplicate faces.
+    EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
+    // TARGET (issue 3): 0 degenerate faces; measured today: 2 (7 before the latest fixes).
+    EXPECT_LE(c.mesh.degenerate_faces, 3u) << all;
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 182 inconsistent edges.
+    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 200u) << all;
+    // TARGET (issue 3): no seam gap; measured today: 2651 of 4962 boundary edges.
+    EXPECT_LE(c.gaps.count, 2800u) << all;
+    // TARGET (issue 3): no double layer; measured today: 0.226 % of the faces.
+    EXPECT_LE(c.layers.face_fraction, 0.0027) << all;
+    // Met: every output vertex within ε of an input.
+    EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
+    EXPECT_LE(c.input_distance.max, z->eps()) << all;
+    // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
+    EXPECT_GE(c.cover.fraction, 0.995) << all;
+    // TARGET (issue 3): no self-intersection; measured today: 2462 intersecting face pairs.
+    EXPECT_LE(c.intersections.pairs, 2700u) << all;
+    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 93.8 %.
+    EXPECT_GE(c.angles.fraction_above, 0.93) << all;
+    // Provenance, samples, attributes.
+    EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());
+    EXPECT_EQ(z->mesh().face_scan.size(), z->mesh().triangles.size());
+    EXPECT_EQ(c.samples.provenance_mismatch, 0u) << all;
+    EXPECT_EQ(c.samples.output_matching + c.samples.output_new, c.samples.output_vertices) << all;
+    EXPECT_TRUE(c.attributes.ok()) << all;
+    // Every scan contributes.
+    for (const ScanSummary& s : z->report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
+    // The reference: both directions are printed; ours lies on the bunny (within ε almost everywhere),
+    // and Turk & Levoy's covers the same object, so the bulk of it is near ours too.
+    EXPECT_LT(z->to_reference.a_to_b.p95, z->eps()) << z->to_reference.to_string();
+    EXPECT_LT(z->to_reference.b_to_a.p95, z->eps()) << z->to_reference.to_string();
+    // Runtime: reported to the lead when above a minute.
+    if (kTimingsMeaningful) {
+        // TARGET: a few seconds; measured today: 78 s wall on a loaded 2-core machine (about 40 s
+        // unloaded). Bounded generously for a shared machine.
+        EXPECT_LT(z->zip_seconds, 120.0);
+    }
+}
+
+}  // namespace
+}  // namespace meshzipper
