@@ -19,11 +19,18 @@ meshzipper_warnings(meshzipper_test_support)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # meshzipper_test(NAME LABEL src...): one gtest binary per area, so each area builds on its own.
+# Unit binaries run one ctest test per gtest case; the binaries on the real scans (label "scan") run
+# as one ctest test each, so that their suite fixture zips the scans once, not once per case.
 function(meshzipper_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE meshzipper_test_support GTest::gtest_main)
   meshzipper_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  if(label STREQUAL "scan")
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 1800)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 meshzipper_test(test_core unit

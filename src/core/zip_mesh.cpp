@@ -91,11 +91,20 @@ bool ZipMesh::is_border_vertex(Index v) const {
 }
 
 std::vector<Index> ZipMesh::border_faces(Index scan) const {
+    // One pass over the scan's edges marks the border vertices; testing each face's corners with
+    // is_border_vertex instead would walk every fan many times.
+    std::vector<std::uint8_t> border(positions.size(), 0);
+    for (Index f = 0; f < triangles.size(); ++f) {
+        if (!face_alive[f] || face_scan[f] != scan) continue;
+        const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (is_border_edge(t[j], t[(j + 1) % 3])) border[t[j]] = border[t[(j + 1) % 3]] = 1;
+    }
     std::vector<Index> out;
     for (Index f = 0; f < triangles.size(); ++f) {
         if (!face_alive[f] || face_scan[f] != scan) continue;
         const Triangle& t = triangles[f];
-        if (is_border_vertex(t[0]) || is_border_vertex(t[1]) || is_border_vertex(t[2])) out.push_back(f);
+        if (border[t[0]] || border[t[1]] || border[t[2]]) out.push_back(f);
     }
     return out;
 }

@@ -29,10 +29,6 @@ namespace {
 using Entry = std::tuple<double, Index, Index>;  // quality, scan, face
 using MinQueue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
 
-bool is_border_face(const ZipMesh& mesh, Index f) {
-    const Triangle& t = mesh.triangles[f];
-    return mesh.is_border_vertex(t[0]) || mesh.is_border_vertex(t[1]) || mesh.is_border_vertex(t[2]);
-}
 
 // The sample gap for the faces of scan s: a fraction of ε and of the finest spacing among the scans
 // it is tested against, so that a hole in the other scan larger than its own faces is seen (Figure 1).
@@ -90,10 +86,11 @@ struct Eroder {
             if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested)) continue;
             mesh.remove_face(f);
             ++report.faces_removed;
-            // Removing f can only put faces that share a vertex with it on the border.
+            // Removing f puts every face that shares a vertex with it on the border: each corner of f
+            // now has a border edge (an edge of f lost a face).
             for (Index v : mesh.triangles[f])
                 mesh.for_each_face_of_vertex(v, [&](Index g) {
-                    if (!queued[g] && erodible(mesh.face_scan[g]) && is_border_face(mesh, g)) push(g);
+                    if (!queued[g] && erodible(mesh.face_scan[g])) push(g);
                 });
         }
     }

@@ -64,6 +64,11 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
     // cover it together.
     const bool redundant = visit_samples(a, b, c, segments(a, b, c, max_gap), [&](Vec3 p) {
         ++tested;
+        // Nearly every sample of a redundant face lies a fraction of a spacing from the other scan, so
+        // a first query with a small radius settles most of them; the BVH then visits far fewer faces
+        // than a query over the whole ε-ball would.
+        for (Index s : others)
+            if (s != own && spatial::project(mesh, indices[s], p, std::min(eps, max_gap)).projects()) return true;
         for (Index s : others)
             if (s != own && spatial::project(mesh, indices[s], p, eps).projects()) return true;
         return false;

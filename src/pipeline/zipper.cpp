@@ -125,6 +125,41 @@ std::vector<Index> zipping_order(const zip::ZipMesh& mesh, double eps) {
     return order;
 }
 
+/// The scans' indices sorted by their content (sizes, then the sums of their coordinates, then
+/// their first vertices): a permutation that does not depend on the order the scans came in.
+std::vector<std::size_t> canonical_order(const std::vector<Scan>& scans) {
+    struct Key {
+        std::size_t faces, vertices;
+        double sx, sy, sz;
+        Vec3 first;
+    };
+    std::vector<Key> keys;
+    for (const Scan& s : scans) {
+        Key k{s.mesh.triangles.size(), s.mesh.positions.size(), 0, 0, 0, {}};
+        for (const Vec3& p : s.mesh.positions) {
+            k.sx += p.x;
+            k.sy += p.y;
+            k.sz += p.z;
+        }
+        if (!s.mesh.positions.empty()) k.first = s.mesh.positions.front();
+        keys.push_back(k);
+    }
+    std::vector<std::size_t> order(scans.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const Key &ka = keys[a], &kb = keys[b];
+        if (ka.faces != kb.faces) return ka.faces > kb.faces;
+        if (ka.vertices != kb.vertices) return ka.vertices > kb.vertices;
+        if (ka.sx != kb.sx) return ka.sx < kb.sx;
+        if (ka.sy != kb.sy) return ka.sy < kb.sy;
+        if (ka.sz != kb.sz) return ka.sz < kb.sz;
+        if (ka.first.x != kb.first.x) return ka.first.x < kb.first.x;
+        if (ka.first.y != kb.first.y) return ka.first.y < kb.first.y;
+        return ka.first.z < kb.first.z;
+    });
+    return order;
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -147,14 +182,27 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.scans.push_back(summary);
     }
 
+    // Work on the scans in an order that depends on their content only: then every tie anywhere in
+    // the pipeline (equal qualities in the erosion queue, the zipping order, the order of cuts) is
+    // broken the same way whatever order the caller gave, and with an order-free criterion the output
+    // does not depend on the input order. Provenance and the report are mapped back at the end.
+    const std::vector<std::size_t> canonical = canonical_order(scans);
+    {
+        std::vector<Scan> sorted;
+        sorted.reserve(scans.size());
+        for (std::size_t i : canonical) sorted.push_back(std::move(scans[i]));
+        scans = std::move(sorted);
+    }
+
     clock.start("preprocess");
     report.preprocess = zip::preprocess_scans(scans, params.preprocess);
     for (std::size_t i = 0; i < scans.size(); ++i) {
-        report.scans[i].faces_after_preprocess = scans[i].mesh.triangles.size();
+        report.scans[canonical[i]].faces_after_preprocess = scans[i].mesh.triangles.size();
         if (scans[i].mesh.triangles.empty())
             report.warnings.push_back("scan " + scans[i].name + " has no faces (after preprocessing); it is left out");
     }
     zip::ZipMesh mesh = zip::build_zip_mesh(scans);
+    for (std::size_t i = 0; i < scans.size(); ++i) mesh.scans[i].input_order = canonical[i];
     scans.clear();  // the working mesh holds everything from here on
     clock.stop();
 
@@ -169,7 +217,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         if (info.spacing > 0) spacings.push_back(info.spacing);
     }
     report.spacing = median(spacings);
-    for (std::size_t i = 0; i < mesh.scans.size(); ++i) report.scans[i].spacing = mesh.scans[i].spacing;
+    for (std::size_t i = 0; i < mesh.scans.size(); ++i) report.scans[canonical[i]].spacing = mesh.scans[i].spacing;
     const double diagonal = all.diagonal();
     const double eps = params.epsilon.resolve(diagonal, report.spacing);
     report.epsilon = eps;
@@ -250,15 +298,23 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.start("output");
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
-        ScanSummary& s = report.scans[mesh.face_scan[f]];
+        ScanSummary& s = report.scans[canonical[mesh.face_scan[f]]];
         s.area_kept += mesh.face_area(f);
         if (!mesh.face_seam[f]) ++s.faces_kept;
     }
-    for (Index a = 0; a < n; ++a) report.scans[a].overlaps_any = !overlaps[a].empty();
+    for (Index a = 0; a < n; ++a) report.scans[canonical[a]].overlaps_any = !overlaps[a].empty();
+    for (auto& [a, b] : report.overlapping_pairs) {
+        a = canonical[a];
+        b = canonical[b];
+        if (a > b) std::swap(a, b);
+    }
+    std::sort(report.overlapping_pairs.begin(), report.overlapping_pairs.end());
     for (Index a = 0; a < n; ++a)
         if (overlaps[a].empty() && n > 1)
             report.warnings.push_back("scan " + mesh.scans[a].name + " overlaps no other scan; passed through unchanged");
     result.mesh = zip::to_triangle_mesh(mesh);
+    for (Index& s : result.mesh.vertex_scan) s = static_cast<Index>(canonical[s]);
+    for (Index& s : result.mesh.face_scan) s = static_cast<Index>(canonical[s]);
     report.output_check = check_mesh(result.mesh);
     clock.stop();
     return result;
