@@ -11,3 +11,10 @@ target_link_libraries(meshzipper_bench_face_index PRIVATE meshzipper::meshzipper
 target_include_directories(meshzipper_bench_face_index PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(meshzipper_bench_face_index PRIVATE MESHZIPPER_BENCH_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 meshzipper_warnings(meshzipper_bench_face_index)
+
+# The whole pipeline on the bunny pair and all ten scans, per-stage counters (bench/pipeline_bench.cpp);
+# bench/run_pipeline_bench.sh compares the CLI with Open3D's Poisson reconstruction.
+add_executable(meshzipper_bench_pipeline pipeline_bench.cpp)
+target_link_libraries(meshzipper_bench_pipeline PRIVATE meshzipper::meshzipper benchmark::benchmark)
+target_compile_definitions(meshzipper_bench_pipeline PRIVATE MESHZIPPER_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+meshzipper_warnings(meshzipper_bench_pipeline)
