@@ -64,7 +64,11 @@ struct Zipped {
 
 std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
     auto z = std::make_unique<Zipped>();
+    using Clock = std::chrono::steady_clock;
+    const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    const auto t_load = Clock::now();
     std::vector<Scan> all = load_project(test::bunny_conf());
+    const double load_seconds = seconds_since(t_load);
     if (names.empty()) {
         z->in = std::move(all);
     } else {
@@ -76,11 +80,17 @@ std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
         ADD_FAILURE() << "bun.conf did not give the scans asked for (" << z->in.size() << ")";
         return z;
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     z->result = zipper(z->in, ZipperParams{});
-    z->zip_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    z->zip_seconds = seconds_since(t0);
+    const auto t_checks = Clock::now();
     z->checks = test::run_all_checks(z->result.mesh, z->in, z->result.report.epsilon);
+    const double check_seconds = seconds_since(t_checks);
+    const auto t_reference = Clock::now();
     z->to_reference = test::symmetric_distance(z->result.mesh, read_mesh(test::bunny_reference()));
+    const double reference_seconds = seconds_since(t_reference);
+    std::cout << "  wall seconds: load_project " << load_seconds << ", zipper " << z->zip_seconds << ", checks "
+              << check_seconds << ", distance to bun_zipper.ply " << reference_seconds << '\n';
     std::cout << z->checks.to_string() << '\n'
               << "  to bun_zipper.ply: " << z->to_reference.to_string() << '\n'
               << "  zipper(): " << z->zip_seconds << " s; stages:";

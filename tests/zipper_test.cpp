@@ -73,7 +73,8 @@ Zipped zip_and_check(std::vector<Scan> in, const ZipperParams& params) {
 }
 
 /// ε as a multiple of the median edge length over all the inputs' edges. Used where the scans differ
-/// in resolution, so that ε follows the finest data (see the note on the default ε in the lead's report).
+/// in resolution, so that ε follows the finest data: the default ε is 3 x the median of the per-scan
+/// spacings, which for two scans is the coarser one's (src/pipeline/zipper.cpp, median()).
 ZipperParams params_with_eps(const std::vector<Scan>& scans, double times_spacing = 3.0) {
     ZipperParams p;
     p.epsilon = Length::absolute(times_spacing * test::median_spacing(scans));
@@ -370,7 +371,8 @@ TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
 
 // ---- the three frontiers of Figure 3 / 9 ---------------------------------------------------------------
 
-// The default pair: two 1 x 1 patches (5,000 faces each) overlapping on x in [0.7, 1.0].
+// realistic_pair(): two 1 x 1 patches (5,000 faces each) overlapping on x in [0.7, 1.0]. Every check
+// meets the target here, for each of the three criteria.
 class ZipperFrontiers : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
