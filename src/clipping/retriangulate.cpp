@@ -49,6 +49,12 @@ struct FacePlan {
     std::array<bool, 3> side_keep{};
 };
 
+/// Whether A (its border face's normal na) and B (the cut face's normal nb) face the same way, so
+/// that A lies on the left of its directed border. Scans are oriented towards their scanners, so they
+/// agree except where a thin border face of A is tilted by noise; only a clear disagreement counts,
+/// since reading the sides the wrong way round would also turn the new triangles against A's faces.
+bool a_faces_same_way(Vec3 na, Vec3 nb) { return dot(na, nb) > -0.5; }
+
 struct FaceFrame {
     Vec3 origin, e1, e2;
     std::array<double, 2> to_2d(Vec3 p) const { return {dot(p - origin, e1), dot(p - origin, e2)}; }
@@ -140,7 +146,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             ext != refinement.extension_left_covered.end())
             left_is_covered[key(u, v)] = ext->second;  // a cut extended past the end of A's border
         else
-            left_is_covered[key(u, v)] = dot(na, fnormal) >= 0;
+            left_is_covered[key(u, v)] = a_faces_same_way(na, fnormal);
         cdt.insert_constraint(handle[u], handle[v]);
     }
     // A constraint crossing another makes a point of its own: the border folds over itself here.
@@ -300,7 +306,8 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
                         if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
                 });
                 const std::pair<Index, Index> ext = at_end ? std::pair{x, e} : std::pair{e, x};
-                refinement.extension_left_covered[(std::uint64_t(ext.first) << 32) | ext.second] = dot(na, fnormal) >= 0;
+                refinement.extension_left_covered[(std::uint64_t(ext.first) << 32) | ext.second] =
+                    a_faces_same_way(na, fnormal);
                 added.push_back({f, ext});
                 degree[x] = 2;
                 ++extended;
