@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -221,8 +222,8 @@ TEST(SyntheticScans, HolesAreCutAndStayManifold) {
     p.random_holes_per_scan = 2;
     p.random_hole_radius = 0.06;
     const auto scans = overlapping_grids(p);
-    // One outer loop plus one per hole; the random holes are placed apart from the explicit ones by
-    // the seed used here (checked, not assumed: a merge of two holes would show up as fewer loops).
+    // One outer loop plus one per hole (scan 0: one explicit and two random ones, scan 1 likewise);
+    // random holes may overlap each other, which gives fewer loops, never a non-manifold spot.
     for (std::size_t k = 0; k < 2; ++k) {
         const MeshCheck c = check_mesh(scans[k].mesh);
         EXPECT_TRUE(c.is_clean()) << to_string(c);
@@ -351,6 +352,31 @@ TEST(Checks, SeamGapsFindAHoleOverAnotherScan) {
     std::vector<Scan> own_in{in[0]};
     own_in[0].mesh = own;
     EXPECT_TRUE(no_seam_gaps(own, own_in, eps));
+
+    // A border on a crease: sheet A ends at x = 0.5 on the middle of a perpendicular wall W. The wall is
+    // under the edges, but it does not continue A: no gap.
+    OverlapParams flat;
+    flat.surface.amplitude = 0;
+    flat.attributes = false;
+    std::vector<Scan> crease = overlapping_grids(flat);
+    for (Vec3& q : crease[1].mesh.positions) q = {0.5, q.y, q.x - 1.2};  // x in [0.7, 1.7] -> z in [-0.5, 0.5]
+    TriangleMesh a = crease[0].mesh;
+    std::vector<bool> keep(a.triangles.size());
+    for (std::size_t f = 0; f < keep.size(); ++f)
+        keep[f] = a.positions[a.triangles[f][0]].x < 0.5 - 1e-9 || a.positions[a.triangles[f][1]].x < 0.5 - 1e-9 ||
+                  a.positions[a.triangles[f][2]].x < 0.5 - 1e-9;
+    filter_faces(a, keep);
+    remove_unreferenced_vertices(a);
+    crease[0].mesh = a;
+    const SeamGaps along = seam_gaps(a, crease, eps);
+    EXPECT_EQ(along.count, 0u) << along.to_string();
+    // ...while the same border over a sheet that continues A is one.
+    std::vector<Scan> continued = crease;
+    OverlapParams wide = flat;
+    wide.overlap = 0.7;
+    continued[1] = overlapping_grids(wide)[1];  // flat, on [0.3, 1.3] x [0, 1]
+    const SeamGaps across = seam_gaps(a, continued, eps);
+    EXPECT_GT(across.count, 40u) << across.to_string();
 
     // Scans merely put side by side: scan 0's border at x = 1 runs over scan 1's interior.
     const SeamGaps side = seam_gaps(concatenate(in), in, eps);
@@ -646,10 +672,11 @@ TEST(Checks, RunAllChecksPassesAPerfectZipperAndFailsAConcatenation) {
 }
 
 TEST(Checks, RunAllChecksIsFastOnABigCase) {
-    // About 720k input faces in two scans, like the ten bunny scans together, and an output of ~540k.
+    // About 720k input faces in two scans, like the ten bunny scans together, and an output of ~540k
+    // (under the sanitizers, which are 10-20 times slower, a sixth of that).
     OverlapParams p;
     p.overlap = 0.5;
-    p.spacing = 0.00236;
+    p.spacing = kSanitized ? 1.0 / 160 : 1.0 / 424;  // an even number of cells: the grids of both scans align
     const auto in = overlapping_grids(p);
     const TriangleMesh out = stitched_union(in, 0.75);
     const double eps = 3 * median_spacing(in);
@@ -659,9 +686,17 @@ TEST(Checks, RunAllChecksIsFastOnABigCase) {
     std::printf("%zu input faces, %zu output faces\n%s\n", in[0].mesh.triangles.size() + in[1].mesh.triangles.size(),
                 out.triangles.size(), c.to_string().c_str());
     EXPECT_TRUE(zipper_output_ok(c));
+
+    // The failing case must not be slow either: the two scans concatenated, half of it doubled.
+    const std::clock_t before = std::clock();
+    const DoubleLayers d = double_layers(concatenate(in), eps);
+    const double cpu_layers = double(std::clock() - before) / CLOCKS_PER_SEC;
+    std::printf("concatenation: %s\n  %.2f s cpu\n", d.to_string().c_str(), cpu_layers);
+    EXPECT_NEAR(d.face_fraction, 0.5, 0.01);
     // Processor time, not wall time: the machine may be shared with builds.
     if (!kSanitized) {
         EXPECT_LT(cpu, 20.0);
+        EXPECT_LT(cpu_layers, 10.0);
     }
 }
 

@@ -31,7 +31,6 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <queue>
 #include <random>
 #include <sstream>
 #include <unordered_map>
@@ -150,6 +149,14 @@ public:
         return spatial::closest_point_on_triangle(p, to_vec(t[0]), to_vec(t[1]), to_vec(t[2]));
     }
 
+    /// True when a triangle of `scan` lies within distance r of p.
+    bool scan_within(Vec3 p, Index scan, double r) const {
+        near(p, r, scratch_);
+        for (std::size_t i : scratch_)
+            if (scan_[i] == scan && closest_on(i, p).squared_distance <= r * r) return true;
+        return false;
+    }
+
     /// True when a triangle lies within distance r of p.
     bool any_within(Vec3 p, double r) const {
         // A triangle that meets the cube of half-size r / sqrt(3) has a point within r of p: cheap and
@@ -166,11 +173,14 @@ public:
         double distance = kInf;
         bool found() const { return index != std::numeric_limits<std::size_t>::max(); }
     };
-    /// The nearest triangle, by box queries of growing size starting at half-size `start`: a triangle at
-    /// distance d from p meets every box of half-size >= d, so once the best candidate of a box is no
-    /// farther than the box's half-size it is the nearest overall. Gives up beyond `limit`.
-    Nearest nearest(Vec3 p, double start, double limit) const {
+    /// The nearest triangle. Box queries of growing size starting at half-size `start` answer the common
+    /// case (p on or near the surface) with a handful of candidates: a triangle at distance d from p meets
+    /// every box of half-size >= d, so once the best candidate of a box is no farther than the box's
+    /// half-size it is the nearest overall. Beyond 16 * start, where a box would hold much of the mesh,
+    /// CGAL's own closest-point search (with its KD-tree of hints, built on first use) takes over.
+    Nearest nearest(Vec3 p, double start) const {
         Nearest best;
+        if (triangles_.empty()) return best;
         auto scan_box = [&](double r) {
             near(p, r, scratch_);
             for (std::size_t i : scratch_) {
@@ -178,7 +188,8 @@ public:
                 if (d < best.distance) best = {i, d};
             }
         };
-        for (double r = start > 0 ? start : limit;; r = std::min(2 * r, limit)) {
+        const double box_limit = 16 * start;
+        for (double r = start; r <= box_limit && start > 0; r *= 2) {
             scan_box(r);
             if (best.found() && best.distance <= r) return best;
             if (best.found()) {
@@ -186,8 +197,10 @@ public:
                 scan_box(best.distance);
                 return best;
             }
-            if (r >= limit) return best;
         }
+        const auto hit = tree_.closest_point_and_primitive(to_tree(p));
+        const std::size_t i = std::size_t(hit.second - triangles_.begin());
+        return {i, std::sqrt(closest_on(i, p).squared_distance)};
     }
 
 private:
@@ -247,6 +260,7 @@ struct MeshEdges {
     std::vector<Index> adj;
     std::vector<std::size_t> vf_begin;    ///< faces around vertex v: vf[vf_begin[v] .. vf_begin[v+1])
     std::vector<Index> vf;
+    std::vector<Index> component;         ///< edge-connected component of each face (with adjacency)
 
     MeshEdges(const TriangleMesh& m, bool with_adjacency) {
         std::vector<std::pair<std::uint64_t, Index>> half;
@@ -280,6 +294,24 @@ struct MeshEdges {
         std::vector<std::size_t> fill(adj_begin.begin(), adj_begin.end() - 1);
         for (const auto& [f, g] : pairs) adj[fill[f]++] = g;
         vertex_faces(m, vf_begin, vf);
+        component.assign(m.triangles.size(), kInvalidIndex);
+        std::vector<Index> stack;
+        Index next = 0;
+        for (std::size_t seed = 0; seed < m.triangles.size(); ++seed) {
+            if (component[seed] != kInvalidIndex) continue;
+            component[seed] = next;
+            stack.assign(1, Index(seed));
+            while (!stack.empty()) {
+                const Index f = stack.back();
+                stack.pop_back();
+                for (std::size_t k = adj_begin[f]; k < adj_begin[f + 1]; ++k)
+                    if (component[adj[k]] == kInvalidIndex) {
+                        component[adj[k]] = next;
+                        stack.push_back(adj[k]);
+                    }
+            }
+            ++next;
+        }
     }
 
     /// Vertex -> face incidence as CSR arrays.
@@ -398,10 +430,8 @@ std::vector<VertexOrigin> vertex_origins(const TriangleMesh& out, const InputVer
 struct InputIndex {
     TriangleSet triangles;
     SegmentSet borders;
-    double diagonal = 0;
 
     explicit InputIndex(const std::vector<Scan>& in) {
-        Box3 box;
         for (std::size_t s = 0; s < in.size(); ++s) {
             const TriangleMesh& m = in[s].mesh;
             triangles.add(m, Index(s));
@@ -409,12 +439,9 @@ struct InputIndex {
                 const Triangle& t = m.triangles[h / 3];
                 borders.add(m.positions[t[h % 3]], m.positions[t[(h % 3 + 1) % 3]], Index(s));
             }
-            for (const Triangle& t : m.triangles)
-                for (Index v : t) box.add(m.positions[v]);
         }
         triangles.build();
         borders.build();
-        diagonal = box.diagonal();
     }
 };
 
@@ -462,10 +489,16 @@ SeamGaps seam_gaps_impl(const TriangleMesh& out, const MeshEdges& edges, const I
                 *it = {s, cp.squared_distance, cp.point};
         }
         std::sort(best.begin(), best.end(), [](const Best& x, const Best& y) { return x.d2 < y.d2; });
+        // ε beyond the edge, in the plane of its face: where the surface would go on if the seam were
+        // closed. A scan that continues the face (to within 30 degrees) passes within ε/2 of it; a scan
+        // that only runs alongside the edge (a wall the border lies on, at a crease) does not.
+        const Vec3 n = normalized(cross(out.positions[t[1]] - out.positions[t[0]],
+                                        out.positions[t[2]] - out.positions[t[0]]));
+        const Vec3 beyond = m + eps * normalized(cross(b - a, n));
         for (const Best& bs : best) {
             if (!(bs.d2 < eps * eps)) continue;
             const double border = inputs.borders.distance_within(bs.q, bs.scan, eps);
-            if (border > eps) {
+            if (border > eps && inputs.triangles.scan_within(beyond, bs.scan, 0.5 * eps)) {
                 r.gaps.push_back({f, j, m, bs.scan, std::sqrt(bs.d2), border});
                 r.length += distance(a, b);
                 break;
@@ -534,6 +567,16 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
 
     auto sample_counts = [&](Index f, Vec3 p) {
         const Triangle& t = out.triangles[f];
+        // A layer of another component usually lies much closer than the reach (within the scans'
+        // misalignment): a small box finds it with a few candidates where the full one has dozens per
+        // layer.
+        faces.near(p, 0.25 * reach, cand);
+        for (std::size_t i : cand) {
+            const Index g = faces.face(i);
+            if (edges.component[g] != edges.component[f] && dot(normal[f], normal[g]) > o.min_normal_dot &&
+                faces.closest_on(i, p).squared_distance <= reach * reach)
+                return true;
+        }
         faces.near(p, reach, cand);
         targets.clear();
         for (std::size_t i : cand) {
@@ -546,6 +589,9 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
                 continue;
             if (dot(normal[f], normal[g]) <= o.min_normal_dot) continue;
             if (faces.closest_on(i, p).squared_distance > reach * reach) continue;
+            // A face of another component cannot be reached at all: the common failure (overlapping
+            // scans left unzipped) needs no walk.
+            if (edges.component[g] != edges.component[f]) return true;
             mark_ring(f);
             if (ring_small && (ring[u[0]] == ring_stamp || ring[u[1]] == ring_stamp || ring[u[2]] == ring_stamp))
                 continue;
@@ -636,7 +682,6 @@ InputDistance input_distance_impl(const TriangleMesh& out, const InputIndex& inp
     r.eps = eps;
     r.vertices = out.positions.size();
     double sum = 0;
-    const double limit = 4 * std::max(inputs.diagonal, eps) + 1;
     for (std::size_t v = 0; v < out.positions.size(); ++v) {
         double d;
         // An input sample that one of its scan's faces uses is on the input surface by definition.
@@ -644,7 +689,7 @@ InputDistance input_distance_impl(const TriangleMesh& out, const InputIndex& inp
             d = 0;
             ++r.exact_input_vertices;
         } else {
-            const auto nearest = inputs.triangles.nearest(out.positions[v], 0.25 * eps, limit);
+            const auto nearest = inputs.triangles.nearest(out.positions[v], 0.25 * eps);
             d = nearest.found() ? nearest.distance : kInf;
         }
         sum += d;
@@ -1177,15 +1222,11 @@ OneSidedDistance one_sided(const TriangleMesh& from, const TriangleMesh& to, con
     target.add(to, 0);
     if (target.size() == 0) return r;
     target.build();
-    Box3 box;
-    for (const Vec3& p : from.positions) box.add(p);
-    for (const Vec3& p : to.positions) box.add(p);
-    const double start = std::max(0.5 * median_edge_length(to), 1e-12 * box.diagonal());
-    const double limit = 4 * box.diagonal() + 1;
+    const double start = 0.5 * median_edge_length(to);
     std::vector<double> d;
     d.reserve(o.samples + o.samples / 8);
     sample_faces({&from}, o.samples, o.seed, [&](std::size_t, std::size_t, Vec3 p) {
-        const auto nearest = target.nearest(p, start, limit);
+        const auto nearest = target.nearest(p, start);
         d.push_back(nearest.found() ? nearest.distance : kInf);
     });
     r.samples = d.size();

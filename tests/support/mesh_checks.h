@@ -74,9 +74,11 @@ struct SeamGaps {
 };
 
 /// Output boundary edges e (of face f) whose midpoint m has, on some input scan t != face_scan[f],
-/// a closest point q with |m - q| < ε and q farther than ε from t's own border: a border of the output
-/// where an input surface continues, i.e. a crack or hole the zipper left. Edges ending where t ends are
-/// not counted. Without face_scan, every scan is a candidate t.
+/// a closest point q with |m - q| < ε and q farther than ε from t's own border, and where t continues
+/// across e (the point ε beyond m, in f's plane and away from f, is within ε/2 of t too): a border of
+/// the output where an input surface goes on, i.e. a crack or hole the zipper left. Edges ending where
+/// t ends are not counted, nor edges that merely lie on a scan running alongside them (the rim of a hole
+/// at a crease, on another scan's wall). Without face_scan, every scan is a candidate t.
 SeamGaps seam_gaps(const TriangleMesh& out, const std::vector<Scan>& in, double eps);
 ::testing::AssertionResult no_seam_gaps(const TriangleMesh& out, const std::vector<Scan>& in, double eps,
                                         std::size_t allowed = 0);
@@ -101,8 +103,7 @@ struct DoubleLayerOptions {
 struct DoubleLayers {
     double eps = 0;
     std::size_t faces = 0;
-    std::size_t samples = 0;
-    std::size_t affected_samples = 0;
+    std::size_t samples = 0;          ///< samples tested (a face's are tested until one is affected)
     std::size_t affected_faces = 0;
     double face_fraction = 0;     ///< affected_faces / faces
     double total_area = 0;
