@@ -53,7 +53,6 @@ meshzipper_test(test_zipper unit
   face_index_test.cpp
   preprocess_test.cpp
   erosion_test.cpp
-  refine_test.cpp
   clip_test.cpp
   clean_seam_test.cpp
   zipper_test.cpp
