@@ -1,6 +1,6 @@
-// Clipping (Marras et al. 2010, §2.2; src/clipping/refine.cpp and retriangulate.cpp): one fixture per
-// refinement case of §2.2.1 and per
-// retriangulation case of §2.2.2, named after the case, plus invariants of a whole clipping step.
+// Clipping (Marras et al. 2010, §2.2; src/clipping/refine.cpp and retriangulate.cpp): one fixture
+// per refinement case of §2.2.1 and per retriangulation case of §2.2.2, named after the case, plus
+// invariants of a whole clipping step.
 #include "clipping/clipping.h"
 #include "core/zip_mesh.h"
 #include "spatial/face_index.h"
