@@ -494,10 +494,8 @@ const std::vector<std::vector<std::size_t>> kThreeOrders{{0, 1, 2}, {2, 1, 0}, {
 
 TEST(ZipperOrderIndependence, PairSwappedGivesSameMeshForOrderFreeCriteria) {
     const std::vector<Scan> scans = realistic_pair();
-    expect_same_output_in_every_order(scans, QualityCriterion::Default, kPairOrders, 0);
-    expect_same_output_in_every_order(scans, QualityCriterion::BorderDistance, kPairOrders, 0);
-    // TARGET (issue 3): the same mesh (0 faces differing); measured today: 2 faces differ.
-    expect_same_output_in_every_order(scans, QualityCriterion::ViewAngle, kPairOrders, 3);
+    for (QualityCriterion c : {QualityCriterion::Default, QualityCriterion::BorderDistance, QualityCriterion::ViewAngle})
+        expect_same_output_in_every_order(scans, c, kPairOrders, 0);
 }
 
 TEST(ZipperOrderIndependence, ThreeWayPermutedGivesSameMeshForOrderFreeCriteria) {
@@ -508,12 +506,8 @@ TEST(ZipperOrderIndependence, ThreeWayPermutedGivesSameMeshForOrderFreeCriteria)
     // Shift scans 1 and 2 by a fraction of a cell so that no samples coincide (see ZipperCoincidentSamples).
     translate(scans[1], {0.37 * tp.spacing, 0.23 * tp.spacing, 0.0});
     translate(scans[2], {-0.21 * tp.spacing, 0.41 * tp.spacing, 0.0});
-    // TARGET (issue 3): the same mesh in every order (0 faces differing); measured today, for the
-    // orders 210 and 120 against 012: 14 and 20 faces (default), 12 and 14 (border distance), 36 and
-    // 46 (view angle), and one vertex fewer or more.
-    expect_same_output_in_every_order(scans, QualityCriterion::Default, kThreeOrders, 24);
-    expect_same_output_in_every_order(scans, QualityCriterion::BorderDistance, kThreeOrders, 17);
-    expect_same_output_in_every_order(scans, QualityCriterion::ViewAngle, kThreeOrders, 52);
+    for (QualityCriterion c : {QualityCriterion::Default, QualityCriterion::BorderDistance, QualityCriterion::ViewAngle})
+        expect_same_output_in_every_order(scans, c, kThreeOrders, 0);
 }
 
 // The comparison above can fail: with the order-dependent criterion, swapping the pair moves the
@@ -620,6 +614,7 @@ constexpr SeedBounds kSeedBounds[] = {
     {8, 1, 0, 0, 0.0, 0, 0.83},          // seam 84.7 %
     {9, 1, 0, 0, 0.0006, 0, 0.88},       // double layers 0.043 % (1 face), seam 89.9 %
     {10, 1, 0, 3, 0.0, 0, 0.93},         // 3 gaps, seam 95.1 %
+    // Seed 11 had 10 intersecting pairs at 33a6118; 14 since 6faafca (retriangulation): a regression.
     {11, 3, 1, 5, 0.0065, 12, 0.93},     // 3 components, 1 inconsistent edge, 5 gaps, 0.59 %, 10 pairs, 94.6 %
     {12, 1, 0, 0, 0.0, 0, 0.84},         // seam 86.0 %
 };
