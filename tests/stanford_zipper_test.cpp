@@ -134,8 +134,8 @@ TEST_F(StanfordZipper, PairBun000Bun045IsManifoldWithoutDuplicateOrDegenerateFac
 TEST_F(StanfordZipper, PairBun000Bun045IsConsistentlyOriented) {
     const std::size_t n = checks().mesh.inconsistent_orientation_edges;
     record("pair_inconsistent_orientation_edges", double(n));
-    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 4.
-    EXPECT_LE(n, 6u) << all();
+    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 2.
+    EXPECT_LE(n, 3u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
@@ -144,15 +144,15 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
     record("pair_boundary_edges", double(g.boundary_edges));
     record("pair_seam_gap_length", g.length);
     // TARGET (issue 3): no seam gap (0 boundary edges over another scan's interior); measured today:
-    // 202 of 2436 boundary edges.
-    EXPECT_LE(g.count, 230u) << all();
+    // 157 of 2370 boundary edges (202 before 6faafca).
+    EXPECT_LE(g.count, 175u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
     const test::DoubleLayers& d = checks().layers;
     record("pair_double_layer_face_fraction", d.face_fraction);
-    // TARGET (issue 3): no double layer (0 faces); measured today: 0.166 % of the faces (171 faces).
-    EXPECT_LE(d.face_fraction, 0.0020) << all();
+    // TARGET (issue 3): no double layer (0 faces); measured today: 0.119 % of the faces.
+    EXPECT_LE(d.face_fraction, 0.0014) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045StaysWithinEpsilonOfInputs) {
@@ -175,7 +175,7 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSelfIntersection) {
     record("pair_self_intersecting_pairs", double(s.pairs));
     // TARGET (issue 3): no self-intersection; measured today: 85 intersecting face pairs (359 before
     // the latest seam fixes).
-    EXPECT_LE(s.pairs, 100u) << all();
+    EXPECT_LE(s.pairs, 95u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
@@ -221,9 +221,9 @@ TEST_F(StanfordZipper, PairBun000Bun045ZipsQuickly) {
     record("pair_zip_seconds", pair().zip_seconds);
     for (const StageTime& t : pair().report().times) record("pair_stage_seconds_" + t.stage, t.seconds);
     if (!kTimingsMeaningful) GTEST_SKIP() << "timings are not asserted in sanitized or debug builds";
-    // TARGET (issue 3): well under 1 s for the pair; measured today: 4.8 s wall on a loaded 2-core
-    // machine, 2.3 s of it erosion (being sped up). The bound is generous against machine load.
-    EXPECT_LT(pair().zip_seconds, 30.0);
+    // TARGET (issue 3): well under 1 s for the pair; measured today: 0.89 s (4.8 s before the erosion
+    // speed-up). The bound is generous against load on a shared machine.
+    EXPECT_LT(pair().zip_seconds, 5.0);
 }
 
 // ---- all ten scans through bun.conf ----------------------------------------------------------------
@@ -259,21 +259,21 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.non_manifold_vertices, 0u) << all;
     // Met today: 0 duplicate faces.
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
-    // TARGET (issue 3): 0 degenerate faces; measured today: 2 (7 before the latest fixes).
-    EXPECT_LE(c.mesh.degenerate_faces, 3u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 182 inconsistent edges.
-    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 200u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 2651 of 4962 boundary edges.
-    EXPECT_LE(c.gaps.count, 2800u) << all;
-    // TARGET (issue 3): no double layer; measured today: 0.226 % of the faces.
-    EXPECT_LE(c.layers.face_fraction, 0.0027) << all;
+    // TARGET (issue 3): 0 degenerate faces; measured today: 1 (7 a few commits ago).
+    EXPECT_LE(c.mesh.degenerate_faces, 2u) << all;
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 126 inconsistent edges.
+    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 140u) << all;
+    // TARGET (issue 3): no seam gap; measured today: 2002 of 4754 boundary edges.
+    EXPECT_LE(c.gaps.count, 2200u) << all;
+    // TARGET (issue 3): no double layer; measured today: 0.201 % of the faces.
+    EXPECT_LE(c.layers.face_fraction, 0.0023) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 2462 intersecting face pairs.
-    EXPECT_LE(c.intersections.pairs, 2700u) << all;
+    // TARGET (issue 3): no self-intersection; measured today: 2222 intersecting face pairs.
+    EXPECT_LE(c.intersections.pairs, 2450u) << all;
     // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 93.8 %.
     EXPECT_GE(c.angles.fraction_above, 0.93) << all;
     // Provenance, samples, attributes.
@@ -290,9 +290,9 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LT(z->to_reference.b_to_a.p95, z->eps()) << z->to_reference.to_string();
     // Runtime: reported to the lead when above a minute.
     if (kTimingsMeaningful) {
-        // TARGET: a few seconds; measured today: 78 s wall on a loaded 2-core machine (about 40 s
-        // unloaded). Bounded generously for a shared machine.
-        EXPECT_LT(z->zip_seconds, 120.0);
+        // TARGET: a few seconds; measured today: 12 s (78 s on a loaded machine before the erosion
+        // speed-up). Bounded generously for a shared machine.
+        EXPECT_LT(z->zip_seconds, 40.0);
     }
 }
 
