@@ -98,9 +98,13 @@ void validate_layout(const TriangleMesh& mesh);
 void transform_mesh(TriangleMesh& mesh, const Transform& t);
 
 /// Appends b to a (vertex indices of b shifted); properties are matched by name, and a property that
-/// only one side has is filled with 0 on the other. Provenance arrays are concatenated when both
-/// have them (or filled with `b_scan` / `a_scan` if given and missing).
+/// only one side has is filled with 0 on the other. Provenance arrays are concatenated (a side that
+/// has none is filled with scan 0).
 void append_mesh(TriangleMesh& a, const TriangleMesh& b);
+
+/// Keeps only the vertices with keep[v] true and renumbers (all per-vertex arrays and the triangles
+/// follow). No triangle may use a removed vertex. Returns the number removed.
+std::size_t keep_vertices(TriangleMesh& mesh, const std::vector<bool>& keep);
 
 /// Removes vertices no triangle uses and renumbers (all per-vertex arrays follow).
 /// Returns the number removed.

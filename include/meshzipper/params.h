@@ -54,7 +54,7 @@ bool criterion_depends_on_order(QualityCriterion c);
 struct PreprocessParams {
     bool split_nonmanifold_vertices = true;  ///< duplicate bowtie vertices so every vertex is one fan
     bool remove_nonmanifold_edges = true;    ///< drop faces on edges with more than two faces
-    std::size_t min_component_faces = 50;    ///< drop connected components with fewer faces
+    std::size_t min_component_faces = 50;    ///< drop smaller connected components (never a scan's largest)
     bool remove_degenerate_faces = true;     ///< zero-area faces
     bool remove_duplicate_faces = true;
 };
@@ -86,8 +86,9 @@ struct SeamCleaningParams {
 
 struct ZipperParams {
     /// The distance ε under which a point projects on another scan. Default: 3 × the median edge length
-    /// of the input scans: larger than the alignment error and noise of a good registration (the bunny
-    /// scans agree to about 0.2 × spacing) but smaller than the features of the object.
+    /// of the input scans (pooled over their faces, so a fine scan beside a coarse one sets it): larger
+    /// than the alignment error and noise of a good registration (the bunny scans agree to about
+    /// 0.2 × spacing) but smaller than the features of the object.
     Length epsilon = Length::times_spacing(3.0);
     PreprocessParams preprocess;
     ErosionParams erosion;

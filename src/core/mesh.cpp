@@ -184,14 +184,12 @@ void append_mesh(TriangleMesh& a, const TriangleMesh& b) {
     if (a.position_type != b.position_type) a.position_type = ScalarType::Float64;
 }
 
-std::size_t remove_unreferenced_vertices(TriangleMesh& mesh) {
+std::size_t keep_vertices(TriangleMesh& mesh, const std::vector<bool>& keep) {
     const std::size_t n = mesh.positions.size();
     std::vector<Index> remap(n, kInvalidIndex);
-    for (const Triangle& t : mesh.triangles)
-        for (Index v : t) remap[v] = 0;
     Index next = 0;
     for (std::size_t i = 0; i < n; ++i)
-        if (remap[i] == 0) remap[i] = next++;
+        if (keep[i]) remap[i] = next++;
     if (next == n) return 0;
     const auto compact = [&](auto& values) {
         if (values.empty()) return;
@@ -203,8 +201,18 @@ std::size_t remove_unreferenced_vertices(TriangleMesh& mesh) {
     compact(mesh.vertex_scan);
     for (auto& p : mesh.vertex_properties) compact(p.values);
     for (Triangle& t : mesh.triangles)
-        for (Index& v : t) v = remap[v];
+        for (Index& v : t) {
+            MZ_CHECK(remap[v] != kInvalidIndex, "keep_vertices: a kept face uses a removed vertex");
+            v = remap[v];
+        }
     return n - next;
+}
+
+std::size_t remove_unreferenced_vertices(TriangleMesh& mesh) {
+    std::vector<bool> used(mesh.positions.size(), false);
+    for (const Triangle& t : mesh.triangles)
+        for (Index v : t) used[v] = true;
+    return keep_vertices(mesh, used);
 }
 
 void filter_faces(TriangleMesh& mesh, const std::vector<bool>& keep) {

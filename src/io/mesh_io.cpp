@@ -72,21 +72,9 @@ void apply_non_finite_policy(TriangleMesh& mesh, NonFinitePolicy policy, const s
     for (bool k : keep) dropped_faces += k ? 0 : 1;
     filter_faces(mesh, keep);
     // Renumber without the bad vertices (unreferenced good vertices stay: nothing read is lost).
-    std::vector<Index> remap(mesh.positions.size(), kInvalidIndex);
-    Index next = 0;
-    for (std::size_t v = 0; v < bad.size(); ++v)
-        if (!bad[v]) remap[v] = next++;
-    const auto compact = [&](auto& values) {
-        if (values.empty()) return;
-        for (std::size_t v = 0; v < bad.size(); ++v)
-            if (!bad[v]) values[remap[v]] = values[v];
-        values.resize(next);
-    };
-    compact(mesh.positions);
-    compact(mesh.vertex_scan);
-    for (auto& p : mesh.vertex_properties) compact(p.values);
-    for (Triangle& t : mesh.triangles)
-        for (Index& v : t) v = remap[v];
+    std::vector<bool> good(bad.size());
+    for (std::size_t v = 0; v < bad.size(); ++v) good[v] = !bad[v];
+    keep_vertices(mesh, good);
     if (report) {
         report->dropped_non_finite_vertices += bad_count;
         report->dropped_faces += dropped_faces;

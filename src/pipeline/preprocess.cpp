@@ -148,11 +148,17 @@ void drop_small_components(const TriangleMesh& mesh, std::vector<bool>& keep, st
     std::vector<std::size_t> size(nf, 0);
     for (std::size_t f = 0; f < nf; ++f)
         if (keep[f]) ++size[find_root(parent, static_cast<Index>(f))];
+    // A scan's largest component is never dropped, however small: a patch of two faces that covers a
+    // hole (the paper's Figure 8) is a whole scan, not a fragment of one.
+    std::size_t largest_root = nf;
     for (std::size_t r = 0; r < nf; ++r)
-        if (size[r] > 0 && size[r] < min_faces) ++report.removed_small_components;
+        if (size[r] > 0 && (largest_root == nf || size[r] > size[largest_root])) largest_root = r;
+    for (std::size_t r = 0; r < nf; ++r)
+        if (size[r] > 0 && size[r] < min_faces && r != largest_root) ++report.removed_small_components;
     for (std::size_t f = 0; f < nf; ++f) {
         if (!keep[f]) continue;
-        if (size[find_root(parent, static_cast<Index>(f))] < min_faces) {
+        const Index root = find_root(parent, static_cast<Index>(f));
+        if (size[root] < min_faces && root != largest_root) {
             keep[f] = false;
             ++report.removed_small_component_faces;
         }

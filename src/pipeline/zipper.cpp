@@ -160,10 +160,23 @@ std::vector<std::size_t> canonical_order(const std::vector<Scan>& scans) {
     return order;
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
+/// The median edge length of all the scans together, each scan's median weighted by its number of
+/// faces: with a fine and a coarse scan, ε follows the fine one, which has most of the samples.
+double pooled_median_spacing(const zip::ZipMesh& mesh) {
+    std::vector<std::pair<double, std::size_t>> weighted(mesh.scans.size(), {0.0, 0});
+    std::size_t total = 0;
+    for (std::size_t s = 0; s < mesh.scans.size(); ++s) weighted[s].first = mesh.scans[s].spacing;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f)) ++weighted[mesh.face_scan[f]].second;
+    std::erase_if(weighted, [](const auto& w) { return !(w.first > 0) || w.second == 0; });
+    for (const auto& w : weighted) total += w.second;
+    std::sort(weighted.begin(), weighted.end());
+    std::size_t seen = 0;
+    for (const auto& [spacing, faces] : weighted) {
+        seen += faces;
+        if (2 * seen >= total) return spacing;
+    }
+    return 0;
 }
 
 }  // namespace
@@ -208,15 +221,13 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
 
     // ε: a multiple of the sample spacing by default, so that it follows the scanner's resolution.
     Box3 all;
-    std::vector<double> spacings;
     for (const zip::ScanInfo& info : mesh.scans) {
         if (!info.bbox.empty()) {
             all.add(info.bbox.min);
             all.add(info.bbox.max);
         }
-        if (info.spacing > 0) spacings.push_back(info.spacing);
     }
-    report.spacing = median(spacings);
+    report.spacing = pooled_median_spacing(mesh);
     for (std::size_t i = 0; i < mesh.scans.size(); ++i) report.scans[canonical[i]].spacing = mesh.scans[i].spacing;
     const double diagonal = all.diagonal();
     const double eps = params.epsilon.resolve(diagonal, report.spacing);
