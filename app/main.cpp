@@ -662,7 +662,8 @@ CLI::App* add_merge_command(CLI::App& app, MergeArgs& args) {
                     "as JSON")
         ->type_name("R.json");
     cmd->add_option("--threads", args.threads,
-                    "Worker threads for the parallel parts of the zipper (0 = all cores)")
+                    "Worker threads for the parallel parts of the zipper (today only the spatial index builds; "
+                    "the stages are sequential; 0 = all cores)")
         ->type_name("N")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();

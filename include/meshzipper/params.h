@@ -94,7 +94,8 @@ struct ZipperParams {
     ErosionParams erosion;
     ClipParams clip;
     SeamCleaningParams cleaning;
-    /// Worker threads for the parallel parts; 0 = all cores.
+    /// Worker threads for the parallel parts (today only the spatial index builds run in parallel; the
+    /// stages themselves are sequential); 0 = all cores.
     int threads = 0;
     /// Run the validation checks after every stage and throw InternalError when one breaks.
     bool check_invariants = false;

@@ -13,10 +13,13 @@
 #include "pipeline/preprocess.h"
 #include "spatial/face_index.h"
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 namespace meshzipper {
@@ -182,6 +185,10 @@ double pooled_median_spacing(const zip::ZipMesh& mesh) {
 }  // namespace
 
 ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
+    // The parallel parts (today: the BVH builds, which Embree runs on TBB) follow params.threads.
+    std::optional<tbb::global_control> thread_limit;
+    if (params.threads > 0)
+        thread_limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(params.threads));
     ZipperResult result;
     ZipperReport& report = result.report;
     StageClock clock(report, params);
