@@ -870,8 +870,8 @@ TEST(ZipperAwkwardInput, MisalignedScanGivesValidOutput) {
     expect_zipper_output(z, t);
     for (std::size_t i = 0; i < 2; ++i)
         EXPECT_EQ(z.report().scans[i].faces_kept, z.in[i].mesh.triangles.size()) << z.in[i].name;
-    // The library may warn that almost nothing projects; print what it said.
-    std::cout << "[ info     ] misaligned pair:" << warnings_of(z.report()) << '\n';
+    // The report says why nothing was zipped.
+    EXPECT_NE(warnings_of(z.report()).find("misaligned"), std::string::npos) << warnings_of(z.report());
 }
 
 }  // namespace

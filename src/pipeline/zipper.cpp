@@ -128,6 +128,49 @@ std::vector<Index> zipping_order(const zip::ZipMesh& mesh, double eps) {
     return order;
 }
 
+/// Warns about scans whose boxes overlap other scans but whose surfaces meet none of them: of the
+/// vertices of the scan near each other scan's box, almost none project on that scan. Opposite sides
+/// of an object also look like that, so a scan is only reported when no partner at all is close: that
+/// is a misalignment (or an ε far too small), and zippering it does nothing.
+void warn_misaligned(const zip::ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+                     const std::vector<std::pair<std::size_t, std::size_t>>& pairs, double eps,
+                     std::vector<std::string>& warnings) {
+    constexpr std::size_t kSamples = 400;
+    const std::size_t n = mesh.scans.size();
+    std::vector<std::vector<Index>> vertices_of(n);
+    for (Index v = 0; v < mesh.vertex_count(); ++v)
+        if (!mesh.vertex_faces[v].empty()) vertices_of[mesh.vertex_scan[v]].push_back(v);
+    std::vector<double> best(n, -1);  // best fraction of projecting samples over the partners
+    std::vector<std::string> names(n);
+    const auto near_box = [eps](Vec3 p, const Box3& box) {
+        for (int i = 0; i < 3; ++i)
+            if (p[i] < box.min[i] - eps || p[i] > box.max[i] + eps) return false;
+        return true;
+    };
+    for (const auto& [a, b] : pairs) {
+        for (const auto& [s, t] : {std::pair{a, b}, std::pair{b, a}}) {
+            std::vector<Index> inside;
+            for (Index v : vertices_of[s])
+                if (near_box(mesh.positions[v], mesh.scans[t].bbox)) inside.push_back(v);
+            if (inside.size() < 50) continue;
+            std::size_t projecting = 0, tried = 0;
+            const std::size_t step = std::max<std::size_t>(1, inside.size() / kSamples);
+            for (std::size_t i = 0; i < inside.size(); i += step, ++tried)
+                if (indices[t].closest(mesh.positions[inside[i]], eps).found()) ++projecting;
+            const double fraction = static_cast<double>(projecting) / static_cast<double>(tried);
+            if (fraction > best[s]) {
+                best[s] = fraction;
+                names[s] = mesh.scans[t].name;
+            }
+        }
+    }
+    for (std::size_t s = 0; s < n; ++s)
+        if (best[s] >= 0 && best[s] < 0.05)
+            warnings.push_back("scan " + mesh.scans[s].name + " overlaps other scans in space, but at most " +
+                               std::to_string(static_cast<int>(100 * best[s] + 0.5)) + " % of its vertices there lie " +
+                               "within epsilon of one (" + names[s] + "): misaligned, or epsilon too small?");
+}
+
 /// The scans' indices sorted by their content (sizes, then the sums of their coordinates, then
 /// their first vertices): a permutation that does not depend on the order the scans came in.
 std::vector<std::size_t> canonical_order(const std::vector<Scan>& scans) {
@@ -266,6 +309,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
                 overlaps[b].push_back(a);
                 report.overlapping_pairs.emplace_back(a, b);
             }
+    warn_misaligned(mesh, indices, report.overlapping_pairs, eps, report.warnings);
     clock.stop();
 
     clock.start("erosion");
