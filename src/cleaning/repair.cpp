@@ -128,6 +128,17 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     return loops;
 }
 
+/// True when an alive face has the vertices of t (in any order).
+bool face_exists(const ZipMesh& mesh, const Triangle& t) {
+    bool found = false;
+    mesh.for_each_face_of_vertex(t[0], [&](Index f) {
+        const Triangle& u = mesh.triangles[f];
+        const auto has = [&](Index x) { return u[0] == x || u[1] == x || u[2] == x; };
+        found |= has(t[1]) && has(t[2]);
+    });
+    return found;
+}
+
 /// Fills one hole with CGAL's minimum-weight triangulation of the polyline; false when that would
 /// make an edge that already exists or a degenerate triangle.
 bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
@@ -155,12 +166,43 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
         if (!(squared_norm(cross(b - a, c - a)) > 0)) return false;
         for (int j = 0; j < 3; ++j)
             if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0) return false;
+        if (face_exists(mesh, t)) return false;
     }
     const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
     const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
     for (const Triangle& t : tris) mesh.add_face(t, scan, true);
     ++report.holes_filled;
     report.hole_triangles += tris.size();
+    return true;
+}
+
+/// The fallback when the minimum-weight triangulation would reuse an edge that already joins two of
+/// the hole's vertices outside it: a fan around a new vertex at the loop's centroid, which makes no
+/// edge between two loop vertices. Its properties are the loop's average.
+bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
+    Vec3 centroid{};
+    std::vector<std::pair<Index, double>> blend;
+    for (Index v : loop) {
+        centroid += mesh.positions[v];
+        blend.emplace_back(v, 1.0 / static_cast<double>(loop.size()));
+    }
+    centroid = centroid / static_cast<double>(loop.size());
+    const std::size_t n = loop.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 a = mesh.positions[loop[(i + 1) % n]], b = mesh.positions[loop[i]];
+        if (!(squared_norm(cross(b - a, centroid - a)) > 0)) return false;
+        // A fan only suits a hole it can cover without folding: every triangle must face like the rim.
+        const Vec3 n_fan = normalized(cross(b - a, centroid - a));
+        const std::vector<Index> rim = mesh.edge_faces(loop[i], loop[(i + 1) % n]);
+        if (!rim.empty() && dot(n_fan, mesh.face_normal(rim.front())) <= 0) return false;
+    }
+    const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
+    const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
+    const Index c = mesh.add_vertex(centroid, scan, blend);
+    // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
+    for (std::size_t i = 0; i < n; ++i) mesh.add_face({loop[(i + 1) % n], loop[i], c}, scan, true);
+    ++report.holes_filled;
+    report.hole_triangles += n;
     return true;
 }
 
@@ -171,7 +213,7 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges) {
     fix_vertices(mesh, 6, report);
     for (const std::vector<Index>& loop : border_loops(mesh, max_hole_edges)) {
         if (!touches_seam(mesh, loop)) continue;
-        if (!fill_hole(mesh, loop, report)) ++report.holes_left;
+        if (!fill_hole(mesh, loop, report) && !fan_hole(mesh, loop, report)) ++report.holes_left;
     }
     return report;
 }
