@@ -128,25 +128,23 @@ std::vector<Index> zipping_order(const zip::ZipMesh& mesh, double eps) {
     return order;
 }
 
-/// Warns about scans whose boxes overlap other scans but whose surfaces meet none of them: of the
-/// vertices of the scan near each other scan's box, almost none project on that scan. Opposite sides
-/// of an object also look like that, so a scan is only reported when no partner at all is close: that
-/// is a misalignment (or an ε far too small), and zippering it does nothing.
-void warn_misaligned(const zip::ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
-                     const std::vector<std::pair<std::size_t, std::size_t>>& pairs, double eps,
-                     std::vector<std::string>& warnings) {
+/// For each ordered pair of scans whose boxes overlap: the fraction of the first scan's vertices near
+/// the second's box that lie within ε of it (a sample of at most 400 of them; -1 where no pair or
+/// fewer than 50 such vertices). It says which partners really share surface with a scan.
+std::vector<std::vector<double>> surface_affinity(const zip::ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+                                                  const std::vector<std::pair<std::size_t, std::size_t>>& pairs,
+                                                  double eps) {
     constexpr std::size_t kSamples = 400;
     const std::size_t n = mesh.scans.size();
     std::vector<std::vector<Index>> vertices_of(n);
     for (Index v = 0; v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_faces[v].empty()) vertices_of[mesh.vertex_scan[v]].push_back(v);
-    std::vector<double> best(n, -1);  // best fraction of projecting samples over the partners
-    std::vector<std::string> names(n);
     const auto near_box = [eps](Vec3 p, const Box3& box) {
         for (int i = 0; i < 3; ++i)
             if (p[i] < box.min[i] - eps || p[i] > box.max[i] + eps) return false;
         return true;
     };
+    std::vector<std::vector<double>> affinity(n, std::vector<double>(n, -1.0));
     for (const auto& [a, b] : pairs) {
         for (const auto& [s, t] : {std::pair{a, b}, std::pair{b, a}}) {
             std::vector<Index> inside;
@@ -157,18 +155,30 @@ void warn_misaligned(const zip::ZipMesh& mesh, const std::vector<spatial::FaceIn
             const std::size_t step = std::max<std::size_t>(1, inside.size() / kSamples);
             for (std::size_t i = 0; i < inside.size(); i += step, ++tried)
                 if (indices[t].closest(mesh.positions[inside[i]], eps).found()) ++projecting;
-            const double fraction = static_cast<double>(projecting) / static_cast<double>(tried);
-            if (fraction > best[s]) {
-                best[s] = fraction;
-                names[s] = mesh.scans[t].name;
-            }
+            affinity[s][t] = static_cast<double>(projecting) / static_cast<double>(tried);
         }
     }
-    for (std::size_t s = 0; s < n; ++s)
-        if (best[s] >= 0 && best[s] < 0.05)
+    return affinity;
+}
+
+/// Warns about scans whose boxes overlap other scans but whose surfaces meet none of them. Opposite
+/// sides of an object also look like that pairwise, so a scan is only reported when no partner at all
+/// is close: that is a misalignment (or an ε far too small), and zippering it does nothing.
+void warn_misaligned(const zip::ZipMesh& mesh, const std::vector<std::vector<double>>& affinity,
+                     std::vector<std::string>& warnings) {
+    for (std::size_t s = 0; s < affinity.size(); ++s) {
+        double best = -1;
+        std::size_t partner = 0;
+        for (std::size_t t = 0; t < affinity.size(); ++t)
+            if (affinity[s][t] > best) {
+                best = affinity[s][t];
+                partner = t;
+            }
+        if (best >= 0 && best < 0.05)
             warnings.push_back("scan " + mesh.scans[s].name + " overlaps other scans in space, but at most " +
-                               std::to_string(static_cast<int>(100 * best[s] + 0.5)) + " % of its vertices there lie " +
-                               "within epsilon of one (" + names[s] + "): misaligned, or epsilon too small?");
+                               std::to_string(static_cast<int>(100 * best + 0.5)) + " % of its vertices there lie " +
+                               "within epsilon of one (" + mesh.scans[partner].name + "): misaligned, or epsilon too small?");
+    }
 }
 
 /// The scans' indices sorted by their content (sizes, then the sums of their coordinates, then
@@ -309,7 +319,13 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
                 overlaps[b].push_back(a);
                 report.overlapping_pairs.emplace_back(a, b);
             }
-    warn_misaligned(mesh, indices, report.overlapping_pairs, eps, report.warnings);
+    const std::vector<std::vector<double>> affinity = surface_affinity(mesh, indices, report.overlapping_pairs, eps);
+    warn_misaligned(mesh, affinity, report.warnings);
+    // Erosion tries the partners in this order for every sample: the ones sharing most surface first,
+    // so that most samples are settled by the first query.
+    for (Index s = 0; s < n; ++s)
+        std::stable_sort(overlaps[s].begin(), overlaps[s].end(),
+                         [&](Index x, Index y) { return affinity[s][x] > affinity[s][y]; });
     clock.stop();
 
     clock.start("erosion");
