@@ -205,8 +205,8 @@ TriangleMesh to_triangle_mesh(const ZipMesh& zm, bool keep_unused_samples) {
         out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
         out.face_scan.push_back(zm.face_scan[f]);
     }
-    // Float positions stay float only when every vertex is an input sample; new seam vertices are
-    // computed in double and would be rounded.
+    // Written as double: the new seam vertices are computed in double and lie on the other scan's
+    // edges; rounding them to float would move them off it. (Input samples are exact either way.)
     out.position_type = ScalarType::Float64;
     return out;
 }
