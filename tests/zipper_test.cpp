@@ -312,13 +312,15 @@ std::size_t index_of(const Zipped& z, const std::string& name) {
 }
 
 /// Today's figures of the fine/coarse pairs, bounded (both orders measure alike: 2 degenerate faces,
-/// 3 components and 3 loops, 2 seam gaps at the coarse scan's corners over the fine one).
+/// 3 components and up to 4 loops, up to 5 seam gaps at the coarse scan's corners over the fine one:
+/// since repair refuses hole patches that pass through the surface around, one crack there stays open
+/// instead of being closed by a patch through the other sheet).
 Targets fine_coarse_targets(double double_layers, std::size_t intersections, double seam_above) {
     Targets t;
     // TARGET (issue 3): 0 degenerate faces; measured today: 2.
     t.max_degenerate_faces = 2;
-    // TARGET (issue 3): no seam gap; measured today: 2 of 162 boundary edges.
-    t.max_seam_gaps = 2;
+    // TARGET (issue 3): no seam gap; measured today: 3-5 of 165 boundary edges.
+    t.max_seam_gaps = 5;
     t.max_double_layer_fraction = double_layers;
     t.max_self_intersections = intersections;
     t.min_seam_fraction_above_10deg = seam_above;
@@ -328,10 +330,10 @@ Targets fine_coarse_targets(double double_layers, std::size_t intersections, dou
 void expect_one_sheet_today_three(const Zipped& z) {
     record("components", double(z.checks.mesh.connected_components));
     record("boundary_loops", double(z.checks.boundary.loops));
-    // TARGET (issue 3): one sheet with one boundary loop; measured today: 3 components, 3 loops (two
-    // slivers of the cut scan are left detached at the coarse scan's corners).
+    // TARGET (issue 3): one sheet with one boundary loop; measured today: 3 components, 4 loops (two
+    // slivers of the cut scan are left detached at the coarse scan's corners, one crack stays open).
     EXPECT_LE(z.checks.mesh.connected_components, 3u);
-    EXPECT_LE(z.checks.boundary.loops, 3u);
+    EXPECT_LE(z.checks.boundary.loops, 4u);
 }
 
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
@@ -532,7 +534,8 @@ TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
     // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
     // measured today: 57 degenerate faces, 94 seam gaps of 436 boundary edges, double layers 3.40 %,
-    // 264 self-intersecting pairs, 57.9 % of seam triangles above 10°, 4 components, 5 loops.
+    // 265 self-intersecting pairs, 57.9 % of seam triangles above 10°, 5 components, 7 loops (repair
+    // welds and fills only where nothing passes through the surface around).
     Targets t;
     t.max_degenerate_faces = 62;
     t.max_seam_gaps = 100;
@@ -540,8 +543,8 @@ TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     t.max_self_intersections = 290;
     t.min_seam_fraction_above_10deg = 0.55;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.mesh.connected_components, 4u);
-    EXPECT_LE(z.checks.boundary.loops, 5u);
+    EXPECT_LE(z.checks.mesh.connected_components, 5u);
+    EXPECT_LE(z.checks.boundary.loops, 7u);
 }
 
 // ---- three-way overlap ---------------------------------------------------------------------------------
@@ -552,17 +555,19 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     // The generator's grids start at multiples of the spacing: samples coincide as in
     // ZipperCoincidentSamples.
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
-    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 85 degenerate faces, 87 seam
-    // gaps, double layers 0.88 %, 312 self-intersecting pairs, 60.5 % seam angles above 10°, 5 loops.
+    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 85 degenerate faces, 133 seam
+    // gaps, double layers 0.88 %, 335 self-intersecting pairs, 60.5 % seam angles above 10°, 20 loops.
+    // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
+    // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
     Targets t;
     t.components = 1;
     t.max_degenerate_faces = 92;
-    t.max_seam_gaps = 95;
+    t.max_seam_gaps = 140;
     t.max_double_layer_fraction = 0.0095;
     t.max_self_intersections = 340;
     t.min_seam_fraction_above_10deg = 0.58;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.boundary.loops, 5u);
+    EXPECT_LE(z.checks.boundary.loops, 21u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 
@@ -616,7 +621,9 @@ constexpr SeedBounds kSeedBounds[] = {
     {10, 1, 0, 3, 0.0, 0, 0.93},         // 3 gaps, seam 95.1 %
     // Seed 11 had 10 intersecting pairs at 33a6118; 14 since 6faafca, which reads the covered side
     // from A's orientation unless A clearly disagrees (it halved the inconsistent edges on the bunny).
-    {11, 3, 1, 5, 0.0065, 15, 0.93},     // 3 components, 1 inconsistent edge, 5 gaps, 0.59 %, 14 pairs, 94.6 %
+    // Repair's crossing test (a crack is left open rather than closed through the other sheet): 8 gaps
+    // and 12 pairs.
+    {11, 3, 1, 8, 0.0065, 15, 0.93},     // 3 components, 1 inconsistent edge, 8 gaps, 0.59 %, 12 pairs, 95.0 %
     {12, 1, 0, 0, 0.0, 0, 0.84},         // seam 86.0 %
 };
 

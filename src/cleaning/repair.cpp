@@ -4,8 +4,10 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -139,6 +141,121 @@ bool face_exists(const ZipMesh& mesh, const Triangle& t) {
     return found;
 }
 
+/// A triangle whose area is zero up to rounding (against its longest edge squared, as check_mesh
+/// judges it, with a margin): repair must not make one.
+bool is_sliver(const ZipMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+    return !(norm(cross(b - a, c - a)) > 1e-9 * longest);
+}
+
+Kernel::Point_3 point_of(const ZipMesh& mesh, Index v) {
+    const Vec3 p = mesh.positions[v];
+    return {p.x, p.y, p.z};
+}
+
+/// Whether two triangles of the mesh cross, judged with exact predicates. Triangles that share an edge
+/// cross only when they fold onto each other (coplanar, on the same side of the edge); triangles that
+/// share a corner cross when an edge of one opposite that corner passes through the other.
+bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    // Corners are compared by position: repair gives the fans of a non-manifold vertex copies of it,
+    // and faces meeting at such copies touch there without crossing.
+    const auto same = [&](Index a, Index b) { return a == b || mesh.positions[a] == mesh.positions[b]; };
+    std::array<Index, 3> shared{};
+    std::size_t n = 0;
+    for (Index a : f)
+        if (same(a, g[0]) || same(a, g[1]) || same(a, g[2])) shared[n++] = a;
+    const auto others = [&](const Triangle& t) {
+        std::vector<Index> o;
+        for (Index a : t) {
+            bool in_shared = false;
+            for (std::size_t k = 0; k < n; ++k) in_shared |= same(a, shared[k]);
+            if (!in_shared) o.push_back(a);
+        }
+        return o;
+    };
+    const Kernel::Triangle_3 tf(point_of(mesh, f[0]), point_of(mesh, f[1]), point_of(mesh, f[2]));
+    const Kernel::Triangle_3 tg(point_of(mesh, g[0]), point_of(mesh, g[1]), point_of(mesh, g[2]));
+    if (tf.is_degenerate() || tg.is_degenerate()) return false;
+    if (n == 3) return true;
+    if (n == 2) {
+        const std::vector<Index> of = others(f), og = others(g);
+        if (of.size() != 1 || og.size() != 1) return false;
+        const auto a = point_of(mesh, shared[0]), b = point_of(mesh, shared[1]);
+        const auto x = point_of(mesh, of[0]), y = point_of(mesh, og[0]);
+        return CGAL::coplanar(a, b, x, y) && CGAL::coplanar_orientation(a, b, x, y) == CGAL::POSITIVE;
+    }
+    if (n == 1) {
+        const std::vector<Index> of = others(f), og = others(g);
+        if (of.size() != 2 || og.size() != 2) return false;
+        return CGAL::do_intersect(tf, Kernel::Segment_3(point_of(mesh, og[0]), point_of(mesh, og[1]))) ||
+               CGAL::do_intersect(tg, Kernel::Segment_3(point_of(mesh, of[0]), point_of(mesh, of[1])));
+    }
+    return CGAL::do_intersect(tf, tg);
+}
+
+/// The alive faces within `rings` vertex rings of the loop: where the two sheets of a seam that a
+/// patch could run into are (they are joined to the loop within a few faces).
+std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& loop, int rings) {
+    std::unordered_set<Index> vertices(loop.begin(), loop.end()), faces;
+    std::vector<Index> frontier = loop;
+    for (int r = 0; r < rings; ++r) {
+        std::vector<Index> next;
+        for (Index v : frontier)
+            mesh.for_each_face_of_vertex(v, [&](Index f) {
+                faces.insert(f);
+                for (Index x : mesh.triangles[f])
+                    if (vertices.insert(x).second) next.push_back(x);
+            });
+        frontier = std::move(next);
+    }
+    std::vector<Index> out(faces.begin(), faces.end());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+/// A patch must not pass through the surface around the hole: where the two sheets of the seam cross,
+/// a triangulation of the crack can cut through one of them, which trades a hole for a
+/// self-intersection.
+bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris) {
+    const std::vector<Index> around = faces_around(mesh, loop, 3);
+    for (const Triangle& t : tris)
+        for (Index f : around)
+            if (triangles_cross(mesh, t, mesh.triangles[f])) return true;
+    return false;
+}
+
+/// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
+/// and no edge between two loop vertices that the mesh already has elsewhere (it would get a third face).
+bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris) {
+    const auto n = loop.size();
+    const auto on_loop = [&](Index a, Index b) {
+        for (std::size_t i = 0; i < n; ++i)
+            if ((loop[i] == a && loop[(i + 1) % n] == b) || (loop[i] == b && loop[(i + 1) % n] == a)) return true;
+        return false;
+    };
+    for (const Triangle& t : tris) {
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+        // A zero-area triangle closes a crack whose sides are collinear (planar inputs give those):
+        // better than the crack, and check_mesh counts it.
+        const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        if (!(squared_norm(cross(b - a, c - a)) > 0)) return false;
+        for (int j = 0; j < 3; ++j)
+            if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0) return false;
+        if (face_exists(mesh, t)) return false;
+    }
+    return !patch_crosses_mesh(mesh, loop, tris);
+}
+
+void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
+               SeamRepairReport& report) {
+    const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
+    const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
+    for (const Triangle& t : tris) mesh.add_face(t, scan, true);
+    ++report.holes_filled;
+    report.hole_triangles += tris.size();
+}
+
 /// Fills one hole with CGAL's minimum-weight triangulation of the polyline; false when that would
 /// make an edge that already exists or a degenerate triangle.
 bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
@@ -154,25 +271,40 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
         for (int j = 0; j < 3; ++j)
             if (t[j] == loop[0] && t[(j + 1) % 3] == loop[1])
                 for (Triangle& u : tris) std::swap(u[1], u[2]);
-    const auto n = loop.size();
-    const auto on_loop = [&](Index a, Index b) {
-        for (std::size_t i = 0; i < n; ++i)
-            if ((loop[i] == a && loop[(i + 1) % n] == b) || (loop[i] == b && loop[(i + 1) % n] == a)) return true;
-        return false;
-    };
-    for (const Triangle& t : tris) {
-        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
-        const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
-        if (!(squared_norm(cross(b - a, c - a)) > 0)) return false;
-        for (int j = 0; j < 3; ++j)
-            if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0) return false;
-        if (face_exists(mesh, t)) return false;
+    if (!patch_fits(mesh, loop, tris)) return false;
+    add_patch(mesh, loop, tris, report);
+    return true;
+}
+
+/// The first fallback: a fan from one of the loop's own vertices. Where the minimum-weight
+/// triangulation picks a diagonal the mesh already has (the crack between the two sheets of a seam
+/// is often spanned by an edge outside it), a fan from another corner uses other diagonals. The apex
+/// whose fan has the largest smallest angle wins.
+bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
+    const std::size_t n = loop.size();
+    std::vector<Triangle> best;
+    double best_angle = -1;
+    for (std::size_t apex = 0; apex < n; ++apex) {
+        std::vector<Triangle> tris;
+        // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
+        for (std::size_t k = 1; k + 1 < n; ++k)
+            tris.push_back({loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]});
+        if (!patch_fits(mesh, loop, tris)) continue;
+        double smallest = 180;
+        for (const Triangle& t : tris) {
+            const Vec3 p[3] = {mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
+            for (int j = 0; j < 3; ++j) {
+                const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+                smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
+            }
+        }
+        if (smallest > best_angle) {
+            best_angle = smallest;
+            best = std::move(tris);
+        }
     }
-    const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
-    const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
-    for (const Triangle& t : tris) mesh.add_face(t, scan, true);
-    ++report.holes_filled;
-    report.hole_triangles += tris.size();
+    if (best.empty()) return false;
+    add_patch(mesh, loop, best, report);
     return true;
 }
 
@@ -200,22 +332,165 @@ bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& r
     const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
     const Index c = mesh.add_vertex(centroid, scan, blend);
     // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
-    for (std::size_t i = 0; i < n; ++i) mesh.add_face({loop[(i + 1) % n], loop[i], c}, scan, true);
+    std::vector<Triangle> tris;
+    for (std::size_t i = 0; i < n; ++i) tris.push_back({loop[(i + 1) % n], loop[i], c});
+    // A refused fan leaves c unused; unused made vertices are not written out.
+    if (patch_crosses_mesh(mesh, loop, tris)) return false;
+    for (const Triangle& t : tris) mesh.add_face(t, scan, true);
     ++report.holes_filled;
     report.hole_triangles += n;
     return true;
 }
 
+/// Merges vertex `from` into `to` (an edge collapse along the border when they share a face), when
+/// that keeps the mesh edge-manifold, consistently oriented, free of duplicate faces, and turns no
+/// face over. Faces that held both vertices vanish with the merge.
+bool weld(ZipMesh& mesh, Index from, Index to) {
+    std::vector<Index> moved, kept;
+    mesh.for_each_face_of_vertex(from, [&](Index f) { moved.push_back(f); });
+    mesh.for_each_face_of_vertex(to, [&](Index f) {
+        if (std::find(moved.begin(), moved.end(), f) == moved.end()) kept.push_back(f);
+    });
+    std::vector<Triangle> made;
+    std::vector<Index> made_from;
+    for (Index f : moved) {
+        Triangle t = mesh.triangles[f];
+        if (t[0] == to || t[1] == to || t[2] == to) continue;  // collapses to nothing
+        const Vec3 n_before = mesh.face_normal(f);
+        for (Index& c : t)
+            if (c == from) c = to;
+        const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        if (is_sliver(mesh, t) || dot(n_before, normalized(cross(b - a, c - a))) <= 0) return false;
+        made.push_back(t);
+        made_from.push_back(f);
+    }
+    // Every edge at `to` afterwards: at most two faces, traversing it in opposite directions.
+    std::unordered_map<Index, std::pair<int, int>> at_to;  // other end -> (faces leaving to, faces entering to)
+    const auto count = [&](const Triangle& t) {
+        for (int j = 0; j < 3; ++j) {
+            if (t[j] == to) ++at_to[t[(j + 1) % 3]].first;
+            if (t[(j + 1) % 3] == to) ++at_to[t[j]].second;
+        }
+    };
+    for (Index f : kept) count(mesh.triangles[f]);
+    for (const Triangle& t : made) count(t);
+    for (const auto& [other, dirs] : at_to)
+        if (dirs.first > 1 || dirs.second > 1) return false;
+    // No face twice.
+    const auto same = [](Triangle x, Triangle y) {
+        std::sort(x.begin(), x.end());
+        std::sort(y.begin(), y.end());
+        return x == y;
+    };
+    for (std::size_t i = 0; i < made.size(); ++i) {
+        for (Index f : kept)
+            if (same(made[i], mesh.triangles[f])) return false;
+        for (std::size_t j = 0; j < i; ++j)
+            if (same(made[i], made[j])) return false;
+    }
+    // Nor may a moved face pass through the surface around (the weld moves it by a rounding, but at a
+    // seam where the sheets cross, that can be enough).
+    for (Index f : faces_around(mesh, {from, to}, 3)) {
+        if (std::find(moved.begin(), moved.end(), f) != moved.end()) continue;
+        for (const Triangle& t : made)
+            if (triangles_cross(mesh, t, mesh.triangles[f])) return false;
+    }
+    for (Index f : moved) mesh.remove_face(f);
+    for (std::size_t i = 0; i < made.size(); ++i)
+        mesh.add_face(made[i], mesh.face_scan[made_from[i]], mesh.face_seam[made_from[i]] != 0);
+    return true;
+}
+
+/// Border vertices made by clipping that lie within `tolerance` of another border vertex: where the
+/// projected border met itself or B's border at one point, clipping can leave two vertices a rounding
+/// apart with a crack between them that no triangulation fills without slivers (and often none at
+/// all, since the crack's diagonal already exists). Welding them closes the crack. Only a vertex made
+/// here (not an input sample) is ever merged away; two input samples are left alone.
+std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
+    if (!(tolerance > 0)) return 0;
+    std::vector<Index> border;
+    for (Index v = 0; v < mesh.vertex_count(); ++v)
+        if (!mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v)) border.push_back(v);
+    // A hash grid of cell `tolerance`: neighbours are in the 27 cells around.
+    struct Cell {
+        long long x, y, z;
+        bool operator==(const Cell&) const = default;
+    };
+    struct CellHash {
+        std::size_t operator()(const Cell& c) const {
+            return static_cast<std::size_t>(c.x * 73856093LL ^ c.y * 19349663LL ^ c.z * 83492791LL);
+        }
+    };
+    const auto cell_of = [&](Vec3 p) {
+        return Cell{static_cast<long long>(std::floor(p.x / tolerance)), static_cast<long long>(std::floor(p.y / tolerance)),
+                    static_cast<long long>(std::floor(p.z / tolerance))};
+    };
+    std::unordered_map<Cell, std::vector<Index>, CellHash> grid;
+    for (Index v : border) grid[cell_of(mesh.positions[v])].push_back(v);
+    std::size_t welded = 0;
+    for (Index v : border) {
+        if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
+        const Cell c = cell_of(mesh.positions[v]);
+        Index best = kInvalidIndex;
+        double best_d = tolerance;
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz) {
+                    const auto it = grid.find(Cell{c.x + dx, c.y + dy, c.z + dz});
+                    if (it == grid.end()) continue;
+                    for (Index w : it->second) {
+                        if (w == v || !mesh.is_border_vertex(w)) continue;
+                        // Two made vertices: the lower index stays, so the result does not depend
+                        // on the order of the visit.
+                        if (!mesh.vertex_original[w] && w > v) continue;
+                        const double d = distance(mesh.positions[v], mesh.positions[w]);
+                        if (d < best_d) {
+                            best_d = d;
+                            best = w;
+                        }
+                    }
+                }
+        if (best != kInvalidIndex && weld(mesh, v, best)) ++welded;
+    }
+    return welded;
+}
+
 }  // namespace
 
-SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges) {
+SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance) {
     SeamRepairReport report;
+    report.vertices_welded = weld_border_vertices(mesh, weld_tolerance);
     fix_vertices(mesh, 6, report);
     for (const std::vector<Index>& loop : border_loops(mesh, max_hole_edges)) {
         if (!touches_seam(mesh, loop)) continue;
-        if (!fill_hole(mesh, loop, report) && !fan_hole(mesh, loop, report)) ++report.holes_left;
+        if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) && !fan_hole(mesh, loop, report)) ++report.holes_left;
     }
     return report;
+}
+
+std::size_t remove_duplicate_faces(ZipMesh& mesh) {
+    std::size_t removed = 0;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || !mesh.face_seam[f]) continue;
+        const Triangle& t = mesh.triangles[f];
+        Index twin = kInvalidIndex;
+        mesh.for_each_face_of_vertex(t[0], [&](Index g) {
+            if (g == f) return;
+            const Triangle& u = mesh.triangles[g];
+            const auto has = [&](Index x) { return u[0] == x || u[1] == x || u[2] == x; };
+            if (has(t[1]) && has(t[2])) twin = g;
+        });
+        if (twin == kInvalidIndex) continue;
+        bool pillow = true;
+        for (int j = 0; j < 3; ++j) pillow = pillow && mesh.edge_face_count(t[j], t[(j + 1) % 3]) == 2;
+        mesh.remove_face(f);
+        ++removed;
+        if (pillow) {
+            mesh.remove_face(twin);
+            ++removed;
+        }
+    }
+    return removed;
 }
 
 std::size_t split_nonmanifold_vertices(ZipMesh& mesh) {

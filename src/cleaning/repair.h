@@ -13,10 +13,16 @@
 namespace meshzipper::zip {
 
 
-/// Fills the holes of at most `max_hole_edges` edges that touch the seam (CGAL's minimum-weight hole
+/// Welds border vertices made by clipping to a border vertex within `weld_tolerance` (the cracks
+/// where the projected border met itself), then fills the holes of at most `max_hole_edges` edges that touch the seam (CGAL's minimum-weight hole
 /// triangulation) and makes every vertex manifold (small seam fans removed, other extra fans given a
 /// vertex of their own). Vertices are never moved.
-SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges);
+SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance);
+
+/// Faces made here that repeat the corners of another face: a pair that only has each other as
+/// neighbours (a closed two-face pillow, what a fully collapsed pocket leaves) goes, otherwise the
+/// later copy. Returns the faces removed.
+std::size_t remove_duplicate_faces(ZipMesh& mesh);
 
 /// Only the vertex part of repair_seam: afterwards every vertex has one fan.
 std::size_t split_nonmanifold_vertices(ZipMesh& mesh);

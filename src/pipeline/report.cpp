@@ -114,7 +114,9 @@ std::string ZipperReport::to_json() const {
                    {"hole_triangles", repair.hole_triangles},
                    {"holes_left", repair.holes_left},
                    {"fans_removed", repair.fans_removed},
-                   {"vertices_split", repair.vertices_split}};
+                   {"vertices_split", repair.vertices_split},
+                   {"vertices_welded", repair.vertices_welded},
+                   {"duplicates_removed", repair.duplicates_removed}};
     j["output"] = check_json(output_check);
     j["warnings"] = warnings;
     return j.dump(2);

@@ -29,6 +29,9 @@ namespace {
 // this many edges that touches the seam is closed by the repair. The scans' own holes are larger or
 // do not touch the seam.
 constexpr std::size_t kMaxRepairHoleEdges = 48;
+// Clipping's border vertices closer than this fraction of the spacing to another border vertex are
+// welded to it: a crack that narrow has no well-shaped triangulation.
+constexpr double kWeldFraction = 0.05;
 
 class StageClock {
 public:
@@ -356,7 +359,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
 
     clock.start("repair");
     // Where a cut could not be made exactly, close the small holes it left and separate fans.
-    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges);
+    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing);
     clock.stop();
 
     clock.start("cleaning");
@@ -369,7 +372,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.cleaning.fraction_above_10deg_before = before_frac;
     }
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after, report.cleaning.fraction_above_10deg_after);
-    // The guarantee: every vertex has one fan, whatever the stages above left.
+    // The guarantee: no face twice and every vertex with one fan, whatever the stages above left.
+    report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
     report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     clock.stop();
 

@@ -55,6 +55,8 @@ using SegmentTree = CGAL::AABB_tree<CGAL::AABB_traits<TK, SegmentPrimitive>>;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::size_t kMaxExamples = 20;
+// Intersecting pairs are kept in full up to this many: they are what a diagnosis starts from.
+constexpr std::size_t kMaxIntersectionExamples = 100000;
 
 CPoint to_cgal(Vec3 p) { return {p.x, p.y, p.z}; }
 TK::Point_3 to_tree(Vec3 p) { return {p.x, p.y, p.z}; }
@@ -1109,7 +1111,7 @@ SelfIntersections self_intersections(const TriangleMesh& out) {
             if (share && !adjacent_faces_intersect(out, tf, tg)) continue;
         }
         ++r.pairs;
-        if (r.examples.size() < kMaxExamples) r.examples.emplace_back(f, g);
+        if (r.examples.size() < kMaxIntersectionExamples) r.examples.emplace_back(f, g);
         involved[f] = involved[g] = true;
     }
     r.faces_involved = std::size_t(std::count(involved.begin(), involved.end(), true));

@@ -172,7 +172,7 @@ struct SelfIntersections {
     std::size_t pairs = 0;           ///< intersecting face pairs (sharing a vertex or an edge is no intersection)
     std::size_t faces_involved = 0;
     std::size_t skipped_degenerate = 0;  ///< degenerate faces, not tested
-    std::vector<std::pair<Index, Index>> examples;  ///< up to 20
+    std::vector<std::pair<Index, Index>> examples;  ///< ascending, up to 100000
     std::string to_string() const;
 };
 
