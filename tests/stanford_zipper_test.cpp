@@ -134,8 +134,8 @@ TEST_F(StanfordZipper, PairBun000Bun045IsManifoldWithoutDuplicateOrDegenerateFac
 TEST_F(StanfordZipper, PairBun000Bun045IsConsistentlyOriented) {
     const std::size_t n = checks().mesh.inconsistent_orientation_edges;
     record("pair_inconsistent_orientation_edges", double(n));
-    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 2.
-    EXPECT_LE(n, 3u) << all();
+    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 1.
+    EXPECT_LE(n, 2u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
@@ -144,14 +144,15 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
     record("pair_boundary_edges", double(g.boundary_edges));
     record("pair_seam_gap_length", g.length);
     // TARGET (issue 3): no seam gap (0 boundary edges over another scan's interior); measured today:
-    // 157 of 2370 boundary edges (202 before 6faafca).
-    EXPECT_LE(g.count, 175u) << all();
+    // 3 of 2074 boundary edges (157 before repair welded clipping's near-coincident border vertices
+    // and refilled the seam's tangles).
+    EXPECT_LE(g.count, 8u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
     const test::DoubleLayers& d = checks().layers;
     record("pair_double_layer_face_fraction", d.face_fraction);
-    // TARGET (issue 3): no double layer (0 faces); measured today: 0.119 % of the faces.
+    // TARGET (issue 3): no double layer (0 faces); measured today: 0.120 % of the faces.
     EXPECT_LE(d.face_fraction, 0.0014) << all();
 }
 
@@ -173,9 +174,13 @@ TEST_F(StanfordZipper, PairBun000Bun045CoversInputs) {
 TEST_F(StanfordZipper, PairBun000Bun045HasNoSelfIntersection) {
     const test::SelfIntersections& s = checks().intersections;
     record("pair_self_intersecting_pairs", double(s.pairs));
-    // TARGET (issue 3): no self-intersection; measured today: 85 intersecting face pairs (359 before
-    // the latest seam fixes).
-    EXPECT_LE(s.pairs, 95u) << all();
+    record("pair_crossing_pairs", double(s.crossings()));
+    record("pair_split_vertex_contacts", double(s.vertex_contacts));
+    // TARGET (issue 3): no self-intersection; measured today: 42 pairs CGAL reports (85 before the seam
+    // was untangled): 9 faces that cross, and 33 that only touch at a vertex split into two copies
+    // (the scans' own bowties among them: 10 of the 33 are pairs of input faces).
+    EXPECT_LE(s.crossings(), 14u) << all();
+    EXPECT_LE(s.pairs, 55u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
@@ -185,8 +190,8 @@ TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
     record("pair_report_fraction_above_10deg_after", pair().report().cleaning.fraction_above_10deg_after);
     EXPECT_GT(a.faces, 0u) << all();
     // TARGET (issue 3): >= 99 % of the seam triangles with a minimum angle above 10° after cleaning;
-    // measured today: 95.1 %.
-    EXPECT_GE(a.fraction_above, 0.94) << all();
+    // measured today: 95.6 %.
+    EXPECT_GE(a.fraction_above, 0.95) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045KeepsSamplesAttributesAndProvenance) {
@@ -247,6 +252,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     record("ten_epsilon", z->eps());
     record("ten_coverage", c.cover.fraction);
     record("ten_self_intersecting_pairs", double(c.intersections.pairs));
+    record("ten_crossing_pairs", double(c.intersections.crossings()));
     record("ten_seam_fraction_above_10deg", c.angles.fraction_above);
     record("ten_to_bun_zipper_mean", z->to_reference.a_to_b.mean);
     record("ten_to_bun_zipper_max", z->to_reference.a_to_b.max);
@@ -259,23 +265,26 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.non_manifold_vertices, 0u) << all;
     // Met today: 0 duplicate faces.
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
-    // TARGET (issue 3): 0 degenerate faces; measured today: 1 (7 a few commits ago).
-    EXPECT_LE(c.mesh.degenerate_faces, 2u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 126 inconsistent edges.
-    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 140u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 2002 of 4754 boundary edges.
-    EXPECT_LE(c.gaps.count, 2200u) << all;
-    // TARGET (issue 3): no double layer; measured today: 0.201 % of the faces.
-    EXPECT_LE(c.layers.face_fraction, 0.0023) << all;
+    // Met today: 0 degenerate faces (1 before untangling remade the seam's tangles).
+    EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 76 inconsistent edges (126).
+    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 90u) << all;
+    // TARGET (issue 3): no seam gap; measured today: 284 of 1559 boundary edges (2002 of 4754).
+    EXPECT_LE(c.gaps.count, 340u) << all;
+    // TARGET (issue 3): no double layer; measured today: 0.226 % of the faces (0.201 %: the refilled
+    // seam holes put back a little surface where the sheets lie close).
+    EXPECT_LE(c.layers.face_fraction, 0.0025) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 2222 intersecting face pairs.
-    EXPECT_LE(c.intersections.pairs, 2450u) << all;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 93.8 %.
-    EXPECT_GE(c.angles.fraction_above, 0.93) << all;
+    // TARGET (issue 3): no self-intersection; measured today: 945 pairs CGAL reports (2222), of
+    // which 296 cross and 649 only touch at a vertex split into two copies.
+    EXPECT_LE(c.intersections.crossings(), 360u) << all;
+    EXPECT_LE(c.intersections.pairs, 1100u) << all;
+    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 95.2 % (93.8 %).
+    EXPECT_GE(c.angles.fraction_above, 0.94) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());
     EXPECT_EQ(z->mesh().face_scan.size(), z->mesh().triangles.size());

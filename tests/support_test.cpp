@@ -556,6 +556,25 @@ TEST(Checks, SelfIntersectionsFindCrossingTriangles) {
     for (Vec3& p : wall.positions) p = {0.5, p.y, p.x - 0.5};
     append_mesh(pierced, wall);
     EXPECT_GT(self_intersections(pierced).pairs, 50u);
+    EXPECT_EQ(self_intersections(pierced).vertex_contacts, 0u);
+}
+
+TEST(Checks, SelfIntersectionsTellSplitVertexContactsFromCrossings) {
+    // A bowtie whose centre was split into two vertices at one position: CGAL sees two faces touching
+    // at a point (an intersection); the checker counts it, as a contact, not as a crossing.
+    const TriangleMesh split_bowtie = single_triangle_mesh(
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {3, 4, 5}});
+    const SelfIntersections touch = self_intersections(split_bowtie);
+    EXPECT_EQ(touch.pairs, 1u) << touch.to_string();
+    EXPECT_EQ(touch.vertex_contacts, 1u) << touch.to_string();
+    EXPECT_EQ(touch.crossings(), 0u);
+    // The same split corner, but the second face swung through the first: a crossing.
+    const TriangleMesh split_crossing = single_triangle_mesh(
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {0.5, 0.4, -0.5}, {0.4, 0.5, 0.5}}, {{0, 1, 2}, {3, 4, 5}});
+    const SelfIntersections cross = self_intersections(split_crossing);
+    EXPECT_EQ(cross.pairs, 1u) << cross.to_string();
+    EXPECT_EQ(cross.vertex_contacts, 0u) << cross.to_string();
+    EXPECT_EQ(cross.crossings(), 1u);
 }
 
 // ---- 8. Seam faces, angles, samples ------------------------------------------------------------------

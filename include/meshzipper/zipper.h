@@ -88,6 +88,9 @@ struct SeamRepairReport {
     std::size_t vertices_split = 0;    ///< non-manifold vertices given one copy per extra fan
     std::size_t vertices_welded = 0;   ///< clipping's border vertices merged into one a rounding away
     std::size_t duplicates_removed = 0;  ///< made faces that repeated another face's corners
+    std::size_t crossings_found = 0;   ///< seam face pairs that crossed the surface before untangling
+    std::size_t faces_untangled = 0;   ///< seam faces removed around crossings (their holes refilled)
+    std::size_t samples_dropped = 0;   ///< input samples inside such a tangle, left unused (in the overlap)
 };
 
 struct ZipperReport {

@@ -5,6 +5,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/intersections.h>
+#include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
 #include <cmath>
@@ -161,36 +162,36 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
     // Corners are compared by position: repair gives the fans of a non-manifold vertex copies of it,
     // and faces meeting at such copies touch there without crossing.
     const auto same = [&](Index a, Index b) { return a == b || mesh.positions[a] == mesh.positions[b]; };
-    std::array<Index, 3> shared{};
+    std::array<bool, 3> f_shared{}, g_shared{};
     std::size_t n = 0;
-    for (Index a : f)
-        if (same(a, g[0]) || same(a, g[1]) || same(a, g[2])) shared[n++] = a;
-    const auto others = [&](const Triangle& t) {
-        std::vector<Index> o;
-        for (Index a : t) {
-            bool in_shared = false;
-            for (std::size_t k = 0; k < n; ++k) in_shared |= same(a, shared[k]);
-            if (!in_shared) o.push_back(a);
-        }
-        return o;
-    };
-    const Kernel::Triangle_3 tf(point_of(mesh, f[0]), point_of(mesh, f[1]), point_of(mesh, f[2]));
-    const Kernel::Triangle_3 tg(point_of(mesh, g[0]), point_of(mesh, g[1]), point_of(mesh, g[2]));
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k)
+            if (!g_shared[k] && same(f[i], g[k])) {
+                f_shared[i] = g_shared[k] = true;
+                ++n;
+                break;
+            }
+    const auto P = [&](Index v) { return point_of(mesh, v); };
+    const Kernel::Triangle_3 tf(P(f[0]), P(f[1]), P(f[2])), tg(P(g[0]), P(g[1]), P(g[2]));
     if (tf.is_degenerate() || tg.is_degenerate()) return false;
     if (n == 3) return true;
+    // The corners of each triangle that the other does not have.
+    std::array<Index, 3> of{}, og{};
+    std::size_t nf = 0, ng = 0;
+    for (int i = 0; i < 3; ++i) {
+        if (!f_shared[i]) of[nf++] = f[i];
+        if (!g_shared[i]) og[ng++] = g[i];
+    }
     if (n == 2) {
-        const std::vector<Index> of = others(f), og = others(g);
-        if (of.size() != 1 || og.size() != 1) return false;
-        const auto a = point_of(mesh, shared[0]), b = point_of(mesh, shared[1]);
-        const auto x = point_of(mesh, of[0]), y = point_of(mesh, og[0]);
-        return CGAL::coplanar(a, b, x, y) && CGAL::coplanar_orientation(a, b, x, y) == CGAL::POSITIVE;
+        Index a = kInvalidIndex, b = kInvalidIndex;
+        for (int i = 0; i < 3; ++i)
+            if (f_shared[i]) (a == kInvalidIndex ? a : b) = f[i];
+        return CGAL::coplanar(P(a), P(b), P(of[0]), P(og[0])) &&
+               CGAL::coplanar_orientation(P(a), P(b), P(of[0]), P(og[0])) == CGAL::POSITIVE;
     }
-    if (n == 1) {
-        const std::vector<Index> of = others(f), og = others(g);
-        if (of.size() != 2 || og.size() != 2) return false;
-        return CGAL::do_intersect(tf, Kernel::Segment_3(point_of(mesh, og[0]), point_of(mesh, og[1]))) ||
-               CGAL::do_intersect(tg, Kernel::Segment_3(point_of(mesh, of[0]), point_of(mesh, of[1])));
-    }
+    if (n == 1)
+        return CGAL::do_intersect(tf, Kernel::Segment_3(P(og[0]), P(og[1]))) ||
+               CGAL::do_intersect(tg, Kernel::Segment_3(P(of[0]), P(of[1])));
     return CGAL::do_intersect(tf, tg);
 }
 
@@ -227,7 +228,7 @@ bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop, con
 
 /// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
 /// and no edge between two loop vertices that the mesh already has elsewhere (it would get a third face).
-bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris) {
+bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris, bool allow_flat) {
     const auto n = loop.size();
     const auto on_loop = [&](Index a, Index b) {
         for (std::size_t i = 0; i < n; ++i)
@@ -239,7 +240,7 @@ bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::
         // A zero-area triangle closes a crack whose sides are collinear (planar inputs give those):
         // better than the crack, and check_mesh counts it.
         const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
-        if (!(squared_norm(cross(b - a, c - a)) > 0)) return false;
+        if (!(squared_norm(cross(b - a, c - a)) > 0) || (!allow_flat && is_sliver(mesh, t))) return false;
         for (int j = 0; j < 3; ++j)
             if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0) return false;
         if (face_exists(mesh, t)) return false;
@@ -258,7 +259,7 @@ void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<
 
 /// Fills one hole with CGAL's minimum-weight triangulation of the polyline; false when that would
 /// make an edge that already exists or a degenerate triangle.
-bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
+bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat = true) {
     std::vector<Kernel::Point_3> points;
     for (Index v : loop) points.emplace_back(mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z);
     std::vector<CGAL::Triple<int, int, int>> patch;
@@ -271,7 +272,7 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
         for (int j = 0; j < 3; ++j)
             if (t[j] == loop[0] && t[(j + 1) % 3] == loop[1])
                 for (Triangle& u : tris) std::swap(u[1], u[2]);
-    if (!patch_fits(mesh, loop, tris)) return false;
+    if (!patch_fits(mesh, loop, tris, allow_flat)) return false;
     add_patch(mesh, loop, tris, report);
     return true;
 }
@@ -280,7 +281,7 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
 /// triangulation picks a diagonal the mesh already has (the crack between the two sheets of a seam
 /// is often spanned by an edge outside it), a fan from another corner uses other diagonals. The apex
 /// whose fan has the largest smallest angle wins.
-bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
+bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat = true) {
     const std::size_t n = loop.size();
     std::vector<Triangle> best;
     double best_angle = -1;
@@ -289,7 +290,7 @@ bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairRe
         // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
         for (std::size_t k = 1; k + 1 < n; ++k)
             tris.push_back({loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]});
-        if (!patch_fits(mesh, loop, tris)) continue;
+        if (!patch_fits(mesh, loop, tris, allow_flat)) continue;
         double smallest = 180;
         for (const Triangle& t : tris) {
             const Vec3 p[3] = {mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
@@ -466,6 +467,207 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
         if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) && !fan_hole(mesh, loop, report)) ++report.holes_left;
     }
     return report;
+}
+
+std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face) {
+    // The seam faces (from first_face on) against every face near them: pairs of two input faces
+    // are the scans' own folds, kept as they came, and are not looked for. "Near" is a hash grid of
+    // the seam faces' boxes, so that the box intersection sees a band around the seam, not the mesh.
+    using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, Index>;
+    const auto box_of = [&](Index f) {
+        const Triangle& t = mesh.triangles[f];
+        return point_of(mesh, t[0]).bbox() + point_of(mesh, t[1]).bbox() + point_of(mesh, t[2]).bbox();
+    };
+    std::vector<Box> seam;
+    double extent = 0;
+    for (Index f = first_face; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && mesh.face_seam[f]) {
+            seam.emplace_back(box_of(f), f);
+            const CGAL::Bbox_3& b = seam.back().bbox();
+            extent = std::max({extent, b.xmax() - b.xmin(), b.ymax() - b.ymin(), b.zmax() - b.zmin()});
+        }
+    std::vector<std::pair<Index, Index>> out;
+    if (seam.empty()) return out;
+    const double cell = std::max(extent, 1e-12);
+    struct Key {
+        long long x, y, z;
+        bool operator==(const Key&) const = default;
+    };
+    struct KeyHash {
+        std::size_t operator()(const Key& k) const {
+            return static_cast<std::size_t>(k.x * 73856093LL ^ k.y * 19349663LL ^ k.z * 83492791LL);
+        }
+    };
+    const auto key = [&](double x, double y, double z) {
+        return Key{static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)),
+                   static_cast<long long>(std::floor(z / cell))};
+    };
+    std::unordered_set<Key, KeyHash> occupied;
+    for (const Box& b : seam) {
+        const CGAL::Bbox_3& bb = b.bbox();
+        const Key lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
+        for (long long x = lo.x; x <= hi.x; ++x)
+            for (long long y = lo.y; y <= hi.y; ++y)
+                for (long long z = lo.z; z <= hi.z; ++z) occupied.insert({x, y, z});
+    }
+    std::vector<Box> near;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const CGAL::Bbox_3 bb = box_of(f);
+        const Key lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
+        bool hit = false;
+        for (long long x = lo.x; x <= hi.x && !hit; ++x)
+            for (long long y = lo.y; y <= hi.y && !hit; ++y)
+                for (long long z = lo.z; z <= hi.z && !hit; ++z) hit = occupied.count({x, y, z}) != 0;
+        if (hit) near.emplace_back(bb, f);
+    }
+    CGAL::box_intersection_d(seam.begin(), seam.end(), near.begin(), near.end(), [&](const Box& a, const Box& b) {
+        const Index f = a.info(), g = b.info();
+        if (f == g) return;
+        if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g])) out.emplace_back(std::min(f, g), std::max(f, g));
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+namespace {
+
+/// The border vertex after v along the border, coming from `prev` (the face on the left traverses
+/// v -> next), or kInvalidIndex when v has no outgoing border edge. Where v is a pinch (two or more
+/// fans, so several outgoing border edges), the hole that arrives along prev -> v leaves by the
+/// first outgoing edge met turning counter-clockwise from v -> prev (about the vertex normal): the
+/// faces of the arriving fan lie clockwise of it.
+Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
+    std::vector<Index> out;
+    Vec3 normal{};
+    mesh.for_each_face_of_vertex(v, [&](Index f) {
+        const Triangle& t = mesh.triangles[f];
+        normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+        for (int j = 0; j < 3; ++j)
+            if (t[j] == v && mesh.edge_face_count(v, t[(j + 1) % 3]) == 1) out.push_back(t[(j + 1) % 3]);
+    });
+    if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
+    const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
+    Index best = kInvalidIndex;
+    double best_angle = 10;
+    for (Index w : out) {
+        const Vec3 d = mesh.positions[w] - mesh.positions[v];
+        double a = std::atan2(dot(n, cross(back, d)), dot(back, d));
+        if (a <= 0) a += 2 * 3.14159265358979323846;
+        if (a < best_angle) {
+            best_angle = a;
+            best = w;
+        }
+    }
+    return best;
+}
+
+/// Removes `faces` (alive) and closes the hole(s) they leave with patches that cross nothing; when some hole
+/// cannot be closed that way (too long, pinched, or every patch would cross), everything is put back
+/// as it was. Returns whether the faces were remade.
+bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges, SeamRepairReport& report) {
+    std::unordered_set<Index> corners;
+    for (Index f : faces) {
+        for (Index v : mesh.triangles[f]) corners.insert(v);
+        mesh.remove_face(f);
+    }
+    const std::size_t first_new_face = mesh.face_count();
+    SeamRepairReport local;
+    bool ok = true;
+    std::unordered_set<Index> started;  // loop vertices seen so far (a pinch is never a start)
+    std::vector<Index> sorted_corners(corners.begin(), corners.end());
+    std::sort(sorted_corners.begin(), sorted_corners.end());
+    for (Index start : sorted_corners) {
+        if (!ok) break;
+        if (started.count(start) || mesh.vertex_faces[start].empty() || !mesh.is_border_vertex(start)) continue;
+        // Started at a pinch, the loop would not know which way its hole goes: it starts elsewhere.
+        const Index first = next_on_border(mesh, start, kInvalidIndex);
+        if (first == kInvalidIndex) continue;
+        std::vector<Index> loop{start};
+        std::unordered_set<Index> in_loop{start};
+        for (Index v = first, prev = start;;) {
+            if (v == kInvalidIndex || loop.size() > max_hole_edges) {
+                ok = false;
+                break;
+            }
+            if (v == start) break;
+            if (!in_loop.insert(v).second) {  // through one vertex twice: a figure of eight
+                ok = false;
+                break;
+            }
+            loop.push_back(v);
+            const Index next = next_on_border(mesh, v, prev);
+            prev = v;
+            v = next;
+        }
+        started.insert(loop.begin(), loop.end());
+        if (!ok) break;
+        // Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
+        if (loop.size() < 3 || !(fill_hole(mesh, loop, local, false) || fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local)))
+            ok = false;
+    }
+    if (!ok) {
+        for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
+            if (mesh.alive(f)) mesh.remove_face(f);
+        for (Index f : faces) mesh.restore_face(f);
+        return false;
+    }
+    report.faces_untangled += faces.size();
+    // Input samples inside the tangle are no longer used: the region lies in the overlap, where the
+    // other scan's surface stands for them (as erosion and clipping drop the samples under a scan).
+    for (Index v : sorted_corners) {
+        if (!mesh.vertex_original[v]) continue;
+        bool used = false;
+        mesh.for_each_face_of_vertex(v, [&](Index) { used = true; });
+        if (!used) ++report.samples_dropped;
+    }
+    return true;
+}
+
+}  // namespace
+
+std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+    std::size_t crossings = 0;
+    // The first round looks at the whole seam; later rounds only at the patches the round before
+    // made (a pair that could not be remade with two rings around it is not tried again).
+    Index first_face = 0;
+    for (int round = 0; round < 3; ++round) {
+        const std::vector<std::pair<Index, Index>> pairs = seam_crossings(mesh, first_face);
+        first_face = static_cast<Index>(mesh.face_count());
+        if (round == 0) crossings = pairs.size();
+        if (pairs.empty()) break;
+        std::size_t remade = 0;
+        for (const auto& [f, g] : pairs) {
+            if (!mesh.alive(f) || !mesh.alive(g)) continue;  // remade with an earlier pair
+            // The crossing seam faces and the seam faces around them (one vertex ring, or two on a
+            // second try), so that the hole is bounded by faces that cross nothing.
+            for (int rings = 1; rings <= 2; ++rings) {
+                std::unordered_set<Index> region;
+                // On the second try the input faces of the pair and around go too: the crossing is
+                // then between an input face and a seam face that cannot be remade around it.
+                for (Index x : {f, g})
+                    if (mesh.face_seam[x] || rings == 2) region.insert(x);
+                for (int r = 0; r < rings; ++r) {
+                    std::vector<Index> grow;
+                    for (Index h : region)
+                        for (Index v : mesh.triangles[h])
+                            mesh.for_each_face_of_vertex(v, [&](Index k) {
+                                if (mesh.face_seam[k] || rings == 2) grow.push_back(k);
+                            });
+                    region.insert(grow.begin(), grow.end());
+                }
+                std::vector<Index> faces(region.begin(), region.end());
+                std::sort(faces.begin(), faces.end());
+                if (remake_region(mesh, faces, max_hole_edges, report)) {
+                    ++remade;
+                    break;
+                }
+            }
+        }
+        if (remade == 0) break;
+    }
+    return crossings;
 }
 
 std::size_t remove_duplicate_faces(ZipMesh& mesh) {

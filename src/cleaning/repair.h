@@ -9,6 +9,8 @@
 #include <meshzipper/zipper.h>
 
 #include <cstddef>
+#include <utility>
+#include <vector>
 
 namespace meshzipper::zip {
 
@@ -18,6 +20,16 @@ namespace meshzipper::zip {
 /// triangulation) and makes every vertex manifold (small seam fans removed, other extra fans given a
 /// vertex of their own). Vertices are never moved.
 SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance);
+
+/// Pairs of faces (f < g) that cross (exact predicates), one of them a seam face with an index of at
+/// least `first_face`.
+std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
+
+/// Where seam faces cross the surface (the two sheets of a seam interpenetrate, and clipping's cut
+/// runs through both): the crossing seam faces and the seam faces around them are removed and the
+/// hole is closed again with a patch that crosses nothing; a few rounds. Returns the crossing pairs
+/// found at the start.
+std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
 
 /// Faces made here that repeat the corners of another face: a pair that only has each other as
 /// neighbours (a closed two-face pillow, what a fully collapsed pocket leaves) goes, otherwise the

@@ -51,6 +51,12 @@ void ZipMesh::remove_face(Index f) {
     --alive_faces;
 }
 
+void ZipMesh::restore_face(Index f) {
+    if (face_alive[f]) return;
+    face_alive[f] = 1;
+    ++alive_faces;
+}
+
 std::vector<Index> ZipMesh::edge_faces(Index u, Index v) const {
     std::vector<Index> out;
     for_each_face_of_vertex(u, [&](Index f) {

@@ -53,6 +53,9 @@ struct ZipMesh {
     Index add_vertex(Vec3 p, Index scan, std::span<const std::pair<Index, double>> blend);
     Index add_face(Triangle t, Index scan, bool seam);
     void remove_face(Index f);
+    /// Undoes remove_face(f) (a trial edit that did not work out), as long as compact_adjacency has
+    /// not run since.
+    void restore_face(Index f);
 
     /// Calls fn(f) for every alive face incident to v.
     template <class Fn>

@@ -116,7 +116,10 @@ std::string ZipperReport::to_json() const {
                    {"fans_removed", repair.fans_removed},
                    {"vertices_split", repair.vertices_split},
                    {"vertices_welded", repair.vertices_welded},
-                   {"duplicates_removed", repair.duplicates_removed}};
+                   {"duplicates_removed", repair.duplicates_removed},
+                   {"crossings_found", repair.crossings_found},
+                   {"faces_untangled", repair.faces_untangled},
+                   {"samples_dropped", repair.samples_dropped}};
     j["output"] = check_json(output_check);
     j["warnings"] = warnings;
     return j.dump(2);

@@ -371,10 +371,18 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.cleaning.min_angle_histogram_before = before_hist;
         report.cleaning.fraction_above_10deg_before = before_frac;
     }
-    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after, report.cleaning.fraction_above_10deg_after);
+    clock.stop();
+
+    clock.start("untangle");
+    // Cleaning moves no vertex but changes connectivity, and clipping's cuts run through two sheets
+    // that interpenetrate by their noise: wherever a seam face now crosses the surface, the faces
+    // around are remade (after cleaning, so that nothing moves them again).
+    report.repair.crossings_found = zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
     // The guarantee: no face twice and every vertex with one fan, whatever the stages above left.
     report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
     report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
+    // The seam as it is written out.
+    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after, report.cleaning.fraction_above_10deg_after);
     clock.stop();
 
     clock.start("output");

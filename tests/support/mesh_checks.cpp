@@ -876,6 +876,28 @@ bool adjacent_faces_intersect(const TriangleMesh& out, const Triangle& f, const 
     return CGAL::do_intersect(tf, tg);
 }
 
+/// Faces that share no vertex index but have corners at one common position, and that do not
+/// intersect when that position is taken as a shared corner (CGAL's rule for faces sharing a vertex).
+bool touch_only_at_coincident_vertex(const TriangleMesh& out, const Triangle& f, const Triangle& g) {
+    int by_index = 0, by_position = 0;
+    Index fc = kInvalidIndex, gc = kInvalidIndex;
+    for (Index a : f)
+        for (Index b : g) {
+            if (a == b) ++by_index;
+            else if (out.positions[a] == out.positions[b]) {
+                ++by_position;
+                fc = a;
+                gc = b;
+            }
+        }
+    if (by_index != 0 || by_position != 1) return false;
+    // Take g's corner to be f's: then the pair shares exactly one vertex.
+    Triangle g2 = g;
+    for (Index& b : g2)
+        if (b == gc) b = fc;
+    return !adjacent_faces_intersect(out, f, g2);
+}
+
 /// The output's faces in a tree (face ids are output face indices).
 struct OutputIndex {
     TriangleSet faces;
@@ -1061,8 +1083,9 @@ Coverage coverage(const std::vector<Scan>& in, const TriangleMesh& out, double e
 
 std::string SelfIntersections::to_string() const {
     std::ostringstream os;
-    os << fmt("self-intersections: %zu face pairs, %zu faces involved (%zu degenerate faces not tested)", pairs,
-              faces_involved, skipped_degenerate);
+    os << fmt("self-intersections: %zu face pairs (%zu crossing, %zu touching only at a split vertex), %zu faces "
+              "involved (%zu degenerate faces not tested)",
+              pairs, crossings(), vertex_contacts, faces_involved, skipped_degenerate);
     if (!examples.empty()) {
         os << "; e.g.";
         for (std::size_t i = 0; i < examples.size() && i < 10; ++i)
@@ -1111,6 +1134,7 @@ SelfIntersections self_intersections(const TriangleMesh& out) {
             if (share && !adjacent_faces_intersect(out, tf, tg)) continue;
         }
         ++r.pairs;
+        if (touch_only_at_coincident_vertex(out, out.triangles[f], out.triangles[g])) ++r.vertex_contacts;
         if (r.examples.size() < kMaxIntersectionExamples) r.examples.emplace_back(f, g);
         involved[f] = involved[g] = true;
     }

@@ -170,6 +170,11 @@ Coverage coverage(const std::vector<Scan>& in, const TriangleMesh& out, double e
 
 struct SelfIntersections {
     std::size_t pairs = 0;           ///< intersecting face pairs (sharing a vertex or an edge is no intersection)
+    /// Of those, pairs that only touch at one point where two distinct vertices sit at the same
+    /// position (the two fans of a split non-manifold vertex, e.g. a scan's own bowtie): judged with
+    /// that point as a shared corner, they do not intersect. The surface touches itself there.
+    std::size_t vertex_contacts = 0;
+    std::size_t crossings() const { return pairs - vertex_contacts; }
     std::size_t faces_involved = 0;
     std::size_t skipped_degenerate = 0;  ///< degenerate faces, not tested
     std::vector<std::pair<Index, Index>> examples;  ///< ascending, up to 100000
