@@ -190,8 +190,8 @@ TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
     record("pair_report_fraction_above_10deg_after", pair().report().cleaning.fraction_above_10deg_after);
     EXPECT_GT(a.faces, 0u) << all();
     // TARGET (issue 3): >= 99 % of the seam triangles with a minimum angle above 10° after cleaning;
-    // measured today: 95.6 %.
-    EXPECT_GE(a.fraction_above, 0.95) << all();
+    // measured today: 97.4 % (95.6 % before the made vertices were relaxed).
+    EXPECT_GE(a.fraction_above, 0.965) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045KeepsSamplesAttributesAndProvenance) {
@@ -269,7 +269,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
     // TARGET (issue 3): a consistently oriented mesh; measured today: 76 inconsistent edges (126).
     EXPECT_LE(c.mesh.inconsistent_orientation_edges, 90u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 284 of 1559 boundary edges (2002 of 4754).
+    // TARGET (issue 3): no seam gap; measured today: 284-307 of ~1560 boundary edges (2002 of 4754).
     EXPECT_LE(c.gaps.count, 340u) << all;
     // TARGET (issue 3): no double layer; measured today: 0.226 % of the faces (0.201 %: the refilled
     // seam holes put back a little surface where the sheets lie close).
@@ -279,12 +279,12 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 945 pairs CGAL reports (2222), of
-    // which 296 cross and 649 only touch at a vertex split into two copies.
+    // TARGET (issue 3): no self-intersection; measured today: 937 pairs CGAL reports (2222), of
+    // which 292 cross and 645 only touch at a vertex split into two copies.
     EXPECT_LE(c.intersections.crossings(), 360u) << all;
     EXPECT_LE(c.intersections.pairs, 1100u) << all;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 95.2 % (93.8 %).
-    EXPECT_GE(c.angles.fraction_above, 0.94) << all;
+    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 96.8 % (93.8 %).
+    EXPECT_GE(c.angles.fraction_above, 0.96) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());
     EXPECT_EQ(z->mesh().face_scan.size(), z->mesh().triangles.size());

@@ -82,6 +82,9 @@ struct SeamCleaningParams {
     double min_angle_deg = 10.0;
     /// Edge flips are only done when the two faces are this close to coplanar (degrees between normals).
     double max_flip_dihedral_deg = 30.0;
+    /// Also slide the vertices that clipping made (never an input sample) in their tangent plane
+    /// towards their neighbours' centroid where that opens a sliver, then flip and collapse again.
+    bool relax_made_vertices = true;
 };
 
 struct ZipperParams {

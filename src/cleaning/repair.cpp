@@ -470,9 +470,16 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
 }
 
 std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face) {
-    // The seam faces (from first_face on) against every face near them: pairs of two input faces
-    // are the scans' own folds, kept as they came, and are not looked for. "Near" is a hash grid of
-    // the seam faces' boxes, so that the box intersection sees a band around the seam, not the mesh.
+    std::vector<Index> seam;
+    for (Index f = first_face; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && mesh.face_seam[f]) seam.push_back(f);
+    return crossings_of(mesh, seam);
+}
+
+std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces) {
+    // The given faces against every face near them: pairs of two input faces are the scans' own
+    // folds, kept as they came, and are not looked for. "Near" is a hash grid of the given faces'
+    // boxes, so that the box intersection sees a band around them, not the whole mesh.
     using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, Index>;
     const auto box_of = [&](Index f) {
         const Triangle& t = mesh.triangles[f];
@@ -480,8 +487,8 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
     };
     std::vector<Box> seam;
     double extent = 0;
-    for (Index f = first_face; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && mesh.face_seam[f]) {
+    for (Index f : faces)
+        if (mesh.alive(f)) {
             seam.emplace_back(box_of(f), f);
             const CGAL::Bbox_3& b = seam.back().bbox();
             extent = std::max({extent, b.xmax() - b.xmin(), b.ymax() - b.ymin(), b.zmax() - b.zmin()});
@@ -523,7 +530,7 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
     }
     CGAL::box_intersection_d(seam.begin(), seam.end(), near.begin(), near.end(), [&](const Box& a, const Box& b) {
         const Index f = a.info(), g = b.info();
-        if (f == g) return;
+        if (f == g || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
         if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g])) out.emplace_back(std::min(f, g), std::max(f, g));
     });
     std::sort(out.begin(), out.end());

@@ -24,6 +24,8 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
 /// Pairs of faces (f < g) that cross (exact predicates), one of them a seam face with an index of at
 /// least `first_face`.
 std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
+/// Pairs of faces (f < g) that cross, f or g one of `faces`, at least one of them a seam face.
+std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces);
 
 /// Where seam faces cross the surface (the two sheets of a seam interpenetrate, and clipping's cut
 /// runs through both): the crossing seam faces and the seam faces around them are removed and the

@@ -6,6 +6,7 @@
 #include <meshzipper/zipper.h>
 
 #include "cleaning/clean_seam.h"
+#include "cleaning/relax_seam.h"
 #include "cleaning/repair.h"
 #include "clipping/clipping.h"
 #include "core/zip_mesh.h"
@@ -32,6 +33,9 @@ constexpr std::size_t kMaxRepairHoleEdges = 48;
 // Clipping's border vertices closer than this fraction of the spacing to another border vertex are
 // welded to it: a crack that narrow has no well-shaped triangulation.
 constexpr double kWeldFraction = 0.05;
+// A made seam vertex moves at most this fraction of the spacing per relaxation step (five steps): far
+// enough to open a sliver, never far from the surface it lay on.
+constexpr double kMaxRelaxStep = 0.3;
 
 class StageClock {
 public:
@@ -370,6 +374,13 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.cleaning = zip::clean_seam(mesh, params.cleaning, report.spacing);
         report.cleaning.min_angle_histogram_before = before_hist;
         report.cleaning.fraction_above_10deg_before = before_frac;
+        if (params.cleaning.relax_made_vertices) {
+            // Slide the made vertices off their slivers, then let flips and collapses use the room.
+            report.cleaning.vertices_relaxed = zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5);
+            const SeamCleaningReport again = zip::clean_seam(mesh, params.cleaning, report.spacing);
+            report.cleaning.flips += again.flips;
+            report.cleaning.collapses += again.collapses;
+        }
     }
     clock.stop();
 

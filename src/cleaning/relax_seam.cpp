@@ -1,0 +1,121 @@
+#include "cleaning/relax_seam.h"
+
+#include "cleaning/repair.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iterator>
+#include <unordered_set>
+#include <vector>
+
+namespace meshzipper::zip {
+namespace {
+
+/// Smallest interior angle of (a, b, c), in degrees (0 for a zero-length edge).
+double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
+    const std::array<Vec3, 3> p{a, b, c};
+    double smallest = 180;
+    for (int j = 0; j < 3; ++j) {
+        const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+        if (squared_norm(u) == 0 || squared_norm(v) == 0) return 0;
+        smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
+    }
+    return smallest;
+}
+
+/// The smallest angle over v's faces with v at `at`, or -1 when a face would turn over (its normal
+/// more than 60° from where it is now) or become degenerate.
+double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Index>& faces) {
+    double smallest = 180;
+    for (Index f : faces) {
+        const Triangle& t = mesh.triangles[f];
+        std::array<Vec3, 3> p{};
+        for (int j = 0; j < 3; ++j) p[j] = t[j] == v ? at : mesh.positions[t[j]];
+        const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
+        if (!(squared_norm(n) > 0)) return -1;
+        if (dot(normalized(n), mesh.face_normal(f)) < 0.5) return -1;
+        smallest = std::min(smallest, min_angle_deg(p[0], p[1], p[2]));
+    }
+    return smallest;
+}
+
+}  // namespace
+
+std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
+    constexpr double kStep = 0.5;         // fraction of the way to the neighbours' centroid
+    constexpr double kMinGainDeg = 0.5;   // a move must raise the smallest angle by this much
+    std::vector<Index> candidates;
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty()) continue;
+        bool seam = false;
+        mesh.for_each_face_of_vertex(v, [&](Index f) { seam |= mesh.face_seam[f] != 0; });
+        if (seam) candidates.push_back(v);
+    }
+    // The faces that can move, and the crossings they are in before any move: a move that makes a new
+    // crossing is undone below (at a seam the two sheets are a noise apart, and a slide can push a
+    // face through the other sheet).
+    std::vector<Index> movable;
+    for (Index v : candidates) mesh.for_each_face_of_vertex(v, [&](Index f) { movable.push_back(f); });
+    std::sort(movable.begin(), movable.end());
+    movable.erase(std::unique(movable.begin(), movable.end()), movable.end());
+    std::vector<std::pair<Index, Index>> crossing_before = crossings_of(mesh, movable);
+    std::vector<Vec3> start;
+    for (Index v : candidates) start.push_back(mesh.positions[v]);
+
+    std::size_t moves = 0;
+    std::vector<Index> faces;
+    for (int round = 0; round < rounds; ++round) {
+        std::size_t moved = 0;
+        for (Index v : candidates) {
+            faces.clear();
+            mesh.for_each_face_of_vertex(v, [&](Index f) { faces.push_back(f); });
+            if (faces.size() < 3 || mesh.is_border_vertex(v)) continue;
+            Vec3 centroid{}, normal{};
+            std::unordered_set<Index> ring;
+            for (Index f : faces) {
+                const Triangle& t = mesh.triangles[f];
+                normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+                for (Index x : t)
+                    if (x != v) ring.insert(x);
+            }
+            for (Index x : ring) centroid += mesh.positions[x];
+            centroid = centroid / static_cast<double>(ring.size());
+            const Vec3 n = normalized(normal);
+            const Vec3 p = mesh.positions[v];
+            Vec3 d = kStep * (centroid - p);
+            d = d - dot(d, n) * n;  // stay in the tangent plane: the surface does not move
+            const double len = norm(d);
+            if (!(len > 0)) continue;
+            if (len > max_step) d = (max_step / len) * d;
+            const double before = fan_quality(mesh, v, p, faces);
+            const double after = fan_quality(mesh, v, p + d, faces);
+            if (after < 0 || after < before + kMinGainDeg) continue;
+            mesh.positions[v] = p + d;
+            ++moved;
+        }
+        moves += moved;
+        if (moved == 0) break;
+    }
+    // Undo the moves of every vertex of a face in a crossing that was not there before, until none
+    // is left (undoing can only return faces to where they crossed nothing new).
+    for (int pass = 0; pass < 4; ++pass) {
+        const std::vector<std::pair<Index, Index>> after = crossings_of(mesh, movable);
+        std::vector<std::pair<Index, Index>> fresh;
+        std::set_difference(after.begin(), after.end(), crossing_before.begin(), crossing_before.end(),
+                            std::back_inserter(fresh));
+        if (fresh.empty()) break;
+        std::unordered_set<Index> undo;
+        for (const auto& [f, g] : fresh)
+            for (Index x : {f, g})
+                for (Index v : mesh.triangles[x]) undo.insert(v);
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (undo.count(candidates[i]) && !(mesh.positions[candidates[i]] == start[i])) {
+                mesh.positions[candidates[i]] = start[i];
+                --moves;
+            }
+    }
+    return moves;
+}
+
+}  // namespace meshzipper::zip
