@@ -671,7 +671,8 @@ CLI::App* add_merge_command(CLI::App& app, MergeArgs& args) {
     cmd->add_flag("--quiet", args.quiet,
                   "No progress and no summary; warnings and errors still go to stderr");
     cmd->add_flag("--no-clean", args.no_clean,
-                  "Skip seam cleaning (edge flips and collapses at the seam, §2.3)");
+                  "Skip seam cleaning (edge flips, collapses and slides of made vertices at the seam, §2.3); "
+                  "the repair of cracks and the untangling of crossings still run");
     cmd->add_option("--min-component-faces", args.min_component_faces,
                     "Before zippering, drop connected pieces of a scan with fewer faces (scanner debris)")
         ->type_name("N")

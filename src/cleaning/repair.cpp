@@ -90,41 +90,69 @@ bool touches_seam(const ZipMesh& mesh, const std::vector<Index>& loop) {
     return false;
 }
 
-/// The boundary loops, each in the direction the faces traverse their border edges.
+/// The border vertex after v along the border, coming from `prev` (the face on the left traverses
+/// v -> next), or kInvalidIndex when v has no outgoing border edge. Where v is a pinch (two or more
+/// fans, so several outgoing border edges), the hole that arrives along prev -> v leaves by the
+/// first outgoing edge met turning counter-clockwise from v -> prev (about the vertex normal): the
+/// faces of the arriving fan lie clockwise of it.
+Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
+    std::vector<Index> out;
+    Vec3 normal{};
+    mesh.for_each_face_of_vertex(v, [&](Index f) {
+        const Triangle& t = mesh.triangles[f];
+        normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+        for (int j = 0; j < 3; ++j)
+            if (t[j] == v && mesh.edge_face_count(v, t[(j + 1) % 3]) == 1) out.push_back(t[(j + 1) % 3]);
+    });
+    if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
+    const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
+    Index best = kInvalidIndex;
+    double best_angle = 10;
+    for (Index w : out) {
+        const Vec3 d = mesh.positions[w] - mesh.positions[v];
+        double a = std::atan2(dot(n, cross(back, d)), dot(back, d));
+        if (a <= 0) a += 2 * 3.14159265358979323846;
+        if (a < best_angle) {
+            best_angle = a;
+            best = w;
+        }
+    }
+    return best;
+}
+
+/// The boundary loops of at most `max_edges` edges, each in the direction the faces traverse their
+/// border edges. A pinch vertex (where two fans meet) is on one loop per gap between its fans; the
+/// loop through it follows next_on_border.
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
-    std::unordered_map<Index, Index> next;
-    std::unordered_set<Index> ambiguous;
+    std::vector<std::pair<Index, Index>> starts;
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
         const Triangle& t = mesh.triangles[f];
-        for (int j = 0; j < 3; ++j) {
-            const Index a = t[j], b = t[(j + 1) % 3];
-            if (mesh.edge_face_count(a, b) != 1) continue;
-            if (!next.emplace(a, b).second) ambiguous.insert(a);
-        }
+        for (int j = 0; j < 3; ++j)
+            if (mesh.edge_face_count(t[j], t[(j + 1) % 3]) == 1) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
+    const auto key = [](Index a, Index b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
+    std::unordered_set<std::uint64_t> walked;
     std::vector<std::vector<Index>> loops;
-    std::unordered_set<Index> done;
-    for (const auto& [start, unused] : next) {
-        if (done.count(start)) continue;
-        std::vector<Index> loop;
-        Index v = start;
+    for (const auto& [a, b] : starts) {
+        if (!walked.insert(key(a, b)).second) continue;
+        std::vector<Index> loop{a};
+        std::unordered_set<Index> seen{a};
         bool ok = true;
-        while (true) {
-            if (ambiguous.count(v) || loop.size() > max_edges) ok = false;
+        for (Index prev = a, v = b; v != a;) {
+            if (loop.size() > max_edges || !seen.insert(v).second) {
+                ok = false;
+                break;
+            }
             loop.push_back(v);
-            done.insert(v);
-            const auto it = next.find(v);
-            if (it == next.end()) {
+            const Index next = next_on_border(mesh, v, prev);
+            if (next == kInvalidIndex) {
                 ok = false;
                 break;
             }
-            v = it->second;
-            if (v == start) break;
-            if (done.count(v)) {
-                ok = false;
-                break;
-            }
+            walked.insert(key(v, next));
+            prev = v;
+            v = next;
         }
         if (ok && loop.size() >= 3) loops.push_back(std::move(loop));
     }
@@ -461,11 +489,19 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
 SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance) {
     SeamRepairReport report;
     report.vertices_welded = weld_border_vertices(mesh, weld_tolerance);
+    // Holes first, pinches included (a patch in the gap between two fans joins them), then the
+    // vertices still pinched are fixed, then the holes that left.
+    const auto fill_all = [&](bool count_left) {
+        for (const std::vector<Index>& loop : border_loops(mesh, max_hole_edges)) {
+            if (!touches_seam(mesh, loop)) continue;
+            if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) && !fan_hole(mesh, loop, report) &&
+                count_left)
+                ++report.holes_left;
+        }
+    };
+    fill_all(false);
     fix_vertices(mesh, 6, report);
-    for (const std::vector<Index>& loop : border_loops(mesh, max_hole_edges)) {
-        if (!touches_seam(mesh, loop)) continue;
-        if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) && !fan_hole(mesh, loop, report)) ++report.holes_left;
-    }
+    fill_all(true);
     return report;
 }
 
@@ -539,36 +575,6 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
 }
 
 namespace {
-
-/// The border vertex after v along the border, coming from `prev` (the face on the left traverses
-/// v -> next), or kInvalidIndex when v has no outgoing border edge. Where v is a pinch (two or more
-/// fans, so several outgoing border edges), the hole that arrives along prev -> v leaves by the
-/// first outgoing edge met turning counter-clockwise from v -> prev (about the vertex normal): the
-/// faces of the arriving fan lie clockwise of it.
-Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
-    std::vector<Index> out;
-    Vec3 normal{};
-    mesh.for_each_face_of_vertex(v, [&](Index f) {
-        const Triangle& t = mesh.triangles[f];
-        normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
-        for (int j = 0; j < 3; ++j)
-            if (t[j] == v && mesh.edge_face_count(v, t[(j + 1) % 3]) == 1) out.push_back(t[(j + 1) % 3]);
-    });
-    if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
-    const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
-    Index best = kInvalidIndex;
-    double best_angle = 10;
-    for (Index w : out) {
-        const Vec3 d = mesh.positions[w] - mesh.positions[v];
-        double a = std::atan2(dot(n, cross(back, d)), dot(back, d));
-        if (a <= 0) a += 2 * 3.14159265358979323846;
-        if (a < best_angle) {
-            best_angle = a;
-            best = w;
-        }
-    }
-    return best;
-}
 
 /// Removes `faces` (alive) and closes the hole(s) they leave with patches that cross nothing; when some hole
 /// cannot be closed that way (too long, pinched, or every patch would cross), everything is put back
