@@ -581,8 +581,16 @@ namespace {
 /// as it was. Returns whether the faces were remade.
 bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges, SeamRepairReport& report) {
     std::unordered_set<Index> corners;
+    std::unordered_set<std::uint64_t> removed_edges;  // undirected, (min << 32) | max
+    const auto edge_key = [](Index a, Index b) {
+        return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+    };
     for (Index f : faces) {
-        for (Index v : mesh.triangles[f]) corners.insert(v);
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            corners.insert(t[j]);
+            removed_edges.insert(edge_key(t[j], t[(j + 1) % 3]));
+        }
         mesh.remove_face(f);
     }
     const std::size_t first_new_face = mesh.face_count();
@@ -615,6 +623,13 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
             v = next;
         }
         started.insert(loop.begin(), loop.end());
+        // Only a loop that the removal opened is closed (it may run on along a small hole the seam had
+        // before, which closes with it); a patch that would fold onto a piece left on its own is
+        // refused by the crossing test.
+        bool opened = false;
+        for (std::size_t k = 0; k < loop.size(); ++k)
+            opened |= removed_edges.count(edge_key(loop[k], loop[(k + 1) % loop.size()])) != 0;
+        if (!opened) continue;
         if (!ok) break;
         // Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
         if (loop.size() < 3 || !(fill_hole(mesh, loop, local, false) || fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local)))

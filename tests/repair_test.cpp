@@ -1,0 +1,198 @@
+// Seam repair, untangling and relaxation on hand-built working meshes: a crack between two made
+// vertices a rounding apart, a seam fan pushed through another sheet, a pillow of two faces, and a
+// made vertex next to a corner. Each case checks what the stage promises (the crack closed, the
+// crossing gone without a new hole, the pillow gone, the sliver opened) and what it must keep
+// (manifold, samples where they were).
+#include "cleaning/relax_seam.h"
+#include "cleaning/repair.h"
+
+#include <meshzipper/validation.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace meshzipper::zip {
+namespace {
+
+/// An n x n grid of unit cells from `origin` in the xy plane, counter-clockwise from +z.
+TriangleMesh grid(std::uint32_t n, Vec3 origin, double cell = 1.0) {
+    TriangleMesh m;
+    for (std::uint32_t j = 0; j <= n; ++j)
+        for (std::uint32_t i = 0; i <= n; ++i) m.positions.push_back(origin + Vec3{cell * i, cell * j, 0});
+    const auto at = [&](std::uint32_t i, std::uint32_t j) { return Index(j * (n + 1) + i); };
+    for (std::uint32_t j = 0; j < n; ++j)
+        for (std::uint32_t i = 0; i < n; ++i) {
+            m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    return m;
+}
+
+Scan scan_of(TriangleMesh m, std::string name) {
+    Scan s;
+    s.mesh = std::move(m);
+    s.name = std::move(name);
+    return s;
+}
+
+/// Marks every alive face of `scan` as made by clipping (the seam band).
+void mark_seam(ZipMesh& m, Index scan) {
+    for (Index f = 0; f < m.face_count(); ++f)
+        if (m.alive(f) && m.face_scan[f] == scan) m.face_seam[f] = 1;
+}
+
+std::size_t loops_of(const ZipMesh& m) { return check_mesh(to_triangle_mesh(m)).boundary_loops; }
+
+TEST(RepairWeld, CrackBetweenTwoMadeVerticesARoundingApartIsClosed) {
+    ZipMesh m = build_zip_mesh({scan_of(grid(4, {0, 0, 0}), "plane")});
+    mark_seam(m, 0);
+    // Vertex (2,2) is a made vertex; the faces on one side of the line x = 2 get a copy of it 1e-7
+    // away: a crack of four edges and no area, whose diagonals already exist outside it.
+    const Index w = 2 * 5 + 2;
+    m.vertex_original[w] = 0;
+    const std::pair<Index, double> same[1] = {{w, 1.0}};
+    const Index copy = m.add_vertex(m.positions[w] + Vec3{0, 1e-7, 0}, 0, same);
+    std::vector<Index> right;
+    m.for_each_face_of_vertex(w, [&](Index f) {
+        const Triangle& t = m.triangles[f];
+        double cx = 0;
+        for (Index x : t) cx += m.positions[x].x;
+        if (cx / 3 > 2) right.push_back(f);
+    });
+    for (Index f : right) {
+        Triangle t = m.triangles[f];
+        for (Index& x : t)
+            if (x == w) x = copy;
+        m.remove_face(f);
+        m.add_face(t, 0, true);
+    }
+    ASSERT_EQ(loops_of(m), 2u);  // the outer square and the crack
+
+    const SeamRepairReport r = repair_seam(m, 48, 1e-3);
+    EXPECT_EQ(r.vertices_welded, 1u);
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.faces, 32u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+}
+
+TEST(Untangle, SeamFanPushedThroughTheOtherSheetIsRemadeWithoutANewHole) {
+    // Sheet A: 6 x 6 cells at z = 0 (input faces). Sheet B: 5 x 5 cells 0.05 above it, all seam
+    // faces, with a vertex in its middle (made) pushed 0.2 below A: its fan pierces A.
+    ZipMesh m = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "A"), scan_of(grid(5, {0.5, 0.5, 0.05}), "B")});
+    mark_seam(m, 1);
+    const Index middle = 49 + 2 * 6 + 2;  // B's vertex (2,2), after A's 49 vertices
+    m.vertex_original[middle] = 0;
+    m.positions[middle].z = -0.2;
+    ASSERT_GT(seam_crossings(m).size(), 0u);
+    ASSERT_EQ(loops_of(m), 2u);
+
+    SeamRepairReport r;
+    const std::size_t found = untangle_seam(m, 48, r);
+    EXPECT_GT(found, 0u);
+    EXPECT_GT(r.faces_untangled, 0u);
+    // The fan's own corners are inside the removed region (the hole's rim is one ring further out):
+    // they are reported, and the patch does not use them.
+    EXPECT_LE(r.samples_dropped, 6u);
+    EXPECT_TRUE(seam_crossings(m).empty());
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_EQ(c.boundary_loops, 2u);  // A's border and B's border: no hole where B's fan was
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+    // A is untouched: only seam faces are remade when that suffices.
+    std::size_t a_faces = 0;
+    for (Index f = 0; f < m.face_count(); ++f) a_faces += m.alive(f) && m.face_scan[f] == 0;
+    EXPECT_EQ(a_faces, 72u);
+}
+
+TEST(Untangle, LoneMadeFaceThroughASheetIsRemoved) {
+    // A single seam triangle piercing A, joined to nothing: removing it leaves no hole to close.
+    ZipMesh m = build_zip_mesh({scan_of(grid(4, {0, 0, 0}), "A")});
+    const std::pair<Index, double> none[1] = {{0, 1.0}};
+    const Index a = m.add_vertex({1.2, 1.2, -0.5}, 0, none), b = m.add_vertex({2.7, 1.4, 0.5}, 0, none),
+                c = m.add_vertex({1.4, 2.7, 0.5}, 0, none);
+    m.add_face({a, b, c}, 0, true);
+    ASSERT_GT(seam_crossings(m).size(), 0u);
+    SeamRepairReport r;
+    EXPECT_GT(untangle_seam(m, 48, r), 0u);
+    EXPECT_TRUE(seam_crossings(m).empty());
+    EXPECT_EQ(m.alive_faces, 32u);
+    EXPECT_EQ(loops_of(m), 1u);
+}
+
+TEST(Untangle, CrossingThatCannotBeRemadeIsLeftAsItWas) {
+    // B's corner dips through A: every region around it reaches B's own border, so removing it would
+    // only open B's border further (no loop of removed edges closes it). Everything is put back.
+    ZipMesh m = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "A"), scan_of(grid(3, {1.5, 1.5, 0.05}), "B")});
+    mark_seam(m, 1);
+    m.vertex_original[49] = 0;
+    m.positions[49].z = -0.3;  // B's corner (0,0)
+    ASSERT_GT(seam_crossings(m).size(), 0u);
+    const std::size_t faces_before = m.alive_faces;
+    SeamRepairReport r;
+    EXPECT_GT(untangle_seam(m, 48, r), 0u);
+    EXPECT_EQ(r.faces_untangled, 0u);
+    EXPECT_EQ(m.alive_faces, faces_before);
+    EXPECT_FALSE(seam_crossings(m).empty());
+    EXPECT_EQ(loops_of(m), 2u);
+}
+
+TEST(RemoveDuplicateFaces, PillowOfTwoMadeFacesGoesAndTheSheetStays) {
+    ZipMesh m = build_zip_mesh({scan_of(grid(2, {0, 0, 0}), "A")});
+    const std::pair<Index, double> none[1] = {{0, 1.0}};
+    const Index a = m.add_vertex({5, 5, 0}, 0, none), b = m.add_vertex({6, 5, 0}, 0, none),
+                c = m.add_vertex({5, 6, 0}, 0, none);
+    m.add_face({a, b, c}, 0, true);
+    m.add_face({a, c, b}, 0, true);
+    EXPECT_EQ(remove_duplicate_faces(m), 2u);
+    EXPECT_EQ(m.alive_faces, 8u);
+    EXPECT_EQ(check_mesh(to_triangle_mesh(m)).duplicate_faces, 0u);
+}
+
+TEST(RelaxMadeVertices, VertexNextToACornerSlidesOffItsSliversAndSamplesStay) {
+    ZipMesh m = build_zip_mesh({scan_of(grid(4, {0, 0, 0}), "plane")});
+    // Refinement's vertex on the diagonal (1,1)-(2,2), 2 % of the way from (1,1): four slivers.
+    const Index u = 1 * 5 + 1, v = 2 * 5 + 2;
+    const std::array<std::pair<Index, double>, 2> blend{{{u, 0.98}, {v, 0.02}}};
+    const Index w = m.add_vertex(0.98 * m.positions[u] + 0.02 * m.positions[v], 0, blend);
+    for (Index f : m.edge_faces(u, v)) {
+        Triangle t = m.triangles[f];
+        while (!((t[0] == u && t[1] == v) || (t[0] == v && t[1] == u))) t = {t[1], t[2], t[0]};
+        m.remove_face(f);
+        m.add_face({t[0], w, t[2]}, 0, true);
+        m.add_face({w, t[1], t[2]}, 0, true);
+    }
+    const std::vector<Vec3> samples(m.positions.begin(), m.positions.begin() + 25);
+    const auto worst_at_w = [&] {
+        double smallest = 180;
+        m.for_each_face_of_vertex(w, [&](Index f) {
+            const Triangle& t = m.triangles[f];
+            for (int j = 0; j < 3; ++j) {
+                const Vec3 a = m.positions[t[(j + 1) % 3]] - m.positions[t[j]], b = m.positions[t[(j + 2) % 3]] - m.positions[t[j]];
+                smallest = std::min(smallest, std::atan2(norm(cross(a, b)), dot(a, b)) * 57.29577951308232);
+            }
+        });
+        return smallest;
+    };
+    const double before = worst_at_w();
+    ASSERT_LT(before, 5.0);
+    EXPECT_GT(relax_made_vertices(m, 0.3, 5), 0u);
+    EXPECT_GT(worst_at_w(), 15.0);
+    EXPECT_EQ(m.positions[w].z, 0.0);  // in the plane it lay in
+    for (Index s = 0; s < 25; ++s) EXPECT_EQ(m.positions[s], samples[s]) << "sample " << s;
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+}
+
+}  // namespace
+}  // namespace meshzipper::zip
