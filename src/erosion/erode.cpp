@@ -48,6 +48,7 @@ struct Eroder {
     std::vector<double> max_gap;       ///< per scan
     std::vector<std::uint8_t> queued;  ///< per face: pushed once, so tested at most once
     MinQueue queue;
+    ClosestFaceMemo memo;  ///< closest faces found so far, per sample point and other scan
     ErosionReport report;
 
     bool erodible(Index scan) const { return scan < overlaps.size() && !overlaps[scan].empty(); }
@@ -83,7 +84,7 @@ struct Eroder {
             if (!mesh.alive(f)) continue;
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
-            if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested)) continue;
+            if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested, &memo)) continue;
             mesh.remove_face(f);
             ++report.faces_removed;
             // Removing f puts every face that shares a vertex with it on the border: each corner of f
@@ -100,7 +101,7 @@ struct Eroder {
 
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params) {
-    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, {}};
+    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);

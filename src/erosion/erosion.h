@@ -9,6 +9,8 @@
 #include <meshzipper/params.h>
 #include <meshzipper/zipper.h>
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace meshzipper::zip {
@@ -22,10 +24,63 @@ std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion
 /// n chosen so that neighbouring samples are at most `max_gap` apart.
 std::vector<Vec3> face_samples(const ZipMesh& mesh, Index f, double max_gap);
 
+/// What the redundancy tests of one erosion have learnt about the closest faces of the other scans,
+/// per sample point and other scan. Neighbouring faces share most of their samples (a corner is a
+/// sample of every face around it, an edge point of both faces of the edge when they cut the edge
+/// in as many pieces) and a face is tested again in each confirming pass, so most closest-point
+/// queries would repeat one already made. The faces of the other scans are only removed while a
+/// memo lives and no position moves, so the closest face of a point, while it is alive, stays the
+/// closest one (the minimum over a subset that contains it), and a radius within which nothing was
+/// found stays empty. Only when the remembered face died is a new query needed. Whether the closest
+/// point is on the border is not remembered: it is read from the mesh at every use.
+///
+/// Samples are named by the mesh (vertex; edge and position along it; face and grid position), not
+/// by coordinates, so that the records of neighbouring samples sit next to each other in memory. An
+/// edge point is shared only when both faces cut the edge in the same number of pieces: then both
+/// compute it from the same two products, bit for bit (see visit_samples).
+/// Valid for one mesh while its faces are only removed; not thread-safe.
+class ClosestFaceMemo {
+public:
+    /// What is known of one (sample, other scan).
+    struct Slot {
+        Index scan = kInvalidIndex;
+        Index face = kInvalidIndex;  ///< the closest face when last queried; may have died since
+        Index next = kInvalidIndex;  ///< the slot of the same sample for another scan
+        spatial::Feature feature = spatial::Feature::Interior;  ///< where on `face` the closest point is
+        std::uint8_t empty = 0;  ///< 1: no face of the scan within the small radius; 2: none within ε
+    };
+
+    explicit ClosestFaceMemo(const ZipMesh& mesh);
+    /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.
+    const Index* records(Index f, std::size_t n);
+    /// The slot of (record, scan), made if new. The reference is valid until the next call.
+    Slot& slot(Index record, Index scan);
+    Slot& operator[](Index i) { return slots_[i]; }
+
+    /// Per scan, the last closest face seen on it: a hint that bounds the next query's radius.
+    std::vector<Index> last;
+    /// Scratch space for is_redundant (the scans a sample still has to query, with their slots).
+    std::vector<std::pair<Index, Index>> open;
+
+private:
+    Index new_record();
+    Index shared_edge_record(Index f, std::size_t n, Index u, Index v, std::size_t steps_from_u);
+
+    const ZipMesh& mesh_;
+    std::vector<Index> vertex_record_;  ///< per vertex, the record of the corner sample
+    std::vector<Index> face_block_;     ///< per face, where its records start in block_records_
+    std::vector<std::uint32_t> face_segments_;  ///< per face, the n its block was made for
+    std::vector<Index> block_records_;
+    std::vector<Index> record_head_;    ///< per record, its first slot
+    std::vector<Slot> slots_;
+};
+
 /// True when every sample of face f projects on one of the scans in `others` (each sample may use a
-/// different scan). `indices[s]` indexes scan s.
+/// different scan). `indices[s]` indexes scan s. With a memo, the answer is the same and most
+/// queries are answered from it (see ClosestFaceMemo).
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested = nullptr);
+                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested = nullptr,
+                  ClosestFaceMemo* memo = nullptr);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.

@@ -22,21 +22,33 @@ std::size_t segments(Vec3 a, Vec3 b, Vec3 c, double max_gap) {
 
 // Visits the samples of triangle (a, b, c) on the barycentric grid with n segments per edge: the three
 // corners first (a border face's corners are the samples that fail most often: they are nearest to
-// the other scan's border), then the rest row by row. Stops as soon as fn returns false; returns
-// whether every call returned true.
+// the other scan's border), then the rest row by row. fn gets the point and its number in this order.
+// Stops as soon as fn returns false; returns whether every call returned true.
+//
+// A point on an edge is the sum of two products (weight times end) and a zero, so the two faces of
+// an edge that cut it in the same number of pieces compute it bit for bit alike, whichever way round
+// they hold the edge: ClosestFaceMemo relies on it.
 template <class Fn>
 bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
-    if (!fn(a) || !fn(b) || !fn(c)) return false;
+    if (!fn(a, 0) || !fn(b, 1) || !fn(c, 2)) return false;
     const double inv = 1.0 / static_cast<double>(n);
+    std::size_t m = 3;
     for (std::size_t i = 0; i <= n; ++i)
         for (std::size_t j = 0; i + j <= n; ++j) {
             const std::size_t k = n - i - j;
             if (i == n || j == n || k == n) continue;  // a corner, already visited
             const Vec3 p = (static_cast<double>(i) * inv) * a + (static_cast<double>(j) * inv) * b +
                            (static_cast<double>(k) * inv) * c;
-            if (!fn(p)) return false;
+            if (!fn(p, m++)) return false;
         }
     return true;
+}
+
+/// The number visit_samples gives the grid point (i, j, n - i - j), which is not a corner.
+std::size_t sample_number(std::size_t n, std::size_t i, std::size_t j) {
+    if (i == 0) return 3 + (j - 1);  // row 0 lacks its two corners (0, 0, n) and (0, n, 0)
+    // Row 0 has n - 1 points, row r (0 < r < n) has n - r + 1.
+    return 3 + (n - 1) + (i - 1) * (n + 1) - (i - 1) * i / 2 + j;
 }
 
 }  // namespace
@@ -47,32 +59,168 @@ std::vector<Vec3> face_samples(const ZipMesh& mesh, Index f, double max_gap) {
     const std::size_t n = segments(a, b, c, max_gap);
     std::vector<Vec3> out;
     out.reserve((n + 1) * (n + 2) / 2);
-    visit_samples(a, b, c, n, [&](Vec3 p) {
+    visit_samples(a, b, c, n, [&](Vec3 p, std::size_t) {
         out.push_back(p);
         return true;
     });
     return out;
 }
 
+ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
+    : mesh_(mesh), vertex_record_(mesh.vertex_count(), kInvalidIndex), face_block_(mesh.face_count(), kInvalidIndex),
+      face_segments_(mesh.face_count(), 0) {}
+
+Index ClosestFaceMemo::new_record() {
+    record_head_.push_back(kInvalidIndex);
+    return static_cast<Index>(record_head_.size() - 1);
+}
+
+// The record another face g of edge (u, v) (alive or not: its records stay valid) made for the point
+// `steps_from_u` of n pieces from u, if g cut the edge in n pieces too.
+Index ClosestFaceMemo::shared_edge_record(Index f, std::size_t n, Index u, Index v, std::size_t steps_from_u) {
+    for (Index g : mesh_.vertex_faces[u]) {
+        if (g == f || face_block_[g] == kInvalidIndex || face_segments_[g] != n) continue;
+        const Triangle& t = mesh_.triangles[g];
+        for (int e = 0; e < 3; ++e) {
+            const Index p = t[e], q = t[(e + 1) % 3];
+            if (!((p == u && q == v) || (p == v && q == u))) continue;
+            const std::size_t steps = p == u ? steps_from_u : n - steps_from_u;  // from t[e]
+            // Edge e of (t0, t1, t2) holds the points with weights (n - steps, steps) on (t[e], t[e+1]).
+            std::size_t i = 0, j = 0;
+            if (e == 0) i = n - steps, j = steps;
+            else if (e == 1) i = 0, j = n - steps;
+            else i = steps, j = 0;
+            return block_records_[face_block_[g] + sample_number(n, i, j)];
+        }
+    }
+    return kInvalidIndex;
+}
+
+const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
+    if (face_block_[f] != kInvalidIndex && face_segments_[f] == n) return &block_records_[face_block_[f]];
+    const Triangle& t = mesh_.triangles[f];
+    const std::size_t count = (n + 1) * (n + 2) / 2;
+    std::vector<Index> block(count, kInvalidIndex);
+    for (int c = 0; c < 3; ++c) {
+        if (vertex_record_[t[c]] == kInvalidIndex) vertex_record_[t[c]] = new_record();
+        block[c] = vertex_record_[t[c]];
+    }
+    for (std::size_t i = 0; i <= n; ++i)
+        for (std::size_t j = 0; i + j <= n; ++j) {
+            const std::size_t k = n - i - j;
+            if (i == n || j == n || k == n) continue;
+            // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0 (t0 t1), i == 0 edge 1, j == 0 edge 2.
+            Index shared = kInvalidIndex;
+            if (k == 0) shared = shared_edge_record(f, n, t[0], t[1], j);
+            else if (i == 0) shared = shared_edge_record(f, n, t[1], t[2], k);
+            else if (j == 0) shared = shared_edge_record(f, n, t[2], t[0], i);
+            block[sample_number(n, i, j)] = shared != kInvalidIndex ? shared : new_record();
+        }
+    face_block_[f] = static_cast<Index>(block_records_.size());
+    face_segments_[f] = static_cast<std::uint32_t>(n);
+    block_records_.insert(block_records_.end(), block.begin(), block.end());
+    return &block_records_[face_block_[f]];
+}
+
+ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
+    Index* link = &record_head_[record];
+    while (*link != kInvalidIndex) {
+        if (slots_[*link].scan == scan) return slots_[*link];
+        link = &slots_[*link].next;
+    }
+    const auto i = static_cast<Index>(slots_.size());
+    *link = i;  // before the push_back, which may move the slots `link` points into
+    slots_.emplace_back();
+    slots_.back().scan = scan;
+    return slots_.back();
+}
+
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested) {
+                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested,
+                  ClosestFaceMemo* memo) {
     const Index own = mesh.face_scan[f];
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     std::size_t tested = 0;
+    // Nearly every sample of a redundant face lies a fraction of a spacing from the other scan, so
+    // a first query with a small radius settles most of them; the BVH then visits far fewer faces
+    // than a query over the whole ε-ball would. A face found within the small radius is the closest
+    // one within ε too, so a sample projects on s exactly when the closest face of s within ε
+    // exists and its closest point is not on s's border: the order of the queries changes their
+    // cost, never the answer.
+    const double small = std::min(eps, max_gap);
     // Each sample may project on a different scan: a face under two others is redundant when they
     // cover it together.
-    const bool redundant = visit_samples(a, b, c, segments(a, b, c, max_gap), [&](Vec3 p) {
+    const auto without_memo = [&](Vec3 p, std::size_t) {
         ++tested;
-        // Nearly every sample of a redundant face lies a fraction of a spacing from the other scan, so
-        // a first query with a small radius settles most of them; the BVH then visits far fewer faces
-        // than a query over the whole ε-ball would.
         for (Index s : others)
-            if (s != own && spatial::project(mesh, indices[s], p, std::min(eps, max_gap)).projects()) return true;
+            if (s != own && spatial::project(mesh, indices[s], p, small).projects()) return true;
         for (Index s : others)
             if (s != own && spatial::project(mesh, indices[s], p, eps).projects()) return true;
         return false;
-    });
+    };
+    const std::size_t n = segments(a, b, c, max_gap);
+    if (!memo) {
+        const bool redundant = visit_samples(a, b, c, n, without_memo);
+        if (samples_tested) *samples_tested += tested;
+        return redundant;
+    }
+    // The same answer, with the queries the memo settles left out (see ClosestFaceMemo).
+    if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
+    const Index* records = memo->records(f, n);
+    const auto with_memo = [&](Vec3 p, std::size_t m) {
+        ++tested;
+        std::vector<std::pair<Index, Index>>& open = memo->open;
+        open.clear();
+        // First what is known: a remembered closest face that is still alive is the answer for s.
+        for (Index s : others) {
+            if (s == own) continue;
+            ClosestFaceMemo::Slot& e = memo->slot(records[m], s);
+            if (e.face != kInvalidIndex && mesh.alive(e.face)) {
+                memo->last[s] = e.face;
+                if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
+                continue;  // s's closest point is on its border: p does not project on s
+            }
+            if (e.empty >= 2) continue;  // nothing of s within ε
+            open.emplace_back(s, static_cast<Index>(&e - &(*memo)[0]));
+        }
+        // Then the queries, the small radius first for every scan, as without the memo.
+        for (const std::uint8_t level : {std::uint8_t{1}, std::uint8_t{2}}) {
+            const double radius = level == 1 ? small : eps;
+            for (auto& [s, i] : open) {
+                if (s == kInvalidIndex) continue;  // settled by the small query
+                ClosestFaceMemo::Slot& e = (*memo)[i];
+                if (e.empty >= level) continue;
+                // Any alive face of s bounds the distance to the closest one. The last face seen on
+                // s, mostly that of a neighbouring sample, is within a hair of the closest: a radius
+                // just above its distance gives the same answer as `radius` (the closest face within
+                // `radius`, or none) and lets the BVH prune more.
+                double r = radius;
+                const Index hint = memo->last[s];
+                if (hint != kInvalidIndex && mesh.alive(hint)) {
+                    const Triangle& h = mesh.triangles[hint];
+                    const double d2 = spatial::closest_point_on_triangle(p, mesh.positions[h[0]], mesh.positions[h[1]],
+                                                                         mesh.positions[h[2]])
+                                          .squared_distance;
+                    // The margin keeps the hint's own distance inside the radius despite rounding.
+                    r = std::min(r, std::sqrt(d2) * (1 + 1e-9));
+                }
+                const spatial::ClosestPoint cp = indices[s].closest(p, r);
+                if (!cp.found()) {
+                    e.face = kInvalidIndex;
+                    e.empty = level;
+                    continue;
+                }
+                e.face = cp.face;
+                e.feature = cp.where.feature;
+                memo->last[s] = cp.face;
+                if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
+                s = kInvalidIndex;  // the closest face of s is known and p does not project on it
+            }
+        }
+        return false;
+    };
+    const bool redundant = visit_samples(a, b, c, n, with_memo);
     if (samples_tested) *samples_tested += tested;
     return redundant;
 }

@@ -170,17 +170,20 @@ Projection project(const zip::ZipMesh& mesh, const FaceIndex& index, Vec3 p, dou
     Projection out;
     out.closest = index.closest(p, eps);
     if (!out.closest.found()) return out;
+    out.on_border = is_on_border(mesh, out.closest.face, out.closest.where.feature);
+    return out;
+}
+
+bool is_on_border(const zip::ZipMesh& mesh, Index face, Feature feature) {
     // Figure 2 of Marras et al.: a point whose closest point is on the border of the scan (P1) does
     // not project, even within ε; only a closest point inside the surface (P2) does.
-    const Triangle& t = mesh.triangles[out.closest.face];
-    const Feature feature = out.closest.where.feature;
+    const Triangle& t = mesh.triangles[face];
     if (is_edge(feature)) {
         const int j = edge_index(feature);
-        out.on_border = mesh.is_border_edge(t[j], t[(j + 1) % 3]);
-    } else if (is_vertex(feature)) {
-        out.on_border = mesh.is_border_vertex(t[vertex_index(feature)]);
+        return mesh.is_border_edge(t[j], t[(j + 1) % 3]);
     }
-    return out;
+    if (is_vertex(feature)) return mesh.is_border_vertex(t[vertex_index(feature)]);
+    return false;
 }
 
 }  // namespace meshzipper::spatial

@@ -49,4 +49,8 @@ struct Projection {
 /// Projects p on the scan indexed by `index`, within eps. The border test reads the mesh as it is now.
 Projection project(const zip::ZipMesh& mesh, const FaceIndex& index, Vec3 p, double eps);
 
+/// The border test of project: whether a closest point on `feature` of `face` lies on a border edge
+/// or border vertex of the mesh as it is now.
+bool is_on_border(const zip::ZipMesh& mesh, Index face, Feature feature);
+
 }  // namespace meshzipper::spatial
