@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iterator>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -64,8 +65,8 @@ Vec3 triangle_normal(Vec3 a, Vec3 b, Vec3 c) { return normalized(cross(b - a, c 
 enum class FlipGeometry { Ok, Creased, Degenerate, Folded };
 
 /// Whether the quad a-d-b-c, split now by a-b into (a,b,c), (b,a,d), may be split by c-d into
-/// (a,d,c), (d,b,c) instead.
-FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral) {
+/// (a,d,c), (d,b,c) instead. The caller gives the minimum angles of both splits (it has them).
+FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, double old_min, double new_min) {
     if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return FlipGeometry::Degenerate;
     const Vec3 old1 = cross(pb - pa, pc - pa), old2 = cross(pa - pb, pd - pb);  // twice the area vectors
     const Vec3 new1 = cross(pd - pa, pc - pa), new2 = cross(pb - pd, pc - pd);
@@ -74,8 +75,7 @@ FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_di
     // (lift a vertex lying near the opposite edge by a hair and it turns by any angle), so when the
     // current split has such a face, the new split, if better shaped, judges the coplanarity of
     // the four points instead.
-    const double old_min = std::min(min_angle_deg(pa, pb, pc), min_angle_deg(pb, pa, pd));
-    const double new_min = std::min(min_angle_deg(pa, pd, pc), min_angle_deg(pd, pb, pc));
+    // old_min, new_min: the smaller minimum angle of the current and of the new split.
     const bool judge_new = old_min < kSliverNormalDeg && new_min > old_min;
     const double cos_dihedral = judge_new ? dot(normalized(new1), normalized(new2)) : dot(normalized(old1), normalized(old2));
     if (cos_dihedral < cos_max_dihedral) return FlipGeometry::Creased;
@@ -109,6 +109,9 @@ public:
     SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double tiny_length)
         : mesh_(mesh), params_(params), tiny_length_(tiny_length),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
+        changed_.assign(mesh_.vertex_count(), 0);
+        min_angle_.assign(mesh_.face_count(), kUnknownAngle);
+        for (auto& v : nothing_at_) v.assign(mesh_.face_count(), kNever);
         for (Index f = 0; f < mesh_.face_count(); ++f)
             if (in_band(f)) band_.push_back(f);
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
@@ -143,9 +146,16 @@ public:
 private:
     bool in_band(Index f) const { return mesh_.face_alive[f] && mesh_.face_seam[f]; }
 
+    // A face's vertices never move here (a collapse keeps the kept end where it is), so its minimum
+    // angle is computed once per face id. min_angle_deg of a rotation of the corners is the same
+    // number (the same three atan2 calls), so the cache also serves (b, a, d) for a face (a, d, b).
     double face_min_angle(Index f) const {
-        const Triangle& t = mesh_.triangles[f];
-        return min_angle_deg(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
+        double& a = min_angle_[f];
+        if (std::isnan(a)) {
+            const Triangle& t = mesh_.triangles[f];
+            a = min_angle_deg(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
+        }
+        return a;
     }
     bool is_bad(Index f) const { return face_min_angle(f) < params_.min_angle_deg; }
 
@@ -154,11 +164,45 @@ private:
         band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }), band_.end());
     }
 
-    Index replace_face(Triangle t, Index scan) {
+    Index replace_face(Triangle t, Index scan, double min_angle = kUnknownAngle) {
         const Index f = mesh_.add_face(t, scan, true);
         band_.push_back(f);
+        min_angle_.push_back(min_angle);
+        for (auto& v : nothing_at_) v.push_back(kNever);
+        touch(t);
         return f;
     }
+
+    void remove_face(Index f) {
+        mesh_.remove_face(f);
+        touch(mesh_.triangles[f]);
+    }
+
+    // --- what is known not to change ------------------------------------------------------------
+    //
+    // Every plan below (flip of an edge of f, collapse of an edge of f) reads only static data
+    // (positions, face_seam, ring_, the triangles of face ids) and the alive faces around f's three
+    // corners: the faces of f's edges, the other diagonal's faces (around f's third corner), the
+    // fans and neighbours of the ends of f's edges. So a face for which a kind of plan found
+    // nothing finds nothing again as long as no alive face around its corners came or went. The
+    // passes still walk the band in the same order and apply the same operations; they only skip
+    // the evaluations whose answer is known to be "nothing", so the result is unchanged.
+
+    enum Kind { kFlipInside, kFlipOutside, kCollapseTiny, kCollapseQuality, kKinds };
+
+    /// Marks the corners of a face that came or went.
+    void touch(const Triangle& t) {
+        ++clock_;
+        for (Index v : t) changed_[v] = clock_;
+    }
+    /// True when a plan of this kind found nothing for f and nothing around f changed since.
+    bool known_nothing(Kind kind, Index f) const {
+        const std::uint64_t at = nothing_at_[kind][f];
+        if (at == kNever) return false;
+        const Triangle& t = mesh_.triangles[f];
+        return changed_[t[0]] <= at && changed_[t[1]] <= at && changed_[t[2]] <= at;
+    }
+    void found_nothing(Kind kind, Index f) { nothing_at_[kind][f] = clock_; }
 
     // --- flips ---------------------------------------------------------------------------------
 
@@ -166,6 +210,7 @@ private:
         Index f = kInvalidIndex, g = kInvalidIndex;
         Triangle t1{}, t2{};
         double gain = 0;  ///< new min angle − old min angle, degrees
+        double min1 = 0, min2 = 0;  ///< the minimum angles of t1 and t2
     };
 
     /// The flip of edge (t[j], t[j+1]) of face f, if it is allowed and raises the pair's minimum
@@ -175,8 +220,16 @@ private:
         const Index a = tf[j], b = tf[(j + 1) % 3], c = tf[(j + 2) % 3];
         // A border edge (one face) is never flipped: that would change the boundary. An edge with
         // more than two faces is not ours to repair.
-        const std::vector<Index> faces = mesh_.edge_faces(a, b);
-        if (faces.size() != 2) return false;
+        // mesh_.edge_faces(a, b) without the vector: its size and first two faces.
+        std::size_t count = 0;
+        Index faces[2] = {kInvalidIndex, kInvalidIndex};
+        mesh_.for_each_face_of_vertex(a, [&](Index h) {
+            if (contains(mesh_.triangles[h], b)) {
+                if (count < 2) faces[count] = h;
+                ++count;
+            }
+        });
+        if (count != 2) return false;
         const Index g = faces[0] == f ? faces[1] : faces[0];
         if (!mesh_.face_seam[g] && !(allow_outside && g < ring_.size() && ring_[g])) return false;
         const Triangle& tg = mesh_.triangles[g];
@@ -186,21 +239,23 @@ private:
 
         const Vec3 pa = mesh_.positions[a], pb = mesh_.positions[b], pc = mesh_.positions[c],
                    pd = mesh_.positions[d];
-        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_) != FlipGeometry::Ok) return false;
         const Triangle t1{a, d, c}, t2{d, b, c};
-        const double old_min = std::min(min_angle_deg(pa, pb, pc), min_angle_deg(pb, pa, pd));
-        const double new_min = std::min(min_angle_deg(pa, pd, pc), min_angle_deg(pd, pb, pc));
+        // (a, b, c) is a rotation of f and (b, a, d) of g (g traverses b -> a).
+        const double old_min = std::min(face_min_angle(f), face_min_angle(g));
+        const double min1 = min_angle_deg(pa, pd, pc), min2 = min_angle_deg(pd, pb, pc);
+        const double new_min = std::min(min1, min2);
+        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) return false;
         if (new_min < old_min + kMinGainDeg) return false;
-        plan = {f, g, t1, t2, new_min - old_min};
+        plan = {f, g, t1, t2, new_min - old_min, min1, min2};
         return true;
     }
 
     void apply_flip(const FlipPlan& p) {
         const Index scan_f = mesh_.face_scan[p.f], scan_g = mesh_.face_scan[p.g];
-        mesh_.remove_face(p.f);
-        mesh_.remove_face(p.g);
-        replace_face(p.t1, scan_f);
-        replace_face(p.t2, scan_g);
+        remove_face(p.f);
+        remove_face(p.g);
+        replace_face(p.t1, scan_f, p.min1);
+        replace_face(p.t2, scan_g, p.min2);
         ++flips_;
     }
 
@@ -214,10 +269,15 @@ private:
             const Index f = band_[i];
             if (f < first_face || !in_band(f)) continue;
             if (allow_outside && !is_bad(f)) continue;
+            const Kind kind = allow_outside ? kFlipOutside : kFlipInside;
+            if (known_nothing(kind, f)) continue;
             FlipPlan best, plan;
             for (int j = 0; j < 3; ++j)
                 if (plan_flip(f, j, allow_outside, plan) && plan.gain > best.gain) best = plan;
-            if (best.f == kInvalidIndex) continue;
+            if (best.f == kInvalidIndex) {
+                found_nothing(kind, f);
+                continue;
+            }
             apply_flip(best);
             ++done;
         }
@@ -366,7 +426,7 @@ private:
     }
 
     void apply_collapse(const CollapsePlan& p) {
-        for (Index f : p.old_faces) mesh_.remove_face(f);
+        for (Index f : p.old_faces) remove_face(f);
         for (const auto& [t, scan] : p.new_faces) replace_face(t, scan);
         ++collapses_;
     }
@@ -378,20 +438,23 @@ private:
         const std::size_t n = band_.size();
         for (std::size_t i = 0; i < n; ++i) {
             const Index f = band_[i];
-            if (!in_band(f)) continue;
+            if (!in_band(f) || known_nothing(kCollapseTiny, f)) continue;
             // Shortest edge first: that is the one making the sliver.
             const Triangle t = mesh_.triangles[f];
             std::array<int, 3> order{0, 1, 2};
             auto len = [&](int j) { return distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]); };
             std::sort(order.begin(), order.end(), [&](int x, int y) { return len(x) < len(y); });
+            bool collapsed = false;
             for (int j : order) {
                 if (len(j) >= tiny_length_) break;
                 CollapsePlan plan;
                 if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, plan)) continue;
                 apply_collapse(plan);
                 ++done;
+                collapsed = true;
                 break;  // f is gone
             }
+            if (!collapsed) found_nothing(kCollapseTiny, f);
         }
         compact_band();
         return done;
@@ -405,7 +468,7 @@ private:
         const std::size_t n = band_.size();
         for (std::size_t i = 0; i < n; ++i) {
             const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f)) continue;
+            if (!in_band(f) || !is_bad(f) || known_nothing(kCollapseQuality, f)) continue;
             const Triangle t = mesh_.triangles[f];
             CollapsePlan best, plan;
             bool found = false;
@@ -414,7 +477,10 @@ private:
                 if (!found || plan.new_min > best.new_min) best = std::move(plan);
                 found = true;
             }
-            if (!found) continue;
+            if (!found) {
+                found_nothing(kCollapseQuality, f);
+                continue;
+            }
             apply_collapse(best);
             ++done;
         }
@@ -428,6 +494,12 @@ private:
     double cos_max_dihedral_;
     std::vector<Index> band_;  ///< seam faces, alive ones and (until compacted) dead ones
     std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
+    static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
+    static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+    mutable std::vector<double> min_angle_;  ///< per face, its minimum angle (NaN: not computed yet)
+    std::uint64_t clock_ = 0;                ///< counts the faces that came or went
+    std::vector<std::uint64_t> changed_;     ///< per vertex, the clock when a face around it came or went
+    std::array<std::vector<std::uint64_t>, kKinds> nothing_at_;  ///< per kind and face: clock of "found nothing"
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
 };
