@@ -80,6 +80,34 @@ Index ZipMesh::opposite_face(Index f, Index u, Index v) const {
 }
 
 bool ZipMesh::is_border_vertex(Index v) const {
+    // The answer of the loop below with the fan read once instead of once per edge: edge (v, w) is a
+    // border edge when exactly one alive face of v's fan contains w. Erosion asks this for nearly
+    // every sample whose closest point is a vertex of the other scan.
+    constexpr std::size_t kLocal = 32;
+    Triangle local[kLocal];
+    std::size_t n = 0;
+    bool fits = true;
+    for (Index f : vertex_faces[v]) {
+        if (!face_alive[f]) continue;
+        if (n == kLocal) {
+            fits = false;
+            break;
+        }
+        local[n++] = triangles[f];
+    }
+    if (fits) {
+        const auto faces_with = [&](Index w) {
+            std::size_t c = 0;
+            for (std::size_t k = 0; k < n; ++k) c += local[k][0] == w || local[k][1] == w || local[k][2] == w;
+            return c;
+        };
+        for (std::size_t i = 0; i < n; ++i) {
+            const Triangle& t = local[i];
+            for (int j = 0; j < 3; ++j)
+                if (t[j] == v && (faces_with(t[(j + 1) % 3]) == 1 || faces_with(t[(j + 2) % 3]) == 1)) return true;
+        }
+        return false;
+    }
     bool border = false;
     for_each_face_of_vertex(v, [&](Index f) {
         if (border) return;

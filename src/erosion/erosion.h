@@ -43,7 +43,7 @@ class ClosestFaceMemo {
 public:
     /// What is known of one (sample, other scan).
     struct Slot {
-        Index scan = kInvalidIndex;
+        Index scan = kInvalidIndex;  ///< kInvalidIndex: a record's first slot, not used yet
         Index face = kInvalidIndex;  ///< the closest face when last queried; may have died since
         Index next = kInvalidIndex;  ///< the slot of the same sample for another scan
         spatial::Feature feature = spatial::Feature::Interior;  ///< where on `face` the closest point is
@@ -63,15 +63,20 @@ public:
     std::vector<std::pair<Index, Index>> open;
 
 private:
+    struct Twin {
+        Index face = kInvalidIndex;
+        int edge = 0;
+        bool forward = true;
+    };
     Index new_record();
-    Index shared_edge_record(Index f, std::size_t n, Index u, Index v, std::size_t steps_from_u);
+    Twin twin(Index f, std::size_t n, Index u, Index v) const;
+    Index twin_record(const Twin& twin, std::size_t n, std::size_t steps_from_u) const;
 
     const ZipMesh& mesh_;
     std::vector<Index> vertex_record_;  ///< per vertex, the record of the corner sample
     std::vector<Index> face_block_;     ///< per face, where its records start in block_records_
     std::vector<std::uint32_t> face_segments_;  ///< per face, the n its block was made for
     std::vector<Index> block_records_;
-    std::vector<Index> record_head_;    ///< per record, its first slot
     std::vector<Slot> slots_;
 };
 

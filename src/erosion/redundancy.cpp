@@ -70,66 +70,81 @@ ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
     : mesh_(mesh), vertex_record_(mesh.vertex_count(), kInvalidIndex), face_block_(mesh.face_count(), kInvalidIndex),
       face_segments_(mesh.face_count(), 0) {}
 
+// A record is the number of its first slot, so that the slot of the first scan asked costs one look.
 Index ClosestFaceMemo::new_record() {
-    record_head_.push_back(kInvalidIndex);
-    return static_cast<Index>(record_head_.size() - 1);
+    slots_.emplace_back();  // unclaimed: scan is kInvalidIndex
+    return static_cast<Index>(slots_.size() - 1);
 }
 
-// The record another face g of edge (u, v) (alive or not: its records stay valid) made for the point
-// `steps_from_u` of n pieces from u, if g cut the edge in n pieces too.
-Index ClosestFaceMemo::shared_edge_record(Index f, std::size_t n, Index u, Index v, std::size_t steps_from_u) {
+// Another face g of edge (u, v) (alive or not: its records stay valid) that cut the edge in n pieces
+// too, with the number of g's edge that is (u, v) and whether g holds it as u -> v; or kInvalidIndex.
+ClosestFaceMemo::Twin ClosestFaceMemo::twin(Index f, std::size_t n, Index u, Index v) const {
     for (Index g : mesh_.vertex_faces[u]) {
         if (g == f || face_block_[g] == kInvalidIndex || face_segments_[g] != n) continue;
         const Triangle& t = mesh_.triangles[g];
         for (int e = 0; e < 3; ++e) {
             const Index p = t[e], q = t[(e + 1) % 3];
-            if (!((p == u && q == v) || (p == v && q == u))) continue;
-            const std::size_t steps = p == u ? steps_from_u : n - steps_from_u;  // from t[e]
-            // Edge e of (t0, t1, t2) holds the points with weights (n - steps, steps) on (t[e], t[e+1]).
-            std::size_t i = 0, j = 0;
-            if (e == 0) i = n - steps, j = steps;
-            else if (e == 1) i = 0, j = n - steps;
-            else i = steps, j = 0;
-            return block_records_[face_block_[g] + sample_number(n, i, j)];
+            if ((p == u && q == v) || (p == v && q == u)) return {g, e, p == u};
         }
     }
-    return kInvalidIndex;
+    return {};
+}
+
+// The record of twin's face for the point `steps` of n pieces from u along (u, v).
+Index ClosestFaceMemo::twin_record(const Twin& tw, std::size_t n, std::size_t steps_from_u) const {
+    const std::size_t steps = tw.forward ? steps_from_u : n - steps_from_u;  // from the edge's first end in g
+    // Edge e of (t0, t1, t2) holds the points with weights (n - steps, steps) on (t[e], t[e+1]).
+    std::size_t i = 0, j = 0;
+    if (tw.edge == 0) i = n - steps, j = steps;
+    else if (tw.edge == 1) i = 0, j = n - steps;
+    else i = steps, j = 0;
+    return block_records_[face_block_[tw.face] + sample_number(n, i, j)];
 }
 
 const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     if (face_block_[f] != kInvalidIndex && face_segments_[f] == n) return &block_records_[face_block_[f]];
     const Triangle& t = mesh_.triangles[f];
     const std::size_t count = (n + 1) * (n + 2) / 2;
-    std::vector<Index> block(count, kInvalidIndex);
+    const auto start = static_cast<Index>(block_records_.size());
+    block_records_.resize(start + count, kInvalidIndex);
+    Index* block = &block_records_[start];
     for (int c = 0; c < 3; ++c) {
         if (vertex_record_[t[c]] == kInvalidIndex) vertex_record_[t[c]] = new_record();
         block[c] = vertex_record_[t[c]];
     }
+    // The twins of edge 0 (t0 t1), 1 (t1 t2), 2 (t2 t0), looked up before f's block is registered.
+    const Twin twins[3] = {twin(f, n, t[0], t[1]), twin(f, n, t[1], t[2]), twin(f, n, t[2], t[0])};
     for (std::size_t i = 0; i <= n; ++i)
         for (std::size_t j = 0; i + j <= n; ++j) {
             const std::size_t k = n - i - j;
             if (i == n || j == n || k == n) continue;
-            // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0 (t0 t1), i == 0 edge 1, j == 0 edge 2.
+            // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0, i == 0 edge 1, j == 0 edge 2; the
+            // steps count from the edge's first end.
             Index shared = kInvalidIndex;
-            if (k == 0) shared = shared_edge_record(f, n, t[0], t[1], j);
-            else if (i == 0) shared = shared_edge_record(f, n, t[1], t[2], k);
-            else if (j == 0) shared = shared_edge_record(f, n, t[2], t[0], i);
+            if (k == 0 && twins[0].face != kInvalidIndex) shared = twin_record(twins[0], n, j);
+            else if (i == 0 && twins[1].face != kInvalidIndex) shared = twin_record(twins[1], n, k);
+            else if (j == 0 && twins[2].face != kInvalidIndex) shared = twin_record(twins[2], n, i);
             block[sample_number(n, i, j)] = shared != kInvalidIndex ? shared : new_record();
         }
-    face_block_[f] = static_cast<Index>(block_records_.size());
+    face_block_[f] = start;
     face_segments_[f] = static_cast<std::uint32_t>(n);
-    block_records_.insert(block_records_.end(), block.begin(), block.end());
-    return &block_records_[face_block_[f]];
+    return block;
 }
 
 ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
-    Index* link = &record_head_[record];
-    while (*link != kInvalidIndex) {
-        if (slots_[*link].scan == scan) return slots_[*link];
-        link = &slots_[*link].next;
+    Index i = record;
+    for (;;) {
+        Slot& e = slots_[i];
+        if (e.scan == scan) return e;
+        if (e.scan == kInvalidIndex) {  // the record's first slot, not claimed yet
+            e.scan = scan;
+            return e;
+        }
+        if (e.next == kInvalidIndex) break;
+        i = e.next;
     }
-    const auto i = static_cast<Index>(slots_.size());
-    *link = i;  // before the push_back, which may move the slots `link` points into
+    const auto added = static_cast<Index>(slots_.size());
+    slots_[i].next = added;  // before the emplace_back, which may move the slots
     slots_.emplace_back();
     slots_.back().scan = scan;
     return slots_.back();
