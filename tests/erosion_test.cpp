@@ -343,6 +343,23 @@ TEST(Erosion, Deterministic) {
     EXPECT_LE(a.report.faces_tested, a.zm.face_count() + border);
 }
 
+TEST(Erosion, LookAheadChangesNothing) {
+    // The parallel look-ahead only fills the memo of closest faces: the same faces go.
+    for (const QualityCriterion criterion : {QualityCriterion::Default, QualityCriterion::BorderDistance}) {
+        TwoGrids a;
+        erode_two_grids(a, criterion);
+        ZipMesh zm = a.original;
+        const auto indices = build_indices(zm);
+        ErosionParams p;
+        p.criterion = criterion;
+        p.look_ahead = true;
+        const ErosionReport r = zip::erode_borders(zm, indices, all_pairs(2), kEps, p);
+        EXPECT_EQ(zm.face_alive, a.zm.face_alive);
+        EXPECT_EQ(r.faces_tested, a.report.faces_tested);
+        EXPECT_EQ(r.samples_tested, a.report.samples_tested);
+    }
+}
+
 TEST(Erosion, ScanWithoutOverlapIsUntouched) {
     ZipMesh zm = zip::build_zip_mesh({grid(20, 10, 1, 0, 0, 0), grid(20, 10, 1, 10, 0, 0.1)});
     const auto indices = build_indices(zm);
@@ -429,9 +446,19 @@ TEST(ErosionBunny, Bun000Bun045ThinOverlap) {
     const auto start = std::chrono::steady_clock::now();
     const auto indices = build_indices(zm);
     const auto built = std::chrono::steady_clock::now();
+    ZipMesh before = zm;
     const ErosionParams p;
     const ErosionReport r = zip::erode_borders(zm, indices, all_pairs(2), eps, p);
     const auto done = std::chrono::steady_clock::now();
+    {
+        // The parallel look-ahead removes the same faces (its answers only fill the memo).
+        const auto indices2 = build_indices(before);
+        ErosionParams q;
+        q.look_ahead = true;
+        const ErosionReport r2 = zip::erode_borders(before, indices2, all_pairs(2), eps, q);
+        EXPECT_EQ(before.face_alive, zm.face_alive);
+        EXPECT_EQ(r2.samples_tested, r.samples_tested);
+    }
     const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     std::printf("bun000+bun045: preprocess split %zu bowties, dropped %zu non-manifold-edge and %zu small-component "
                 "faces; %zu + %zu faces\n",

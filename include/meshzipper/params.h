@@ -67,6 +67,12 @@ struct ErosionParams {
     double sample_spacing_factor = 0.5;
     /// Border distance (for the criteria that use it) saturates at this many sample spacings.
     double border_distance_saturation = 8.0;
+    /// Run the redundancy tests of the faces waiting in the queue ahead, in parallel (on the threads
+    /// ZipperParams::threads allows), so that the sequential queue mostly finds their answers made.
+    /// The result is the same either way. Off by default: it costs more CPU time in all (answers go
+    /// stale when their face of the other scan is eroded first, and the sequential test still reads
+    /// them), so it only pays with idle cores; on 2 cores shared with other work it did not.
+    bool look_ahead = false;
 };
 
 struct ClipParams {

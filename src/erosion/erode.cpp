@@ -21,6 +21,9 @@
 #include <queue>
 #include <tuple>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace meshzipper::zip {
 
 namespace {
@@ -28,6 +31,9 @@ namespace {
 // Ties in quality go to the lower scan id, then the lower face id, so the result is deterministic.
 using Entry = std::tuple<double, Index, Index>;  // quality, scan, face
 using MinQueue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+
+/// Fewer faces than this waiting are tested in turn: a parallel look-ahead costs more than it saves.
+constexpr std::size_t kMinLookAhead = 64;
 
 
 // The sample gap for the faces of scan s: a fraction of ε and of the finest spacing among the scans
@@ -57,6 +63,42 @@ struct Eroder {
         if (queued[f]) return;
         queued[f] = 1;
         queue.emplace(quality[f], mesh.face_scan[f], f);
+        if (parallel) pending.push_back(f);
+    }
+
+    // --- the look-ahead -----------------------------------------------------------------------
+    // Every queued face is tested (a face only dies by its own test), so the tests of the faces
+    // waiting in the queue can be run ahead, in parallel, on the mesh as it is: they only read.
+    // What their queries find goes into the memo, where the sequential test finds it. An answer
+    // stays true while its face is alive, and the memo checks that, so the look-ahead changes what
+    // the sequential test has to query, never what it decides.
+    bool parallel = false;
+    std::vector<Index> pending;  ///< queued since the last look-ahead
+    std::vector<std::uint8_t> looked;  ///< per face: its test was run ahead in this pass
+
+    void look_ahead() {
+        std::vector<Index> batch;
+        batch.reserve(pending.size());
+        for (Index f : pending)
+            if (mesh.alive(f) && !looked[f]) batch.push_back(f);
+        pending.clear();
+        for (Index f : batch) {
+            looked[f] = 1;
+            prepare_redundancy_test(mesh, f, max_gap[mesh.face_scan[f]], memo);
+        }
+        // Taken after all are made: making records moves the earlier ones.
+        std::vector<const Index*> records(batch.size());
+        for (std::size_t i = 0; i < batch.size(); ++i) records[i] = memo.records_of(batch[i]);
+        std::vector<std::vector<ClosestFaceMemo::Answer>> found(batch.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+            std::vector<Index> hints;
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const Index f = batch[i], s = mesh.face_scan[f];
+                look_ahead_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], records[i], memo, found[i], hints);
+            }
+        });
+        for (const auto& answers : found)  // in batch order: the memo does not depend on the threads
+            for (const ClosestFaceMemo::Answer& a : answers) memo.store(a);
     }
 
     void push_border_faces() {
@@ -71,6 +113,7 @@ struct Eroder {
         for (;;) {  // the confirming passes (see the top of the file)
             const std::size_t removed = report.faces_removed;
             std::fill(queued.begin(), queued.end(), std::uint8_t{0});
+            std::fill(looked.begin(), looked.end(), std::uint8_t{0});
             push_border_faces();
             drain();
             if (report.faces_removed == removed) break;
@@ -80,6 +123,7 @@ struct Eroder {
     void drain() {
         while (!queue.empty()) {
             const Index f = std::get<2>(queue.top());
+            if (parallel && !looked[f] && pending.size() >= kMinLookAhead) look_ahead();
             queue.pop();
             if (!mesh.alive(f)) continue;
             const Index s = mesh.face_scan[f];
@@ -101,11 +145,14 @@ struct Eroder {
 
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params) {
-    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}};
+    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}, false, {}, {}};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
     e.queued.assign(mesh.face_count(), 0);
+    // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).
+    e.parallel = params.look_ahead;
+    e.looked.assign(mesh.face_count(), 0);
     e.run();
     return e.report;
 }

@@ -53,14 +53,26 @@ public:
     explicit ClosestFaceMemo(const ZipMesh& mesh);
     /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.
     const Index* records(Index f, std::size_t n);
+    /// The records of a face whose records were made; valid until records() makes new ones.
+    const Index* records_of(Index f) const { return &block_records_[face_block_[f]]; }
     /// The slot of (record, scan), made if new. The reference is valid until the next call.
     Slot& slot(Index record, Index scan);
     Slot& operator[](Index i) { return slots_[i]; }
 
     /// Per scan, the last closest face seen on it: a hint that bounds the next query's radius.
     std::vector<Index> last;
-    /// Scratch space for is_redundant (the scans a sample still has to query, with their slots).
-    std::vector<std::pair<Index, Index>> open;
+    /// What a look-ahead found for one (record, scan).
+    struct Answer {
+        Index record, scan;
+        Slot slot;
+    };
+    /// The slot of (record, scan) if there is one. Safe on several threads while nobody writes.
+    const Slot* find(Index record, Index scan) const;
+    /// Keeps what a look-ahead found (see look_ahead_redundant).
+    void store(const Answer& answer);
+
+    /// Scratch space for is_redundant (the scans a sample still has to query, with what is known).
+    std::vector<std::pair<Index, Slot>> open;
 
 private:
     struct Twin {
@@ -86,6 +98,20 @@ private:
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                   const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested = nullptr,
                   ClosestFaceMemo* memo = nullptr);
+
+/// Makes the memo's records of face f's samples (before a look-ahead, which may not make them); the
+/// pointer is valid until the next records are made.
+const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_gap, ClosestFaceMemo& memo);
+
+/// The redundancy test of f as the mesh is now, reading the memo without writing it and appending
+/// what its queries find to `found` (for ClosestFaceMemo::store); `hints` is the caller's own
+/// last-face-per-scan. Safe on several threads at once while nobody writes the mesh or the memo,
+/// so that the tests of the faces waiting in the erosion queue can run in parallel ahead of the
+/// sequential queue, which then finds their answers in the memo.
+bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
+                          const std::vector<Index>& others, double eps, double max_gap, const Index* records,
+                          const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
+                          std::vector<Index>& hints);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.

@@ -150,68 +150,49 @@ ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
     return slots_.back();
 }
 
-bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested,
-                  ClosestFaceMemo* memo) {
+namespace {
+
+// The redundancy test of one face with what `memo` knows (a policy: get(record, scan) gives a copy of
+// the slot, put(record, scan, slot) stores what a query found, hint(scan) is the last face seen on
+// the scan). The answer is that of the test without memo (see is_redundant); `tested` counts the
+// samples looked at.
+template <class Memo>
+bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
+               const std::vector<Index>& others, double eps, double max_gap, const Index* records, Memo& memo,
+               std::vector<std::pair<Index, ClosestFaceMemo::Slot>>& open, std::size_t& tested) {
     const Index own = mesh.face_scan[f];
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
-    std::size_t tested = 0;
-    // Nearly every sample of a redundant face lies a fraction of a spacing from the other scan, so
-    // a first query with a small radius settles most of them; the BVH then visits far fewer faces
-    // than a query over the whole ε-ball would. A face found within the small radius is the closest
-    // one within ε too, so a sample projects on s exactly when the closest face of s within ε
-    // exists and its closest point is not on s's border: the order of the queries changes their
-    // cost, never the answer.
     const double small = std::min(eps, max_gap);
-    // Each sample may project on a different scan: a face under two others is redundant when they
-    // cover it together.
-    const auto without_memo = [&](Vec3 p, std::size_t) {
+    const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
-        for (Index s : others)
-            if (s != own && spatial::project(mesh, indices[s], p, small).projects()) return true;
-        for (Index s : others)
-            if (s != own && spatial::project(mesh, indices[s], p, eps).projects()) return true;
-        return false;
-    };
-    const std::size_t n = segments(a, b, c, max_gap);
-    if (!memo) {
-        const bool redundant = visit_samples(a, b, c, n, without_memo);
-        if (samples_tested) *samples_tested += tested;
-        return redundant;
-    }
-    // The same answer, with the queries the memo settles left out (see ClosestFaceMemo).
-    if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
-    const Index* records = memo->records(f, n);
-    const auto with_memo = [&](Vec3 p, std::size_t m) {
-        ++tested;
-        std::vector<std::pair<Index, Index>>& open = memo->open;
         open.clear();
         // First what is known: a remembered closest face that is still alive is the answer for s.
-        for (Index s : others) {
+        for (std::size_t k = 0; k < others.size(); ++k) {
+            const Index s = others[k];
             if (s == own) continue;
-            ClosestFaceMemo::Slot& e = memo->slot(records[m], s);
+            const ClosestFaceMemo::Slot e = memo.get(records[m], s);
             if (e.face != kInvalidIndex && mesh.alive(e.face)) {
-                memo->last[s] = e.face;
+                memo.hint(s) = e.face;
                 if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
                 continue;  // s's closest point is on its border: p does not project on s
             }
             if (e.empty >= 2) continue;  // nothing of s within ε
-            open.emplace_back(s, static_cast<Index>(&e - &(*memo)[0]));
+            open.emplace_back(static_cast<Index>(k), e);
         }
         // Then the queries, the small radius first for every scan, as without the memo.
         for (const std::uint8_t level : {std::uint8_t{1}, std::uint8_t{2}}) {
             const double radius = level == 1 ? small : eps;
-            for (auto& [s, i] : open) {
-                if (s == kInvalidIndex) continue;  // settled by the small query
-                ClosestFaceMemo::Slot& e = (*memo)[i];
+            for (auto& [k, e] : open) {
+                if (k == kInvalidIndex) continue;  // settled by the small query
                 if (e.empty >= level) continue;
+                const Index s = others[k];
                 // Any alive face of s bounds the distance to the closest one. The last face seen on
                 // s, mostly that of a neighbouring sample, is within a hair of the closest: a radius
                 // just above its distance gives the same answer as `radius` (the closest face within
                 // `radius`, or none) and lets the BVH prune more.
                 double r = radius;
-                const Index hint = memo->last[s];
+                const Index hint = memo.hint(s);
                 if (hint != kInvalidIndex && mesh.alive(hint)) {
                     const Triangle& h = mesh.triangles[hint];
                     const double d2 = spatial::closest_point_on_triangle(p, mesh.positions[h[0]], mesh.positions[h[1]],
@@ -224,18 +205,117 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
                 if (!cp.found()) {
                     e.face = kInvalidIndex;
                     e.empty = level;
+                    memo.put(records[m], s, e);
                     continue;
                 }
                 e.face = cp.face;
                 e.feature = cp.where.feature;
-                memo->last[s] = cp.face;
+                memo.put(records[m], s, e);
+                memo.hint(s) = cp.face;
                 if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
-                s = kInvalidIndex;  // the closest face of s is known and p does not project on it
+                k = kInvalidIndex;  // the closest face of s is known and p does not project on it
             }
         }
         return false;
     };
-    const bool redundant = visit_samples(a, b, c, n, with_memo);
+    return visit_samples(a, b, c, segments(a, b, c, max_gap), sample);
+}
+
+// The memo itself: what the queries find is kept at once.
+struct WritingMemo {
+    ClosestFaceMemo& memo;
+    ClosestFaceMemo::Slot get(Index record, Index scan) { return memo.slot(record, scan); }
+    void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) {
+        ClosestFaceMemo::Slot& into = memo.slot(record, scan);
+        into.face = e.face;
+        into.feature = e.feature;
+        into.empty = e.empty;
+    }
+    Index& hint(Index scan) { return memo.last[scan]; }
+};
+
+// For a look-ahead on another thread: reads the memo, which nobody writes meanwhile, and collects
+// what the queries find, for ClosestFaceMemo::store to keep afterwards.
+struct ReadingMemo {
+    const ClosestFaceMemo& memo;
+    std::vector<ClosestFaceMemo::Answer>& found;
+    std::vector<Index>& hints;
+    ClosestFaceMemo::Slot get(Index record, Index scan) const {
+        const ClosestFaceMemo::Slot* e = memo.find(record, scan);
+        return e ? *e : ClosestFaceMemo::Slot{};
+    }
+    void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) { found.push_back({record, scan, e}); }
+    Index& hint(Index scan) { return hints[scan]; }
+};
+
+}  // namespace
+
+const ClosestFaceMemo::Slot* ClosestFaceMemo::find(Index record, Index scan) const {
+    for (Index i = record; i != kInvalidIndex; i = slots_[i].next)
+        if (slots_[i].scan == scan) return &slots_[i];
+    return nullptr;
+}
+
+void ClosestFaceMemo::store(const Answer& answer) {
+    Slot& e = slot(answer.record, answer.scan);
+    // Answers of one look-ahead were all found on the same mesh, and each is true from then on: a
+    // found face is the closest one, an empty radius stays empty. Keep both kinds.
+    if (answer.slot.face != kInvalidIndex) {
+        e.face = answer.slot.face;
+        e.feature = answer.slot.feature;
+    }
+    e.empty = std::max(e.empty, answer.slot.empty);
+}
+
+const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_gap, ClosestFaceMemo& memo) {
+    const Triangle& t = mesh.triangles[f];
+    return memo.records(f, segments(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], max_gap));
+}
+
+bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
+                          const std::vector<Index>& others, double eps, double max_gap, const Index* records,
+                          const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
+                          std::vector<Index>& hints) {
+    ReadingMemo reader{memo, found, hints};
+    std::vector<std::pair<Index, ClosestFaceMemo::Slot>> open;
+    std::size_t tested = 0;
+    if (hints.size() < indices.size()) hints.resize(indices.size(), kInvalidIndex);
+    return test_face(mesh, f, indices, others, eps, max_gap, records, reader, open, tested);
+}
+
+bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
+                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested,
+                  ClosestFaceMemo* memo) {
+    const Index own = mesh.face_scan[f];
+    const Triangle& t = mesh.triangles[f];
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    std::size_t tested = 0;
+    if (memo) {
+        // The same answer, with the queries the memo settles left out (see ClosestFaceMemo).
+        if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
+        const Index* records = prepare_redundancy_test(mesh, f, max_gap, *memo);
+        WritingMemo writer{*memo};
+        const bool redundant = test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->open, tested);
+        if (samples_tested) *samples_tested += tested;
+        return redundant;
+    }
+    // Nearly every sample of a redundant face lies a fraction of a spacing from the other scan, so
+    // a first query with a small radius settles most of them; the BVH then visits far fewer faces
+    // than a query over the whole ε-ball would. A face found within the small radius is the closest
+    // one within ε too, so a sample projects on s exactly when the closest face of s within ε
+    // exists and its closest point is not on s's border: the order of the queries changes their
+    // cost, never the answer (test_face relies on it).
+    const double small = std::min(eps, max_gap);
+    // Each sample may project on a different scan: a face under two others is redundant when they
+    // cover it together.
+    const bool redundant = visit_samples(a, b, c, segments(a, b, c, max_gap), [&](Vec3 p, std::size_t) {
+        ++tested;
+        for (Index s : others)
+            if (s != own && spatial::project(mesh, indices[s], p, small).projects()) return true;
+        for (Index s : others)
+            if (s != own && spatial::project(mesh, indices[s], p, eps).projects()) return true;
+        return false;
+    });
     if (samples_tested) *samples_tested += tested;
     return redundant;
 }
