@@ -55,6 +55,18 @@ double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
     return smallest;
 }
 
+/// min_angle_deg(a, b, c) < threshold, for a positive threshold, with the same atan2 per corner but
+/// stopping at the first corner below it.
+bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold) {
+    const std::array<Vec3, 3> p{a, b, c};
+    for (int j = 0; j < 3; ++j) {
+        const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+        if (squared_norm(u) == 0 || squared_norm(v) == 0) return true;  // min_angle_deg gives 0
+        if (std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / kPi < threshold) return true;
+    }
+    return false;
+}
+
 bool is_degenerate(Vec3 a, Vec3 b, Vec3 c) {
     const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
     return !(norm(cross(b - a, c - a)) > kDegenerateShape * longest);
@@ -242,10 +254,14 @@ private:
         const Triangle t1{a, d, c}, t2{d, b, c};
         // (a, b, c) is a rotation of f and (b, a, d) of g (g traverses b -> a).
         const double old_min = std::min(face_min_angle(f), face_min_angle(g));
+        // The gain test first (a flip needs both it and an Ok geometry): most candidates fail it at
+        // their first small corner.
+        const double needed = old_min + kMinGainDeg;
+        if (min_angle_below(pa, pd, pc, needed) || min_angle_below(pd, pb, pc, needed)) return false;
         const double min1 = min_angle_deg(pa, pd, pc), min2 = min_angle_deg(pd, pb, pc);
         const double new_min = std::min(min1, min2);
+        if (new_min < needed) return false;
         if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) return false;
-        if (new_min < old_min + kMinGainDeg) return false;
         plan = {f, g, t1, t2, new_min - old_min, min1, min2};
         return true;
     }
@@ -324,21 +340,20 @@ private:
     };
 
     /// The neighbours of v (the other vertices of its alive faces), sorted, unique.
-    std::vector<Index> neighbours(Index v) const {
-        std::vector<Index> out;
+    void neighbours(Index v, std::vector<Index>& out) const {
+        out.clear();
         mesh_.for_each_face_of_vertex(v, [&](Index f) {
             for (Index w : mesh_.triangles[f])
                 if (w != v) out.push_back(w);
         });
         std::sort(out.begin(), out.end());
         out.erase(std::unique(out.begin(), out.end()), out.end());
-        return out;
     }
 
-    /// Border edges at v (edges of v's faces that only one face has).
-    std::size_t border_edge_count(Index v) const {
+    /// Border edges at v (edges of v's faces that only one face has), given v's neighbours.
+    std::size_t border_edge_count(Index v, const std::vector<Index>& nv) const {
         std::size_t n = 0;
-        for (Index w : neighbours(v))
+        for (Index w : nv)
             if (mesh_.edge_face_count(v, w) == 1) ++n;
         return n;
     }
@@ -346,7 +361,9 @@ private:
     /// Merging `removed` into `kept` along their edge, if that is allowed.
     bool plan_collapse(Index removed, Index kept, CollapsePlan& plan) const {
         if (mesh_.vertex_original[removed]) return false;  // an input sample is never removed
-        std::vector<Index> old_faces;
+        // Scratch buffers (plans are made by the thousand): the mesh does not change during one.
+        std::vector<Index>& old_faces = scratch_old_;
+        old_faces.clear();
         bool all_seam = true;
         mesh_.for_each_face_of_vertex(removed, [&](Index f) {
             old_faces.push_back(f);
@@ -354,7 +371,11 @@ private:
         });
         // Every face the collapse changes must be in the band.
         if (!all_seam) return false;
-        const std::vector<Index> edge = mesh_.edge_faces(removed, kept);
+        std::vector<Index>& edge = scratch_edge_;  // mesh_.edge_faces(removed, kept)
+        edge.clear();
+        mesh_.for_each_face_of_vertex(removed, [&](Index f) {
+            if (contains(mesh_.triangles[f], kept)) edge.push_back(f);
+        });
         if (edge.empty() || edge.size() > 2) return false;
         if (old_faces.size() <= edge.size()) return false;  // the fan would vanish entirely
 
@@ -362,18 +383,22 @@ private:
         // only when it is a plain border vertex (one fan, two border edges); an interior edge
         // between a border vertex and anything would pinch the boundary.
         const bool border_edge = edge.size() == 1;
-        const std::size_t removed_border_edges = border_edge_count(removed);
+        std::vector<Index>& nr = scratch_nr_;
+        neighbours(removed, nr);
+        const std::size_t removed_border_edges = border_edge_count(removed, nr);
         if (border_edge ? removed_border_edges != 2 : removed_border_edges != 0) return false;
 
         // Link condition: the two ends share exactly the vertices opposite the edge, else the
         // collapse would make an edge with three faces or a duplicate face.
-        std::vector<Index> opposite;
-        for (Index f : edge) opposite.push_back(third_vertex(mesh_.triangles[f], removed, kept));
-        std::sort(opposite.begin(), opposite.end());
-        const std::vector<Index> nr = neighbours(removed), nk = neighbours(kept);
-        std::vector<Index> common;
+        Index opposite[2];
+        for (std::size_t k = 0; k < edge.size(); ++k) opposite[k] = third_vertex(mesh_.triangles[edge[k]], removed, kept);
+        if (edge.size() == 2 && opposite[1] < opposite[0]) std::swap(opposite[0], opposite[1]);
+        std::vector<Index>& nk = scratch_nk_;
+        neighbours(kept, nk);
+        std::vector<Index>& common = scratch_common_;
+        common.clear();
         std::set_intersection(nr.begin(), nr.end(), nk.begin(), nk.end(), std::back_inserter(common));
-        if (common != opposite) return false;
+        if (!std::equal(common.begin(), common.end(), opposite, opposite + edge.size())) return false;
 
         plan.removed = removed;
         plan.kept = kept;
@@ -405,7 +430,7 @@ private:
             plan.new_min = std::min(plan.new_min, min_angle_deg(p0, p1, p2));
             plan.new_faces.emplace_back(nt, mesh_.face_scan[f]);
         }
-        plan.old_faces = std::move(old_faces);
+        plan.old_faces = old_faces;
         return true;
     }
 
@@ -497,6 +522,7 @@ private:
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
     static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
     mutable std::vector<double> min_angle_;  ///< per face, its minimum angle (NaN: not computed yet)
+    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_;
     std::uint64_t clock_ = 0;                ///< counts the faces that came or went
     std::vector<std::uint64_t> changed_;     ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint64_t>, kKinds> nothing_at_;  ///< per kind and face: clock of "found nothing"
