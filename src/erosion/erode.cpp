@@ -101,10 +101,31 @@ struct Eroder {
             for (const ClosestFaceMemo::Answer& a : answers) memo.store(a);
     }
 
+    // The faces of mesh.border_faces(s) for every erodible scan s, in one pass: the alive faces with
+    // a border vertex. When every face's corners are of its own scan (as build_zip_mesh makes them),
+    // a vertex's fan is of one scan and is_border_vertex is border_faces' own test; the queue's
+    // order does not depend on the order of the pushes. One look per vertex instead of three fan
+    // walks per face and scan.
+    bool own_vertices = true;  ///< every face's corners belong to the face's scan
+
     void push_border_faces() {
-        for (Index s = 0; s < mesh.scans.size(); ++s)
-            if (erodible(s))
-                for (Index f : mesh.border_faces(s)) push(f);
+        if (!own_vertices) {
+            for (Index s = 0; s < mesh.scans.size(); ++s)
+                if (erodible(s))
+                    for (Index f : mesh.border_faces(s)) push(f);
+            return;
+        }
+        std::vector<std::int8_t> border(mesh.vertex_count(), -1);  // -1: not looked at yet
+        for (Index f = 0; f < mesh.face_count(); ++f) {
+            if (!mesh.alive(f) || !erodible(mesh.face_scan[f])) continue;
+            for (Index v : mesh.triangles[f]) {
+                if (border[v] < 0) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
+                if (border[v]) {
+                    push(f);
+                    break;
+                }
+            }
+        }
     }
 
     void run() {
@@ -145,7 +166,7 @@ struct Eroder {
 
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params) {
-    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}, false, {}, {}};
+    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}, false, {}, {}, true};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
@@ -153,6 +174,8 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).
     e.parallel = params.look_ahead;
     e.looked.assign(mesh.face_count(), 0);
+    for (Index f = 0; f < mesh.face_count() && e.own_vertices; ++f)
+        for (Index v : mesh.triangles[f]) e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
     e.run();
     return e.report;
 }
