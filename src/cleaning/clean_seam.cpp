@@ -132,9 +132,12 @@ public:
         ring_.assign(mesh_.face_count(), 0);
         for (Index f : band_) {
             const Triangle& t = mesh_.triangles[f];
-            for (int j = 0; j < 3; ++j)
-                for (Index g : mesh_.edge_faces(t[j], t[(j + 1) % 3]))
-                    if (!mesh_.face_seam[g]) ring_[g] = 1;
+            for (int j = 0; j < 3; ++j) {
+                const Index b = t[(j + 1) % 3];
+                mesh_.for_each_face_of_vertex(t[j], [&](Index g) {  // mesh_.edge_faces(t[j], b)
+                    if (contains(mesh_.triangles[g], b) && !mesh_.face_seam[g]) ring_[g] = 1;
+                });
+            }
         }
     }
 
