@@ -164,9 +164,14 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double small = std::min(eps, max_gap);
+    // The scans a sample still has to query: on the stack for the usual few other scans.
+    constexpr std::size_t kLocal = 16;
+    std::pair<Index, ClosestFaceMemo::Slot> local[kLocal];
+    if (others.size() > kLocal) open.resize(others.size());
+    std::pair<Index, ClosestFaceMemo::Slot>* const open_begin = others.size() > kLocal ? open.data() : local;
     const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
-        open.clear();
+        std::size_t open_count = 0;
         // First what is known: a remembered closest face that is still alive is the answer for s.
         for (std::size_t k = 0; k < others.size(); ++k) {
             const Index s = others[k];
@@ -178,12 +183,13 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                 continue;  // s's closest point is on its border: p does not project on s
             }
             if (e.empty >= 2) continue;  // nothing of s within ε
-            open.emplace_back(static_cast<Index>(k), e);
+            open_begin[open_count++] = {static_cast<Index>(k), e};
         }
         // Then the queries, the small radius first for every scan, as without the memo.
         for (const std::uint8_t level : {std::uint8_t{1}, std::uint8_t{2}}) {
             const double radius = level == 1 ? small : eps;
-            for (auto& [k, e] : open) {
+            for (std::size_t o = 0; o < open_count; ++o) {
+                auto& [k, e] = open_begin[o];
                 if (k == kInvalidIndex) continue;  // settled by the small query
                 if (e.empty >= level) continue;
                 const Index s = others[k];
@@ -224,7 +230,12 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
 // The memo itself: what the queries find is kept at once.
 struct WritingMemo {
     ClosestFaceMemo& memo;
-    ClosestFaceMemo::Slot get(Index record, Index scan) { return memo.slot(record, scan); }
+    // No slot is made for a mere look: a sample is mostly settled by its first scan, and a slot per
+    // other scan and sample would be most of the memo with ten scans.
+    ClosestFaceMemo::Slot get(Index record, Index scan) const {
+        const ClosestFaceMemo::Slot* e = memo.find(record, scan);
+        return e ? *e : ClosestFaceMemo::Slot{};
+    }
     void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) {
         ClosestFaceMemo::Slot& into = memo.slot(record, scan);
         into.face = e.face;
