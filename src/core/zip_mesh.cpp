@@ -81,30 +81,32 @@ Index ZipMesh::opposite_face(Index f, Index u, Index v) const {
 
 bool ZipMesh::is_border_vertex(Index v) const {
     // The answer of the loop below with the fan read once instead of once per edge: edge (v, w) is a
-    // border edge when exactly one alive face of v's fan contains w. Erosion asks this for nearly
-    // every sample whose closest point is a vertex of the other scan.
-    constexpr std::size_t kLocal = 32;
-    Triangle local[kLocal];
+    // border edge when exactly one alive face of v's fan contains w, i.e. when w is, once only, one
+    // of the two other corners of the fan's faces. Erosion asks this for nearly every sample whose
+    // closest point is a vertex of the other scan. (Only when every face of the fan contains v, as
+    // add_face makes it; else the loop below.)
+    constexpr std::size_t kLocal = 64;  // other corners: two per face
+    Index corners[kLocal];
     std::size_t n = 0;
     bool fits = true;
     for (Index f : vertex_faces[v]) {
         if (!face_alive[f]) continue;
-        if (n == kLocal) {
+        const Triangle& t = triangles[f];
+        const int j = t[0] == v ? 0 : (t[1] == v ? 1 : (t[2] == v ? 2 : -1));
+        if (j < 0 || n + 2 > kLocal) {
             fits = false;
             break;
         }
-        local[n++] = triangles[f];
+        corners[n++] = t[(j + 1) % 3];
+        corners[n++] = t[(j + 2) % 3];
     }
     if (fits) {
-        const auto faces_with = [&](Index w) {
-            std::size_t c = 0;
-            for (std::size_t k = 0; k < n; ++k) c += local[k][0] == w || local[k][1] == w || local[k][2] == w;
-            return c;
-        };
-        for (std::size_t i = 0; i < n; ++i) {
-            const Triangle& t = local[i];
-            for (int j = 0; j < 3; ++j)
-                if (t[j] == v && (faces_with(t[(j + 1) % 3]) == 1 || faces_with(t[(j + 2) % 3]) == 1)) return true;
+        std::sort(corners, corners + n);
+        for (std::size_t i = 0; i < n;) {
+            std::size_t k = i + 1;
+            while (k < n && corners[k] == corners[i]) ++k;
+            if (k - i == 1) return true;
+            i = k;
         }
         return false;
     }
