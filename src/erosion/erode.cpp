@@ -107,6 +107,7 @@ struct Eroder {
     // order does not depend on the order of the pushes. One look per vertex instead of three fan
     // walks per face and scan.
     bool own_vertices = true;  ///< every face's corners belong to the face's scan
+    bool use_memo = true;      ///< false with more scans than ClosestFaceMemo can name
 
     void push_border_faces() {
         if (!own_vertices) {
@@ -149,7 +150,9 @@ struct Eroder {
             if (!mesh.alive(f)) continue;
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
-            if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested, &memo)) continue;
+            if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested,
+                              use_memo ? &memo : nullptr))
+                continue;
             mesh.remove_face(f);
             ++report.faces_removed;
             // Removing f puts every face that shares a vertex with it on the border: each corner of f
@@ -166,13 +169,14 @@ struct Eroder {
 
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params) {
-    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}, false, {}, {}, true};
+    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}, false, {}, {}, true, true};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
     e.queued.assign(mesh.face_count(), 0);
+    e.use_memo = mesh.scans.size() < ClosestFaceMemo::kMaxScans;
     // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).
-    e.parallel = params.look_ahead;
+    e.parallel = params.look_ahead && e.use_memo;
     e.looked.assign(mesh.face_count(), 0);
     for (Index f = 0; f < mesh.face_count() && e.own_vertices; ++f)
         for (Index v : mesh.triangles[f]) e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];

@@ -43,12 +43,16 @@ class ClosestFaceMemo {
 public:
     /// What is known of one (sample, other scan).
     struct Slot {
-        Index scan = kInvalidIndex;  ///< kInvalidIndex: a record's first slot, not used yet
         Index face = kInvalidIndex;  ///< the closest face when last queried; may have died since
         Index next = kInvalidIndex;  ///< the slot of the same sample for another scan
+        std::uint16_t scan = kNoScan;  ///< kNoScan: a record's first slot, not used yet
         spatial::Feature feature = spatial::Feature::Interior;  ///< where on `face` the closest point is
         std::uint8_t empty = 0;  ///< 1: no face of the scan within the small radius; 2: none within ε
     };
+    /// Scan ids are kept in 16 bits (12-byte slots: with ten scans the memo holds millions); a mesh
+    /// with more scans than this is eroded without a memo.
+    static constexpr std::uint16_t kNoScan = 0xffff;
+    static constexpr std::size_t kMaxScans = kNoScan;
 
     explicit ClosestFaceMemo(const ZipMesh& mesh);
     /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.

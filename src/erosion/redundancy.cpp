@@ -66,6 +66,8 @@ std::vector<Vec3> face_samples(const ZipMesh& mesh, Index f, double max_gap) {
     return out;
 }
 
+static_assert(sizeof(ClosestFaceMemo::Slot) == 12, "a slot per sample and scan: keep it small");
+
 ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
     : mesh_(mesh), vertex_record_(mesh.vertex_count(), kInvalidIndex), face_block_(mesh.face_count(), kInvalidIndex),
       face_segments_(mesh.face_count(), 0) {}
@@ -136,8 +138,8 @@ ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
     for (;;) {
         Slot& e = slots_[i];
         if (e.scan == scan) return e;
-        if (e.scan == kInvalidIndex) {  // the record's first slot, not claimed yet
-            e.scan = scan;
+        if (e.scan == kNoScan) {  // the record's first slot, not claimed yet
+            e.scan = static_cast<std::uint16_t>(scan);
             return e;
         }
         if (e.next == kInvalidIndex) break;
@@ -146,7 +148,7 @@ ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
     const auto added = static_cast<Index>(slots_.size());
     slots_[i].next = added;  // before the emplace_back, which may move the slots
     slots_.emplace_back();
-    slots_.back().scan = scan;
+    slots_.back().scan = static_cast<std::uint16_t>(scan);
     return slots_.back();
 }
 
