@@ -9,6 +9,8 @@
 #include <meshzipper/params.h>
 #include <meshzipper/zipper.h>
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace meshzipper::zip {
@@ -22,10 +24,98 @@ std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion
 /// n chosen so that neighbouring samples are at most `max_gap` apart.
 std::vector<Vec3> face_samples(const ZipMesh& mesh, Index f, double max_gap);
 
+/// What the redundancy tests of one erosion have learnt about the closest faces of the other scans,
+/// per sample point and other scan. Neighbouring faces share most of their samples (a corner is a
+/// sample of every face around it, an edge point of both faces of the edge when they cut the edge
+/// in as many pieces) and a face is tested again in each confirming pass, so most closest-point
+/// queries would repeat one already made. The faces of the other scans are only removed while a
+/// memo lives and no position moves, so the closest face of a point, while it is alive, stays the
+/// closest one (the minimum over a subset that contains it), and a radius within which nothing was
+/// found stays empty. Only when the remembered face died is a new query needed. Whether the closest
+/// point is on the border is not remembered: it is read from the mesh at every use.
+///
+/// Samples are named by the mesh (vertex; edge and position along it; face and grid position), not
+/// by coordinates, so that the records of neighbouring samples sit next to each other in memory. An
+/// edge point is shared only when both faces cut the edge in the same number of pieces: then both
+/// compute it from the same two products, bit for bit (see visit_samples).
+/// Valid for one mesh while its faces are only removed; not thread-safe.
+class ClosestFaceMemo {
+public:
+    /// What is known of one (sample, other scan).
+    struct Slot {
+        Index face = kInvalidIndex;  ///< the closest face when last queried; may have died since
+        Index next = kInvalidIndex;  ///< the slot of the same sample for another scan
+        std::uint16_t scan = kNoScan;  ///< kNoScan: a record's first slot, not used yet
+        spatial::Feature feature = spatial::Feature::Interior;  ///< where on `face` the closest point is
+        std::uint8_t empty = 0;  ///< 1: no face of the scan within the small radius; 2: none within ε
+    };
+    /// Scan ids are kept in 16 bits (12-byte slots: with ten scans the memo holds millions); a mesh
+    /// with more scans than this is eroded without a memo.
+    static constexpr std::uint16_t kNoScan = 0xffff;
+    static constexpr std::size_t kMaxScans = kNoScan;
+
+    explicit ClosestFaceMemo(const ZipMesh& mesh);
+    /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.
+    const Index* records(Index f, std::size_t n);
+    /// The records of a face whose records were made; valid until records() makes new ones.
+    const Index* records_of(Index f) const { return &block_records_[face_block_[f]]; }
+    /// The slot of (record, scan), made if new. The reference is valid until the next call.
+    Slot& slot(Index record, Index scan);
+    Slot& operator[](Index i) { return slots_[i]; }
+
+    /// Per scan, the last closest face seen on it: a hint that bounds the next query's radius.
+    std::vector<Index> last;
+    /// What a look-ahead found for one (record, scan).
+    struct Answer {
+        Index record, scan;
+        Slot slot;
+    };
+    /// The slot of (record, scan) if there is one. Safe on several threads while nobody writes.
+    const Slot* find(Index record, Index scan) const;
+    /// Keeps what a look-ahead found (see look_ahead_redundant).
+    void store(const Answer& answer);
+
+    /// Scratch space for is_redundant (the scans a sample still has to query, with what is known).
+    std::vector<std::pair<Index, Slot>> open;
+
+private:
+    struct Twin {
+        Index face = kInvalidIndex;
+        int edge = 0;
+        bool forward = true;
+    };
+    Index new_record();
+    Twin twin(Index f, std::size_t n, Index u, Index v) const;
+    Index twin_record(const Twin& twin, std::size_t n, std::size_t steps_from_u) const;
+
+    const ZipMesh& mesh_;
+    std::vector<Index> vertex_record_;  ///< per vertex, the record of the corner sample
+    std::vector<Index> face_block_;     ///< per face, where its records start in block_records_
+    std::vector<std::uint32_t> face_segments_;  ///< per face, the n its block was made for
+    std::vector<Index> block_records_;
+    std::vector<Slot> slots_;
+};
+
 /// True when every sample of face f projects on one of the scans in `others` (each sample may use a
-/// different scan). `indices[s]` indexes scan s.
+/// different scan). `indices[s]` indexes scan s. With a memo, the answer is the same and most
+/// queries are answered from it (see ClosestFaceMemo).
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested = nullptr);
+                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested = nullptr,
+                  ClosestFaceMemo* memo = nullptr);
+
+/// Makes the memo's records of face f's samples (before a look-ahead, which may not make them); the
+/// pointer is valid until the next records are made.
+const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_gap, ClosestFaceMemo& memo);
+
+/// The redundancy test of f as the mesh is now, reading the memo without writing it and appending
+/// what its queries find to `found` (for ClosestFaceMemo::store); `hints` is the caller's own
+/// last-face-per-scan. Safe on several threads at once while nobody writes the mesh or the memo,
+/// so that the tests of the faces waiting in the erosion queue can run in parallel ahead of the
+/// sequential queue, which then finds their answers in the memo.
+bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
+                          const std::vector<Index>& others, double eps, double max_gap, const Index* records,
+                          const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
+                          std::vector<Index>& hints);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.
