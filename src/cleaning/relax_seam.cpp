@@ -52,14 +52,6 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
         mesh.for_each_face_of_vertex(v, [&](Index f) { seam |= mesh.face_seam[f] != 0; });
         if (seam) candidates.push_back(v);
     }
-    // The faces that can move, and the crossings they are in before any move: a move that makes a new
-    // crossing is undone below (at a seam the two sheets are a noise apart, and a slide can push a
-    // face through the other sheet).
-    std::vector<Index> movable;
-    for (Index v : candidates) mesh.for_each_face_of_vertex(v, [&](Index f) { movable.push_back(f); });
-    std::sort(movable.begin(), movable.end());
-    movable.erase(std::unique(movable.begin(), movable.end()), movable.end());
-    std::vector<std::pair<Index, Index>> crossing_before = crossings_of(mesh, movable);
     std::vector<Vec3> start;
     for (Index v : candidates) start.push_back(mesh.positions[v]);
 
@@ -97,23 +89,29 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
         moves += moved;
         if (moved == 0) break;
     }
-    // Undo the moves of every vertex of a face in a crossing that was not there before, until none
-    // is left (undoing can only return faces to where they crossed nothing new).
+    // At a seam the two sheets are a noise apart, and a slide can push a face through the other
+    // sheet: every moved vertex of a face that crosses another is put back, until no moved vertex is
+    // in a crossing (a crossing that was there before the moves only costs the moves near it).
     for (int pass = 0; pass < 4; ++pass) {
-        const std::vector<std::pair<Index, Index>> after = crossings_of(mesh, movable);
-        std::vector<std::pair<Index, Index>> fresh;
-        std::set_difference(after.begin(), after.end(), crossing_before.begin(), crossing_before.end(),
-                            std::back_inserter(fresh));
-        if (fresh.empty()) break;
+        std::vector<Index> moved_faces;
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (!(mesh.positions[candidates[i]] == start[i]))
+                mesh.for_each_face_of_vertex(candidates[i], [&](Index f) { moved_faces.push_back(f); });
+        std::sort(moved_faces.begin(), moved_faces.end());
+        moved_faces.erase(std::unique(moved_faces.begin(), moved_faces.end()), moved_faces.end());
+        if (moved_faces.empty()) break;
         std::unordered_set<Index> undo;
-        for (const auto& [f, g] : fresh)
+        for (const auto& [f, g] : crossings_of(mesh, moved_faces))
             for (Index x : {f, g})
                 for (Index v : mesh.triangles[x]) undo.insert(v);
+        bool undone = false;
         for (std::size_t i = 0; i < candidates.size(); ++i)
             if (undo.count(candidates[i]) && !(mesh.positions[candidates[i]] == start[i])) {
                 mesh.positions[candidates[i]] = start[i];
                 --moves;
+                undone = true;
             }
+        if (!undone) break;
     }
     return moves;
 }

@@ -200,9 +200,15 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
                 break;
             }
     const auto P = [&](Index v) { return point_of(mesh, v); };
-    const Kernel::Triangle_3 tf(P(f[0]), P(f[1]), P(f[2])), tg(P(g[0]), P(g[1]), P(g[2]));
-    if (tf.is_degenerate() || tg.is_degenerate()) return false;
+    // A zero-area face crosses nothing (and CGAL's triangle tests need a plane); the exact degeneracy
+    // test is only needed when the rounded cross product says zero.
+    const auto flat = [&](const Triangle& t) {
+        const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        return !(squared_norm(cross(b - a, c - a)) > 0) && CGAL::collinear(P(t[0]), P(t[1]), P(t[2]));
+    };
+    if (flat(f) || flat(g)) return false;
     if (n == 3) return true;
+    const Kernel::Triangle_3 tf(P(f[0]), P(f[1]), P(f[2])), tg(P(g[0]), P(g[1]), P(g[2]));
     // The corners of each triangle that the other does not have.
     std::array<Index, 3> of{}, og{};
     std::size_t nf = 0, ng = 0;
