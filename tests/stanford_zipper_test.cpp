@@ -212,8 +212,13 @@ TEST_F(StanfordZipper, PairBun000Bun045ReportsDistanceToTurkLevoyZipper) {
 TEST_F(StanfordZipper, PairBun000Bun045RecordsStageTimes) {
     record("pair_zip_seconds", pair().zip_seconds);
     for (const StageTime& t : pair().report().times) record("pair_stage_seconds_" + t.stage, t.seconds);
-    EXPECT_EQ(pair().report().times.size(), 9u);
-    for (const StageTime& t : pair().report().times) EXPECT_GE(t.seconds, 0.0) << t.stage;
+    std::vector<std::string> stages;
+    for (const StageTime& t : pair().report().times) {
+        stages.push_back(t.stage);
+        EXPECT_GE(t.seconds, 0.0) << t.stage;
+    }
+    EXPECT_EQ(stages, (std::vector<std::string>{"preprocess", "index", "erosion", "clipping", "repair", "cleaning",
+                                                "untangle", "output"}));
 }
 
 // ---- all ten scans through bun.conf ----------------------------------------------------------------
