@@ -43,7 +43,9 @@ add_library(meshzipper_zipper STATIC
   clipping/clip.cpp
   cleaning/clean_seam.cpp
   cleaning/relax_seam.cpp
+  cleaning/patches.cpp
   cleaning/repair.cpp
+  cleaning/untangle.cpp
   pipeline/report.cpp
   pipeline/zipper.cpp
 )

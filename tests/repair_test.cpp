@@ -5,6 +5,7 @@
 // (manifold, samples where they were).
 #include "cleaning/relax_seam.h"
 #include "cleaning/repair.h"
+#include "cleaning/untangle.h"
 
 #include <meshzipper/validation.h>
 

@@ -1,6 +1,6 @@
 #include "cleaning/relax_seam.h"
 
-#include "cleaning/repair.h"
+#include "cleaning/patches.h"
 
 #include <algorithm>
 #include <array>

@@ -8,6 +8,7 @@
 #include "cleaning/clean_seam.h"
 #include "cleaning/relax_seam.h"
 #include "cleaning/repair.h"
+#include "cleaning/untangle.h"
 #include "clipping/clipping.h"
 #include "core/zip_mesh.h"
 #include "erosion/erosion.h"

@@ -1,0 +1,334 @@
+// Patches for holes in the working mesh, and the exact crossing tests they are checked with: shared
+// by seam repair (cracks clipping left) and untangling (regions remade around a crossing).
+#include "cleaning/patches.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <unordered_set>
+
+namespace meshzipper::zip {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+Kernel::Point_3 point_of(const ZipMesh& mesh, Index v) {
+    const Vec3 p = mesh.positions[v];
+    return {p.x, p.y, p.z};
+}
+
+}  // namespace
+
+/// The border vertex after v along the border, coming from `prev` (the face on the left traverses
+/// v -> next), or kInvalidIndex when v has no outgoing border edge. Where v is a pinch (two or more
+/// fans, so several outgoing border edges), the hole that arrives along prev -> v leaves by the
+/// first outgoing edge met turning counter-clockwise from v -> prev (about the vertex normal): the
+/// faces of the arriving fan lie clockwise of it.
+Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
+    std::vector<Index> out;
+    Vec3 normal{};
+    mesh.for_each_face_of_vertex(v, [&](Index f) {
+        const Triangle& t = mesh.triangles[f];
+        normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+        for (int j = 0; j < 3; ++j)
+            if (t[j] == v && mesh.edge_face_count(v, t[(j + 1) % 3]) == 1) out.push_back(t[(j + 1) % 3]);
+    });
+    if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
+    const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
+    Index best = kInvalidIndex;
+    double best_angle = 10;
+    for (Index w : out) {
+        const Vec3 d = mesh.positions[w] - mesh.positions[v];
+        double a = std::atan2(dot(n, cross(back, d)), dot(back, d));
+        if (a <= 0) a += 2 * 3.14159265358979323846;
+        if (a < best_angle) {
+            best_angle = a;
+            best = w;
+        }
+    }
+    return best;
+}
+
+/// True when an alive face has the vertices of t (in any order).
+static bool face_exists(const ZipMesh& mesh, const Triangle& t) {
+    bool found = false;
+    mesh.for_each_face_of_vertex(t[0], [&](Index f) {
+        const Triangle& u = mesh.triangles[f];
+        const auto has = [&](Index x) { return u[0] == x || u[1] == x || u[2] == x; };
+        found |= has(t[1]) && has(t[2]);
+    });
+    return found;
+}
+
+/// A triangle whose area is zero up to rounding (against its longest edge squared, as check_mesh
+/// judges it, with a margin): repair must not make one.
+bool is_sliver(const ZipMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+    return !(norm(cross(b - a, c - a)) > 1e-9 * longest);
+}
+
+
+/// Whether two triangles of the mesh cross, judged with exact predicates. Triangles that share an edge
+/// cross only when they fold onto each other (coplanar, on the same side of the edge); triangles that
+/// share a corner cross when an edge of one opposite that corner passes through the other.
+bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    // Corners are compared by position: repair gives the fans of a non-manifold vertex copies of it,
+    // and faces meeting at such copies touch there without crossing.
+    const auto same = [&](Index a, Index b) { return a == b || mesh.positions[a] == mesh.positions[b]; };
+    std::array<bool, 3> f_shared{}, g_shared{};
+    std::size_t n = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k)
+            if (!g_shared[k] && same(f[i], g[k])) {
+                f_shared[i] = g_shared[k] = true;
+                ++n;
+                break;
+            }
+    const auto P = [&](Index v) { return point_of(mesh, v); };
+    // A zero-area face crosses nothing (and CGAL's triangle tests need a plane); the exact degeneracy
+    // test is only needed when the rounded cross product says zero.
+    const auto flat = [&](const Triangle& t) {
+        const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        return !(squared_norm(cross(b - a, c - a)) > 0) && CGAL::collinear(P(t[0]), P(t[1]), P(t[2]));
+    };
+    if (flat(f) || flat(g)) return false;
+    if (n == 3) return true;
+    const Kernel::Triangle_3 tf(P(f[0]), P(f[1]), P(f[2])), tg(P(g[0]), P(g[1]), P(g[2]));
+    // The corners of each triangle that the other does not have.
+    std::array<Index, 3> of{}, og{};
+    std::size_t nf = 0, ng = 0;
+    for (int i = 0; i < 3; ++i) {
+        if (!f_shared[i]) of[nf++] = f[i];
+        if (!g_shared[i]) og[ng++] = g[i];
+    }
+    if (n == 2) {
+        Index a = kInvalidIndex, b = kInvalidIndex;
+        for (int i = 0; i < 3; ++i)
+            if (f_shared[i]) (a == kInvalidIndex ? a : b) = f[i];
+        return CGAL::coplanar(P(a), P(b), P(of[0]), P(og[0])) &&
+               CGAL::coplanar_orientation(P(a), P(b), P(of[0]), P(og[0])) == CGAL::POSITIVE;
+    }
+    if (n == 1)
+        return CGAL::do_intersect(tf, Kernel::Segment_3(P(og[0]), P(og[1]))) ||
+               CGAL::do_intersect(tg, Kernel::Segment_3(P(of[0]), P(of[1])));
+    return CGAL::do_intersect(tf, tg);
+}
+
+/// The alive faces within `rings` vertex rings of the loop: where the two sheets of a seam that a
+/// patch could run into are (they are joined to the loop within a few faces).
+std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& loop, int rings) {
+    std::unordered_set<Index> vertices(loop.begin(), loop.end()), faces;
+    std::vector<Index> frontier = loop;
+    for (int r = 0; r < rings; ++r) {
+        std::vector<Index> next;
+        for (Index v : frontier)
+            mesh.for_each_face_of_vertex(v, [&](Index f) {
+                faces.insert(f);
+                for (Index x : mesh.triangles[f])
+                    if (vertices.insert(x).second) next.push_back(x);
+            });
+        frontier = std::move(next);
+    }
+    std::vector<Index> out(faces.begin(), faces.end());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+/// A patch must not pass through the surface around the hole: where the two sheets of the seam cross,
+/// a triangulation of the crack can cut through one of them, which trades a hole for a
+/// self-intersection.
+static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris) {
+    const std::vector<Index> around = faces_around(mesh, loop, 3);
+    for (const Triangle& t : tris)
+        for (Index f : around)
+            if (triangles_cross(mesh, t, mesh.triangles[f])) return true;
+    return false;
+}
+
+/// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
+/// and no edge between two loop vertices that the mesh already has elsewhere (it would get a third face).
+static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris, bool allow_flat) {
+    const auto n = loop.size();
+    const auto on_loop = [&](Index a, Index b) {
+        for (std::size_t i = 0; i < n; ++i)
+            if ((loop[i] == a && loop[(i + 1) % n] == b) || (loop[i] == b && loop[(i + 1) % n] == a)) return true;
+        return false;
+    };
+    for (const Triangle& t : tris) {
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+        // A zero-area triangle closes a crack whose sides are collinear (planar inputs give those):
+        // better than the crack, and check_mesh counts it.
+        const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        if (!(squared_norm(cross(b - a, c - a)) > 0) || (!allow_flat && is_sliver(mesh, t))) return false;
+        for (int j = 0; j < 3; ++j)
+            if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0) return false;
+        if (face_exists(mesh, t)) return false;
+    }
+    return !patch_crosses_mesh(mesh, loop, tris);
+}
+
+static void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
+               SeamRepairReport& report) {
+    const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
+    const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
+    for (const Triangle& t : tris) mesh.add_face(t, scan, true);
+    ++report.holes_filled;
+    report.hole_triangles += tris.size();
+}
+
+/// Fills one hole with CGAL's minimum-weight triangulation of the polyline; false when that would
+/// make an edge that already exists or a degenerate triangle.
+bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat) {
+    std::vector<Kernel::Point_3> points;
+    for (Index v : loop) points.emplace_back(mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z);
+    std::vector<CGAL::Triple<int, int, int>> patch;
+    CGAL::Polygon_mesh_processing::triangulate_hole_polyline(points, std::back_inserter(patch));
+    if (patch.size() != loop.size() - 2) return false;
+    std::vector<Triangle> tris;
+    for (const auto& t : patch) tris.push_back({loop[t.first], loop[t.second], loop[t.third]});
+    // The faces around traverse loop[i] -> loop[i+1]; the patch must traverse it the other way.
+    for (const Triangle& t : tris)
+        for (int j = 0; j < 3; ++j)
+            if (t[j] == loop[0] && t[(j + 1) % 3] == loop[1])
+                for (Triangle& u : tris) std::swap(u[1], u[2]);
+    if (!patch_fits(mesh, loop, tris, allow_flat)) return false;
+    add_patch(mesh, loop, tris, report);
+    return true;
+}
+
+/// The first fallback: a fan from one of the loop's own vertices. Where the minimum-weight
+/// triangulation picks a diagonal the mesh already has (the crack between the two sheets of a seam
+/// is often spanned by an edge outside it), a fan from another corner uses other diagonals. The apex
+/// whose fan has the largest smallest angle wins.
+bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat) {
+    const std::size_t n = loop.size();
+    std::vector<Triangle> best;
+    double best_angle = -1;
+    for (std::size_t apex = 0; apex < n; ++apex) {
+        std::vector<Triangle> tris;
+        // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
+        for (std::size_t k = 1; k + 1 < n; ++k)
+            tris.push_back({loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]});
+        if (!patch_fits(mesh, loop, tris, allow_flat)) continue;
+        double smallest = 180;
+        for (const Triangle& t : tris) {
+            const Vec3 p[3] = {mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
+            for (int j = 0; j < 3; ++j) {
+                const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+                smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
+            }
+        }
+        if (smallest > best_angle) {
+            best_angle = smallest;
+            best = std::move(tris);
+        }
+    }
+    if (best.empty()) return false;
+    add_patch(mesh, loop, best, report);
+    return true;
+}
+
+/// The fallback when the minimum-weight triangulation would reuse an edge that already joins two of
+/// the hole's vertices outside it: a fan around a new vertex at the loop's centroid, which makes no
+/// edge between two loop vertices. Its properties are the loop's average.
+bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
+    Vec3 centroid{};
+    std::vector<std::pair<Index, double>> blend;
+    for (Index v : loop) {
+        centroid += mesh.positions[v];
+        blend.emplace_back(v, 1.0 / static_cast<double>(loop.size()));
+    }
+    centroid = centroid / static_cast<double>(loop.size());
+    const std::size_t n = loop.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 a = mesh.positions[loop[(i + 1) % n]], b = mesh.positions[loop[i]];
+        if (!(squared_norm(cross(b - a, centroid - a)) > 0)) return false;
+        // A fan only suits a hole it can cover without folding: every triangle must face like the rim.
+        const Vec3 n_fan = normalized(cross(b - a, centroid - a));
+        const std::vector<Index> rim = mesh.edge_faces(loop[i], loop[(i + 1) % n]);
+        if (!rim.empty() && dot(n_fan, mesh.face_normal(rim.front())) <= 0) return false;
+    }
+    const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
+    const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
+    const Index c = mesh.add_vertex(centroid, scan, blend);
+    // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
+    std::vector<Triangle> tris;
+    for (std::size_t i = 0; i < n; ++i) tris.push_back({loop[(i + 1) % n], loop[i], c});
+    // A refused fan leaves c unused; unused made vertices are not written out.
+    if (patch_crosses_mesh(mesh, loop, tris)) return false;
+    for (const Triangle& t : tris) mesh.add_face(t, scan, true);
+    ++report.holes_filled;
+    report.hole_triangles += n;
+    return true;
+}
+
+std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces) {
+    // The given faces against every face near them: pairs of two input faces are the scans' own
+    // folds, kept as they came, and are not looked for. "Near" is a hash grid of the given faces'
+    // boxes, so that the box intersection sees a band around them, not the whole mesh.
+    using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, Index>;
+    const auto box_of = [&](Index f) {
+        const Triangle& t = mesh.triangles[f];
+        return point_of(mesh, t[0]).bbox() + point_of(mesh, t[1]).bbox() + point_of(mesh, t[2]).bbox();
+    };
+    std::vector<Box> seam;
+    double extent = 0;
+    for (Index f : faces)
+        if (mesh.alive(f)) {
+            seam.emplace_back(box_of(f), f);
+            const CGAL::Bbox_3& b = seam.back().bbox();
+            extent = std::max({extent, b.xmax() - b.xmin(), b.ymax() - b.ymin(), b.zmax() - b.zmin()});
+        }
+    std::vector<std::pair<Index, Index>> out;
+    if (seam.empty()) return out;
+    const double cell = std::max(extent, 1e-12);
+    struct Key {
+        long long x, y, z;
+        bool operator==(const Key&) const = default;
+    };
+    struct KeyHash {
+        std::size_t operator()(const Key& k) const {
+            return static_cast<std::size_t>(k.x * 73856093LL ^ k.y * 19349663LL ^ k.z * 83492791LL);
+        }
+    };
+    const auto key = [&](double x, double y, double z) {
+        return Key{static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)),
+                   static_cast<long long>(std::floor(z / cell))};
+    };
+    std::unordered_set<Key, KeyHash> occupied;
+    for (const Box& b : seam) {
+        const CGAL::Bbox_3& bb = b.bbox();
+        const Key lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
+        for (long long x = lo.x; x <= hi.x; ++x)
+            for (long long y = lo.y; y <= hi.y; ++y)
+                for (long long z = lo.z; z <= hi.z; ++z) occupied.insert({x, y, z});
+    }
+    std::vector<Box> near;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const CGAL::Bbox_3 bb = box_of(f);
+        const Key lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
+        bool hit = false;
+        for (long long x = lo.x; x <= hi.x && !hit; ++x)
+            for (long long y = lo.y; y <= hi.y && !hit; ++y)
+                for (long long z = lo.z; z <= hi.z && !hit; ++z) hit = occupied.count({x, y, z}) != 0;
+        if (hit) near.emplace_back(bb, f);
+    }
+    CGAL::box_intersection_d(seam.begin(), seam.end(), near.begin(), near.end(), [&](const Box& a, const Box& b) {
+        const Index f = a.info(), g = b.info();
+        if (f == g || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
+        if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g])) out.emplace_back(std::min(f, g), std::max(f, g));
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+}  // namespace meshzipper::zip
