@@ -661,9 +661,10 @@ CLI::App* add_merge_command(CLI::App& app, MergeArgs& args) {
                     "Also write the run's report (counts, per-stage seconds, warnings) "
                     "as JSON")
         ->type_name("R.json");
-    cmd->add_option("--threads", args.threads,
-                    "Worker threads for the parallel parts of the zipper (today only the spatial index builds; "
-                    "the stages are sequential; 0 = all cores)")
+    cmd->add_option(
+           "--threads", args.threads,
+           "Worker threads for the parallel parts of the zipper (today only the spatial index builds; "
+           "the stages are sequential; 0 = all cores)")
         ->type_name("N")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();

@@ -1,7 +1,7 @@
 // Border erosion (Marras et al. 2010, §2.1): quality criteria, face sampling, the redundancy test, and
 // the queue on synthetic overlapping grids and on the real bunny pair.
-#include "core/zip_mesh.h"
 #include "erosion/erosion.h"
+#include "core/zip_mesh.h"
 #include "pipeline/preprocess.h"
 #include "spatial/face_index.h"
 #include "support/test_data.h"
@@ -166,7 +166,8 @@ TEST(ErosionQuality, OrderAndReverseOrder) {
 
 TEST(ErosionQuality, AspectRatio) {
     Scan s;
-    s.mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, std::sqrt(3.0) / 2, 0}, {0, 0, 0}, {10, 0, 0}, {5, 0.1, 0}};
+    s.mesh.positions = {{0, 0, 0}, {1, 0, 0},  {0.5, std::sqrt(3.0) / 2, 0},
+                        {0, 0, 0}, {10, 0, 0}, {5, 0.1, 0}};
     s.mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
     const ZipMesh zm = zip::build_zip_mesh({s});
     const auto q = zip::face_quality(zm, QualityCriterion::AspectRatio, {}, 1);
@@ -223,7 +224,8 @@ TEST(ErosionQuality, ConfidenceUsesPropertyElseDefault) {
     const ZipMesh plain = zip::build_zip_mesh({s});
     EXPECT_EQ(zip::face_quality(plain, QualityCriterion::Confidence, {}, 1),
               zip::face_quality(plain, QualityCriterion::Default, {}, 1));
-    PropertyArray& c = add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32, s.mesh.positions.size());
+    PropertyArray& c =
+        add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32, s.mesh.positions.size());
     for (std::size_t v = 0; v < c.values.size(); ++v) c.values[v] = static_cast<double>(v);
     const ZipMesh with = zip::build_zip_mesh({s});
     const auto q = zip::face_quality(with, QualityCriterion::Confidence, {}, 1);
@@ -256,7 +258,8 @@ TEST(ErosionSamples, UniformBarycentricGrid) {
 }
 
 TEST(ErosionRedundancy, FaceOverInteriorVersusOverBorder) {
-    ZipMesh zm = zip::build_zip_mesh({grid(10, 10, 1, 0, 0, 0), grid(1, 1, 1, 4, 4, 0.1), grid(1, 1, 1, 9.5, 4, 0.1)});
+    ZipMesh zm =
+        zip::build_zip_mesh({grid(10, 10, 1, 0, 0, 0), grid(1, 1, 1, 4, 4, 0.1), grid(1, 1, 1, 9.5, 4, 0.1)});
     const auto indices = build_indices(zm);
     std::size_t samples = 0;
     const Index inside = zm.face_count() - 4, across = zm.face_count() - 2;
@@ -431,8 +434,9 @@ TEST(ErosionBunny, Bun000Bun045ThinOverlap) {
     ASSERT_EQ(scans.size(), 2u);
     for (const Scan& s : scans) {
         const MeshCheck c = check_mesh(s.mesh);
-        std::printf("%s raw: %zu faces, %zu bowtie vertices, %zu non-manifold edges, %zu components\n", s.name.c_str(),
-                    c.faces, c.non_manifold_vertices, c.non_manifold_edges, c.connected_components);
+        std::printf("%s raw: %zu faces, %zu bowtie vertices, %zu non-manifold edges, %zu components\n",
+                    s.name.c_str(), c.faces, c.non_manifold_vertices, c.non_manifold_edges,
+                    c.connected_components);
     }
     const PreprocessReport pre = zip::preprocess_scans(scans, {});
     for (const Scan& s : scans) {
@@ -460,21 +464,29 @@ TEST(ErosionBunny, Bun000Bun045ThinOverlap) {
         EXPECT_EQ(r2.samples_tested, r.samples_tested);
     }
     const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-    std::printf("bun000+bun045: preprocess split %zu bowties, dropped %zu non-manifold-edge and %zu small-component "
-                "faces; %zu + %zu faces\n",
-                pre.split_vertices, pre.removed_nonmanifold_edge_faces, pre.removed_small_component_faces, faces0, faces1);
-    std::printf("erosion eps %.3f mm: tested %zu, removed %zu faces, %zu samples; index %.0f ms, erosion %.0f ms\n",
-                eps * 1000, r.faces_tested, r.faces_removed, r.samples_tested, ms(start, built), ms(built, done));
+    std::printf(
+        "bun000+bun045: preprocess split %zu bowties, dropped %zu non-manifold-edge and %zu small-component "
+        "faces; %zu + %zu faces\n",
+        pre.split_vertices, pre.removed_nonmanifold_edge_faces, pre.removed_small_component_faces, faces0,
+        faces1);
+    std::printf(
+        "erosion eps %.3f mm: tested %zu, removed %zu faces, %zu samples; index %.0f ms, erosion %.0f ms\n",
+        eps * 1000, r.faces_tested, r.faces_removed, r.samples_tested, ms(start, built), ms(built, done));
     std::printf("left: bun000 %zu faces, bun045 %zu faces\n", alive_of_scan(zm, 0), alive_of_scan(zm, 1));
     EXPECT_GT(r.faces_removed, 10000u);  // the overlap is ~90 %: one of the layers largely goes
     // The overlap left is thin: no remaining face of either scan is redundant against the other.
     // The sample gap erosion used for scan s: from the other scan's spacing.
-    const auto gap = [&](Index s) { return p.sample_spacing_factor * std::min(eps, zm.scans[1 - s].spacing); };
+    const auto gap = [&](Index s) {
+        return p.sample_spacing_factor * std::min(eps, zm.scans[1 - s].spacing);
+    };
     for (Index s = 0; s < 2; ++s) {
         std::size_t redundant = 0;
         for (Index f = 0; f < zm.face_count(); ++f)
-            if (zm.alive(f) && zm.face_scan[f] == s && zip::is_redundant(zm, f, indices, {1 - s}, eps, gap(s))) ++redundant;
-        std::printf("remaining faces of %s redundant w.r.t. the other: %zu\n", zm.scans[s].name.c_str(), redundant);
+            if (zm.alive(f) && zm.face_scan[f] == s &&
+                zip::is_redundant(zm, f, indices, {1 - s}, eps, gap(s)))
+                ++redundant;
+        std::printf("remaining faces of %s redundant w.r.t. the other: %zu\n", zm.scans[s].name.c_str(),
+                    redundant);
         if (s == 1) {
             EXPECT_EQ(redundant, 0u);
         }

@@ -3,8 +3,8 @@
 // made vertex next to a corner. Each case checks what the stage promises (the crack closed, the
 // crossing gone without a new hole, the pillow gone, the sliver opened) and what it must keep
 // (manifold, samples where they were).
-#include "cleaning/relax_seam.h"
 #include "cleaning/repair.h"
+#include "cleaning/relax_seam.h"
 #include "cleaning/untangle.h"
 
 #include <meshzipper/validation.h>
@@ -178,7 +178,8 @@ TEST(RelaxMadeVertices, VertexNextToACornerSlidesOffItsSliversAndSamplesStay) {
         m.for_each_face_of_vertex(w, [&](Index f) {
             const Triangle& t = m.triangles[f];
             for (int j = 0; j < 3; ++j) {
-                const Vec3 a = m.positions[t[(j + 1) % 3]] - m.positions[t[j]], b = m.positions[t[(j + 2) % 3]] - m.positions[t[j]];
+                const Vec3 a = m.positions[t[(j + 1) % 3]] - m.positions[t[j]],
+                           b = m.positions[t[(j + 2) % 3]] - m.positions[t[j]];
                 smallest = std::min(smallest, std::atan2(norm(cross(a, b)), dot(a, b)) * 57.29577951308232);
             }
         });

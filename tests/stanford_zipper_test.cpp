@@ -34,7 +34,6 @@ void record(const std::string& key, double value) {
     std::cout << "[ figure   ] " << key << " = " << value << '\n';
 }
 
-
 struct Zipped {
     std::vector<Scan> in;
     ZipperResult result;
@@ -50,7 +49,9 @@ struct Zipped {
 std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
     auto z = std::make_unique<Zipped>();
     using Clock = std::chrono::steady_clock;
-    const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    const auto seconds_since = [](Clock::time_point t) {
+        return std::chrono::duration<double>(Clock::now() - t).count();
+    };
     const auto t_load = Clock::now();
     std::vector<Scan> all = load_project(test::bunny_conf());
     const double load_seconds = seconds_since(t_load);
@@ -74,8 +75,8 @@ std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
     const auto t_reference = Clock::now();
     z->to_reference = test::symmetric_distance(z->result.mesh, read_mesh(test::bunny_reference()));
     const double reference_seconds = seconds_since(t_reference);
-    std::cout << "  wall seconds: load_project " << load_seconds << ", zipper " << z->zip_seconds << ", checks "
-              << check_seconds << ", distance to bun_zipper.ply " << reference_seconds << '\n';
+    std::cout << "  wall seconds: load_project " << load_seconds << ", zipper " << z->zip_seconds
+              << ", checks " << check_seconds << ", distance to bun_zipper.ply " << reference_seconds << '\n';
     std::cout << z->checks.to_string() << '\n'
               << "  to bun_zipper.ply: " << z->to_reference.to_string() << '\n'
               << "  zipper(): " << z->zip_seconds << " s; stages:";
@@ -190,7 +191,8 @@ TEST_F(StanfordZipper, PairBun000Bun045KeepsSamplesAttributesAndProvenance) {
     // Both scans contribute most of their samples (they overlap by about a third).
     ASSERT_EQ(s.per_scan_found.size(), 2u);
     for (std::size_t i = 0; i < 2; ++i)
-        EXPECT_GT(double(s.per_scan_found[i]), 0.5 * double(pair().in[i].mesh.positions.size())) << pair().in[i].name;
+        EXPECT_GT(double(s.per_scan_found[i]), 0.5 * double(pair().in[i].mesh.positions.size()))
+            << pair().in[i].name;
 }
 
 // Turk & Levoy's zippered bunny is the reference: the figures are printed. The pair covers only part of
@@ -217,8 +219,8 @@ TEST_F(StanfordZipper, PairBun000Bun045RecordsStageTimes) {
         stages.push_back(t.stage);
         EXPECT_GE(t.seconds, 0.0) << t.stage;
     }
-    EXPECT_EQ(stages, (std::vector<std::string>{"preprocess", "index", "erosion", "clipping", "repair", "cleaning",
-                                                "untangle", "output"}));
+    EXPECT_EQ(stages, (std::vector<std::string>{"preprocess", "index", "erosion", "clipping", "repair",
+                                                "cleaning", "untangle", "output"}));
 }
 
 // ---- all ten scans through bun.conf ----------------------------------------------------------------

@@ -12,8 +12,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <tuple>
 
@@ -44,7 +44,8 @@ void weld(TriangleMesh& m) {
     std::vector<Index> to(m.positions.size());
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
         const Vec3 p = m.positions[v];
-        const auto key = std::make_tuple(std::llround(p.x * 1e9), std::llround(p.y * 1e9), std::llround(p.z * 1e9));
+        const auto key =
+            std::make_tuple(std::llround(p.x * 1e9), std::llround(p.y * 1e9), std::llround(p.z * 1e9));
         to[v] = first.emplace(key, Index(v)).first->second;
     }
     for (Triangle& t : m.triangles)
@@ -119,7 +120,8 @@ void expect_clean_scan(const Scan& s, std::size_t index, std::size_t boundary_lo
     EXPECT_EQ(s.mesh.face_scan, std::vector<Index>(s.mesh.triangles.size(), Index(index)));
     // Counter-clockwise seen from the scanner: every face normal points against the view direction.
     for (const Triangle& t : s.mesh.triangles) {
-        const Vec3 n = cross(s.mesh.positions[t[1]] - s.mesh.positions[t[0]], s.mesh.positions[t[2]] - s.mesh.positions[t[0]]);
+        const Vec3 n = cross(s.mesh.positions[t[1]] - s.mesh.positions[t[0]],
+                             s.mesh.positions[t[2]] - s.mesh.positions[t[0]]);
         ASSERT_LT(dot(n, *s.view_direction), 0);
     }
     // The grid names every vertex exactly once.
@@ -168,7 +170,8 @@ TEST(SyntheticScans, OverlapIsTheRequestedFraction) {
         std::size_t under = 0;
         for (const Triangle& t : scans[0].mesh.triangles) {
             const double x = (scans[0].mesh.positions[t[0]].x + scans[0].mesh.positions[t[1]].x +
-                              scans[0].mesh.positions[t[2]].x) / 3;
+                              scans[0].mesh.positions[t[2]].x) /
+                             3;
             if (x > min_x1) ++under;
         }
         EXPECT_NEAR(double(under) / double(scans[0].mesh.triangles.size()), overlap, 0.011) << overlap;
@@ -296,8 +299,8 @@ TEST(Checks, TopologyFlagsABowtieADuplicateAndADegenerateFace) {
     EXPECT_TRUE(topology_ok(scans[0].mesh));
     EXPECT_TRUE(orientation_ok(scans[0].mesh));
 
-    const TriangleMesh bowtie =
-        single_triangle_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
+    const TriangleMesh bowtie = single_triangle_mesh(
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
     const auto r = topology_ok(bowtie);
     EXPECT_FALSE(r);
     EXPECT_NE(std::string(r.message()).find("non_manifold_vertices=1"), std::string::npos) << r.message();
@@ -359,11 +362,13 @@ TEST(Checks, SeamGapsFindAHoleOverAnotherScan) {
     flat.surface.amplitude = 0;
     flat.attributes = false;
     std::vector<Scan> crease = overlapping_grids(flat);
-    for (Vec3& q : crease[1].mesh.positions) q = {0.5, q.y, q.x - 1.2};  // x in [0.7, 1.7] -> z in [-0.5, 0.5]
+    for (Vec3& q : crease[1].mesh.positions)
+        q = {0.5, q.y, q.x - 1.2};  // x in [0.7, 1.7] -> z in [-0.5, 0.5]
     TriangleMesh a = crease[0].mesh;
     std::vector<bool> keep(a.triangles.size());
     for (std::size_t f = 0; f < keep.size(); ++f)
-        keep[f] = a.positions[a.triangles[f][0]].x < 0.5 - 1e-9 || a.positions[a.triangles[f][1]].x < 0.5 - 1e-9 ||
+        keep[f] = a.positions[a.triangles[f][0]].x < 0.5 - 1e-9 ||
+                  a.positions[a.triangles[f][1]].x < 0.5 - 1e-9 ||
                   a.positions[a.triangles[f][2]].x < 0.5 - 1e-9;
     filter_faces(a, keep);
     remove_unreferenced_vertices(a);
@@ -521,7 +526,8 @@ TEST(Checks, CoverageFindsAMissingPart) {
 
 TEST(Checks, SelfIntersectionsFindCrossingTriangles) {
     const TriangleMesh crossing = single_triangle_mesh(
-        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -0.5}, {0.3, 0.2, 0.5}, {0.2, 0.3, 0.5}}, {{0, 1, 2}, {3, 4, 5}});
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -0.5}, {0.3, 0.2, 0.5}, {0.2, 0.3, 0.5}},
+        {{0, 1, 2}, {3, 4, 5}});
     const SelfIntersections s = self_intersections(crossing);
     EXPECT_EQ(s.pairs, 1u) << s.to_string();
     EXPECT_FALSE(no_self_intersections(crossing));
@@ -537,8 +543,8 @@ TEST(Checks, SelfIntersectionsFindCrossingTriangles) {
     EXPECT_TRUE(no_self_intersections(stacked));
 
     // A bowtie shares a vertex only: no intersection (though it is not manifold).
-    const TriangleMesh bowtie =
-        single_triangle_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
+    const TriangleMesh bowtie = single_triangle_mesh(
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
     EXPECT_TRUE(no_self_intersections(bowtie));
 
     // Two faces on one edge, folded flat onto each other (the second is flipped, so it cannot join a
@@ -569,8 +575,9 @@ TEST(Checks, SelfIntersectionsTellSplitVertexContactsFromCrossings) {
     EXPECT_EQ(touch.vertex_contacts, 1u) << touch.to_string();
     EXPECT_EQ(touch.crossings(), 0u);
     // The same split corner, but the second face swung through the first: a crossing.
-    const TriangleMesh split_crossing = single_triangle_mesh(
-        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {0.5, 0.4, -0.5}, {0.4, 0.5, 0.5}}, {{0, 1, 2}, {3, 4, 5}});
+    const TriangleMesh split_crossing =
+        single_triangle_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {0.5, 0.4, -0.5}, {0.4, 0.5, 0.5}},
+                             {{0, 1, 2}, {3, 4, 5}});
     const SelfIntersections cross = self_intersections(split_crossing);
     EXPECT_EQ(cross.pairs, 1u) << cross.to_string();
     EXPECT_EQ(cross.vertex_contacts, 0u) << cross.to_string();
@@ -600,7 +607,8 @@ TEST(Checks, SeamFacesAreTheNewTrianglesAndSamplesAreMatchedExactly) {
     out.face_scan.push_back(0);
     out.face_scan.push_back(0);
     const auto seam = seam_faces(out, in);
-    EXPECT_EQ(seam, (std::vector<Index>{7, Index(out.triangles.size() - 2), Index(out.triangles.size() - 1)}));
+    EXPECT_EQ(seam,
+              (std::vector<Index>{7, Index(out.triangles.size() - 2), Index(out.triangles.size() - 1)}));
     const SeamAngles angles = seam_min_angles(out, seam);
     EXPECT_EQ(angles.faces, 3u);
     EXPECT_GT(angles.min_angle_deg, 10.0);
@@ -702,8 +710,9 @@ TEST(Checks, RunAllChecksIsFastOnABigCase) {
     const ZipperChecks c = run_all_checks(out, in, eps);
     double cpu = 0;
     for (const ZipperChecks::Time& t : c.times) cpu += t.cpu;
-    std::printf("%zu input faces, %zu output faces\n%s\n", in[0].mesh.triangles.size() + in[1].mesh.triangles.size(),
-                out.triangles.size(), c.to_string().c_str());
+    std::printf("%zu input faces, %zu output faces\n%s\n",
+                in[0].mesh.triangles.size() + in[1].mesh.triangles.size(), out.triangles.size(),
+                c.to_string().c_str());
     EXPECT_TRUE(zipper_output_ok(c));
 
     // The failing case must not be slow either: the two scans concatenated, half of it doubled.
@@ -728,16 +737,19 @@ TEST(Checks, DISABLED_TurkLevoyBunnyFigures) {
     auto start = std::chrono::steady_clock::now();
     const ZipperChecks c = run_all_checks(reference, in, eps);
     std::printf("bun_zipper.ply: %.2f s\n%s\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), c.to_string().c_str());
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                c.to_string().c_str());
     const TriangleMesh all = concatenate(in);
     start = std::chrono::steady_clock::now();
     const ZipperChecks d = run_all_checks(all, in, eps);
     std::printf("all scans concatenated: %.2f s\n%s\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), d.to_string().c_str());
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                d.to_string().c_str());
     start = std::chrono::steady_clock::now();
     const SymmetricDistance s = symmetric_distance(all, reference);
     std::printf("concatenation vs bun_zipper: %.2f s\n%s\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), s.to_string().c_str());
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                s.to_string().c_str());
 }
 
 }  // namespace

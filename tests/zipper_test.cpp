@@ -152,7 +152,8 @@ std::vector<FaceKey> face_keys(const TriangleMesh& m, const std::vector<Scan>& i
         }
         const int first = int(std::min_element(c.begin(), c.end()) - c.begin());
         std::rotate(c.begin(), c.begin() + first, c.end());
-        const std::string scan = f < m.face_scan.size() && m.face_scan[f] < in.size() ? in[m.face_scan[f]].name : "?";
+        const std::string scan =
+            f < m.face_scan.size() && m.face_scan[f] < in.size() ? in[m.face_scan[f]].name : "?";
         keys.emplace_back(c[0], c[1], c[2], scan);
     }
     std::sort(keys.begin(), keys.end());
@@ -252,7 +253,8 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
         for (Index v : loop) {
             ++boundary_vertices;
             const Vec3 p = z.mesh().positions[v];
-            const double d = std::min({std::abs(p.x), std::abs(p.y), std::abs(p.x - size), std::abs(p.y - size)});
+            const double d =
+                std::min({std::abs(p.x), std::abs(p.y), std::abs(p.x - size), std::abs(p.y - size)});
             off_square += d > 1e-9;
         }
     EXPECT_GT(boundary_vertices, 0u);
@@ -365,7 +367,8 @@ TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
     // Now the coarse scan wins the overlap: its big faces are kept whole (bar the seam band, here up
     // to one coarse cell, 0.2 x 1.0), and the fine scan keeps about the 60 % outside the overlap.
-    EXPECT_GE(coarse.area_kept, coarse.input_area - 0.2 * 1.1) << coarse.area_kept << " of " << coarse.input_area;
+    EXPECT_GE(coarse.area_kept, coarse.input_area - 0.2 * 1.1)
+        << coarse.area_kept << " of " << coarse.input_area;
     EXPECT_NEAR(fine.area_kept / fine.input_area, 0.6, 0.1);
     record("coarse_first_fine_area_kept", fine.area_kept);
     record("coarse_first_coarse_area_kept", coarse.area_kept);
@@ -378,8 +381,8 @@ TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
 class ZipperFrontiers : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        for (QualityCriterion c : {QualityCriterion::Order, QualityCriterion::ReverseOrder,
-                                   QualityCriterion::BorderDistance}) {
+        for (QualityCriterion c :
+             {QualityCriterion::Order, QualityCriterion::ReverseOrder, QualityCriterion::BorderDistance}) {
             ZipperParams p;
             p.erosion.criterion = c;
             runs_.push_back(new Zipped(zip_and_check(realistic_pair(), p)));
@@ -408,7 +411,9 @@ Targets one_sheet() {
 
 TEST_F(ZipperFrontiers, KeepAGivesValidMesh) { expect_zipper_output(keep_a(), one_sheet()); }
 TEST_F(ZipperFrontiers, KeepBGivesValidMesh) { expect_zipper_output(keep_b(), one_sheet()); }
-TEST_F(ZipperFrontiers, BorderDistanceGivesValidMesh) { expect_zipper_output(border_distance(), one_sheet()); }
+TEST_F(ZipperFrontiers, BorderDistanceGivesValidMesh) {
+    expect_zipper_output(border_distance(), one_sheet());
+}
 
 // The frontier is where the criterion puts it: within a seam band of ε (0.06 = 6 % of a patch's area)
 // of the border of B (keep A), of A (keep B), and of the middle of the overlap, x = 0.85 (border
@@ -431,7 +436,8 @@ TEST_F(ZipperFrontiers, EachCriterionKeepsDifferentAreas) {
     // Three different meshes: A's share strictly decreases from keep A to border distance to keep B.
     EXPECT_GT(kept(keep_a(), 0), kept(border_distance(), 0) + 0.05);
     EXPECT_GT(kept(border_distance(), 0), kept(keep_b(), 0) + 0.05);
-    EXPECT_NE(face_keys(keep_a().mesh(), keep_a().in), face_keys(border_distance().mesh(), border_distance().in));
+    EXPECT_NE(face_keys(keep_a().mesh(), keep_a().in),
+              face_keys(border_distance().mesh(), border_distance().in));
 }
 
 // ---- order independence --------------------------------------------------------------------------------
@@ -478,8 +484,8 @@ void expect_same_output_in_every_order(const std::vector<Scan>& scans, QualityCr
         const std::vector<Scan> in = permute(scans, orders[k]);
         const ZipperResult r = zipper(in, p);
         const std::size_t differing = faces_differing(face_keys(r.mesh, in), first_keys);
-        record(std::string("order_") + std::string(criterion_name(criterion)) + "_" + order_string(orders[k]) +
-                   "_faces_differing",
+        record(std::string("order_") + std::string(criterion_name(criterion)) + "_" +
+                   order_string(orders[k]) + "_faces_differing",
                double(differing));
         EXPECT_LE(differing, max_differing);
         if (max_differing == 0) {
@@ -496,7 +502,8 @@ const std::vector<std::vector<std::size_t>> kThreeOrders{{0, 1, 2}, {2, 1, 0}, {
 
 TEST(ZipperOrderIndependence, PairSwappedGivesSameMeshForOrderFreeCriteria) {
     const std::vector<Scan> scans = realistic_pair();
-    for (QualityCriterion c : {QualityCriterion::Default, QualityCriterion::BorderDistance, QualityCriterion::ViewAngle})
+    for (QualityCriterion c :
+         {QualityCriterion::Default, QualityCriterion::BorderDistance, QualityCriterion::ViewAngle})
         expect_same_output_in_every_order(scans, c, kPairOrders, 0);
 }
 
@@ -508,7 +515,8 @@ TEST(ZipperOrderIndependence, ThreeWayPermutedGivesSameMeshForOrderFreeCriteria)
     // Shift scans 1 and 2 by a fraction of a cell so that no samples coincide (see ZipperCoincidentSamples).
     translate(scans[1], {0.37 * tp.spacing, 0.23 * tp.spacing, 0.0});
     translate(scans[2], {-0.21 * tp.spacing, 0.41 * tp.spacing, 0.0});
-    for (QualityCriterion c : {QualityCriterion::Default, QualityCriterion::BorderDistance, QualityCriterion::ViewAngle})
+    for (QualityCriterion c :
+         {QualityCriterion::Default, QualityCriterion::BorderDistance, QualityCriterion::ViewAngle})
         expect_same_output_in_every_order(scans, c, kThreeOrders, 0);
 }
 
@@ -609,22 +617,22 @@ struct SeedBounds {
     double seam_above;
 };
 constexpr SeedBounds kSeedBounds[] = {
-    {1, 1, 0, 0, 0.0, 0, 0.65},          // seam 67.0 %
-    {2, 1, 0, 0, 0.0, 0, 0.82},          // seam 84.2 %
-    {3, 1, 0, 3, 0.0, 0, 0.93},          // 3 gaps, seam 94.5 %
-    {4, 1, 0, 0, 0.0, 0, 0.94},          // seam 95.8 %
-    {5, 2, 0, 0, 0.0055, 0, 0.91},       // 2 components, double layers 0.49 %, seam 93.2 %
-    {6, 1, 0, 3, 0.0, 7, 0.83},          // 3 gaps, 6 intersecting pairs, seam 84.8 %
-    {7, 1, 0, 0, 0.0, 0, 0.94},          // seam 95.4 %
-    {8, 1, 0, 0, 0.0, 0, 0.83},          // seam 84.7 %
-    {9, 1, 0, 0, 0.0006, 0, 0.88},       // double layers 0.043 % (1 face), seam 89.9 %
-    {10, 1, 0, 3, 0.0, 0, 0.93},         // 3 gaps, seam 95.1 %
+    {1, 1, 0, 0, 0.0, 0, 0.66},      // seam 67.2 %
+    {2, 1, 0, 0, 0.0, 0, 0.85},      // seam 86.2 %
+    {3, 1, 0, 3, 0.0, 0, 0.96},      // 3 gaps, seam 97.4 %
+    {4, 1, 0, 0, 0.0, 0, 0.955},     // seam 96.5 %
+    {5, 2, 0, 0, 0.0055, 0, 0.935},  // 2 components, double layers 0.49 %, seam 94.8 %
+    {6, 1, 0, 3, 0.0, 7, 0.86},      // 3 gaps, 6 intersecting pairs, seam 87.0 %
+    {7, 1, 0, 0, 0.0, 0, 0.945},     // seam 95.7 %
+    {8, 1, 0, 0, 0.0, 0, 0.865},     // seam 87.7 %
+    {9, 1, 0, 0, 0.0006, 0, 0.895},  // double layers 0.043 % (1 face), seam 90.8 %
+    {10, 1, 0, 3, 0.0, 0, 0.95},     // 3 gaps, seam 96.0 %
     // Seed 11 had 10 intersecting pairs at 33a6118; 14 since 6faafca, which reads the covered side
     // from A's orientation unless A clearly disagrees (it halved the inconsistent edges on the bunny).
     // Repair's crossing test (a crack is left open rather than closed through the other sheet): 8 gaps
     // and 12 pairs.
-    {11, 3, 1, 8, 0.0065, 15, 0.93},     // 3 components, 1 inconsistent edge, 8 gaps, 0.59 %, 12 pairs, 95.0 %
-    {12, 1, 0, 0, 0.0, 0, 0.84},         // seam 86.0 %
+    {11, 3, 1, 8, 0.0065, 15, 0.945},  // 3 components, 1 inconsistent edge, 8 gaps, 0.59 %, 12 pairs, 95.5 %
+    {12, 1, 0, 0, 0.0, 0, 0.85},       // seam 86.1 %
 };
 
 TEST_P(ZipperRandomCase, PassesAllChecks) {
@@ -710,7 +718,9 @@ TEST_F(ZipperAttributes, EveryVertexAndFaceHasProvenance) {
     ASSERT_EQ(out.vertex_scan.size(), out.positions.size());
     ASSERT_EQ(out.face_scan.size(), out.triangles.size());
     std::vector<std::size_t> faces_per_scan(z.in.size(), 0);
-    EXPECT_EQ(std::count_if(out.vertex_scan.begin(), out.vertex_scan.end(), [&](Index s) { return s >= z.in.size(); }), 0);
+    EXPECT_EQ(std::count_if(out.vertex_scan.begin(), out.vertex_scan.end(),
+                            [&](Index s) { return s >= z.in.size(); }),
+              0);
     for (Index s : out.face_scan) {
         ASSERT_LT(s, z.in.size());
         ++faces_per_scan[s];
@@ -784,7 +794,8 @@ TEST(ZipperAwkwardInput, ScanInsideAnotherIsRemovedWhenTheOuterWins) {
     // All of the inner scan is redundant; the output is the outer scan.
     EXPECT_EQ(z.report().scans[1].area_kept, 0.0);
     EXPECT_EQ(z.mesh().triangles.size(), z.in[0].mesh.triangles.size());
-    EXPECT_TRUE(face_keys(z.mesh(), z.in) == face_keys(z.in[0].mesh, z.in)) << "the output is not the outer scan";
+    EXPECT_TRUE(face_keys(z.mesh(), z.in) == face_keys(z.in[0].mesh, z.in))
+        << "the output is not the outer scan";
 }
 
 TEST(ZipperAwkwardInput, ScanInsideAnotherIsZippedInWhenTheInnerWins) {

@@ -22,9 +22,12 @@ struct Length {
     static Length times_spacing(double v) { return {v, Unit::TimesSpacing}; }
     double resolve(double diagonal, double spacing) const {
         switch (unit) {
-            case Unit::Absolute: return value;
-            case Unit::PercentOfDiagonal: return value * diagonal / 100.0;
-            case Unit::TimesSpacing: return value * spacing;
+            case Unit::Absolute:
+                return value;
+            case Unit::PercentOfDiagonal:
+                return value * diagonal / 100.0;
+            case Unit::TimesSpacing:
+                return value * spacing;
         }
         return value;
     }

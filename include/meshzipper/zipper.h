@@ -28,9 +28,9 @@ struct ScanSummary {
     std::size_t faces_after_preprocess = 0;
     std::size_t faces_kept = 0;  ///< original faces of this scan in the output (unclipped)
     double input_area = 0;
-    double area_kept = 0;        ///< area of the output faces whose provenance is this scan
-    double spacing = 0;          ///< median edge length
-    bool overlaps_any = false;   ///< false: the scan was passed through untouched
+    double area_kept = 0;       ///< area of the output faces whose provenance is this scan
+    double spacing = 0;         ///< median edge length
+    bool overlaps_any = false;  ///< false: the scan was passed through untouched
 };
 
 struct PreprocessReport {
@@ -52,19 +52,19 @@ struct ErosionReport {
 struct ClipReport {
     std::size_t pairs_clipped = 0;
     std::size_t border_edges = 0;
-    std::size_t vertices_inserted = 0;          ///< new vertices of refinement (on the other scan's edges)
-    std::size_t edges_split_midpoint = 0;       ///< non-adjacent case splits
-    std::size_t faces_clipped = 0;              ///< faces of the cut scan that were retriangulated
-    std::size_t faces_discarded = 0;            ///< faces of the cut scan under the other one
-    std::size_t faces_left_unclipped = 0;       ///< faces whose cut could not be made (kept whole)
+    std::size_t vertices_inserted = 0;     ///< new vertices of refinement (on the other scan's edges)
+    std::size_t edges_split_midpoint = 0;  ///< non-adjacent case splits
+    std::size_t faces_clipped = 0;         ///< faces of the cut scan that were retriangulated
+    std::size_t faces_discarded = 0;       ///< faces of the cut scan under the other one
+    std::size_t faces_left_unclipped = 0;  ///< faces whose cut could not be made (kept whole)
     std::size_t triangles_created = 0;
-    std::size_t vertex_snaps = 0;               ///< border edges split at a vertex of B they pass through
-    std::size_t samples_merged = 0;             ///< A border samples right above a B vertex, merged into it
-    std::size_t extended_ends = 0;              ///< A's border ending inside a face of B, joined to a corner
-    std::size_t unassigned_edges = 0;           ///< border edges over B left unzipped (too short to split)
+    std::size_t vertex_snaps = 0;      ///< border edges split at a vertex of B they pass through
+    std::size_t samples_merged = 0;    ///< A border samples right above a B vertex, merged into it
+    std::size_t extended_ends = 0;     ///< A's border ending inside a face of B, joined to a corner
+    std::size_t unassigned_edges = 0;  ///< border edges over B left unzipped (too short to split)
     std::map<std::string, std::size_t> refinement_cases;  ///< how often each case of §2.2.1 was met
     std::map<std::string, std::size_t> cut_failures;      ///< why faces were left unclipped
-    std::vector<std::string> order;             ///< "A -> B" per clipping step, in order
+    std::vector<std::string> order;                       ///< "A -> B" per clipping step, in order
 };
 
 struct SeamCleaningReport {
@@ -84,14 +84,14 @@ struct SeamCleaningReport {
 struct SeamRepairReport {
     std::size_t holes_filled = 0;
     std::size_t hole_triangles = 0;
-    std::size_t holes_left = 0;        ///< seam holes too large to fill, or whose filling failed
-    std::size_t fans_removed = 0;      ///< small seam fans detached from a non-manifold vertex
-    std::size_t vertices_split = 0;    ///< non-manifold vertices given one copy per extra fan
-    std::size_t vertices_welded = 0;   ///< clipping's border vertices merged into one a rounding away
+    std::size_t holes_left = 0;          ///< seam holes too large to fill, or whose filling failed
+    std::size_t fans_removed = 0;        ///< small seam fans detached from a non-manifold vertex
+    std::size_t vertices_split = 0;      ///< non-manifold vertices given one copy per extra fan
+    std::size_t vertices_welded = 0;     ///< clipping's border vertices merged into one a rounding away
     std::size_t duplicates_removed = 0;  ///< made faces that repeated another face's corners
-    std::size_t crossings_found = 0;   ///< seam face pairs that crossed the surface before untangling
-    std::size_t faces_untangled = 0;   ///< seam faces removed around crossings (their holes refilled)
-    std::size_t samples_dropped = 0;   ///< input samples inside such a tangle, left unused (in the overlap)
+    std::size_t crossings_found = 0;     ///< seam face pairs that crossed the surface before untangling
+    std::size_t faces_untangled = 0;     ///< seam faces removed around crossings (their holes refilled)
+    std::size_t samples_dropped = 0;     ///< input samples inside such a tangle, left unused (in the overlap)
 };
 
 struct ZipperReport {

@@ -78,7 +78,8 @@ enum class FlipGeometry { Ok, Creased, Degenerate, Folded };
 
 /// Whether the quad a-d-b-c, split now by a-b into (a,b,c), (b,a,d), may be split by c-d into
 /// (a,d,c), (d,b,c) instead. The caller gives the minimum angles of both splits (it has them).
-FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, double old_min, double new_min) {
+FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, double old_min,
+                           double new_min) {
     if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return FlipGeometry::Degenerate;
     const Vec3 old1 = cross(pb - pa, pc - pa), old2 = cross(pa - pb, pd - pb);  // twice the area vectors
     const Vec3 new1 = cross(pd - pa, pc - pa), new2 = cross(pb - pd, pc - pd);
@@ -89,12 +90,14 @@ FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_di
     // the four points instead.
     // old_min, new_min: the smaller minimum angle of the current and of the new split.
     const bool judge_new = old_min < kSliverNormalDeg && new_min > old_min;
-    const double cos_dihedral = judge_new ? dot(normalized(new1), normalized(new2)) : dot(normalized(old1), normalized(old2));
+    const double cos_dihedral =
+        judge_new ? dot(normalized(new1), normalized(new2)) : dot(normalized(old1), normalized(old2));
     if (cos_dihedral < cos_max_dihedral) return FlipGeometry::Creased;
     // A non-convex quad split the other way folds one face back over the other. The quad's vector
     // area (the same for both splits) is the area-weighted mean of the old normals.
     const Vec3 quad = normalized(old1 + old2);
-    if (dot(normalized(new1), quad) < kMinNormalAgreement || dot(normalized(new2), quad) < kMinNormalAgreement)
+    if (dot(normalized(new1), quad) < kMinNormalAgreement ||
+        dot(normalized(new2), quad) < kMinNormalAgreement)
         return FlipGeometry::Folded;
     return FlipGeometry::Ok;
 }
@@ -119,7 +122,9 @@ bool traverses(const Triangle& t, Index u, Index v) {
 class SeamCleaner {
 public:
     SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double tiny_length)
-        : mesh_(mesh), params_(params), tiny_length_(tiny_length),
+        : mesh_(mesh),
+          params_(params),
+          tiny_length_(tiny_length),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
         changed_.assign(mesh_.vertex_count(), 0);
         min_angle_.assign(mesh_.face_count(), kUnknownAngle);
@@ -176,7 +181,8 @@ private:
 
     /// Drops faces that died from the band list (between passes, never during one).
     void compact_band() {
-        band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }), band_.end());
+        band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }),
+                    band_.end());
     }
 
     Index replace_face(Triangle t, Index scan, double min_angle = kUnknownAngle) {
@@ -224,7 +230,7 @@ private:
     struct FlipPlan {
         Index f = kInvalidIndex, g = kInvalidIndex;
         Triangle t1{}, t2{};
-        double gain = 0;  ///< new min angle − old min angle, degrees
+        double gain = 0;            ///< new min angle − old min angle, degrees
         double min1 = 0, min2 = 0;  ///< the minimum angles of t1 and t2
     };
 
@@ -264,7 +270,8 @@ private:
         const double min1 = min_angle_deg(pa, pd, pc), min2 = min_angle_deg(pd, pb, pc);
         const double new_min = std::min(min1, min2);
         if (new_min < needed) return false;
-        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) return false;
+        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok)
+            return false;
         plan = {f, g, t1, t2, new_min - old_min, min1, min2};
         return true;
     }
@@ -337,7 +344,7 @@ private:
 
     struct CollapsePlan {
         Index removed = kInvalidIndex, kept = kInvalidIndex;
-        std::vector<Index> old_faces;                     ///< every alive face of `removed`
+        std::vector<Index> old_faces;                       ///< every alive face of `removed`
         std::vector<std::pair<Triangle, Index>> new_faces;  ///< with the scan of the face replaced
         double new_min = 0, old_min = 0;
     };
@@ -394,7 +401,8 @@ private:
         // Link condition: the two ends share exactly the vertices opposite the edge, else the
         // collapse would make an edge with three faces or a duplicate face.
         Index opposite[2];
-        for (std::size_t k = 0; k < edge.size(); ++k) opposite[k] = third_vertex(mesh_.triangles[edge[k]], removed, kept);
+        for (std::size_t k = 0; k < edge.size(); ++k)
+            opposite[k] = third_vertex(mesh_.triangles[edge[k]], removed, kept);
         if (edge.size() == 2 && opposite[1] < opposite[0]) std::swap(opposite[0], opposite[1]);
         std::vector<Index>& nk = scratch_nk_;
         neighbours(kept, nk);
@@ -413,7 +421,8 @@ private:
         Vec3 fan_normal{};
         for (Index f : old_faces) {
             const Triangle& t = mesh_.triangles[f];
-            fan_normal += cross(mesh_.positions[t[1]] - mesh_.positions[t[0]], mesh_.positions[t[2]] - mesh_.positions[t[0]]);
+            fan_normal += cross(mesh_.positions[t[1]] - mesh_.positions[t[0]],
+                                mesh_.positions[t[2]] - mesh_.positions[t[0]]);
         }
         fan_normal = normalized(fan_normal);
         for (Index f : old_faces) {
@@ -470,7 +479,9 @@ private:
             // Shortest edge first: that is the one making the sliver.
             const Triangle t = mesh_.triangles[f];
             std::array<int, 3> order{0, 1, 2};
-            auto len = [&](int j) { return distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]); };
+            auto len = [&](int j) {
+                return distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]);
+            };
             std::sort(order.begin(), order.end(), [&](int x, int y) { return len(x) < len(y); });
             bool collapsed = false;
             for (int j : order) {
@@ -520,15 +531,16 @@ private:
     const SeamCleaningParams& params_;
     double tiny_length_;
     double cos_max_dihedral_;
-    std::vector<Index> band_;  ///< seam faces, alive ones and (until compacted) dead ones
+    std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
     std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
     static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
     mutable std::vector<double> min_angle_;  ///< per face, its minimum angle (NaN: not computed yet)
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_;
-    std::uint64_t clock_ = 0;                ///< counts the faces that came or went
-    std::vector<std::uint64_t> changed_;     ///< per vertex, the clock when a face around it came or went
-    std::array<std::vector<std::uint64_t>, kKinds> nothing_at_;  ///< per kind and face: clock of "found nothing"
+    std::uint64_t clock_ = 0;             ///< counts the faces that came or went
+    std::vector<std::uint64_t> changed_;  ///< per vertex, the clock when a face around it came or went
+    std::array<std::vector<std::uint64_t>, kKinds>
+        nothing_at_;  ///< per kind and face: clock of "found nothing"
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
 };
@@ -539,7 +551,8 @@ double median_seam_edge(const ZipMesh& mesh) {
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.face_alive[f] || !mesh.face_seam[f]) continue;
         const Triangle& t = mesh.triangles[f];
-        for (int j = 0; j < 3; ++j) lengths.push_back(distance(mesh.positions[t[j]], mesh.positions[t[(j + 1) % 3]]));
+        for (int j = 0; j < 3; ++j)
+            lengths.push_back(distance(mesh.positions[t[j]], mesh.positions[t[(j + 1) % 3]]));
     }
     if (lengths.empty()) return 0;
     auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
@@ -556,7 +569,8 @@ std::size_t alive_seam_faces(const ZipMesh& mesh) {
 
 }  // namespace
 
-void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram, double& fraction_above_10) {
+void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram,
+                           double& fraction_above_10) {
     histogram.assign(6, 0);
     std::size_t total = 0, above = 0;
     for (Index f = 0; f < mesh.face_count(); ++f) {

@@ -35,7 +35,8 @@ Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
     Vec3 normal{};
     mesh.for_each_face_of_vertex(v, [&](Index f) {
         const Triangle& t = mesh.triangles[f];
-        normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+        normal +=
+            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
         for (int j = 0; j < 3; ++j)
             if (t[j] == v && mesh.edge_face_count(v, t[(j + 1) % 3]) == 1) out.push_back(t[(j + 1) % 3]);
     });
@@ -73,7 +74,6 @@ bool is_sliver(const ZipMesh& mesh, const Triangle& t) {
     const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
     return !(norm(cross(b - a, c - a)) > 1e-9 * longest);
 }
-
 
 /// Whether two triangles of the mesh cross, judged with exact predicates. Triangles that share an edge
 /// cross only when they fold onto each other (coplanar, on the same side of the edge); triangles that
@@ -144,7 +144,8 @@ std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& l
 /// A patch must not pass through the surface around the hole: where the two sheets of the seam cross,
 /// a triangulation of the crack can cut through one of them, which trades a hole for a
 /// self-intersection.
-static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris) {
+static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop,
+                               const std::vector<Triangle>& tris) {
     const std::vector<Index> around = faces_around(mesh, loop, 3);
     for (const Triangle& t : tris)
         for (Index f : around)
@@ -154,11 +155,13 @@ static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& lo
 
 /// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
 /// and no edge between two loop vertices that the mesh already has elsewhere (it would get a third face).
-static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris, bool allow_flat) {
+static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
+                       bool allow_flat) {
     const auto n = loop.size();
     const auto on_loop = [&](Index a, Index b) {
         for (std::size_t i = 0; i < n; ++i)
-            if ((loop[i] == a && loop[(i + 1) % n] == b) || (loop[i] == b && loop[(i + 1) % n] == a)) return true;
+            if ((loop[i] == a && loop[(i + 1) % n] == b) || (loop[i] == b && loop[(i + 1) % n] == a))
+                return true;
         return false;
     };
     for (const Triangle& t : tris) {
@@ -168,14 +171,15 @@ static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, cons
         const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
         if (!(squared_norm(cross(b - a, c - a)) > 0) || (!allow_flat && is_sliver(mesh, t))) return false;
         for (int j = 0; j < 3; ++j)
-            if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0) return false;
+            if (!on_loop(t[j], t[(j + 1) % 3]) && mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 0)
+                return false;
         if (face_exists(mesh, t)) return false;
     }
     return !patch_crosses_mesh(mesh, loop, tris);
 }
 
 static void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
-               SeamRepairReport& report) {
+                      SeamRepairReport& report) {
     const std::vector<Index> around = mesh.edge_faces(loop[0], loop[1]);
     const Index scan = around.empty() ? mesh.vertex_scan[loop[0]] : mesh.face_scan[around.front()];
     for (const Triangle& t : tris) mesh.add_face(t, scan, true);
@@ -207,7 +211,8 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
 /// triangulation picks a diagonal the mesh already has (the crack between the two sheets of a seam
 /// is often spanned by an edge outside it), a fan from another corner uses other diagonals. The apex
 /// whose fan has the largest smallest angle wins.
-bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat) {
+bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
+                     bool allow_flat) {
     const std::size_t n = loop.size();
     std::vector<Triangle> best;
     double best_angle = -1;
@@ -321,11 +326,13 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
                 for (long long z = lo.z; z <= hi.z && !hit; ++z) hit = occupied.count({x, y, z}) != 0;
         if (hit) near.emplace_back(bb, f);
     }
-    CGAL::box_intersection_d(seam.begin(), seam.end(), near.begin(), near.end(), [&](const Box& a, const Box& b) {
-        const Index f = a.info(), g = b.info();
-        if (f == g || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
-        if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g])) out.emplace_back(std::min(f, g), std::max(f, g));
-    });
+    CGAL::box_intersection_d(seam.begin(), seam.end(), near.begin(), near.end(),
+                             [&](const Box& a, const Box& b) {
+                                 const Index f = a.info(), g = b.info();
+                                 if (f == g || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
+                                 if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
+                                     out.emplace_back(std::min(f, g), std::max(f, g));
+                             });
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;

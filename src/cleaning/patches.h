@@ -39,10 +39,12 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
 /// Closes the hole bounded by `loop` (in the direction the faces around traverse it) with CGAL's
 /// minimum-weight triangulation. `allow_flat` admits zero-area triangles (a crack whose sides are
 /// collinear has no other patch). False, and nothing changed, when the patch does not fit.
-bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat = true);
+bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
+               bool allow_flat = true);
 /// The same with a fan from one of the loop's corners (the best-shaped one that fits): where the
 /// minimum-weight patch picks a diagonal the mesh already has.
-bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat = true);
+bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
+                     bool allow_flat = true);
 /// The last resort: a fan around a new vertex at the loop's centroid, only where no fan triangle
 /// faces against the rim and nothing is crossed.
 bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report);

@@ -43,8 +43,8 @@ double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Inde
 }  // namespace
 
 std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
-    constexpr double kStep = 0.5;         // fraction of the way to the neighbours' centroid
-    constexpr double kMinGainDeg = 0.5;   // a move must raise the smallest angle by this much
+    constexpr double kStep = 0.5;        // fraction of the way to the neighbours' centroid
+    constexpr double kMinGainDeg = 0.5;  // a move must raise the smallest angle by this much
     std::vector<Index> candidates;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty()) continue;
@@ -67,7 +67,8 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
             std::unordered_set<Index> ring;
             for (Index f : faces) {
                 const Triangle& t = mesh.triangles[f];
-                normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+                normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]],
+                                mesh.positions[t[2]] - mesh.positions[t[0]]);
                 for (Index x : t)
                     if (x != v) ring.insert(x);
             }

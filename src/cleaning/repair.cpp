@@ -30,9 +30,12 @@ std::vector<std::vector<Index>> fans_of(const ZipMesh& mesh, Index v) {
     for (std::size_t i = 0; i < faces.size(); ++i)
         for (Index x : mesh.triangles[faces[i]]) {
             if (x == v) continue;
-            const auto it = std::find_if(first_with.begin(), first_with.end(), [x](const auto& e) { return e.first == x; });
-            if (it == first_with.end()) first_with.emplace_back(x, i);
-            else parent[find(i)] = find(it->second);
+            const auto it = std::find_if(first_with.begin(), first_with.end(),
+                                         [x](const auto& e) { return e.first == x; });
+            if (it == first_with.end())
+                first_with.emplace_back(x, i);
+            else
+                parent[find(i)] = find(it->second);
         }
     std::vector<std::vector<Index>> fans;
     std::vector<std::size_t> root_of_fan;
@@ -72,7 +75,8 @@ void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& re
         if (mesh.vertex_faces[v].size() < 2) continue;
         const std::vector<std::vector<Index>> fans = fans_of(mesh, v);
         for (std::size_t k = 1; k < fans.size(); ++k) {
-            const bool all_seam = std::all_of(fans[k].begin(), fans[k].end(), [&](Index f) { return mesh.face_seam[f]; });
+            const bool all_seam =
+                std::all_of(fans[k].begin(), fans[k].end(), [&](Index f) { return mesh.face_seam[f]; });
             if (all_seam && fans[k].size() <= max_removable) {
                 for (Index f : fans[k]) mesh.remove_face(f);
                 ++report.fans_removed;
@@ -97,9 +101,9 @@ bool touches_seam(const ZipMesh& mesh, const std::vector<Index>& loop) {
     return false;
 }
 
-/// The boundary loops of at most `max_edges` edges that pass the seam band, each in the direction the faces traverse their
-/// border edges. A pinch vertex (where two fans meet) is on one loop per gap between its fans; the
-/// loop through it follows next_on_border.
+/// The boundary loops of at most `max_edges` edges that pass the seam band, each in the direction the faces
+/// traverse their border edges. A pinch vertex (where two fans meet) is on one loop per gap between its fans;
+/// the loop through it follows next_on_border.
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
     // Only loops that touch the seam are wanted (touches_seam): such a loop has a corner with a seam
     // face, so the walks start from the faces around the seam band, not from every face.
@@ -168,7 +172,8 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
         made_from.push_back(f);
     }
     // Every edge at `to` afterwards: at most two faces, traversing it in opposite directions.
-    std::unordered_map<Index, std::pair<int, int>> at_to;  // other end -> (faces leaving to, faces entering to)
+    std::unordered_map<Index, std::pair<int, int>>
+        at_to;  // other end -> (faces leaving to, faces entering to)
     const auto count = [&](const Triangle& t) {
         for (int j = 0; j < 3; ++j) {
             if (t[j] == to) ++at_to[t[(j + 1) % 3]].first;
@@ -225,7 +230,8 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
         }
     };
     const auto cell_of = [&](Vec3 p) {
-        return Cell{static_cast<long long>(std::floor(p.x / tolerance)), static_cast<long long>(std::floor(p.y / tolerance)),
+        return Cell{static_cast<long long>(std::floor(p.x / tolerance)),
+                    static_cast<long long>(std::floor(p.y / tolerance)),
                     static_cast<long long>(std::floor(p.z / tolerance))};
     };
     std::unordered_map<Cell, std::vector<Index>, CellHash> grid;
@@ -268,8 +274,8 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
     const auto fill_all = [&](bool count_left) {
         for (const std::vector<Index>& loop : border_loops(mesh, max_hole_edges)) {
             if (!touches_seam(mesh, loop)) continue;
-            if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) && !fan_hole(mesh, loop, report) &&
-                count_left)
+            if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) &&
+                !fan_hole(mesh, loop, report) && count_left)
                 ++report.holes_left;
         }
     };

@@ -22,7 +22,8 @@ namespace {
 /// Removes `faces` (alive) and closes the hole(s) they leave with patches that cross nothing; when some hole
 /// cannot be closed that way (too long, pinched, or every patch would cross), everything is put back
 /// as it was. Returns whether the faces were remade.
-bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges, SeamRepairReport& report) {
+bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges,
+                   SeamRepairReport& report) {
     std::unordered_set<Index> corners;
     std::unordered_set<std::uint64_t> removed_edges;  // undirected, (min << 32) | max
     const auto edge_key = [](Index a, Index b) {
@@ -44,7 +45,8 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     std::sort(sorted_corners.begin(), sorted_corners.end());
     for (Index start : sorted_corners) {
         if (!ok) break;
-        if (started.count(start) || mesh.vertex_faces[start].empty() || !mesh.is_border_vertex(start)) continue;
+        if (started.count(start) || mesh.vertex_faces[start].empty() || !mesh.is_border_vertex(start))
+            continue;
         // Started at a pinch, the loop would not know which way its hole goes: it starts elsewhere.
         const Index first = next_on_border(mesh, start, kInvalidIndex);
         if (first == kInvalidIndex) continue;
@@ -75,7 +77,8 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
         if (!opened) continue;
         if (!ok) break;
         // Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
-        if (loop.size() < 3 || !(fill_hole(mesh, loop, local, false) || fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local)))
+        if (loop.size() < 3 || !(fill_hole(mesh, loop, local, false) ||
+                                 fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local)))
             ok = false;
     }
     if (!ok) {

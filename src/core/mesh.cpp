@@ -11,14 +11,22 @@ namespace meshzipper {
 
 std::string_view scalar_type_name(ScalarType t) {
     switch (t) {
-        case ScalarType::Int8: return "char";
-        case ScalarType::UInt8: return "uchar";
-        case ScalarType::Int16: return "short";
-        case ScalarType::UInt16: return "ushort";
-        case ScalarType::Int32: return "int";
-        case ScalarType::UInt32: return "uint";
-        case ScalarType::Float32: return "float";
-        case ScalarType::Float64: return "double";
+        case ScalarType::Int8:
+            return "char";
+        case ScalarType::UInt8:
+            return "uchar";
+        case ScalarType::Int16:
+            return "short";
+        case ScalarType::UInt16:
+            return "ushort";
+        case ScalarType::Int32:
+            return "int";
+        case ScalarType::UInt32:
+            return "uint";
+        case ScalarType::Float32:
+            return "float";
+        case ScalarType::Float64:
+            return "double";
     }
     return "?";
 }
@@ -26,13 +34,17 @@ std::string_view scalar_type_name(ScalarType t) {
 int scalar_type_size(ScalarType t) {
     switch (t) {
         case ScalarType::Int8:
-        case ScalarType::UInt8: return 1;
+        case ScalarType::UInt8:
+            return 1;
         case ScalarType::Int16:
-        case ScalarType::UInt16: return 2;
+        case ScalarType::UInt16:
+            return 2;
         case ScalarType::Int32:
         case ScalarType::UInt32:
-        case ScalarType::Float32: return 4;
-        case ScalarType::Float64: return 8;
+        case ScalarType::Float32:
+            return 4;
+        case ScalarType::Float64:
+            return 8;
     }
     return 0;
 }
@@ -45,14 +57,22 @@ double cast_to_type(double v, ScalarType t) {
         return std::clamp(std::round(v), lo, hi);
     };
     switch (t) {
-        case ScalarType::Int8: return clamp_round(-128, 127);
-        case ScalarType::UInt8: return clamp_round(0, 255);
-        case ScalarType::Int16: return clamp_round(-32768, 32767);
-        case ScalarType::UInt16: return clamp_round(0, 65535);
-        case ScalarType::Int32: return clamp_round(-2147483648.0, 2147483647.0);
-        case ScalarType::UInt32: return clamp_round(0, 4294967295.0);
-        case ScalarType::Float32: return static_cast<double>(static_cast<float>(v));
-        case ScalarType::Float64: return v;
+        case ScalarType::Int8:
+            return clamp_round(-128, 127);
+        case ScalarType::UInt8:
+            return clamp_round(0, 255);
+        case ScalarType::Int16:
+            return clamp_round(-32768, 32767);
+        case ScalarType::UInt16:
+            return clamp_round(0, 65535);
+        case ScalarType::Int32:
+            return clamp_round(-2147483648.0, 2147483647.0);
+        case ScalarType::UInt32:
+            return clamp_round(0, 4294967295.0);
+        case ScalarType::Float32:
+            return static_cast<double>(static_cast<float>(v));
+        case ScalarType::Float64:
+            return v;
     }
     return v;
 }
@@ -95,14 +115,16 @@ void set_vertex_normals(TriangleMesh& mesh, const std::vector<Vec3>& normals) {
     const char* names[3] = {"nx", "ny", "nz"};
     for (int k = 0; k < 3; ++k) {
         PropertyArray& p = add_property(mesh.vertex_properties, names[k], ScalarType::Float32, n);
-        for (std::size_t i = 0; i < n && i < normals.size(); ++i) p.values[i] = cast_to_type(normals[i][k], p.type);
+        for (std::size_t i = 0; i < n && i < normals.size(); ++i)
+            p.values[i] = cast_to_type(normals[i][k], p.type);
     }
 }
 
 std::vector<Vec3> compute_vertex_normals(const TriangleMesh& mesh) {
     std::vector<Vec3> normals(mesh.positions.size());
     for (const Triangle& t : mesh.triangles) {
-        const Vec3 n = cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+        const Vec3 n =
+            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
         for (Index v : t) normals[v] += n;  // |n| = 2 * area: area weighting
     }
     for (Vec3& n : normals) n = normalized(n);
@@ -126,12 +148,13 @@ void validate_layout(const TriangleMesh& mesh) {
                                " values for " + std::to_string(nf) + " faces");
     if (!mesh.vertex_scan.empty() && mesh.vertex_scan.size() != nv)
         throw InvalidInput("vertex_scan has the wrong size");
-    if (!mesh.face_scan.empty() && mesh.face_scan.size() != nf) throw InvalidInput("face_scan has the wrong size");
+    if (!mesh.face_scan.empty() && mesh.face_scan.size() != nf)
+        throw InvalidInput("face_scan has the wrong size");
     for (std::size_t f = 0; f < nf; ++f)
         for (Index v : mesh.triangles[f])
             if (v >= nv)
-                throw InvalidInput("face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " of " +
-                                   std::to_string(nv));
+                throw InvalidInput("face " + std::to_string(f) + " uses vertex " + std::to_string(v) +
+                                   " of " + std::to_string(nv));
 }
 
 void transform_mesh(TriangleMesh& mesh, const Transform& t) {
@@ -234,7 +257,8 @@ void apply_transform(Scan& scan) {
     if (scan.transform_applied) return;
     transform_mesh(scan.mesh, scan.to_world);
     if (scan.viewpoint) scan.viewpoint = scan.to_world.apply_point(*scan.viewpoint);
-    if (scan.view_direction) scan.view_direction = normalized(scan.to_world.apply_vector(*scan.view_direction));
+    if (scan.view_direction)
+        scan.view_direction = normalized(scan.to_world.apply_vector(*scan.view_direction));
     scan.transform_applied = true;
 }
 

@@ -121,7 +121,8 @@ bool ZipMesh::is_border_vertex(Index v) const {
         if (border) return;
         const Triangle& t = triangles[f];
         for (int j = 0; j < 3; ++j)
-            if (t[j] == v && (is_border_edge(v, t[(j + 1) % 3]) || is_border_edge(v, t[(j + 2) % 3]))) border = true;
+            if (t[j] == v && (is_border_edge(v, t[(j + 1) % 3]) || is_border_edge(v, t[(j + 2) % 3])))
+                border = true;
     });
     return border;
 }
@@ -168,7 +169,8 @@ double ZipMesh::face_area(Index f) const {
 
 void ZipMesh::compact_adjacency() {
     for (auto& faces : vertex_faces)
-        faces.erase(std::remove_if(faces.begin(), faces.end(), [&](Index f) { return !face_alive[f]; }), faces.end());
+        faces.erase(std::remove_if(faces.begin(), faces.end(), [&](Index f) { return !face_alive[f]; }),
+                    faces.end());
 }
 
 ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
@@ -183,7 +185,8 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
     // United property list: every name any scan has, with the widest type seen first.
     for (const Scan& s : scans)
         for (const PropertyArray& p : s.mesh.vertex_properties)
-            if (!find_property(zm.vertex_properties, p.name)) zm.vertex_properties.push_back({p.name, p.type, {}});
+            if (!find_property(zm.vertex_properties, p.name))
+                zm.vertex_properties.push_back({p.name, p.type, {}});
     for (PropertyArray& p : zm.vertex_properties) p.values.reserve(nv);
 
     for (std::size_t si = 0; si < scans.size(); ++si) {
@@ -200,7 +203,8 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
                 p.values.insert(p.values.end(), s.mesh.positions.size(), 0.0);
         }
         zm.vertex_faces.resize(zm.positions.size());
-        for (const Triangle& t : s.mesh.triangles) zm.add_face({t[0] + offset, t[1] + offset, t[2] + offset}, scan_id, false);
+        for (const Triangle& t : s.mesh.triangles)
+            zm.add_face({t[0] + offset, t[1] + offset, t[2] + offset}, scan_id, false);
 
         ScanInfo info;
         info.name = s.name;

@@ -22,8 +22,8 @@ struct ScanInfo {
     std::string name;
     std::optional<Vec3> view_direction;  ///< world frame, unit, from scanner towards the surface
     std::optional<Vec3> viewpoint;
-    double spacing = 0;                  ///< median edge length of the scan's faces
-    std::size_t input_order = 0;         ///< position in the caller's list
+    double spacing = 0;           ///< median edge length of the scan's faces
+    std::size_t input_order = 0;  ///< position in the caller's list
     Box3 bbox;
 };
 
@@ -31,7 +31,7 @@ struct ZipMesh {
     // --- vertices ---------------------------------------------------------------------------
     std::vector<Vec3> positions;
     std::vector<Index> vertex_scan;
-    std::vector<std::uint8_t> vertex_original;  ///< 1: an input sample (never moved); 0: made here
+    std::vector<std::uint8_t> vertex_original;     ///< 1: an input sample (never moved); 0: made here
     std::vector<PropertyArray> vertex_properties;  ///< the union of the scans' properties, by name
     // --- faces ------------------------------------------------------------------------------
     std::vector<Triangle> triangles;

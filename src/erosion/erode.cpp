@@ -35,10 +35,10 @@ using MinQueue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
 /// Fewer faces than this waiting are tested in turn: a parallel look-ahead costs more than it saves.
 constexpr std::size_t kMinLookAhead = 64;
 
-
 // The sample gap for the faces of scan s: a fraction of ε and of the finest spacing among the scans
 // it is tested against, so that a hole in the other scan larger than its own faces is seen (Figure 1).
-double max_gap_for(const ZipMesh& mesh, const std::vector<Index>& others, double eps, const ErosionParams& params) {
+double max_gap_for(const ZipMesh& mesh, const std::vector<Index>& others, double eps,
+                   const ErosionParams& params) {
     double finest = eps;
     for (Index o : others)
         if (mesh.scans[o].spacing > 0) finest = std::min(finest, mesh.scans[o].spacing);
@@ -73,7 +73,7 @@ struct Eroder {
     // stays true while its face is alive, and the memo checks that, so the look-ahead changes what
     // the sequential test has to query, never what it decides.
     bool parallel = false;
-    std::vector<Index> pending;  ///< queued since the last look-ahead
+    std::vector<Index> pending;        ///< queued since the last look-ahead
     std::vector<std::uint8_t> looked;  ///< per face: its test was run ahead in this pass
 
     void look_ahead() {
@@ -90,13 +90,15 @@ struct Eroder {
         std::vector<const Index*> records(batch.size());
         for (std::size_t i = 0; i < batch.size(); ++i) records[i] = memo.records_of(batch[i]);
         std::vector<std::vector<ClosestFaceMemo::Answer>> found(batch.size());
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
-            std::vector<Index> hints;
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                const Index f = batch[i], s = mesh.face_scan[f];
-                look_ahead_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], records[i], memo, found[i], hints);
-            }
-        });
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 16),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              std::vector<Index> hints;
+                              for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                                  const Index f = batch[i], s = mesh.face_scan[f];
+                                  look_ahead_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s],
+                                                       records[i], memo, found[i], hints);
+                              }
+                          });
         for (const auto& answers : found)  // in batch order: the memo does not depend on the threads
             for (const ClosestFaceMemo::Answer& a : answers) memo.store(a);
     }
@@ -168,8 +170,23 @@ struct Eroder {
 }  // namespace
 
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
-                            const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params) {
-    Eroder e{mesh, indices, overlaps, eps, face_quality(mesh, params.criterion, params, eps), {}, {}, {}, ClosestFaceMemo(mesh), {}, false, {}, {}, true, true};
+                            const std::vector<std::vector<Index>>& overlaps, double eps,
+                            const ErosionParams& params) {
+    Eroder e{mesh,
+             indices,
+             overlaps,
+             eps,
+             face_quality(mesh, params.criterion, params, eps),
+             {},
+             {},
+             {},
+             ClosestFaceMemo(mesh),
+             {},
+             false,
+             {},
+             {},
+             true,
+             true};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
@@ -179,7 +196,8 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     e.parallel = params.look_ahead && e.use_memo;
     e.looked.assign(mesh.face_count(), 0);
     for (Index f = 0; f < mesh.face_count() && e.own_vertices; ++f)
-        for (Index v : mesh.triangles[f]) e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
+        for (Index v : mesh.triangles[f])
+            e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
     e.run();
     return e.report;
 }

@@ -43,8 +43,8 @@ class ClosestFaceMemo {
 public:
     /// What is known of one (sample, other scan).
     struct Slot {
-        Index face = kInvalidIndex;  ///< the closest face when last queried; may have died since
-        Index next = kInvalidIndex;  ///< the slot of the same sample for another scan
+        Index face = kInvalidIndex;    ///< the closest face when last queried; may have died since
+        Index next = kInvalidIndex;    ///< the slot of the same sample for another scan
         std::uint16_t scan = kNoScan;  ///< kNoScan: a record's first slot, not used yet
         spatial::Feature feature = spatial::Feature::Interior;  ///< where on `face` the closest point is
         std::uint8_t empty = 0;  ///< 1: no face of the scan within the small radius; 2: none within ε
@@ -89,8 +89,8 @@ private:
     Index twin_record(const Twin& twin, std::size_t n, std::size_t steps_from_u) const;
 
     const ZipMesh& mesh_;
-    std::vector<Index> vertex_record_;  ///< per vertex, the record of the corner sample
-    std::vector<Index> face_block_;     ///< per face, where its records start in block_records_
+    std::vector<Index> vertex_record_;          ///< per vertex, the record of the corner sample
+    std::vector<Index> face_block_;             ///< per face, where its records start in block_records_
     std::vector<std::uint32_t> face_segments_;  ///< per face, the n its block was made for
     std::vector<Index> block_records_;
     std::vector<Slot> slots_;
@@ -100,8 +100,8 @@ private:
 /// different scan). `indices[s]` indexes scan s. With a memo, the answer is the same and most
 /// queries are answered from it (see ClosestFaceMemo).
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-                  const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested = nullptr,
-                  ClosestFaceMemo* memo = nullptr);
+                  const std::vector<Index>& others, double eps, double max_gap,
+                  std::size_t* samples_tested = nullptr, ClosestFaceMemo* memo = nullptr);
 
 /// Makes the memo's records of face f's samples (before a look-ahead, which may not make them); the
 /// pointer is valid until the next records are made.
@@ -120,6 +120,7 @@ bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatia
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
-                            const std::vector<std::vector<Index>>& overlaps, double eps, const ErosionParams& params);
+                            const std::vector<std::vector<Index>>& overlaps, double eps,
+                            const ErosionParams& params);
 
 }  // namespace meshzipper::zip

@@ -15,7 +15,8 @@ namespace {
 // Segments per edge so that neighbouring grid samples are at most max_gap apart: the longest edge
 // divided into pieces of at most max_gap (every other grid step is shorter).
 std::size_t segments(Vec3 a, Vec3 b, Vec3 c, double max_gap) {
-    const double longest = std::sqrt(std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)}));
+    const double longest =
+        std::sqrt(std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)}));
     if (!(max_gap > 0) || !std::isfinite(longest)) return 1;
     return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(longest / max_gap)));
 }
@@ -69,7 +70,9 @@ std::vector<Vec3> face_samples(const ZipMesh& mesh, Index f, double max_gap) {
 static_assert(sizeof(ClosestFaceMemo::Slot) == 12, "a slot per sample and scan: keep it small");
 
 ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
-    : mesh_(mesh), vertex_record_(mesh.vertex_count(), kInvalidIndex), face_block_(mesh.face_count(), kInvalidIndex),
+    : mesh_(mesh),
+      vertex_record_(mesh.vertex_count(), kInvalidIndex),
+      face_block_(mesh.face_count(), kInvalidIndex),
       face_segments_(mesh.face_count(), 0) {}
 
 // A record is the number of its first slot, so that the slot of the first scan asked costs one look.
@@ -97,9 +100,12 @@ Index ClosestFaceMemo::twin_record(const Twin& tw, std::size_t n, std::size_t st
     const std::size_t steps = tw.forward ? steps_from_u : n - steps_from_u;  // from the edge's first end in g
     // Edge e of (t0, t1, t2) holds the points with weights (n - steps, steps) on (t[e], t[e+1]).
     std::size_t i = 0, j = 0;
-    if (tw.edge == 0) i = n - steps, j = steps;
-    else if (tw.edge == 1) i = 0, j = n - steps;
-    else i = steps, j = 0;
+    if (tw.edge == 0)
+        i = n - steps, j = steps;
+    else if (tw.edge == 1)
+        i = 0, j = n - steps;
+    else
+        i = steps, j = 0;
     return block_records_[face_block_[tw.face] + sample_number(n, i, j)];
 }
 
@@ -123,9 +129,12 @@ const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
             // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0, i == 0 edge 1, j == 0 edge 2; the
             // steps count from the edge's first end.
             Index shared = kInvalidIndex;
-            if (k == 0 && twins[0].face != kInvalidIndex) shared = twin_record(twins[0], n, j);
-            else if (i == 0 && twins[1].face != kInvalidIndex) shared = twin_record(twins[1], n, k);
-            else if (j == 0 && twins[2].face != kInvalidIndex) shared = twin_record(twins[2], n, i);
+            if (k == 0 && twins[0].face != kInvalidIndex)
+                shared = twin_record(twins[0], n, j);
+            else if (i == 0 && twins[1].face != kInvalidIndex)
+                shared = twin_record(twins[1], n, k);
+            else if (j == 0 && twins[2].face != kInvalidIndex)
+                shared = twin_record(twins[2], n, i);
             block[sample_number(n, i, j)] = shared != kInvalidIndex ? shared : new_record();
         }
     face_block_[f] = start;
@@ -203,8 +212,8 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                 const Index hint = memo.hint(s);
                 if (hint != kInvalidIndex && mesh.alive(hint)) {
                     const Triangle& h = mesh.triangles[hint];
-                    const double d2 = spatial::closest_point_on_triangle(p, mesh.positions[h[0]], mesh.positions[h[1]],
-                                                                         mesh.positions[h[2]])
+                    const double d2 = spatial::closest_point_on_triangle(
+                                          p, mesh.positions[h[0]], mesh.positions[h[1]], mesh.positions[h[2]])
                                           .squared_distance;
                     // The margin keeps the hint's own distance inside the radius despite rounding.
                     r = std::min(r, std::sqrt(d2) * (1 + 1e-9));
@@ -282,7 +291,8 @@ void ClosestFaceMemo::store(const Answer& answer) {
 
 const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_gap, ClosestFaceMemo& memo) {
     const Triangle& t = mesh.triangles[f];
-    return memo.records(f, segments(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], max_gap));
+    return memo.records(f,
+                        segments(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], max_gap));
 }
 
 bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
@@ -308,7 +318,8 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
         if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
         const Index* records = prepare_redundancy_test(mesh, f, max_gap, *memo);
         WritingMemo writer{*memo};
-        const bool redundant = test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->open, tested);
+        const bool redundant =
+            test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->open, tested);
         if (samples_tested) *samples_tested += tested;
         return redundant;
     }

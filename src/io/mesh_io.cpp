@@ -58,8 +58,9 @@ void apply_non_finite_policy(TriangleMesh& mesh, NonFinitePolicy policy, const s
     for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
         if (is_finite(mesh.positions[v])) continue;
         if (policy == NonFinitePolicy::Error)
-            throw InvalidInput(where + ": vertex " + std::to_string(v) +
-                               " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
+            throw InvalidInput(
+                where + ": vertex " + std::to_string(v) +
+                " has a non-finite coordinate (NaN or Inf); use the drop option to remove such vertices");
         bad[v] = true;
         ++bad_count;
     }
@@ -79,8 +80,8 @@ void apply_non_finite_policy(TriangleMesh& mesh, NonFinitePolicy policy, const s
         report->dropped_non_finite_vertices += bad_count;
         report->dropped_faces += dropped_faces;
         report->warnings.push_back(where + ": dropped " + std::to_string(bad_count) +
-                                   " vertices with non-finite coordinates and " + std::to_string(dropped_faces) +
-                                   " faces using them");
+                                   " vertices with non-finite coordinates and " +
+                                   std::to_string(dropped_faces) + " faces using them");
     }
 }
 

@@ -77,8 +77,9 @@ std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vec
             he.push_back({std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v});
         }
     }
-    std::sort(he.begin(), he.end(),
-              [](const HalfEdge& a, const HalfEdge& b) { return std::tie(a.lo, a.hi, a.face) < std::tie(b.lo, b.hi, b.face); });
+    std::sort(he.begin(), he.end(), [](const HalfEdge& a, const HalfEdge& b) {
+        return std::tie(a.lo, a.hi, a.face) < std::tie(b.lo, b.hi, b.face);
+    });
     return he;
 }
 
@@ -207,7 +208,8 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
         parent.resize(n);
         std::iota(parent.begin(), parent.end(), Index{0});
         for (std::size_t k = 1; k < neighbour.size(); ++k)
-            if (neighbour[k].first == neighbour[k - 1].first) unite(parent, neighbour[k].second, neighbour[k - 1].second);
+            if (neighbour[k].first == neighbour[k - 1].first)
+                unite(parent, neighbour[k].second, neighbour[k - 1].second);
         // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
         std::vector<Index> copy_of_root(n, kInvalidIndex);
         bool was_split = false;
@@ -240,7 +242,8 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     std::vector<bool> keep(mesh.triangles.size(), true);
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
     if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, keep);
-    if (params.remove_nonmanifold_edges) report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, keep);
+    if (params.remove_nonmanifold_edges)
+        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, keep);
     drop_small_components(mesh, keep, params.min_component_faces, report);
     if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in

@@ -40,7 +40,8 @@ constexpr double kMaxRelaxStep = 0.3;
 
 class StageClock {
 public:
-    explicit StageClock(ZipperReport& report, const ZipperParams& params) : report_(report), params_(params) {}
+    explicit StageClock(ZipperReport& report, const ZipperParams& params)
+        : report_(report), params_(params) {}
     void start(std::string stage) {
         stage_ = std::move(stage);
         if (params_.progress) params_.progress(stage_, 0.0);
@@ -139,9 +140,9 @@ std::vector<Index> zipping_order(const zip::ZipMesh& mesh, double eps) {
 /// For each ordered pair of scans whose boxes overlap: the fraction of the first scan's vertices near
 /// the second's box that lie within ε of it (a sample of at most 400 of them; -1 where no pair or
 /// fewer than 50 such vertices). It says which partners really share surface with a scan.
-std::vector<std::vector<double>> surface_affinity(const zip::ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
-                                                  const std::vector<std::pair<std::size_t, std::size_t>>& pairs,
-                                                  double eps) {
+std::vector<std::vector<double>> surface_affinity(
+    const zip::ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+    const std::vector<std::pair<std::size_t, std::size_t>>& pairs, double eps) {
     constexpr std::size_t kSamples = 400;
     const std::size_t n = mesh.scans.size();
     std::vector<std::vector<Index>> vertices_of(n);
@@ -184,8 +185,9 @@ void warn_misaligned(const zip::ZipMesh& mesh, const std::vector<std::vector<dou
             }
         if (best >= 0 && best < 0.05)
             warnings.push_back("scan " + mesh.scans[s].name + " overlaps other scans in space, but at most " +
-                               std::to_string(static_cast<int>(100 * best + 0.5)) + " % of its vertices there lie " +
-                               "within epsilon of one (" + mesh.scans[partner].name + "): misaligned, or epsilon too small?");
+                               std::to_string(static_cast<int>(100 * best + 0.5)) +
+                               " % of its vertices there lie " + "within epsilon of one (" +
+                               mesh.scans[partner].name + "): misaligned, or epsilon too small?");
     }
 }
 
@@ -249,7 +251,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // The parallel parts (today: the BVH builds, which Embree runs on TBB) follow params.threads.
     std::optional<tbb::global_control> thread_limit;
     if (params.threads > 0)
-        thread_limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(params.threads));
+        thread_limit.emplace(tbb::global_control::max_allowed_parallelism,
+                             static_cast<std::size_t>(params.threads));
     ZipperResult result;
     ZipperReport& report = result.report;
     StageClock clock(report, params);
@@ -280,7 +283,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     for (std::size_t i = 0; i < scans.size(); ++i) {
         report.scans[canonical[i]].faces_after_preprocess = scans[i].mesh.triangles.size();
         if (scans[i].mesh.triangles.empty())
-            report.warnings.push_back("scan " + scans[i].name + " has no faces (after preprocessing); it is left out");
+            report.warnings.push_back("scan " + scans[i].name +
+                                      " has no faces (after preprocessing); it is left out");
     }
     zip::ZipMesh mesh = zip::build_zip_mesh(scans);
     for (std::size_t i = 0; i < scans.size(); ++i) mesh.scans[i].input_order = canonical[i];
@@ -296,7 +300,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         }
     }
     report.spacing = pooled_median_spacing(mesh);
-    for (std::size_t i = 0; i < mesh.scans.size(); ++i) report.scans[canonical[i]].spacing = mesh.scans[i].spacing;
+    for (std::size_t i = 0; i < mesh.scans.size(); ++i)
+        report.scans[canonical[i]].spacing = mesh.scans[i].spacing;
     const double diagonal = all.diagonal();
     const double eps = params.epsilon.resolve(diagonal, report.spacing);
     report.epsilon = eps;
@@ -307,8 +312,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
                                   std::to_string(report.spacing) +
                                   "): noise and alignment error will stop most faces from projecting");
     if (diagonal > 0 && eps > 0.2 * diagonal)
-        report.warnings.push_back("epsilon " + std::to_string(eps) + " is over 20% of the bounding-box diagonal (" +
-                                  std::to_string(diagonal) + "): distinct parts of the object may be merged");
+        report.warnings.push_back("epsilon " + std::to_string(eps) +
+                                  " is over 20% of the bounding-box diagonal (" + std::to_string(diagonal) +
+                                  "): distinct parts of the object may be merged");
 
     clock.start("index");
     const std::size_t n = mesh.scans.size();
@@ -327,7 +333,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
                 overlaps[b].push_back(a);
                 report.overlapping_pairs.emplace_back(a, b);
             }
-    const std::vector<std::vector<double>> affinity = surface_affinity(mesh, indices, report.overlapping_pairs, eps);
+    const std::vector<std::vector<double>> affinity =
+        surface_affinity(mesh, indices, report.overlapping_pairs, eps);
     warn_misaligned(mesh, affinity, report.warnings);
     // Erosion tries the partners in this order for every sample: the ones sharing most surface first,
     // so that most samples are settled by the first query.
@@ -368,7 +375,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.stop();
 
     clock.start("cleaning");
-    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before, report.cleaning.fraction_above_10deg_before);
+    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
+                               report.cleaning.fraction_above_10deg_before);
     if (params.cleaning.enabled) {
         const auto before_hist = report.cleaning.min_angle_histogram_before;
         const double before_frac = report.cleaning.fraction_above_10deg_before;
@@ -377,7 +385,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.cleaning.fraction_above_10deg_before = before_frac;
         if (params.cleaning.relax_made_vertices) {
             // Slide the made vertices off their slivers, then let flips and collapses use the room.
-            report.cleaning.vertices_relaxed = zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5);
+            report.cleaning.vertices_relaxed =
+                zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5);
             const SeamCleaningReport again = zip::clean_seam(mesh, params.cleaning, report.spacing);
             report.cleaning.flips += again.flips;
             report.cleaning.collapses += again.collapses;
@@ -394,7 +403,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
     report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     // The seam as it is written out.
-    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after, report.cleaning.fraction_above_10deg_after);
+    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
+                               report.cleaning.fraction_above_10deg_after);
     clock.stop();
 
     clock.start("output");
@@ -413,7 +423,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     std::sort(report.overlapping_pairs.begin(), report.overlapping_pairs.end());
     for (Index a = 0; a < n; ++a)
         if (overlaps[a].empty() && n > 1)
-            report.warnings.push_back("scan " + mesh.scans[a].name + " overlaps no other scan; passed through unchanged");
+            report.warnings.push_back("scan " + mesh.scans[a].name +
+                                      " overlaps no other scan; passed through unchanged");
     result.mesh = zip::to_triangle_mesh(mesh);
     for (Index& s : result.mesh.vertex_scan) s = static_cast<Index>(canonical[s]);
     for (Index& s : result.mesh.face_scan) s = static_cast<Index>(canonical[s]);

@@ -27,7 +27,9 @@ namespace {
 RTCDevice shared_device() {
     static RTCDevice device = [] {
         RTCDevice d = rtcNewDevice(nullptr);
-        if (!d) throw InternalError("Embree: rtcNewDevice failed (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+        if (!d)
+            throw InternalError("Embree: rtcNewDevice failed (error " +
+                                std::to_string(rtcGetDeviceError(nullptr)) + ")");
         return d;
     }();
     return device;
@@ -159,7 +161,8 @@ ClosestPoint FaceIndex::closest(Vec3 p, double max_distance) const {
     query.y = static_cast<float>(p.y);
     query.z = static_cast<float>(p.z);
     query.time = 0.0f;
-    query.radius = std::isinf(max_distance) ? std::numeric_limits<float>::infinity() : round_up(max_distance) + state.pad;
+    query.radius = std::isinf(max_distance) ? std::numeric_limits<float>::infinity()
+                                            : round_up(max_distance) + state.pad;
     RTCPointQueryContext context;
     rtcInitPointQueryContext(&context);
     rtcPointQuery(impl_->scene, &query, &context, visit_face, &state);

@@ -22,10 +22,10 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
-#include <cstdarg>
-#include <ctime>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <iterator>
 #include <limits>
@@ -68,8 +68,8 @@ bool has_repeated_index(const Triangle& t) { return t[0] == t[1] || t[1] == t[2]
 /// No surface: a repeated index, or three collinear corners (exact predicate, so that CGAL's box tests,
 /// which need a supporting plane, never see such a triangle).
 bool is_degenerate(const TriangleMesh& m, const Triangle& t) {
-    return has_repeated_index(t) ||
-           CGAL::collinear(to_cgal(m.positions[t[0]]), to_cgal(m.positions[t[1]]), to_cgal(m.positions[t[2]]));
+    return has_repeated_index(t) || CGAL::collinear(to_cgal(m.positions[t[0]]), to_cgal(m.positions[t[1]]),
+                                                    to_cgal(m.positions[t[2]]));
 }
 
 double triangle_area(Vec3 a, Vec3 b, Vec3 c) { return 0.5 * norm(cross(b - a, c - a)); }
@@ -83,7 +83,9 @@ double point_segment_squared_distance(Vec3 p, Vec3 a, Vec3 b) {
 
 class Stopwatch {
 public:
-    double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+    double wall() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    }
     /// Processor time: on a machine shared with builds, the figure that says what the checks cost.
     double cpu() const { return double(std::clock() - cpu_start_) / CLOCKS_PER_SEC; }
 
@@ -144,7 +146,9 @@ public:
         for (const auto& id : ids_) out.push_back(std::size_t(id - triangles_.begin()));
     }
     /// True when some triangle meets the box of half-size r around p (exact box-triangle test).
-    bool touches_box(Vec3 p, double r) const { return !triangles_.empty() && tree_.do_intersect(box_around(p, r)); }
+    bool touches_box(Vec3 p, double r) const {
+        return !triangles_.empty() && tree_.do_intersect(box_around(p, r));
+    }
 
     spatial::TrianglePoint closest_on(std::size_t i, Vec3 p) const {
         const TK::Triangle_3& t = triangles_[i];
@@ -238,8 +242,8 @@ public:
         for (const auto& id : ids_) {
             const std::size_t i = std::size_t(id - segments_.begin());
             if (scan_[i] != scan) continue;
-            const double d = std::sqrt(
-                point_segment_squared_distance(p, to_vec(segments_[i].source()), to_vec(segments_[i].target())));
+            const double d = std::sqrt(point_segment_squared_distance(p, to_vec(segments_[i].source()),
+                                                                      to_vec(segments_[i].target())));
             best = std::min(best, d);
         }
         return best < r ? best : kInf;
@@ -257,12 +261,12 @@ private:
 /// The half-edges of a mesh grouped by undirected edge. Half-edge h = 3 f + j is edge j of face f.
 /// Faces with a repeated index take no part (as in check_mesh).
 struct MeshEdges {
-    std::vector<Index> boundary;          ///< half-edges whose edge has exactly one face
-    std::vector<std::size_t> adj_begin;   ///< face f's edge neighbours: adj[adj_begin[f] .. adj_begin[f+1])
+    std::vector<Index> boundary;         ///< half-edges whose edge has exactly one face
+    std::vector<std::size_t> adj_begin;  ///< face f's edge neighbours: adj[adj_begin[f] .. adj_begin[f+1])
     std::vector<Index> adj;
-    std::vector<std::size_t> vf_begin;    ///< faces around vertex v: vf[vf_begin[v] .. vf_begin[v+1])
+    std::vector<std::size_t> vf_begin;  ///< faces around vertex v: vf[vf_begin[v] .. vf_begin[v+1])
     std::vector<Index> vf;
-    std::vector<Index> component;         ///< edge-connected component of each face (with adjacency)
+    std::vector<Index> component;  ///< edge-connected component of each face (with adjacency)
 
     MeshEdges(const TriangleMesh& m, bool with_adjacency) {
         std::vector<std::pair<std::uint64_t, Index>> half;
@@ -317,7 +321,8 @@ struct MeshEdges {
     }
 
     /// Vertex -> face incidence as CSR arrays.
-    static void vertex_faces(const TriangleMesh& m, std::vector<std::size_t>& begin, std::vector<Index>& list) {
+    static void vertex_faces(const TriangleMesh& m, std::vector<std::size_t>& begin,
+                             std::vector<Index>& list) {
         begin.assign(m.positions.size() + 1, 0);
         for (const Triangle& t : m.triangles)
             for (Index v : t) ++begin[v + 1];
@@ -334,7 +339,8 @@ struct MeshEdges {
 struct PositionKey {
     std::uint64_t x, y, z;
     explicit PositionKey(Vec3 p)
-        : x(std::bit_cast<std::uint64_t>(p.x)), y(std::bit_cast<std::uint64_t>(p.y)),
+        : x(std::bit_cast<std::uint64_t>(p.x)),
+          y(std::bit_cast<std::uint64_t>(p.y)),
           z(std::bit_cast<std::uint64_t>(p.z)) {}
     friend bool operator==(const PositionKey&, const PositionKey&) = default;
 };
@@ -374,10 +380,12 @@ struct InputVertices {
         for (std::size_t s = 0; s < in.size(); ++s) {
             const TriangleMesh& m = in[s].mesh;
             position[s].reserve(m.positions.size());
-            for (std::size_t v = 0; v < m.positions.size(); ++v) position[s].emplace(PositionKey(m.positions[v]), Index(v));
+            for (std::size_t v = 0; v < m.positions.size(); ++v)
+                position[s].emplace(PositionKey(m.positions[v]), Index(v));
             MeshEdges::vertex_faces(m, vf_begin[s], vf[s]);
             referenced[s].assign(m.positions.size(), false);
-            for (std::size_t v = 0; v < m.positions.size(); ++v) referenced[s][v] = vf_begin[s][v + 1] > vf_begin[s][v];
+            for (std::size_t v = 0; v < m.positions.size(); ++v)
+                referenced[s][v] = vf_begin[s][v + 1] > vf_begin[s][v];
         }
     }
     /// True when scan s has a face with exactly these three vertices (in any order).
@@ -459,7 +467,8 @@ std::string fmt(const char* format, ...) {
 
 // ---- The checks on prebuilt structures --------------------------------------------------------------
 
-SeamGaps seam_gaps_impl(const TriangleMesh& out, const MeshEdges& edges, const InputIndex& inputs, double eps) {
+SeamGaps seam_gaps_impl(const TriangleMesh& out, const MeshEdges& edges, const InputIndex& inputs,
+                        double eps) {
     SeamGaps r;
     r.eps = eps;
     r.boundary_edges = edges.boundary.size();
@@ -494,8 +503,8 @@ SeamGaps seam_gaps_impl(const TriangleMesh& out, const MeshEdges& edges, const I
         // ε beyond the edge, in the plane of its face: where the surface would go on if the seam were
         // closed. A scan that continues the face (to within 30 degrees) passes within ε/2 of it; a scan
         // that only runs alongside the edge (a wall the border lies on, at a crease) does not.
-        const Vec3 n = normalized(cross(out.positions[t[1]] - out.positions[t[0]],
-                                        out.positions[t[2]] - out.positions[t[0]]));
+        const Vec3 n = normalized(
+            cross(out.positions[t[1]] - out.positions[t[0]], out.positions[t[2]] - out.positions[t[0]]));
         const Vec3 beyond = m + eps * normalized(cross(b - a, n));
         for (const Best& bs : best) {
             if (!(bs.d2 < eps * eps)) continue;
@@ -511,8 +520,8 @@ SeamGaps seam_gaps_impl(const TriangleMesh& out, const MeshEdges& edges, const I
     return r;
 }
 
-DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& faces, const MeshEdges& edges, double eps,
-                                const DoubleLayerOptions& o) {
+DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& faces, const MeshEdges& edges,
+                                double eps, const DoubleLayerOptions& o) {
     DoubleLayers r;
     r.eps = eps;
     const std::size_t nf = out.triangles.size(), nv = out.positions.size();
@@ -586,7 +595,8 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
             if (g == f) continue;
             const Triangle& u = out.triangles[g];
             // Faces around f's corners are the same sheet by definition: no search needed.
-            if (std::find(t.begin(), t.end(), u[0]) != t.end() || std::find(t.begin(), t.end(), u[1]) != t.end() ||
+            if (std::find(t.begin(), t.end(), u[0]) != t.end() ||
+                std::find(t.begin(), t.end(), u[1]) != t.end() ||
                 std::find(t.begin(), t.end(), u[2]) != t.end())
                 continue;
             if (dot(normal[f], normal[g]) <= o.min_normal_dot) continue;
@@ -595,7 +605,8 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
             // scans left unzipped) needs no walk.
             if (edges.component[g] != edges.component[f]) return true;
             mark_ring(f);
-            if (ring_small && (ring[u[0]] == ring_stamp || ring[u[1]] == ring_stamp || ring[u[2]] == ring_stamp))
+            if (ring_small &&
+                (ring[u[0]] == ring_stamp || ring[u[1]] == ring_stamp || ring[u[2]] == ring_stamp))
                 continue;
             targets.push_back(g);
         }
@@ -642,8 +653,8 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
         return left > 0;  // some face within reach is not within the geodesic bound: another layer
     };
 
-    const std::size_t per_side =
-        std::max<std::size_t>(1, std::size_t(std::sqrt(double(std::max<std::size_t>(1, o.max_samples_per_face)))));
+    const std::size_t per_side = std::max<std::size_t>(
+        1, std::size_t(std::sqrt(double(std::max<std::size_t>(1, o.max_samples_per_face)))));
     for (std::size_t f = 0; f < nf; ++f) {
         if (degenerate[f]) continue;
         const Triangle& t = out.triangles[f];
@@ -657,7 +668,8 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
                 const double u = (double(i) + 1.0 / 3.0) / double(n), v = (double(k) + 1.0 / 3.0) / double(n);
                 samples.push_back((1 - u - v) * a + u * b + v * c);
                 if (i + k + 1 < n) {
-                    const double u2 = (double(i) + 2.0 / 3.0) / double(n), v2 = (double(k) + 2.0 / 3.0) / double(n);
+                    const double u2 = (double(i) + 2.0 / 3.0) / double(n),
+                                 v2 = (double(k) + 2.0 / 3.0) / double(n);
                     samples.push_back((1 - u2 - v2) * a + u2 * b + v2 * c);
                 }
             }
@@ -679,7 +691,8 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
 }
 
 InputDistance input_distance_impl(const TriangleMesh& out, const InputIndex& inputs,
-                                  const std::vector<VertexOrigin>& origin, const InputVertices& vertices, double eps) {
+                                  const std::vector<VertexOrigin>& origin, const InputVertices& vertices,
+                                  double eps) {
     InputDistance r;
     r.eps = eps;
     r.vertices = out.positions.size();
@@ -729,8 +742,8 @@ void sample_faces(const std::vector<const TriangleMesh*>& meshes, std::size_t to
     }
 }
 
-Coverage coverage_impl(const std::vector<Scan>& in, const InputIndex& inputs, const TriangleSet& output, double eps,
-                       const CoverageOptions& o) {
+Coverage coverage_impl(const std::vector<Scan>& in, const InputIndex& inputs, const TriangleSet& output,
+                       double eps, const CoverageOptions& o) {
     Coverage r;
     r.eps = eps;
     r.per_scan_interior.assign(in.size(), 0);
@@ -830,7 +843,8 @@ AttributeSurvival attributes_impl(const TriangleMesh& out, const std::vector<Sca
     for (std::size_t s = 0; s < in.size(); ++s)
         for (const PropertyArray& p : in[s].mesh.vertex_properties)
             if (const PropertyArray* q = find_property(out.vertex_properties, p.name))
-                if (q->values.size() == out.positions.size() && p.values.size() == in[s].mesh.positions.size())
+                if (q->values.size() == out.positions.size() &&
+                    p.values.size() == in[s].mesh.positions.size())
                     pairs[s].emplace_back(&p, q);
     for (std::size_t v = 0; v < origin.size(); ++v) {
         const VertexOrigin& o = origin[v];
@@ -883,7 +897,8 @@ bool touch_only_at_coincident_vertex(const TriangleMesh& out, const Triangle& f,
     Index fc = kInvalidIndex, gc = kInvalidIndex;
     for (Index a : f)
         for (Index b : g) {
-            if (a == b) ++by_index;
+            if (a == b)
+                ++by_index;
             else if (out.positions[a] == out.positions[b]) {
                 ++by_position;
                 fc = a;
@@ -916,12 +931,13 @@ void append_list(std::ostringstream& os, const std::vector<std::string>& list) {
 // ---- 1. Topology -------------------------------------------------------------------------------------
 
 std::string to_string(const MeshCheck& c) {
-    return fmt("vertices=%zu faces=%zu unreferenced=%zu boundary_edges=%zu boundary_loops=%zu components=%zu "
-               "non_manifold_edges=%zu non_manifold_vertices=%zu duplicate_faces=%zu degenerate_faces=%zu "
-               "inconsistent_orientation_edges=%zu median_edge=%.4g",
-               c.vertices, c.faces, c.unreferenced_vertices, c.boundary_edges, c.boundary_loops,
-               c.connected_components, c.non_manifold_edges, c.non_manifold_vertices, c.duplicate_faces,
-               c.degenerate_faces, c.inconsistent_orientation_edges, c.median_edge);
+    return fmt(
+        "vertices=%zu faces=%zu unreferenced=%zu boundary_edges=%zu boundary_loops=%zu components=%zu "
+        "non_manifold_edges=%zu non_manifold_vertices=%zu duplicate_faces=%zu degenerate_faces=%zu "
+        "inconsistent_orientation_edges=%zu median_edge=%.4g",
+        c.vertices, c.faces, c.unreferenced_vertices, c.boundary_edges, c.boundary_loops,
+        c.connected_components, c.non_manifold_edges, c.non_manifold_vertices, c.duplicate_faces,
+        c.degenerate_faces, c.inconsistent_orientation_edges, c.median_edge);
 }
 
 ::testing::AssertionResult topology_ok(const TriangleMesh& out) {
@@ -933,8 +949,9 @@ std::string to_string(const MeshCheck& c) {
 ::testing::AssertionResult orientation_ok(const TriangleMesh& out) {
     const MeshCheck c = check_mesh(out);
     if (c.inconsistent_orientation_edges == 0) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << c.inconsistent_orientation_edges
-                                         << " edges whose two faces traverse it the same way: " << to_string(c);
+    return ::testing::AssertionFailure()
+           << c.inconsistent_orientation_edges
+           << " edges whose two faces traverse it the same way: " << to_string(c);
 }
 
 // ---- 2. Boundary -------------------------------------------------------------------------------------
@@ -968,22 +985,24 @@ BoundaryFigures boundary_figures(const TriangleMesh& mesh) {
 ::testing::AssertionResult no_new_boundary(const TriangleMesh& out, std::size_t expected_loops) {
     const BoundaryFigures b = boundary_figures(out);
     if (b.loops <= expected_loops) return ::testing::AssertionSuccess() << b.to_string();
-    return ::testing::AssertionFailure() << "expected at most " << expected_loops << " boundary loops, "
-                                         << b.to_string();
+    return ::testing::AssertionFailure()
+           << "expected at most " << expected_loops << " boundary loops, " << b.to_string();
 }
 
 // ---- 3. Seam gaps ------------------------------------------------------------------------------------
 
 std::string SeamGaps::to_string() const {
     std::ostringstream os;
-    os << fmt("seam gaps: %zu of %zu boundary edges lie over another scan's interior within eps=%.4g "
-              "(total length %.4g)",
-              count, boundary_edges, eps, length);
+    os << fmt(
+        "seam gaps: %zu of %zu boundary edges lie over another scan's interior within eps=%.4g "
+        "(total length %.4g)",
+        count, boundary_edges, eps, length);
     for (std::size_t i = 0; i < gaps.size() && i < 8; ++i) {
         const SeamGap& g = gaps[i];
-        os << fmt("\n  face %u edge %d at (%.6g, %.6g, %.6g) over scan %u: distance %.3g, %.3g from its border",
-                  g.face, g.edge, g.midpoint.x, g.midpoint.y, g.midpoint.z, g.over_scan, g.distance,
-                  g.border_distance);
+        os << fmt(
+            "\n  face %u edge %d at (%.6g, %.6g, %.6g) over scan %u: distance %.3g, %.3g from its border",
+            g.face, g.edge, g.midpoint.x, g.midpoint.y, g.midpoint.z, g.over_scan, g.distance,
+            g.border_distance);
     }
     if (gaps.size() > 8) os << "\n  ...";
     return os.str();
@@ -1005,9 +1024,9 @@ SeamGaps seam_gaps(const TriangleMesh& out, const std::vector<Scan>& in, double 
 
 std::string DoubleLayers::to_string() const {
     std::ostringstream os;
-    os << fmt("double layers (eps=%.4g): %zu of %zu faces (%.3f %%), area %.4g of %.4g (%.3f %%), %zu samples",
-              eps, affected_faces, faces, 100 * face_fraction, affected_area, total_area, 100 * area_fraction,
-              samples);
+    os << fmt(
+        "double layers (eps=%.4g): %zu of %zu faces (%.3f %%), area %.4g of %.4g (%.3f %%), %zu samples", eps,
+        affected_faces, faces, 100 * face_fraction, affected_area, total_area, 100 * area_fraction, samples);
     if (!affected.empty()) {
         os << "; e.g. faces";
         for (std::size_t i = 0; i < affected.size() && i < 10; ++i) os << ' ' << affected[i];
@@ -1031,10 +1050,11 @@ DoubleLayers double_layers(const TriangleMesh& out, double eps, const DoubleLaye
 // ---- 5. Distance to the inputs -----------------------------------------------------------------------
 
 std::string InputDistance::to_string() const {
-    return fmt("distance to inputs over %zu vertices (%zu are input samples): max %.4g (vertex %d), mean %.4g, "
-               "%zu above eps=%.4g",
-               vertices, exact_input_vertices, max, worst_vertex == kInvalidIndex ? -1 : int(worst_vertex), mean,
-               above_eps, eps);
+    return fmt(
+        "distance to inputs over %zu vertices (%zu are input samples): max %.4g (vertex %d), mean %.4g, "
+        "%zu above eps=%.4g",
+        vertices, exact_input_vertices, max, worst_vertex == kInvalidIndex ? -1 : int(worst_vertex), mean,
+        above_eps, eps);
 }
 
 InputDistance max_distance_to_inputs(const TriangleMesh& out, const std::vector<Scan>& in, double eps) {
@@ -1053,20 +1073,23 @@ InputDistance max_distance_to_inputs(const TriangleMesh& out, const std::vector<
 
 std::string Coverage::to_string() const {
     std::ostringstream os;
-    os << fmt("coverage (eps=%.4g): %.4f %% of %zu interior input samples lie within eps of the output "
-              "(%zu samples, %zu near their scan's border)",
-              eps, 100 * fraction, interior_samples, samples, samples - interior_samples);
+    os << fmt(
+        "coverage (eps=%.4g): %.4f %% of %zu interior input samples lie within eps of the output "
+        "(%zu samples, %zu near their scan's border)",
+        eps, 100 * fraction, interior_samples, samples, samples - interior_samples);
     os << "; per scan";
     for (std::size_t s = 0; s < per_scan_interior.size(); ++s)
         os << fmt(" %zu:%.3f%%", s,
-                  per_scan_interior[s] ? 100.0 * double(per_scan_covered[s]) / double(per_scan_interior[s]) : 100.0);
+                  per_scan_interior[s] ? 100.0 * double(per_scan_covered[s]) / double(per_scan_interior[s])
+                                       : 100.0);
     for (std::size_t i = 0; i < uncovered_examples.size() && i < 5; ++i)
         os << fmt("\n  uncovered (%.6g, %.6g, %.6g)", uncovered_examples[i].x, uncovered_examples[i].y,
                   uncovered_examples[i].z);
     return os.str();
 }
 
-Coverage coverage(const std::vector<Scan>& in, const TriangleMesh& out, double eps, const CoverageOptions& options) {
+Coverage coverage(const std::vector<Scan>& in, const TriangleMesh& out, double eps,
+                  const CoverageOptions& options) {
     const InputIndex inputs(in);
     const OutputIndex output(out);
     return coverage_impl(in, inputs, output.faces, eps, options);
@@ -1076,16 +1099,18 @@ Coverage coverage(const std::vector<Scan>& in, const TriangleMesh& out, double e
                                          double min_fraction, const CoverageOptions& options) {
     const Coverage c = coverage(in, out, eps, options);
     if (c.fraction >= min_fraction) return ::testing::AssertionSuccess() << c.to_string();
-    return ::testing::AssertionFailure() << "coverage below " << 100 * min_fraction << " %: " << c.to_string();
+    return ::testing::AssertionFailure()
+           << "coverage below " << 100 * min_fraction << " %: " << c.to_string();
 }
 
 // ---- 7. Self-intersections ---------------------------------------------------------------------------
 
 std::string SelfIntersections::to_string() const {
     std::ostringstream os;
-    os << fmt("self-intersections: %zu face pairs (%zu crossing, %zu touching only at a split vertex), %zu faces "
-              "involved (%zu degenerate faces not tested)",
-              pairs, crossings(), vertex_contacts, faces_involved, skipped_degenerate);
+    os << fmt(
+        "self-intersections: %zu face pairs (%zu crossing, %zu touching only at a split vertex), %zu faces "
+        "involved (%zu degenerate faces not tested)",
+        pairs, crossings(), vertex_contacts, faces_involved, skipped_degenerate);
     if (!examples.empty()) {
         os << "; e.g.";
         for (std::size_t i = 0; i < examples.size() && i < 10; ++i)
@@ -1100,8 +1125,9 @@ SelfIntersections self_intersections(const TriangleMesh& out) {
     SelfIntersections r;
     SurfaceMesh sm;
     std::vector<SurfaceMesh::Vertex_index> vertex(out.positions.size());
-    for (std::size_t v = 0; v < out.positions.size(); ++v) vertex[v] = sm.add_vertex(to_cgal(out.positions[v]));
-    std::vector<Index> original;    // Surface_mesh face -> output face
+    for (std::size_t v = 0; v < out.positions.size(); ++v)
+        vertex[v] = sm.add_vertex(to_cgal(out.positions[v]));
+    std::vector<Index> original;  // Surface_mesh face -> output face
     std::vector<bool> detached(out.triangles.size(), false);
     for (std::size_t f = 0; f < out.triangles.size(); ++f) {
         const Triangle& t = out.triangles[f];
@@ -1115,7 +1141,8 @@ SelfIntersections self_intersections(const TriangleMesh& out) {
             // against a neighbour): the face gets its own corners, and pairs with its neighbours are
             // judged below by their shared vertex indices.
             detached[f] = true;
-            fi = sm.add_face(sm.add_vertex(to_cgal(out.positions[t[0]])), sm.add_vertex(to_cgal(out.positions[t[1]])),
+            fi = sm.add_face(sm.add_vertex(to_cgal(out.positions[t[0]])),
+                             sm.add_vertex(to_cgal(out.positions[t[1]])),
                              sm.add_vertex(to_cgal(out.positions[t[2]])));
         }
         if (original.size() <= std::size_t(fi)) original.resize(std::size_t(fi) + 1, kInvalidIndex);
@@ -1183,9 +1210,10 @@ SeamAngles seam_min_angles(const TriangleMesh& out, const std::vector<Index>& fa
 
 std::string SamplePreservation::to_string() const {
     std::ostringstream os;
-    os << fmt("samples: %zu of %zu input vertices found bit-exact in the output; of %zu output vertices, %zu are "
-              "samples of their scan, %zu new (seam), %zu samples of another scan than vertex_scan says",
-              input_found, input_vertices, output_vertices, output_matching, output_new, provenance_mismatch);
+    os << fmt(
+        "samples: %zu of %zu input vertices found bit-exact in the output; of %zu output vertices, %zu are "
+        "samples of their scan, %zu new (seam), %zu samples of another scan than vertex_scan says",
+        input_found, input_vertices, output_vertices, output_matching, output_new, provenance_mismatch);
     os << "; found per scan";
     for (std::size_t n : per_scan_found) os << ' ' << n;
     return os.str();
@@ -1234,8 +1262,8 @@ AttributeSurvival attribute_survival(const TriangleMesh& out, const std::vector<
 
 std::string SymmetricDistance::to_string() const {
     auto one = [](const char* name, const OneSidedDistance& d) {
-        return fmt("%s: %zu samples, mean %.4g, rms %.4g, p95 %.4g, max %.4g", name, d.samples, d.mean, d.rms, d.p95,
-                   d.max);
+        return fmt("%s: %zu samples, mean %.4g, rms %.4g, p95 %.4g, max %.4g", name, d.samples, d.mean, d.rms,
+                   d.p95, d.max);
     };
     return one("a->b", a_to_b) + "; " + one("b->a", b_to_a);
 }
@@ -1273,7 +1301,8 @@ OneSidedDistance one_sided(const TriangleMesh& from, const TriangleMesh& to, con
 
 }  // namespace
 
-SymmetricDistance symmetric_distance(const TriangleMesh& a, const TriangleMesh& b, const DistanceOptions& options) {
+SymmetricDistance symmetric_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                     const DistanceOptions& options) {
     SymmetricDistance r;
     r.a_to_b = one_sided(a, b, options);
     DistanceOptions back = options;
@@ -1334,7 +1363,8 @@ ZipperChecks run_all_checks(const TriangleMesh& out, const std::vector<Scan>& in
         origin = vertex_origins(out, *vertices);
     });
     timed("seam_gaps", [&] { r.gaps = seam_gaps_impl(out, *edges, *inputs, eps); });
-    timed("double_layers", [&] { r.layers = double_layers_impl(out, output->faces, *edges, eps, options.double_layers); });
+    timed("double_layers",
+          [&] { r.layers = double_layers_impl(out, output->faces, *edges, eps, options.double_layers); });
     timed("distance", [&] { r.input_distance = input_distance_impl(out, *inputs, origin, *vertices, eps); });
     timed("coverage", [&] { r.cover = coverage_impl(in, *inputs, output->faces, eps, options.coverage); });
     timed("self_intersections", [&] { r.intersections = self_intersections(out); });
@@ -1351,9 +1381,11 @@ ZipperChecks run_all_checks(const TriangleMesh& out, const std::vector<Scan>& in
 
 ::testing::AssertionResult zipper_output_ok(const ZipperChecks& c, const Expectations& e) {
     std::vector<std::string> failed;
-    if (e.topology && !c.mesh.is_clean()) failed.push_back("topology (non-manifold, duplicate or degenerate)");
+    if (e.topology && !c.mesh.is_clean())
+        failed.push_back("topology (non-manifold, duplicate or degenerate)");
     if (e.oriented && c.mesh.inconsistent_orientation_edges > 0) failed.push_back("orientation");
-    if (c.gaps.count > e.max_seam_gaps) failed.push_back(fmt("seam gaps %zu > %zu", c.gaps.count, e.max_seam_gaps));
+    if (c.gaps.count > e.max_seam_gaps)
+        failed.push_back(fmt("seam gaps %zu > %zu", c.gaps.count, e.max_seam_gaps));
     if (e.max_double_layer_fraction > 0 ? c.layers.face_fraction > e.max_double_layer_fraction
                                         : c.layers.affected_faces > 0)
         failed.push_back(fmt("double layers %.4f %% of faces > %.4f %%", 100 * c.layers.face_fraction,

@@ -56,19 +56,19 @@ BoundaryFigures boundary_figures(const TriangleMesh& mesh);
 
 /// An output boundary edge whose midpoint lies over the interior of another input scan.
 struct SeamGap {
-    Index face = kInvalidIndex;   ///< the output face of the edge
-    int edge = 0;                 ///< edge j of that face (corner j to corner j+1)
+    Index face = kInvalidIndex;  ///< the output face of the edge
+    int edge = 0;                ///< edge j of that face (corner j to corner j+1)
     Vec3 midpoint;
     Index over_scan = kInvalidIndex;  ///< the input scan under the midpoint
-    double distance = 0;          ///< midpoint to that scan
-    double border_distance = 0;   ///< that scan's closest point to its own border (> ε)
+    double distance = 0;              ///< midpoint to that scan
+    double border_distance = 0;       ///< that scan's closest point to its own border (> ε)
 };
 
 struct SeamGaps {
     double eps = 0;
     std::size_t boundary_edges = 0;
-    std::size_t count = 0;        ///< gaps.size()
-    double length = 0;            ///< total length of the gap edges
+    std::size_t count = 0;  ///< gaps.size()
+    double length = 0;      ///< total length of the gap edges
     std::vector<SeamGap> gaps;
     std::string to_string() const;
 };
@@ -103,11 +103,11 @@ struct DoubleLayerOptions {
 struct DoubleLayers {
     double eps = 0;
     std::size_t faces = 0;
-    std::size_t samples = 0;          ///< samples tested (a face's are tested until one is affected)
+    std::size_t samples = 0;  ///< samples tested (a face's are tested until one is affected)
     std::size_t affected_faces = 0;
-    double face_fraction = 0;     ///< affected_faces / faces
+    double face_fraction = 0;  ///< affected_faces / faces
     double total_area = 0;
-    double affected_area = 0;     ///< area of the affected faces
+    double affected_area = 0;  ///< area of the affected faces
     double area_fraction = 0;
     std::vector<Index> affected;  ///< all affected faces, ascending
     std::string to_string() const;
@@ -125,7 +125,7 @@ struct InputDistance {
     std::size_t vertices = 0;
     double max = 0;
     double mean = 0;
-    std::size_t above_eps = 0;             ///< vertices farther than ε from every input surface
+    std::size_t above_eps = 0;  ///< vertices farther than ε from every input surface
     Index worst_vertex = kInvalidIndex;
     std::size_t exact_input_vertices = 0;  ///< vertices that are an input sample (distance 0, not queried)
     std::string to_string() const;
@@ -169,14 +169,14 @@ Coverage coverage(const std::vector<Scan>& in, const TriangleMesh& out, double e
 // ---- 7. Self-intersections -----------------------------------------------------------------------
 
 struct SelfIntersections {
-    std::size_t pairs = 0;           ///< intersecting face pairs (sharing a vertex or an edge is no intersection)
+    std::size_t pairs = 0;  ///< intersecting face pairs (sharing a vertex or an edge is no intersection)
     /// Of those, pairs that only touch at one point where two distinct vertices sit at the same
     /// position (the two fans of a split non-manifold vertex, e.g. a scan's own bowtie): judged with
     /// that point as a shared corner, they do not intersect. The surface touches itself there.
     std::size_t vertex_contacts = 0;
     std::size_t crossings() const { return pairs - vertex_contacts; }
     std::size_t faces_involved = 0;
-    std::size_t skipped_degenerate = 0;  ///< degenerate faces, not tested
+    std::size_t skipped_degenerate = 0;             ///< degenerate faces, not tested
     std::vector<std::pair<Index, Index>> examples;  ///< ascending, up to 100000
     std::string to_string() const;
 };
@@ -198,23 +198,24 @@ std::vector<Index> seam_faces(const TriangleMesh& out, const std::vector<Scan>& 
 
 struct SeamAngles {
     std::size_t faces = 0;
-    double min_angle_deg = 0;     ///< smallest over the faces (0 when there are none)
+    double min_angle_deg = 0;  ///< smallest over the faces (0 when there are none)
     double threshold_deg = 10;
-    double fraction_above = 1;    ///< faces with a minimum angle above threshold_deg (1 when none)
+    double fraction_above = 1;  ///< faces with a minimum angle above threshold_deg (1 when none)
     /// Minimum angles in 10° bins [0,10), [10,20), ..., [50,60] (60 is the most a minimum angle can be).
     std::vector<std::size_t> histogram;
     std::string to_string() const;
 };
 
-SeamAngles seam_min_angles(const TriangleMesh& out, const std::vector<Index>& faces, double threshold_deg = 10);
+SeamAngles seam_min_angles(const TriangleMesh& out, const std::vector<Index>& faces,
+                           double threshold_deg = 10);
 
 struct SamplePreservation {
     std::size_t input_vertices = 0;
-    std::size_t input_found = 0;           ///< input vertices whose position is in the output bit for bit
+    std::size_t input_found = 0;  ///< input vertices whose position is in the output bit for bit
     std::vector<std::size_t> per_scan_found;
     std::size_t output_vertices = 0;
-    std::size_t output_matching = 0;       ///< output vertices equal to a vertex of their vertex_scan
-    std::size_t output_new = 0;            ///< output vertices equal to no input vertex: seam vertices
+    std::size_t output_matching = 0;  ///< output vertices equal to a vertex of their vertex_scan
+    std::size_t output_new = 0;       ///< output vertices equal to no input vertex: seam vertices
     /// Output vertices equal to a vertex of some input scan, but not of the scan vertex_scan names.
     std::size_t provenance_mismatch = 0;
     std::string to_string() const;
@@ -228,9 +229,9 @@ SamplePreservation original_samples_preserved(const TriangleMesh& out, const std
 struct AttributeSurvival {
     std::vector<std::string> missing;        ///< input vertex properties the output lacks
     std::vector<std::string> type_mismatch;  ///< "name: uchar -> float"
-    std::size_t values_compared = 0;         ///< (vertex, property) pairs of output vertices that are input samples
+    std::size_t values_compared = 0;  ///< (vertex, property) pairs of output vertices that are input samples
     std::size_t values_different = 0;
-    std::vector<std::string> different;      ///< names with at least one differing value
+    std::vector<std::string> different;  ///< names with at least one differing value
     bool ok() const { return missing.empty() && type_mismatch.empty() && values_different == 0; }
     std::string to_string() const;
 };
@@ -260,7 +261,8 @@ struct DistanceOptions {
 
 /// Sampled one-sided distances a -> b and b -> a (points on a's faces to b's surface and back): the
 /// comparison with Turk & Levoy's bun_zipper.ply.
-SymmetricDistance symmetric_distance(const TriangleMesh& a, const TriangleMesh& b, const DistanceOptions& options = {});
+SymmetricDistance symmetric_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                     const DistanceOptions& options = {});
 
 // ---- 11. Everything at once ----------------------------------------------------------------------
 
@@ -298,15 +300,15 @@ ZipperChecks run_all_checks(const TriangleMesh& out, const std::vector<Scan>& in
 
 /// Thresholds for zipper_output_ok; the defaults are what the issue asks of a correct zippering.
 struct Expectations {
-    bool topology = true;                  ///< topology_ok
-    bool oriented = true;                  ///< no inconsistently oriented edges
+    bool topology = true;  ///< topology_ok
+    bool oriented = true;  ///< no inconsistently oriented edges
     std::size_t max_seam_gaps = 0;
     double max_double_layer_fraction = 0;  ///< of the faces
     std::size_t max_far_vertices = 0;      ///< vertices farther than ε from the inputs
     double min_coverage = 0.995;
     std::size_t max_self_intersections = 0;
-    double min_seam_fraction_above = 0;    ///< of seam faces above the angle threshold (0: not checked)
-    bool attributes = true;                ///< attribute_survival().ok()
+    double min_seam_fraction_above = 0;  ///< of seam faces above the angle threshold (0: not checked)
+    bool attributes = true;              ///< attribute_survival().ok()
     std::size_t max_provenance_mismatch = 0;
 };
 
