@@ -13,6 +13,8 @@
 //    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
 #include "cleaning/clean_seam.h"
 
+#include "core/geometry.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,19 +43,6 @@ constexpr double kDegenerateShape = 1e-9;
 constexpr double kSliverNormalDeg = 3.0;
 constexpr int kMaxRounds = 8;
 constexpr int kMaxFlipPasses = 64;
-
-/// Smallest interior angle, in degrees; 0 for a face with a zero-length edge.
-double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
-    const std::array<Vec3, 3> p{a, b, c};
-    double smallest = 180;
-    for (int j = 0; j < 3; ++j) {
-        const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
-        if (squared_norm(u) == 0 || squared_norm(v) == 0) return 0;
-        // atan2 stays accurate for the near-0° and near-180° corners that slivers have.
-        smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / kPi);
-    }
-    return smallest;
-}
 
 /// min_angle_deg(a, b, c) < threshold, for a positive threshold, with the same atan2 per corner but
 /// stopping at the first corner below it.

@@ -17,6 +17,7 @@ SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, d
 
 /// The histogram (10° bins, [0,10) ... [50,60]) of minimum angles of the alive seam faces, and the
 /// fraction above 10°.
-void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram, double& fraction_above_10);
+void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram,
+                           double& fraction_above_10);
 
 }  // namespace meshzipper::zip

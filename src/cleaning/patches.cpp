@@ -2,6 +2,8 @@
 // by seam repair (cracks clipping left) and untangling (regions remade around a crossing).
 #include "cleaning/patches.h"
 
+#include "core/geometry.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/box_intersection_d.h>
@@ -223,13 +225,9 @@ bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairRe
             tris.push_back({loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]});
         if (!patch_fits(mesh, loop, tris, allow_flat)) continue;
         double smallest = 180;
-        for (const Triangle& t : tris) {
-            const Vec3 p[3] = {mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
-            for (int j = 0; j < 3; ++j) {
-                const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
-                smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
-            }
-        }
+        for (const Triangle& t : tris)
+            smallest = std::min(
+                smallest, min_angle_deg(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]));
         if (smallest > best_angle) {
             best_angle = smallest;
             best = std::move(tris);
@@ -294,23 +292,11 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     std::vector<std::pair<Index, Index>> out;
     if (seam.empty()) return out;
     const double cell = std::max(extent, 1e-12);
-    struct Key {
-        long long x, y, z;
-        bool operator==(const Key&) const = default;
-    };
-    struct KeyHash {
-        std::size_t operator()(const Key& k) const {
-            return static_cast<std::size_t>(k.x * 73856093LL ^ k.y * 19349663LL ^ k.z * 83492791LL);
-        }
-    };
-    const auto key = [&](double x, double y, double z) {
-        return Key{static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)),
-                   static_cast<long long>(std::floor(z / cell))};
-    };
-    std::unordered_set<Key, KeyHash> occupied;
+    const auto key = [&](double x, double y, double z) { return grid_cell(x, y, z, cell); };
+    std::unordered_set<GridCell, GridCellHash> occupied;
     for (const Box& b : seam) {
         const CGAL::Bbox_3& bb = b.bbox();
-        const Key lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
+        const GridCell lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
         for (long long x = lo.x; x <= hi.x; ++x)
             for (long long y = lo.y; y <= hi.y; ++y)
                 for (long long z = lo.z; z <= hi.z; ++z) occupied.insert({x, y, z});
@@ -319,7 +305,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
         const CGAL::Bbox_3 bb = box_of(f);
-        const Key lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
+        const GridCell lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
         bool hit = false;
         for (long long x = lo.x; x <= hi.x && !hit; ++x)
             for (long long y = lo.y; y <= hi.y && !hit; ++y)

@@ -1,6 +1,7 @@
 #include "cleaning/relax_seam.h"
 
 #include "cleaning/patches.h"
+#include "core/geometry.h"
 
 #include <algorithm>
 #include <array>
@@ -11,18 +12,6 @@
 
 namespace meshzipper::zip {
 namespace {
-
-/// Smallest interior angle of (a, b, c), in degrees (0 for a zero-length edge).
-double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
-    const std::array<Vec3, 3> p{a, b, c};
-    double smallest = 180;
-    for (int j = 0; j < 3; ++j) {
-        const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
-        if (squared_norm(u) == 0 || squared_norm(v) == 0) return 0;
-        smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
-    }
-    return smallest;
-}
 
 /// The smallest angle over v's faces with v at `at`, or -1 when a face would turn over (its normal
 /// more than 60° from where it is now) or become degenerate.

@@ -1,6 +1,7 @@
 #include "cleaning/repair.h"
 
 #include "cleaning/patches.h"
+#include "core/geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -220,32 +221,19 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     for (Index v = 0; v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v)) border.push_back(v);
     // A hash grid of cell `tolerance`: neighbours are in the 27 cells around.
-    struct Cell {
-        long long x, y, z;
-        bool operator==(const Cell&) const = default;
-    };
-    struct CellHash {
-        std::size_t operator()(const Cell& c) const {
-            return static_cast<std::size_t>(c.x * 73856093LL ^ c.y * 19349663LL ^ c.z * 83492791LL);
-        }
-    };
-    const auto cell_of = [&](Vec3 p) {
-        return Cell{static_cast<long long>(std::floor(p.x / tolerance)),
-                    static_cast<long long>(std::floor(p.y / tolerance)),
-                    static_cast<long long>(std::floor(p.z / tolerance))};
-    };
-    std::unordered_map<Cell, std::vector<Index>, CellHash> grid;
+    const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
+    std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
     for (Index v : border) grid[cell_of(mesh.positions[v])].push_back(v);
     std::size_t welded = 0;
     for (Index v : border) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
-        const Cell c = cell_of(mesh.positions[v]);
+        const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
         double best_d = tolerance;
         for (long long dx = -1; dx <= 1; ++dx)
             for (long long dy = -1; dy <= 1; ++dy)
                 for (long long dz = -1; dz <= 1; ++dz) {
-                    const auto it = grid.find(Cell{c.x + dx, c.y + dy, c.z + dz});
+                    const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
                     if (it == grid.end()) continue;
                     for (Index w : it->second) {
                         if (w == v || !mesh.is_border_vertex(w)) continue;
