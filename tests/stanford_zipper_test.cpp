@@ -29,10 +29,7 @@
 namespace meshzipper {
 namespace {
 
-void record(const std::string& key, double value) {
-    ::testing::Test::RecordProperty(key, std::to_string(value));
-    std::cout << "[ figure   ] " << key << " = " << value << '\n';
-}
+using test::record;
 
 struct Zipped {
     std::vector<Scan> in;

@@ -47,11 +47,7 @@ int failures_so_far() {
     return n;
 }
 
-/// Prints a figure and records it as a test property (it then shows in the XML/JSON report).
-void record(const std::string& key, double value) {
-    ::testing::Test::RecordProperty(key, std::to_string(value));
-    std::cout << "[ figure   ] " << key << " = " << value << '\n';
-}
+using test::record;
 
 struct Zipped {
     std::vector<Scan> in;

@@ -34,33 +34,40 @@ double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Inde
 std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
     constexpr double kStep = 0.5;        // fraction of the way to the neighbours' centroid
     constexpr double kMinGainDeg = 0.5;  // a move must raise the smallest angle by this much
+    // Only positions change below, so which vertices may move is settled once: made, in the seam,
+    // with a fan of three faces or more and not on a border.
     std::vector<Index> candidates;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty()) continue;
         bool seam = false;
-        mesh.for_each_face_of_vertex(v, [&](Index f) { seam |= mesh.face_seam[f] != 0; });
-        if (seam) candidates.push_back(v);
+        std::size_t fan = 0;
+        mesh.for_each_face_of_vertex(v, [&](Index f) {
+            seam |= mesh.face_seam[f] != 0;
+            ++fan;
+        });
+        if (seam && fan >= 3 && !mesh.is_border_vertex(v)) candidates.push_back(v);
     }
     std::vector<Vec3> start;
     for (Index v : candidates) start.push_back(mesh.positions[v]);
 
     std::size_t moves = 0;
-    std::vector<Index> faces;
+    std::vector<Index> faces, ring;
     for (int round = 0; round < rounds; ++round) {
         std::size_t moved = 0;
         for (Index v : candidates) {
             faces.clear();
             mesh.for_each_face_of_vertex(v, [&](Index f) { faces.push_back(f); });
-            if (faces.size() < 3 || mesh.is_border_vertex(v)) continue;
             Vec3 centroid{}, normal{};
-            std::unordered_set<Index> ring;
+            ring.clear();
             for (Index f : faces) {
                 const Triangle& t = mesh.triangles[f];
                 normal += cross(mesh.positions[t[1]] - mesh.positions[t[0]],
                                 mesh.positions[t[2]] - mesh.positions[t[0]]);
                 for (Index x : t)
-                    if (x != v) ring.insert(x);
+                    if (x != v) ring.push_back(x);
             }
+            std::sort(ring.begin(), ring.end());
+            ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
             for (Index x : ring) centroid += mesh.positions[x];
             centroid = centroid / static_cast<double>(ring.size());
             const Vec3 n = normalized(normal);

@@ -27,6 +27,7 @@
 #include <cstdio>
 #include <ctime>
 #include <functional>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <memory>
@@ -1408,6 +1409,11 @@ ZipperChecks run_all_checks(const TriangleMesh& out, const std::vector<Scan>& in
     append_list(os, failed);
     os << '\n' << c.to_string();
     return ::testing::AssertionFailure() << os.str();
+}
+
+void record(const std::string& key, double value) {
+    ::testing::Test::RecordProperty(key, std::to_string(value));
+    std::cout << "[ figure   ] " << key << " = " << value << '\n';
 }
 
 }  // namespace meshzipper::test

@@ -264,6 +264,12 @@ struct DistanceOptions {
 SymmetricDistance symmetric_distance(const TriangleMesh& a, const TriangleMesh& b,
                                      const DistanceOptions& options = {});
 
+// ---- Figures -------------------------------------------------------------------------------------
+
+/// Prints a measured figure ("[ figure   ] key = value") and records it as a property of the running
+/// test, so that it shows in the XML/JSON report beside the pass or fail.
+void record(const std::string& key, double value);
+
 // ---- 11. Everything at once ----------------------------------------------------------------------
 
 struct CheckOptions {
