@@ -69,7 +69,8 @@ Index find_face(const ZipMesh& m, Index a, Index b, Index c) {
     Index found = kInvalidIndex;
     m.for_each_face_of_vertex(a, [&](Index f) {
         const Triangle& t = m.triangles[f];
-        if (std::find(t.begin(), t.end(), b) != t.end() && std::find(t.begin(), t.end(), c) != t.end()) found = f;
+        if (std::find(t.begin(), t.end(), b) != t.end() && std::find(t.begin(), t.end(), c) != t.end())
+            found = f;
     });
     return found;
 }
@@ -124,7 +125,8 @@ double alive_min_angle(const ZipMesh& m, Index f) {
     const Triangle& t = m.triangles[f];
     double smallest = 180;
     for (int j = 0; j < 3; ++j) {
-        const Vec3 a = m.positions[t[(j + 1) % 3]] - m.positions[t[j]], b = m.positions[t[(j + 2) % 3]] - m.positions[t[j]];
+        const Vec3 a = m.positions[t[(j + 1) % 3]] - m.positions[t[j]],
+                   b = m.positions[t[(j + 2) % 3]] - m.positions[t[j]];
         smallest = std::min(smallest, std::atan2(norm(cross(a, b)), dot(a, b)) * 180 / kPi);
     }
     return smallest;
@@ -139,7 +141,8 @@ struct Snapshot {
 
     explicit Snapshot(const ZipMesh& m) {
         for (Index v = 0; v < m.vertex_count(); ++v)
-            if (m.vertex_original[v]) samples.emplace_back(v, std::bit_cast<std::array<std::uint64_t, 3>>(m.positions[v]));
+            if (m.vertex_original[v])
+                samples.emplace_back(v, std::bit_cast<std::array<std::uint64_t, 3>>(m.positions[v]));
         for (Index f = 0; f < m.face_count(); ++f) {
             if (!m.alive(f) || m.face_seam[f]) continue;
             const Triangle& t = m.triangles[f];
@@ -165,7 +168,8 @@ void expect_sound(const Snapshot& before, const ZipMesh& m, bool same_boundary_e
     }
     const std::set<Triangle> non_seam = faces_where(m, false);
     for (const Triangle& t : before.far_faces)
-        EXPECT_TRUE(non_seam.count(t)) << "non-seam face " << t[0] << " " << t[1] << " " << t[2] << " changed";
+        EXPECT_TRUE(non_seam.count(t))
+            << "non-seam face " << t[0] << " " << t[1] << " " << t[2] << " changed";
     const TriangleMesh tm = to_triangle_mesh(m);
     const MeshCheck c = check_mesh(tm);
     EXPECT_EQ(c.non_manifold_edges, 0u);
@@ -187,7 +191,9 @@ void expect_sound(const Snapshot& before, const ZipMesh& m, bool same_boundary_e
     EXPECT_EQ(m.alive_faces, tm.triangles.size());
 }
 
-SeamCleaningReport clean(ZipMesh& m, double spacing = 1.0) { return clean_seam(m, SeamCleaningParams{}, spacing); }
+SeamCleaningReport clean(ZipMesh& m, double spacing = 1.0) {
+    return clean_seam(m, SeamCleaningParams{}, spacing, 3 * spacing);
+}
 
 TEST(CleanSeam, CollapsesFanToVertexMadeNextToSample) {
     ZipMesh m = zip_of(unit_grid(6));
@@ -245,8 +251,9 @@ TEST(CleanSeam, BorderVertexOnlySlidesAlongTheBorder) {
     const Index a = grid_vertex(6, 2, 0), b = grid_vertex(6, 3, 0);
     // A made vertex in the middle of a border edge (not tiny), and a second one just inside it.
     const Index w = split_edge(m, a, b, 0.5);
-    const Index f = find_face(m, w, b, grid_vertex(6, 3, 1)) != kInvalidIndex ? find_face(m, w, b, grid_vertex(6, 3, 1))
-                                                                                 : find_face(m, a, w, grid_vertex(6, 3, 1));
+    const Index f = find_face(m, w, b, grid_vertex(6, 3, 1)) != kInvalidIndex
+                        ? find_face(m, w, b, grid_vertex(6, 3, 1))
+                        : find_face(m, a, w, grid_vertex(6, 3, 1));
     ASSERT_NE(f, kInvalidIndex);
     const Index z = split_face(m, f, m.positions[w] + Vec3{0.02, 0.01, 0});
     const Snapshot before(m);
@@ -261,26 +268,126 @@ TEST(CleanSeam, BorderVertexOnlySlidesAlongTheBorder) {
     expect_sound(before, m);
 }
 
-TEST(CleanSeam, NeverRemovesSamples) {
-    // Two samples 0.03 apart (a tiny edge between originals) in the seam band.
+/// A 6 x 6 grid whose cell (2,2)-(3,3) has an extra input sample s at `p` inside its face
+/// (22, 32, 33), that face replaced by a fan of three seam faces to s: a sample one scan's border
+/// left in the other's faces.
+ZipMesh grid_with_sample_in_face(Vec3 offset_from_33, Index& s) {
     TriangleMesh grid = unit_grid(6);
     const Index c = grid_vertex(6, 3, 3);
-    grid.positions.push_back(grid.positions[c] + Vec3{-0.02, -0.02, 0});
-    const Index s = Index(grid.positions.size() - 1);
+    grid.positions.push_back(grid.positions[c] + offset_from_33);
+    s = Index(grid.positions.size() - 1);
     ZipMesh m = zip_of(grid);
     const Index f = find_face(m, grid_vertex(6, 2, 2), grid_vertex(6, 3, 2), c);
-    ASSERT_NE(f, kInvalidIndex);
+    EXPECT_NE(f, kInvalidIndex);
     const Triangle t = m.triangles[f];
     m.remove_face(f);
     for (int j = 0; j < 3; ++j) m.add_face({t[j], t[(j + 1) % 3], s}, 0, true);
+    return m;
+}
+
+bool used(const ZipMesh& m, Index v) {
+    bool any = false;
+    m.for_each_face_of_vertex(v, [&](Index) { any = true; });
+    return any;
+}
+
+TEST(CleanSeam, KeepsSamplesWhenTheirRemovalIsOff) {
+    // Two samples 0.03 apart (a tiny edge between originals) in the seam band.
+    Index s = kInvalidIndex;
+    ZipMesh m = grid_with_sample_in_face({-0.02, -0.02, 0}, s);
+    const Snapshot before(m);
+    const std::size_t used_before = to_triangle_mesh(m).positions.size();
+
+    SeamCleaningParams p;
+    p.remove_redundant_samples = false;
+    const SeamCleaningReport r = clean_seam(m, p, 1.0, 3.0);
+    EXPECT_EQ(r.collapses + r.samples_removed, 0u);
+    EXPECT_EQ(to_triangle_mesh(m).positions.size(), used_before);
+    EXPECT_LT(r.fraction_above_10deg_after, 1.0);  // honestly not repairable without losing the sample
+    expect_sound(before, m);
+}
+
+TEST(CleanSeam, RemovesRedundantSampleOfSliver) {
+    // The same two samples: s lies on the surface the cell's face spans, so it is redundant.
+    Index s = kInvalidIndex;
+    ZipMesh m = grid_with_sample_in_face({-0.02, -0.02, 0}, s);
     const Snapshot before(m);
     const std::size_t used_before = to_triangle_mesh(m).positions.size();
 
     const SeamCleaningReport r = clean(m);
+    EXPECT_LT(r.fraction_above_10deg_before, 1.0);
+    EXPECT_EQ(r.samples_removed, 1u);
     EXPECT_EQ(r.collapses, 0u);
-    EXPECT_EQ(to_triangle_mesh(m).positions.size(), used_before);
-    EXPECT_LT(r.fraction_above_10deg_after, 1.0);  // honestly not repairable without losing the sample
+    EXPECT_DOUBLE_EQ(r.fraction_above_10deg_after, 1.0);
+    EXPECT_FALSE(used(m, s));
+    EXPECT_EQ(to_triangle_mesh(m).positions.size(), used_before - 1);
+    // Every other sample is still in the output, bit for bit (expect_sound checks they did not move).
+    const TriangleMesh out = to_triangle_mesh(m);
+    std::set<std::array<std::uint64_t, 3>> written;
+    for (const Vec3& q : out.positions) written.insert(std::bit_cast<std::array<std::uint64_t, 3>>(q));
+    for (const auto& [v, bits] : before.samples)
+        if (v != s) {
+            EXPECT_TRUE(written.count(bits)) << "sample " << v << " lost";
+        }
     expect_sound(before, m);
+}
+
+/// A sample s of another scan stitched into the diagonal 22-33 near 33, `lift` above the grid's
+/// plane: the faces on the diagonal are split at s, two of the four are slivers (3° at 32 and 23).
+ZipMesh grid_with_lifted_sample_on_diagonal(double lift, Index& s) {
+    TriangleMesh grid = unit_grid(6);
+    const Index a = grid_vertex(6, 2, 2), b = grid_vertex(6, 3, 3);
+    grid.positions.push_back(0.05 * grid.positions[a] + 0.95 * grid.positions[b] + Vec3{0, 0, lift});
+    s = Index(grid.positions.size() - 1);
+    ZipMesh m = zip_of(grid);
+    for (Index f : m.edge_faces(a, b)) {
+        Triangle t = m.triangles[f];
+        while (!((t[0] == a && t[1] == b) || (t[0] == b && t[1] == a))) t = {t[1], t[2], t[0]};
+        m.remove_face(f);
+        m.add_face({t[0], s, t[2]}, 0, true);
+        m.add_face({s, t[1], t[2]}, 0, true);
+    }
+    return m;
+}
+
+TEST(CleanSeam, RemovesSampleNearTheSurfaceOnly) {
+    // 0.1 above the plane: within 0.2 ε for ε = 3 (the sample is removed), not for ε = 0.4 (0.08).
+    for (const double eps : {3.0, 0.4}) {
+        SCOPED_TRACE(eps);
+        Index s = kInvalidIndex;
+        ZipMesh m = grid_with_lifted_sample_on_diagonal(0.1, s);
+        const Index a = grid_vertex(6, 2, 2), b = grid_vertex(6, 3, 3);
+        const std::vector<std::pair<Index, Vec3>> samples = [&] {
+            std::vector<std::pair<Index, Vec3>> out;
+            for (Index v = 0; v < m.vertex_count(); ++v) out.emplace_back(v, m.positions[v]);
+            return out;
+        }();
+        const SeamCleaningReport r = clean_seam(m, SeamCleaningParams{}, 1.0, eps);
+        EXPECT_LT(r.fraction_above_10deg_before, 1.0);
+        using Bits = std::array<std::uint64_t, 3>;
+        for (const auto& [v, p] : samples) {
+            EXPECT_EQ(std::bit_cast<Bits>(m.positions[v]), std::bit_cast<Bits>(p))
+                << "sample " << v << " moved";
+        }
+        const MeshCheck c = check_mesh(to_triangle_mesh(m));
+        EXPECT_EQ(c.non_manifold_edges + c.non_manifold_vertices + c.duplicate_faces + c.degenerate_faces +
+                      c.inconsistent_orientation_edges,
+                  0u);
+        for (Index f = 0; f < m.face_count(); ++f)
+            if (m.alive(f)) {
+                EXPECT_GT(m.face_normal(f).z, 0) << "face " << f << " flipped";
+            }
+        if (eps == 3.0) {
+            EXPECT_EQ(r.samples_removed, 1u);
+            EXPECT_FALSE(used(m, s));
+            EXPECT_EQ(m.edge_face_count(a, b), 2u);  // the grid's own cell again
+            EXPECT_DOUBLE_EQ(r.fraction_above_10deg_after, 1.0);
+        } else {
+            EXPECT_EQ(r.samples_removed, 0u);
+            EXPECT_TRUE(used(m, s));
+            EXPECT_LT(r.fraction_above_10deg_after, 1.0);
+        }
+    }
 }
 
 TEST(CleanSeam, FlipsBadDiagonalsBack) {
@@ -293,8 +400,8 @@ TEST(CleanSeam, FlipsBadDiagonalsBack) {
     std::size_t bad_cells = 0;
     for (std::uint32_t j = 0; j < n; ++j)
         for (std::uint32_t i = 3; i < 5; ++i) {
-            const Index a = grid_vertex(n, i, j), b = grid_vertex(n, i + 1, j), c = grid_vertex(n, i + 1, j + 1),
-                        d = grid_vertex(n, i, j + 1);
+            const Index a = grid_vertex(n, i, j), b = grid_vertex(n, i + 1, j),
+                        c = grid_vertex(n, i + 1, j + 1), d = grid_vertex(n, i, j + 1);
             const Index f = find_face(m, a, b, d), g = find_face(m, b, c, d);
             ASSERT_NE(f, kInvalidIndex);
             ASSERT_NE(g, kInvalidIndex);
@@ -421,7 +528,7 @@ TEST(CleanSeam, DoesNotFlipAcrossCrease) {
     ZipMesh guarded = bent_quad(15, a, c);
     SeamCleaningParams p;
     p.max_flip_dihedral_deg = 10;
-    r = clean_seam(guarded, p, 1.0);
+    r = clean_seam(guarded, p, 1.0, 3.0);
     EXPECT_EQ(r.flips, 0u);
 }
 
@@ -457,7 +564,7 @@ TEST(CleanSeam, SliverNormalDoesNotBlockItsFlip) {
 TEST(CleanSeam, StatisticsBinMinimumAngles) {
     TriangleMesh q;
     // Min angles: 45° (right isosceles), 60° (equilateral), ~5.7° (a needle).
-    q.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {3, 0, 0}, {4, 0, 0}, {3.5, std::sqrt(3.0) / 2, 0},
+    q.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},   {3, 0, 0}, {4, 0, 0}, {3.5, std::sqrt(3.0) / 2, 0},
                    {6, 0, 0}, {7, 0, 0}, {6.5, 10, 0}};
     q.triangles = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
     ZipMesh m = zip_of(q);
@@ -483,7 +590,7 @@ TEST(CleanSeam, DisabledOnlyMeasures) {
     const std::vector<Triangle> triangles = m.triangles;
     SeamCleaningParams p;
     p.enabled = false;
-    const SeamCleaningReport r = clean_seam(m, p, 1.0);
+    const SeamCleaningReport r = clean_seam(m, p, 1.0, 3.0);
     EXPECT_EQ(r.flips + r.collapses, 0u);
     EXPECT_EQ(m.triangles, triangles);
     EXPECT_LT(r.fraction_above_10deg_before, 1.0);
@@ -514,11 +621,21 @@ ZipMesh damaged_strip(unsigned seed, std::size_t operations) {
         // A face holding a new vertex stays seam; only refine faces bigger than a sliver.
         if (m.face_area(f) < 0.05) continue;
         switch (kind) {
-            case 0: split_face(m, f, (1 - 2 * e) * p0 + e * p1 + e * p2); break;         // near a vertex
-            case 1: split_face(m, f, (0.5 - e / 2) * p0 + (0.5 - e / 2) * p1 + e * p2); break;  // near an edge
-            case 2: split_face(m, f, (p0 + p1 + p2) / 3.0); break;                          // harmless
-            case 3: split_edge(m, t[0], t[1], e); break;                                    // near an end
-            default: split_edge(m, t[1], t[2], 0.3 + 0.4 * unit(rng)); break;
+            case 0:
+                split_face(m, f, (1 - 2 * e) * p0 + e * p1 + e * p2);
+                break;  // near a vertex
+            case 1:
+                split_face(m, f, (0.5 - e / 2) * p0 + (0.5 - e / 2) * p1 + e * p2);
+                break;  // near an edge
+            case 2:
+                split_face(m, f, (p0 + p1 + p2) / 3.0);
+                break;  // harmless
+            case 3:
+                split_edge(m, t[0], t[1], e);
+                break;  // near an end
+            default:
+                split_edge(m, t[1], t[2], 0.3 + 0.4 * unit(rng));
+                break;
         }
     }
     return m;

@@ -159,8 +159,11 @@ endif()
 file(READ "${TMP}/pair.json" report)
 string(JSON total GET "${report}" seconds total)
 string(JSON nscans LENGTH "${report}" scans)
-if(NOT total GREATER 0 OR NOT nscans EQUAL 2)
-  message(FATAL_ERROR "pair.json: seconds.total=${total} scans=${nscans}\n${report}")
+# Cleaning removes some of the bunny pair's redundant samples (the slivers of one scan's border
+# samples stitched into the other's faces), and says how many.
+string(JSON removed GET "${report}" cleaning samples_removed)
+if(NOT total GREATER 0 OR NOT nscans EQUAL 2 OR NOT removed GREATER 0)
+  message(FATAL_ERROR "pair.json: seconds.total=${total} scans=${nscans} samples_removed=${removed}\n${report}")
 endif()
 file(GLOB leftovers "${TMP}/*.tmp*")
 if(leftovers)

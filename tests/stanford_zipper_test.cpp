@@ -171,10 +171,12 @@ TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
     record("pair_seam_faces", double(a.faces));
     record("pair_seam_fraction_above_10deg", a.fraction_above);
     record("pair_report_fraction_above_10deg_after", pair().report().cleaning.fraction_above_10deg_after);
+    record("pair_samples_removed_by_cleaning", double(pair().report().cleaning.samples_removed));
     EXPECT_GT(a.faces, 0u) << all();
     // TARGET (issue 3): >= 99 % of the seam triangles with a minimum angle above 10° after cleaning;
-    // measured today: 97.4 % (95.6 % before the made vertices were relaxed).
-    EXPECT_GE(a.fraction_above, 0.965) << all();
+    // measured today: 99.0 % (97.4 % before cleaning removed redundant samples, 95.6 % before the made
+    // vertices were relaxed).
+    EXPECT_GE(a.fraction_above, 0.985) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045KeepsSamplesAttributesAndProvenance) {
@@ -272,8 +274,9 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // which 292 cross and 645 only touch at a vertex split into two copies.
     EXPECT_LE(c.intersections.crossings(), 360u) << all;
     EXPECT_LE(c.intersections.pairs, 1100u) << all;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 96.8 % (93.8 %).
-    EXPECT_GE(c.angles.fraction_above, 0.96) << all;
+    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.2 % (96.9 % before
+    // cleaning removed redundant samples, 93.8 % before the made vertices were relaxed).
+    EXPECT_GE(c.angles.fraction_above, 0.978) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());
     EXPECT_EQ(z->mesh().face_scan.size(), z->mesh().triangles.size());

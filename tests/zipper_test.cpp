@@ -238,8 +238,8 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     // TARGET (issue 3): no double layer; measured today: 76 of 4428 faces (1.72 %): the ring of dense
     // faces between the hole and the quad's border stays on top of the uncut quad.
     t.max_double_layer_fraction = 0.019;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 30.8 % (of 78).
-    t.min_seam_fraction_above_10deg = 0.29;
+    // Met: >= 99 % of seam triangles above 10° (the default target); measured today: 100 % of 97
+    // (30.8 % of 78 before cleaning removed redundant samples).
     expect_zipper_output(z, t);
     record("figure8_double_layer_face_fraction", z.checks.layers.face_fraction);
     record("figure8_seam_fraction_above_10deg", z.checks.angles.fraction_above);
@@ -337,8 +337,9 @@ void expect_one_sheet_today_three(const Zipped& z) {
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 2.86 % of the faces, 29 pairs, 10.8 %.
-    expect_zipper_output(z, fine_coarse_targets(0.031, 32, 0.10));
+    // measured today: 2.45 % of the faces, 19 pairs, 90.0 % (10.8 % before cleaning removed redundant
+    // samples).
+    expect_zipper_output(z, fine_coarse_targets(0.031, 32, 0.89));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -356,8 +357,9 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 2.84 % of the faces, 15 pairs, 17.4 %.
-    expect_zipper_output(z, fine_coarse_targets(0.031, 18, 0.16));
+    // measured today: 2.69 % of the faces, 15 pairs, 92.0 % (17.4 % before cleaning removed redundant
+    // samples).
+    expect_zipper_output(z, fine_coarse_targets(0.031, 18, 0.91));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -537,17 +539,18 @@ TEST(ZipperOrderIndependence, PairSwappedGivesDifferentMeshForOrderCriterion) {
 TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
     // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
-    // measured today: 57 degenerate faces, 94 seam gaps of 436 boundary edges, double layers 3.40 %,
-    // 265 self-intersecting pairs, 57.9 % of seam triangles above 10°, 5 components, 7 loops (repair
+    // measured today: 16 degenerate faces, 93 seam gaps of 434 boundary edges, double layers 3.05 %,
+    // 255 self-intersecting pairs, 88.3 % of seam triangles above 10° (57 degenerate faces, 94 gaps,
+    // 3.40 %, 265 pairs and 57.9 % before cleaning removed redundant samples), 4 components, 7 loops (repair
     // welds and fills only where nothing passes through the surface around).
     Targets t;
-    t.max_degenerate_faces = 62;
+    t.max_degenerate_faces = 18;
     t.max_seam_gaps = 100;
     t.max_double_layer_fraction = 0.036;
     t.max_self_intersections = 290;
-    t.min_seam_fraction_above_10deg = 0.55;
+    t.min_seam_fraction_above_10deg = 0.875;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.mesh.connected_components, 5u);
+    EXPECT_LE(z.checks.mesh.connected_components, 4u);
     EXPECT_LE(z.checks.boundary.loops, 7u);
 }
 
@@ -559,19 +562,20 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     // The generator's grids start at multiples of the spacing: samples coincide as in
     // ZipperCoincidentSamples.
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
-    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 85 degenerate faces, 133 seam
-    // gaps, double layers 0.88 %, 335 self-intersecting pairs, 60.5 % seam angles above 10°, 20 loops.
+    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 17 degenerate faces, 82 seam
+    // gaps, double layers 0.56 %, 155 self-intersecting pairs, 88.0 % seam angles above 10°, 13 loops
+    // (85, 133, 0.88 %, 335, 60.5 % and 20 before cleaning removed redundant samples).
     // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
     // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
     Targets t;
     t.components = 1;
-    t.max_degenerate_faces = 92;
-    t.max_seam_gaps = 140;
-    t.max_double_layer_fraction = 0.0095;
-    t.max_self_intersections = 340;
-    t.min_seam_fraction_above_10deg = 0.58;
+    t.max_degenerate_faces = 20;
+    t.max_seam_gaps = 90;
+    t.max_double_layer_fraction = 0.0065;
+    t.max_self_intersections = 170;
+    t.min_seam_fraction_above_10deg = 0.87;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.boundary.loops, 21u);
+    EXPECT_LE(z.checks.boundary.loops, 14u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 
@@ -584,11 +588,11 @@ TEST(ZipperThreeWay, ThreeScansOfDifferentResolutionGiveOneSheet) {
     const ZipperParams p = params_with_eps(scans);
     const Zipped z = zip_and_check(std::move(scans), p);
     // TARGET (issue 3): all checks, one sheet; measured today: double layers 0.25 %, 2 self-intersecting
-    // pairs, 92.7 % seam angles above 10°, 2 components and 2 loops.
+    // pairs, 2 components and 2 loops. Met: 99.6 % seam angles above 10° (92.7 % before cleaning
+    // removed redundant samples).
     Targets t;
     t.max_double_layer_fraction = 0.003;
     t.max_self_intersections = 3;
-    t.min_seam_fraction_above_10deg = 0.91;
     expect_zipper_output(z, t);
     EXPECT_LE(z.checks.mesh.connected_components, 2u);
     EXPECT_LE(z.checks.boundary.loops, 2u);
@@ -613,22 +617,24 @@ struct SeedBounds {
     double seam_above;
 };
 constexpr SeedBounds kSeedBounds[] = {
-    {1, 1, 0, 0, 0.0, 0, 0.66},      // seam 67.2 %
-    {2, 1, 0, 0, 0.0, 0, 0.85},      // seam 86.2 %
-    {3, 1, 0, 3, 0.0, 0, 0.96},      // 3 gaps, seam 97.4 %
-    {4, 1, 0, 0, 0.0, 0, 0.955},     // seam 96.5 %
-    {5, 2, 0, 0, 0.0055, 0, 0.935},  // 2 components, double layers 0.49 %, seam 94.8 %
-    {6, 1, 0, 3, 0.0, 7, 0.86},      // 3 gaps, 6 intersecting pairs, seam 87.0 %
-    {7, 1, 0, 0, 0.0, 0, 0.945},     // seam 95.7 %
-    {8, 1, 0, 0, 0.0, 0, 0.865},     // seam 87.7 %
-    {9, 1, 0, 0, 0.0006, 0, 0.895},  // double layers 0.043 % (1 face), seam 90.8 %
-    {10, 1, 0, 3, 0.0, 0, 0.95},     // 3 gaps, seam 96.0 %
+    // Seam angles since cleaning removes redundant samples (before: 67.2, 86.2, 97.4, 96.5, 94.8, 87.0,
+    // 95.7, 87.7, 90.8, 96.0, 95.5, 86.1 %).
+    {1, 1, 0, 0, 0.0, 0, 0.99},      // seam 100 %
+    {2, 1, 0, 0, 0.0, 0, 0.975},     // seam 97.9 %
+    {3, 1, 0, 3, 0.0, 0, 0.99},      // 3 gaps, seam 99.7 %
+    {4, 1, 0, 0, 0.0, 0, 0.99},      // seam 99.2 %
+    {5, 2, 0, 0, 0.0055, 0, 0.99},   // 2 components, double layers 0.49 %, seam 100 %
+    {6, 1, 0, 3, 0.0, 7, 0.99},      // 3 gaps, 6 intersecting pairs, seam 99.4 %
+    {7, 1, 0, 0, 0.0, 0, 0.99},      // seam 100 %
+    {8, 1, 0, 0, 0.0, 0, 0.98},      // seam 98.6 %
+    {9, 1, 0, 0, 0.0006, 0, 0.975},  // double layers 0.043 % (1 face), seam 97.9 %
+    {10, 1, 0, 3, 0.0, 0, 0.99},     // 3 gaps, seam 99.4 %
     // Seed 11 had 10 intersecting pairs at 33a6118; 14 since 6faafca, which reads the covered side
     // from A's orientation unless A clearly disagrees (it halved the inconsistent edges on the bunny).
     // Repair's crossing test (a crack is left open rather than closed through the other sheet): 8 gaps
     // and 12 pairs.
-    {11, 3, 1, 8, 0.0065, 15, 0.945},  // 3 components, 1 inconsistent edge, 8 gaps, 0.59 %, 12 pairs, 95.5 %
-    {12, 1, 0, 0, 0.0, 0, 0.85},       // seam 86.1 %
+    {11, 3, 1, 8, 0.0065, 15, 0.98},  // 3 components, 1 inconsistent edge, 8 gaps, 0.59 %, 12 pairs, 98.5 %
+    {12, 1, 0, 0, 0.0, 0, 0.97},      // seam 97.4 %
 };
 
 TEST_P(ZipperRandomCase, PassesAllChecks) {

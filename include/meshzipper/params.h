@@ -94,6 +94,10 @@ struct SeamCleaningParams {
     /// Also slide the vertices that clipping made (never an input sample) in their tangent plane
     /// towards their neighbours' centroid where that opens a sliver, then flip and collapse again.
     bool relax_made_vertices = true;
+    /// Where a bad seam face has no made vertex to remove, remove one of its input samples when it is
+    /// redundant: the faces that replace its fan pass within 0.2 ε of it and cross nothing. No
+    /// sample moves; a removed one is left out of the output (SeamCleaningReport::samples_removed).
+    bool remove_redundant_samples = true;
 };
 
 struct ZipperParams {

@@ -70,7 +70,8 @@ struct ClipReport {
 struct SeamCleaningReport {
     std::size_t seam_faces = 0;
     std::size_t flips = 0;
-    std::size_t collapses = 0;
+    std::size_t collapses = 0;         ///< made vertices removed by an edge collapse
+    std::size_t samples_removed = 0;   ///< redundant input samples removed by an edge collapse
     std::size_t vertices_relaxed = 0;  ///< moves of made seam vertices in their tangent plane
     /// Fraction of seam triangles with a minimum angle above 10°, before and after cleaning.
     double fraction_above_10deg_before = 0;

@@ -6,14 +6,20 @@
 //
 // Two local operations, both checked before they are applied so that the mesh stays
 // edge-manifold, consistently oriented and without degenerate faces:
-//  * collapse of a short edge onto the end that is kept. Only a vertex made by refinement or
-//    clipping (vertex_original == 0) is ever removed; the kept end keeps its exact position, so no
-//    input sample moves and none is lost.
+//  * collapse of a short edge onto the end that is kept. The kept end keeps its exact position, so
+//    no input sample ever moves. The removed end is a vertex made by refinement or clipping
+//    (vertex_original == 0), or, for a bad face nothing else repairs, a redundant input sample: one
+//    that the faces after the collapse pass within a small fraction of ε of (Turk & Levoy's
+//    zippering also removed the vertices of small triangles in its cleanup). Clipping leaves such
+//    slivers where one scan's border samples, a few tenths of a millimetre off the other scan, were
+//    stitched into the other scan's faces: only the sample's removal opens them.
 //  * flip of the diagonal of two nearly coplanar faces when that raises the smaller of their
 //    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
 #include "cleaning/clean_seam.h"
 
+#include "cleaning/patches.h"
 #include "core/geometry.h"
+#include "spatial/closest_point.h"
 
 #include <algorithm>
 #include <array>
@@ -22,6 +28,8 @@
 #include <cstdint>
 #include <iterator>
 #include <limits>
+#include <optional>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -41,6 +49,12 @@ constexpr double kDegenerateShape = 1e-9;
 /// A face with a smaller minimum angle has no trustworthy normal: its height is under ~5 % of its
 /// length, so depth noise of a few percent of the spacing turns it by tens of degrees.
 constexpr double kSliverNormalDeg = 3.0;
+/// An input sample is only removed when the faces that replace its fan pass this close to it (a
+/// fraction of ε): its surface stays covered to well within ε, as the other scan covers it there.
+constexpr double kMaxRemovedSampleOffset = 0.2;
+/// A face that replaces part of a removed sample's fan must not turn by more than this (cos 30°)
+/// from the face it replaces (from the fan's mean normal where that face was bad, its normal noise).
+constexpr double kMinSampleNormalAgreement = 0.866;
 constexpr int kMaxRounds = 8;
 constexpr int kMaxFlipPasses = 64;
 
@@ -107,13 +121,60 @@ bool traverses(const Triangle& t, Index u, Index v) {
     return false;
 }
 
+/// The faces of the mesh by the hash-grid cells their boxes overlap: what a face a collapse would
+/// make may cross. Dead faces stay listed and are skipped by the caller.
+class FaceGrid {
+public:
+    FaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh), cell_(cell) {
+        for (Index f = 0; f < mesh.face_count(); ++f)
+            if (mesh.alive(f)) insert(f);
+    }
+
+    void insert(Index f) {
+        const Triangle& t = mesh_.triangles[f];
+        for_each_cell(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]],
+                      [&](const GridCell& c) { cells_[c].push_back(f); });
+    }
+
+    /// The faces listed in a cell that the box of (a, b, c) overlaps, sorted, unique.
+    void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
+        out.clear();
+        for_each_cell(a, b, c, [&](const GridCell& cell) {
+            const auto it = cells_.find(cell);
+            if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+        });
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+    }
+
+private:
+    template <class Fn>
+    void for_each_cell(Vec3 a, Vec3 b, Vec3 c, Fn&& fn) const {
+        const GridCell lo =
+            grid_cell(std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z}), cell_);
+        const GridCell hi =
+            grid_cell(std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z}), cell_);
+        for (long long x = lo.x; x <= hi.x; ++x)
+            for (long long y = lo.y; y <= hi.y; ++y)
+                for (long long z = lo.z; z <= hi.z; ++z) fn(GridCell{x, y, z});
+    }
+
+    const ZipMesh& mesh_;
+    double cell_;
+    std::unordered_map<GridCell, std::vector<Index>, GridCellHash> cells_;
+};
+
 /// The cleaner's working state: the band of faces it may touch and the counts for the report.
 class SeamCleaner {
 public:
-    SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double tiny_length)
+    SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon)
         : mesh_(mesh),
           params_(params),
-          tiny_length_(tiny_length),
+          spacing_(spacing),
+          tiny_length_(kTinyEdgeFraction * spacing),
+          max_sample_offset_(params.remove_redundant_samples && epsilon > 0 && std::isfinite(epsilon)
+                                 ? kMaxRemovedSampleOffset * epsilon
+                                 : 0),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
         changed_.assign(mesh_.vertex_count(), 0);
         min_angle_.assign(mesh_.face_count(), kUnknownAngle);
@@ -138,6 +199,7 @@ public:
     std::size_t band_size() const { return band_.size(); }
     std::size_t flips() const { return flips_; }
     std::size_t collapses() const { return collapses_; }
+    std::size_t samples_removed() const { return samples_removed_; }
 
     void run() {
         // Tiny edges first: the slivers they make cannot be flipped into anything good, and
@@ -147,7 +209,9 @@ public:
         for (int round = 0; round < kMaxRounds; ++round) {
             std::size_t done = collapse_tiny_edges();
             done += flip_to_fixpoint();
-            done += collapse_for_quality();
+            done += collapse_for_quality(false);
+            // Last, and only where no made vertex could go: a redundant input sample.
+            if (done == 0 && max_sample_offset_ > 0) done += collapse_for_quality(true);
             if (done == 0) break;
         }
     }
@@ -179,6 +243,7 @@ private:
         band_.push_back(f);
         min_angle_.push_back(min_angle);
         for (auto& v : nothing_at_) v.push_back(kNever);
+        if (grid_) grid_->insert(f);
         touch(t);
         return f;
     }
@@ -198,7 +263,7 @@ private:
     // passes still walk the band in the same order and apply the same operations; they only skip
     // the evaluations whose answer is known to be "nothing", so the result is unchanged.
 
-    enum Kind { kFlipInside, kFlipOutside, kCollapseTiny, kCollapseQuality, kKinds };
+    enum Kind { kFlipInside, kFlipOutside, kCollapseTiny, kCollapseQuality, kRemoveSample, kKinds };
 
     /// Marks the corners of a face that came or went.
     void touch(const Triangle& t) {
@@ -357,9 +422,11 @@ private:
         return n;
     }
 
-    /// Merging `removed` into `kept` along their edge, if that is allowed.
-    bool plan_collapse(Index removed, Index kept, CollapsePlan& plan) const {
-        if (mesh_.vertex_original[removed]) return false;  // an input sample is never removed
+    /// Merging `removed` into `kept` along their edge, if that is allowed. An input sample is only
+    /// removed with `allow_sample`, and then only when it is redundant (sample_removal_fits).
+    bool plan_collapse(Index removed, Index kept, bool allow_sample, CollapsePlan& plan) const {
+        const bool sample = mesh_.vertex_original[removed] != 0;
+        if (sample && !allow_sample) return false;
         // Scratch buffers (plans are made by the thousand): the mesh does not change during one.
         std::vector<Index>& old_faces = scratch_old_;
         old_faces.clear();
@@ -368,8 +435,10 @@ private:
             old_faces.push_back(f);
             all_seam = all_seam && mesh_.face_seam[f];
         });
-        // Every face the collapse changes must be in the band.
-        if (!all_seam) return false;
+        // Every face the collapse of a made vertex changes must be in the band. A redundant sample's
+        // fan may reach into its scan's untouched faces (a border sample of one scan stitched into
+        // the other's faces is a corner of both): those faces are remade too, as seam faces.
+        if (!all_seam && !sample) return false;
         std::vector<Index>& edge = scratch_edge_;  // mesh_.edge_faces(removed, kept)
         edge.clear();
         mesh_.for_each_face_of_vertex(removed, [&](Index f) {
@@ -425,24 +494,62 @@ private:
             const Vec3 p1 = nt[1] == kept ? pk : mesh_.positions[nt[1]];
             const Vec3 p2 = nt[2] == kept ? pk : mesh_.positions[nt[2]];
             if (is_degenerate(p0, p1, p2)) return false;
-            Vec3 old_normal = mesh_.face_normal(f);
+            // A bad face's normal is noise too when a sample is removed (the stricter test of
+            // sample_removal_fits judges it by the fan's).
+            Vec3 old_normal = sample && is_bad(f) ? fan_normal : mesh_.face_normal(f);
             if (squared_norm(old_normal) == 0) old_normal = fan_normal;
             if (dot(triangle_normal(p0, p1, p2), old_normal) < kMinNormalAgreement) return false;
             plan.new_min = std::min(plan.new_min, min_angle_deg(p0, p1, p2));
             plan.new_faces.emplace_back(nt, mesh_.face_scan[f]);
         }
         plan.old_faces = old_faces;
+        return !sample || sample_removal_fits(plan, fan_normal);
+    }
+
+    /// The stricter rules for removing an input sample: its surface must stay where it was (the new
+    /// faces pass within max_sample_offset_ of it and turn little) and the new faces must cross
+    /// nothing. Only an interior sample is removed (a border sample shapes the seam's boundary).
+    bool sample_removal_fits(const CollapsePlan& plan, Vec3 fan_normal) const {
+        if (plan.new_faces.size() + 2 != plan.old_faces.size()) return false;  // not interior
+        if (plan.new_min < plan.old_min + kMinGainDeg) return false;           // it is only done for quality
+        const Vec3 p = mesh_.positions[plan.removed];
+        double nearest = std::numeric_limits<double>::infinity();
+        std::size_t k = 0;
+        for (Index f : plan.old_faces) {
+            const Triangle& t = mesh_.triangles[f];
+            if (contains(t, plan.kept)) continue;
+            const Triangle& nt = plan.new_faces[k++].first;
+            const Vec3 a = mesh_.positions[nt[0]], b = mesh_.positions[nt[1]], c = mesh_.positions[nt[2]];
+            const Vec3 old_normal = is_bad(f) ? fan_normal : mesh_.face_normal(f);
+            if (dot(triangle_normal(a, b, c), old_normal) < kMinSampleNormalAgreement) return false;
+            nearest = std::min(nearest, spatial::closest_point_on_triangle(p, a, b, c).squared_distance);
+        }
+        if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
+        if (!grid_) grid_.emplace(mesh_, 2 * spacing_);
+        std::vector<Index>& near = scratch_near_;
+        for (std::size_t i = 0; i < plan.new_faces.size(); ++i) {
+            const Triangle& nt = plan.new_faces[i].first;
+            for (std::size_t j = 0; j < i; ++j)
+                if (triangles_cross(mesh_, nt, plan.new_faces[j].first)) return false;
+            grid_->near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
+            for (Index g : near) {
+                if (!mesh_.alive(g) || contains(mesh_.triangles[g], plan.removed)) continue;
+                if (triangles_cross(mesh_, nt, mesh_.triangles[g])) return false;
+            }
+        }
         return true;
     }
 
     /// The better allowed direction of edge (u, v) (the one whose new faces have the larger minimum
     /// angle); with `need_gain`, only a direction that raises the minimum angle around the removed
     /// vertex counts.
-    bool plan_edge_collapse(Index u, Index v, bool need_gain, CollapsePlan& plan) const {
+    bool plan_edge_collapse(Index u, Index v, bool need_gain, bool allow_sample, CollapsePlan& plan) const {
         bool found = false;
         for (auto [removed, kept] : {std::pair{u, v}, std::pair{v, u}}) {
+            // A pass that may remove samples only looks at them (the made vertices had their turn).
+            if (allow_sample && !mesh_.vertex_original[removed]) continue;
             CollapsePlan candidate;
-            if (!plan_collapse(removed, kept, candidate)) continue;
+            if (!plan_collapse(removed, kept, allow_sample, candidate)) continue;
             if (need_gain && candidate.new_min < candidate.old_min + kMinGainDeg) continue;
             if (found && candidate.new_min <= plan.new_min) continue;
             plan = std::move(candidate);
@@ -454,7 +561,10 @@ private:
     void apply_collapse(const CollapsePlan& p) {
         for (Index f : p.old_faces) remove_face(f);
         for (const auto& [t, scan] : p.new_faces) replace_face(t, scan);
-        ++collapses_;
+        if (mesh_.vertex_original[p.removed])
+            ++samples_removed_;
+        else
+            ++collapses_;
     }
 
     /// Collapses every seam edge shorter than the tiny length that may be collapsed.
@@ -476,7 +586,7 @@ private:
             for (int j : order) {
                 if (len(j) >= tiny_length_) break;
                 CollapsePlan plan;
-                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, plan)) continue;
+                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, false, plan)) continue;
                 apply_collapse(plan);
                 ++done;
                 collapsed = true;
@@ -490,23 +600,24 @@ private:
 
     /// For a seam face still below the angle threshold, removes one of its made vertices when that
     /// raises the minimum angle around it (a needle whose short edge is not tiny, a cap on a border
-    /// edge that no flip can reach).
-    std::size_t collapse_for_quality() {
+    /// edge that no flip can reach); with `samples`, one of its redundant input samples instead.
+    std::size_t collapse_for_quality(bool samples) {
         std::size_t done = 0;
+        const Kind kind = samples ? kRemoveSample : kCollapseQuality;
         const std::size_t n = band_.size();
         for (std::size_t i = 0; i < n; ++i) {
             const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f) || known_nothing(kCollapseQuality, f)) continue;
+            if (!in_band(f) || !is_bad(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
             CollapsePlan best, plan;
             bool found = false;
             for (int j = 0; j < 3; ++j) {
-                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], true, plan)) continue;
+                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], true, samples, plan)) continue;
                 if (!found || plan.new_min > best.new_min) best = std::move(plan);
                 found = true;
             }
             if (!found) {
-                found_nothing(kCollapseQuality, f);
+                found_nothing(kind, f);
                 continue;
             }
             apply_collapse(best);
@@ -518,20 +629,25 @@ private:
 
     ZipMesh& mesh_;
     const SeamCleaningParams& params_;
+    double spacing_;
     double tiny_length_;
+    double max_sample_offset_;              ///< 0: no input sample is removed
+    mutable std::optional<FaceGrid> grid_;  ///< built when a sample removal is first checked
     double cos_max_dihedral_;
     std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
     std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
     static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
     mutable std::vector<double> min_angle_;  ///< per face, its minimum angle (NaN: not computed yet)
-    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_;
+    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
+        scratch_near_;
     std::uint64_t clock_ = 0;             ///< counts the faces that came or went
     std::vector<std::uint64_t> changed_;  ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint64_t>, kKinds>
         nothing_at_;  ///< per kind and face: clock of "found nothing"
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
+    std::size_t samples_removed_ = 0;
 };
 
 /// Median edge length of the alive seam faces: the spacing to use when the caller has none.
@@ -576,16 +692,18 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
     fraction_above_10 = total == 0 ? 1.0 : static_cast<double>(above) / static_cast<double>(total);
 }
 
-SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing) {
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
+                              double epsilon) {
     SeamCleaningReport report;
     seam_angle_statistics(mesh, report.min_angle_histogram_before, report.fraction_above_10deg_before);
     report.seam_faces = alive_seam_faces(mesh);
     if (params.enabled && report.seam_faces > 0) {
         if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
-        SeamCleaner cleaner(mesh, params, kTinyEdgeFraction * spacing);
+        SeamCleaner cleaner(mesh, params, spacing, epsilon);
         cleaner.run();
         report.flips = cleaner.flips();
         report.collapses = cleaner.collapses();
+        report.samples_removed = cleaner.samples_removed();
     }
     seam_angle_statistics(mesh, report.min_angle_histogram_after, report.fraction_above_10deg_after);
     return report;

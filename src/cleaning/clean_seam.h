@@ -11,9 +11,12 @@ namespace meshzipper::zip {
 
 /// Edge flips that raise the minimum angle (Delaunay-like, only between nearly coplanar faces, never
 /// flipping a normal) and collapses of tiny edges onto a kept vertex, limited to the seam band. An
-/// original sample is never moved; a collapse may remove a vertex made by clipping. The mesh stays
-/// edge-manifold and conforming. `spacing` is the typical edge length (to tell a tiny edge).
-SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing);
+/// original sample is never moved; a collapse may remove a vertex made by clipping and, for a bad
+/// face nothing else repairs, a redundant input sample (one the new faces pass within 0.2 ε of; see
+/// SeamCleaningParams::remove_redundant_samples). The mesh stays edge-manifold and conforming.
+/// `spacing` is the typical edge length (to tell a tiny edge), `epsilon` the zippering distance.
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
+                              double epsilon);
 
 /// The histogram (10° bins, [0,10) ... [50,60]) of minimum angles of the alive seam faces, and the
 /// fraction above 10°.

@@ -106,6 +106,7 @@ std::string ZipperReport::to_json() const {
     j["cleaning"] = {{"seam_faces", cleaning.seam_faces},
                      {"flips", cleaning.flips},
                      {"collapses", cleaning.collapses},
+                     {"samples_removed", cleaning.samples_removed},
                      {"vertices_relaxed", cleaning.vertices_relaxed},
                      {"fraction_min_angle_above_10deg_before", cleaning.fraction_above_10deg_before},
                      {"fraction_min_angle_above_10deg_after", cleaning.fraction_above_10deg_after},

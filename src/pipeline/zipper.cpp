@@ -380,16 +380,17 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     if (params.cleaning.enabled) {
         const auto before_hist = report.cleaning.min_angle_histogram_before;
         const double before_frac = report.cleaning.fraction_above_10deg_before;
-        report.cleaning = zip::clean_seam(mesh, params.cleaning, report.spacing);
+        report.cleaning = zip::clean_seam(mesh, params.cleaning, report.spacing, eps);
         report.cleaning.min_angle_histogram_before = before_hist;
         report.cleaning.fraction_above_10deg_before = before_frac;
         if (params.cleaning.relax_made_vertices) {
             // Slide the made vertices off their slivers, then let flips and collapses use the room.
             report.cleaning.vertices_relaxed =
                 zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5);
-            const SeamCleaningReport again = zip::clean_seam(mesh, params.cleaning, report.spacing);
+            const SeamCleaningReport again = zip::clean_seam(mesh, params.cleaning, report.spacing, eps);
             report.cleaning.flips += again.flips;
             report.cleaning.collapses += again.collapses;
+            report.cleaning.samples_removed += again.samples_removed;
         }
     }
     clock.stop();
