@@ -130,21 +130,55 @@ TEST(Untangle, LoneMadeFaceThroughASheetIsRemoved) {
     EXPECT_EQ(loops_of(m), 1u);
 }
 
-TEST(Untangle, CrossingThatCannotBeRemadeIsLeftAsItWas) {
-    // B's corner dips through A: every region around it reaches B's own border, so removing it would
-    // only open B's border further (no loop of removed edges closes it). Everything is put back.
+TEST(Untangle, CornerThroughTheOtherSheetIsCutOffAtTheScansBorder) {
+    // B's corner dips through A: every region around it reaches B's own border, so no patch closes
+    // the loop the removal opens (it runs on along B's border, and a patch of all of it would fold
+    // over B). The region is remade to end at that border instead: the stretch the removal opened is
+    // closed by a patch whose last edge is B's new border, and the dipping corner is left out.
     ZipMesh m = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "A"), scan_of(grid(3, {1.5, 1.5, 0.05}), "B")});
     mark_seam(m, 1);
-    m.vertex_original[49] = 0;
-    m.positions[49].z = -0.3;  // B's corner (0,0)
+    const Index corner = 49;  // B's corner (0,0)
+    m.vertex_original[corner] = 0;
+    m.positions[corner].z = -0.3;
     ASSERT_GT(seam_crossings(m).size(), 0u);
-    const std::size_t faces_before = m.alive_faces;
     SeamRepairReport r;
     EXPECT_GT(untangle_seam(m, 48, r), 0u);
-    EXPECT_EQ(r.faces_untangled, 0u);
-    EXPECT_EQ(m.alive_faces, faces_before);
-    EXPECT_FALSE(seam_crossings(m).empty());
-    EXPECT_EQ(loops_of(m), 2u);
+    EXPECT_GT(r.faces_untangled, 0u);
+    EXPECT_TRUE(seam_crossings(m).empty());
+    bool corner_used = false;
+    m.for_each_face_of_vertex(corner, [&](Index) { corner_used = true; });
+    EXPECT_FALSE(corner_used);
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_EQ(c.boundary_loops, 2u);  // A's border and B's (cut) border: no hole
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+    // Only the corner's neighbourhood is cut: most of B's 9 unit cells stay, none doubled.
+    double b_area = 0;
+    for (Index f = 0; f < m.face_count(); ++f)
+        if (m.alive(f) && m.face_scan[f] == 1) b_area += m.face_area(f);
+    EXPECT_GT(b_area, 6.0);
+    EXPECT_LT(b_area, 9.0);
+}
+
+TEST(Untangle, FanTouchingTheSurfaceAtOnePointIsRemoved) {
+    // A face with a corner of its own at exactly the position of A's vertex (2,2), hanging below A:
+    // the surface touches itself at that point (what a split bowtie leaves). The vertex with the
+    // bigger fan keeps it; the other fan goes, and nothing else changes.
+    ZipMesh m = build_zip_mesh({scan_of(grid(4, {0, 0, 0}), "A")});
+    const Index centre = 2 * 5 + 2;
+    const std::pair<Index, double> same[1] = {{centre, 1.0}};
+    const Index copy = m.add_vertex(m.positions[centre], 0, same), b = m.add_vertex({2.5, 2, -1}, 0, same),
+                c = m.add_vertex({2, 2.5, -1}, 0, same);
+    const Index hanging = m.add_face({copy, b, c}, 0, false);
+    ASSERT_TRUE(seam_crossings(m).empty());  // it touches, it does not cross
+    SeamRepairReport r;
+    untangle_seam(m, 48, r);
+    EXPECT_FALSE(m.alive(hanging));
+    EXPECT_EQ(r.fans_removed, 1u);
+    EXPECT_EQ(m.alive_faces, 32u);
+    EXPECT_EQ(loops_of(m), 1u);
 }
 
 TEST(RemoveDuplicateFaces, PillowOfTwoMadeFacesGoesAndTheSheetStays) {

@@ -79,6 +79,10 @@ std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
               << "  zipper(): " << z->zip_seconds << " s; stages:";
     for (const StageTime& t : z->report().times) std::cout << ' ' << t.stage << ' ' << t.seconds;
     std::cout << '\n';
+    const SeamRepairReport& rep = z->report().repair;
+    std::cout << "  preprocess: " << z->report().preprocess.split_vertices
+              << " bowtie vertices split; untangle: " << rep.faces_untangled << " faces remade, "
+              << rep.fans_removed << " fans removed, " << rep.holes_left << " seam holes left\n";
     for (const std::string& w : z->report().warnings) std::cout << "  warning: " << w << '\n';
     return z;
 }
@@ -126,10 +130,10 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
     record("pair_seam_gap_edges", double(g.count));
     record("pair_boundary_edges", double(g.boundary_edges));
     record("pair_seam_gap_length", g.length);
-    // TARGET (issue 3): no seam gap (0 boundary edges over another scan's interior); measured today:
-    // 3 of 2074 boundary edges (157 before repair welded clipping's near-coincident border vertices
-    // and refilled the seam's tangles).
-    EXPECT_LE(g.count, 8u) << all();
+    // Met: no seam gap (0 of 2047 boundary edges over another scan's interior; 3 before untangling
+    // closed the seam holes repair had left, 157 before repair welded clipping's near-coincident
+    // border vertices and refilled the seam's tangles).
+    EXPECT_EQ(g.count, 0u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
@@ -159,11 +163,11 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSelfIntersection) {
     record("pair_self_intersecting_pairs", double(s.pairs));
     record("pair_crossing_pairs", double(s.crossings()));
     record("pair_split_vertex_contacts", double(s.vertex_contacts));
-    // TARGET (issue 3): no self-intersection; measured today: 42 pairs CGAL reports (85 before the seam
-    // was untangled): 9 faces that cross, and 33 that only touch at a vertex split into two copies
-    // (the scans' own bowties among them: 10 of the 33 are pairs of input faces).
-    EXPECT_LE(s.crossings(), 14u) << all();
-    EXPECT_LE(s.pairs, 55u) << all();
+    // Met: no self-intersection, 0 pairs CGAL reports (42 before untangling ended regions at the scans'
+    // borders and removed the fans that touch the surface at a split bowtie: 9 crossing and 33
+    // touching; 85 before the seam was untangled at all).
+    EXPECT_EQ(s.crossings(), 0u) << all();
+    EXPECT_EQ(s.pairs, 0u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
@@ -256,22 +260,25 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
     // Met today: 0 degenerate faces (1 before untangling remade the seam's tangles).
     EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 76 inconsistent edges (126).
-    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 90u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 284-307 of ~1560 boundary edges (2002 of 4754).
-    EXPECT_LE(c.gaps.count, 340u) << all;
-    // TARGET (issue 3): no double layer; measured today: 0.226 % of the faces (0.201 %: the refilled
-    // seam holes put back a little surface where the sheets lie close).
-    EXPECT_LE(c.layers.face_fraction, 0.0025) << all;
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 73 inconsistent edges (126).
+    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 80u) << all;
+    // TARGET (issue 3): no seam gap; measured today: 103 of 1050 boundary edges (252 before untangling
+    // closed the seam holes repair had left; 2002 of 4754 before repair).
+    EXPECT_LE(c.gaps.count, 115u) << all;
+    // TARGET (issue 3): no double layer; measured today: 0.182 % of the faces (0.22 % before the seam
+    // holes were closed after cleaning).
+    EXPECT_LE(c.layers.face_fraction, 0.0020) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 937 pairs CGAL reports (2222), of
-    // which 292 cross and 645 only touch at a vertex split into two copies.
-    EXPECT_LE(c.intersections.crossings(), 360u) << all;
-    EXPECT_LE(c.intersections.pairs, 1100u) << all;
+    // TARGET (issue 3): no self-intersection; measured today: 328 pairs CGAL reports, of which 210
+    // cross and 118 only touch at a vertex split into two copies (550: 260 and 290, before untangling
+    // ended regions at the scans' borders, closed pinched holes as two and removed fans touching at a
+    // point; 2222 before the seam was untangled at all).
+    EXPECT_LE(c.intersections.crossings(), 230u) << all;
+    EXPECT_LE(c.intersections.pairs, 360u) << all;
     // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 96.8 % (93.8 %).
     EXPECT_GE(c.angles.fraction_above, 0.96) << all;
     // Provenance, samples, attributes.

@@ -317,8 +317,9 @@ Targets fine_coarse_targets(double double_layers, std::size_t intersections, dou
     Targets t;
     // TARGET (issue 3): 0 degenerate faces; measured today: 2.
     t.max_degenerate_faces = 2;
-    // TARGET (issue 3): no seam gap; measured today: 3-5 of 165 boundary edges.
-    t.max_seam_gaps = 5;
+    // TARGET (issue 3): no seam gap; measured today: 2 of ~157 boundary edges (3-5 before untangling
+    // closed the seam holes repair left).
+    t.max_seam_gaps = 2;
     t.max_double_layer_fraction = double_layers;
     t.max_self_intersections = intersections;
     t.min_seam_fraction_above_10deg = seam_above;
@@ -337,8 +338,9 @@ void expect_one_sheet_today_three(const Zipped& z) {
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 2.86 % of the faces, 29 pairs, 10.8 %.
-    expect_zipper_output(z, fine_coarse_targets(0.031, 32, 0.10));
+    // measured today: 2.68 % of the faces, 5 pairs (3 crossing; 29 before untangling removed the fans
+    // touching at a point and closed the seam holes left), 18.2 %.
+    expect_zipper_output(z, fine_coarse_targets(0.031, 6, 0.10));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -356,8 +358,8 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 2.84 % of the faces, 15 pairs, 17.4 %.
-    expect_zipper_output(z, fine_coarse_targets(0.031, 18, 0.16));
+    // measured today: 1.75 % of the faces, 5 pairs (3 crossing; 15 before), 20.8 %.
+    expect_zipper_output(z, fine_coarse_targets(0.031, 6, 0.16));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -542,9 +544,12 @@ TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     // welds and fills only where nothing passes through the surface around).
     Targets t;
     t.max_degenerate_faces = 62;
-    t.max_seam_gaps = 100;
+    // Seam gaps 71 of 379 boundary edges and 72 self-intersecting pairs (28 crossing) since untangling
+    // closes the seam holes left, ends regions at the border and removes fans touching at a point
+    // (93 and 279 before).
+    t.max_seam_gaps = 75;
     t.max_double_layer_fraction = 0.036;
-    t.max_self_intersections = 290;
+    t.max_self_intersections = 80;
     t.min_seam_fraction_above_10deg = 0.55;
     expect_zipper_output(z, t);
     EXPECT_LE(z.checks.mesh.connected_components, 5u);
@@ -566,12 +571,14 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     Targets t;
     t.components = 1;
     t.max_degenerate_faces = 92;
-    t.max_seam_gaps = 140;
+    // Seam gaps 30 of 370 boundary edges, 23 self-intersecting pairs (all crossing) and 2 loops since
+    // untangling closes the seam holes left and removes fans touching at a point (82, 299 and 20 before).
+    t.max_seam_gaps = 35;
     t.max_double_layer_fraction = 0.0095;
-    t.max_self_intersections = 340;
+    t.max_self_intersections = 28;
     t.min_seam_fraction_above_10deg = 0.58;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.boundary.loops, 21u);
+    EXPECT_LE(z.checks.boundary.loops, 2u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 
@@ -583,11 +590,12 @@ TEST(ZipperThreeWay, ThreeScansOfDifferentResolutionGiveOneSheet) {
     std::vector<Scan> scans = test::three_way_overlap(tp);
     const ZipperParams p = params_with_eps(scans);
     const Zipped z = zip_and_check(std::move(scans), p);
-    // TARGET (issue 3): all checks, one sheet; measured today: double layers 0.25 %, 2 self-intersecting
-    // pairs, 92.7 % seam angles above 10°, 2 components and 2 loops.
+    // TARGET (issue 3): all checks, one sheet; measured today: double layers 0.24 %, 92.7 % seam angles
+    // above 10°, 2 components and 2 loops. Met: no self-intersection (2 pairs before untangling
+    // removed the fans touching at a point).
     Targets t;
     t.max_double_layer_fraction = 0.003;
-    t.max_self_intersections = 3;
+    t.max_self_intersections = 0;
     t.min_seam_fraction_above_10deg = 0.91;
     expect_zipper_output(z, t);
     EXPECT_LE(z.checks.mesh.connected_components, 2u);

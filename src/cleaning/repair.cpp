@@ -273,6 +273,14 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
     return report;
 }
 
+std::vector<std::vector<Index>> seam_holes(const ZipMesh& mesh, std::size_t max_edges) {
+    std::vector<std::vector<Index>> loops = border_loops(mesh, max_edges);
+    loops.erase(std::remove_if(loops.begin(), loops.end(),
+                               [&](const std::vector<Index>& loop) { return !touches_seam(mesh, loop); }),
+                loops.end());
+    return loops;
+}
+
 std::size_t remove_duplicate_faces(ZipMesh& mesh) {
     std::size_t removed = 0;
     for (Index f = 0; f < mesh.face_count(); ++f) {

@@ -11,6 +11,7 @@
 #include <meshzipper/zipper.h>
 
 #include <cstddef>
+#include <vector>
 
 namespace meshzipper::zip {
 
@@ -25,6 +26,10 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
 /// neighbours (a closed two-face pillow, what a fully collapsed pocket leaves) goes, otherwise the
 /// later copy. Returns the faces removed.
 std::size_t remove_duplicate_faces(ZipMesh& mesh);
+
+/// The boundary loops of at most `max_edges` edges that touch the seam (a made vertex or a seam face
+/// on them), each in the direction the faces traverse their border edges: the holes repair closes.
+std::vector<std::vector<Index>> seam_holes(const ZipMesh& mesh, std::size_t max_edges);
 
 /// Only the vertex part of repair_seam: afterwards every vertex has one fan.
 std::size_t split_nonmanifold_vertices(ZipMesh& mesh);

@@ -3,9 +3,12 @@
 #include "cleaning/untangle.h"
 
 #include "cleaning/patches.h"
+#include "cleaning/repair.h"
 
 #include <algorithm>
 #include <cstdint>
+#include <tuple>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace meshzipper::zip {
@@ -19,11 +22,63 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
 
 namespace {
 
+/// Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
+bool close_with_patch(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& local) {
+    return loop.size() >= 3 && (fill_hole(mesh, loop, local, false) ||
+                                fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local));
+}
+
+/// Where the border loop a removal opened runs on along a border the mesh had before (a scan's own
+/// border, or the output's), the loop is not a hole: only the stretches of it that the removal opened
+/// are closed, each by a patch whose last edge, from the stretch's end back to its start, is the new
+/// border there. A stretch of one edge needs no patch (that edge is the new border). The samples of the
+/// old border between the two ends are no longer used (the report counts them).
+bool close_opened_stretches(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<bool>& opened,
+                            std::size_t max_hole_edges, SeamRepairReport& local) {
+    const std::size_t n = loop.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!opened[i] || opened[(i + n - 1) % n]) continue;  // a stretch starts after an unopened edge
+        std::vector<Index> stretch{loop[i]};
+        for (std::size_t j = i; opened[j]; j = (j + 1) % n) stretch.push_back(loop[(j + 1) % n]);
+        if (stretch.size() > max_hole_edges + 1) return false;
+        if (stretch.size() < 3) continue;
+        // The closing edge is new: one the mesh already has would get a third face or close a pocket.
+        if (mesh.edge_face_count(stretch.back(), stretch.front()) > 0) return false;
+        if (!close_with_patch(mesh, stretch, local)) return false;
+    }
+    return true;
+}
+
+/// A closed walk split at the vertices it passes twice into simple cycles, each in the walk's
+/// direction: a hole pinched at a vertex is closed as the holes on either side of the pinch.
+std::vector<std::vector<Index>> simple_cycles(const std::vector<Index>& walk) {
+    std::vector<std::vector<Index>> cycles;
+    std::vector<Index> stack;
+    std::unordered_map<Index, std::size_t> at;  // vertex -> its position on the stack
+    for (Index x : walk) {
+        const auto it = at.find(x);
+        if (it == at.end()) {
+            at.emplace(x, stack.size());
+            stack.push_back(x);
+            continue;
+        }
+        const std::size_t p = it->second;
+        cycles.emplace_back(stack.begin() + static_cast<std::ptrdiff_t>(p), stack.end());
+        for (std::size_t k = p + 1; k < stack.size(); ++k) at.erase(stack[k]);
+        stack.resize(p + 1);
+    }
+    cycles.push_back(std::move(stack));
+    return cycles;
+}
+
 /// Removes `faces` (alive) and closes the hole(s) they leave with patches that cross nothing; when some hole
 /// cannot be closed that way (too long, pinched, or every patch would cross), everything is put back
-/// as it was. Returns whether the faces were remade.
+/// as it was. With `may_end_at_border`, a hole that runs on along the mesh's border only has the
+/// stretches the removal opened closed (close_opened_stretches). With `check_everything_near`, the
+/// patches are checked against every face near them, not only those a few rings around (for the
+/// remakes that no later round of untangling looks at again). Returns whether the faces were remade.
 bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges,
-                   SeamRepairReport& report) {
+                   bool may_end_at_border, bool check_everything_near, SeamRepairReport& report) {
     std::unordered_set<Index> corners;
     std::unordered_set<std::uint64_t> removed_edges;  // undirected, (min << 32) | max
     const auto edge_key = [](Index a, Index b) {
@@ -39,10 +94,12 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     }
     const std::size_t first_new_face = mesh.face_count();
     SeamRepairReport local;
-    bool ok = true;
+    bool ok = true, ended_at_border = false;
     std::unordered_set<Index> started;  // loop vertices seen so far (a pinch is never a start)
     std::vector<Index> sorted_corners(corners.begin(), corners.end());
     std::sort(sorted_corners.begin(), sorted_corners.end());
+    // A loop along the mesh's border can be long (the output's outer border): it is walked whole.
+    const std::size_t max_walk = mesh.vertex_count();
     for (Index start : sorted_corners) {
         if (!ok) break;
         if (started.count(start) || mesh.vertex_faces[start].empty() || !mesh.is_border_vertex(start))
@@ -50,36 +107,45 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
         // Started at a pinch, the loop would not know which way its hole goes: it starts elsewhere.
         const Index first = next_on_border(mesh, start, kInvalidIndex);
         if (first == kInvalidIndex) continue;
-        std::vector<Index> loop{start};
-        std::unordered_set<Index> in_loop{start};
-        for (Index v = first, prev = start;;) {
-            if (v == kInvalidIndex || loop.size() > max_hole_edges) {
+        // The loop is walked whole, through its pinches (a vertex met twice: the hole touches itself
+        // there), back to its start (which is no pinch).
+        std::vector<Index> walk{start};
+        for (Index v = first, prev = start; v != start;) {
+            if (v == kInvalidIndex || walk.size() > max_walk) {
                 ok = false;
                 break;
             }
-            if (v == start) break;
-            if (!in_loop.insert(v).second) {  // through one vertex twice: a figure of eight
-                ok = false;
-                break;
-            }
-            loop.push_back(v);
+            walk.push_back(v);
             const Index next = next_on_border(mesh, v, prev);
             prev = v;
             v = next;
         }
-        started.insert(loop.begin(), loop.end());
-        // Only a loop that the removal opened is closed (it may run on along a small hole the seam had
-        // before, which closes with it); a patch that would fold onto a piece left on its own is
-        // refused by the crossing test.
-        bool opened = false;
-        for (std::size_t k = 0; k < loop.size(); ++k)
-            opened |= removed_edges.count(edge_key(loop[k], loop[(k + 1) % loop.size()])) != 0;
-        if (!opened) continue;
         if (!ok) break;
-        // Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
-        if (loop.size() < 3 || !(fill_hole(mesh, loop, local, false) ||
-                                 fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local)))
-            ok = false;
+        started.insert(walk.begin(), walk.end());
+        for (const std::vector<Index>& loop : simple_cycles(walk)) {
+            // Only a loop that the removal opened is closed (it may run on along a small hole the seam
+            // had before, which closes with it); a patch that would fold onto a piece left on its own
+            // is refused by the crossing test.
+            std::vector<bool> opened(loop.size());
+            for (std::size_t k = 0; k < loop.size(); ++k)
+                opened[k] = removed_edges.count(edge_key(loop[k], loop[(k + 1) % loop.size()])) != 0;
+            const auto n_opened = static_cast<std::size_t>(std::count(opened.begin(), opened.end(), true));
+            if (n_opened == 0) continue;
+            if (loop.size() <= max_hole_edges && close_with_patch(mesh, loop, local)) continue;
+            ok = may_end_at_border && n_opened < loop.size() &&
+                 close_opened_stretches(mesh, loop, opened, max_hole_edges, local);
+            ended_at_border = true;
+            if (!ok) break;
+        }
+    }
+    // A patch is checked against the faces a few rings around its loop, where the other sheet of a seam
+    // is joined to it. A region cut at a border can reach over a sheet that is not joined there
+    // (another scan's own border): those patches are checked against everything near them.
+    if (ok && (ended_at_border || check_everything_near)) {
+        std::vector<Index> made;
+        for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
+            if (mesh.alive(f)) made.push_back(f);
+        ok = crossings_of(mesh, made).empty();
     }
     if (!ok) {
         for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
@@ -99,9 +165,140 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     return true;
 }
 
+/// `seeds` and the faces within `rings` vertex rings of them, ascending: seam faces only, or every
+/// face when `with_input`.
+std::vector<Index> region_around(const ZipMesh& mesh, const std::vector<Index>& seeds, int rings,
+                                 bool with_input) {
+    std::unordered_set<Index> region(seeds.begin(), seeds.end());
+    for (int r = 0; r < rings; ++r) {
+        std::vector<Index> grow;
+        for (Index h : region)
+            for (Index v : mesh.triangles[h])
+                mesh.for_each_face_of_vertex(v, [&](Index k) {
+                    if (mesh.face_seam[k] || with_input) grow.push_back(k);
+                });
+        region.insert(grow.begin(), grow.end());
+    }
+    std::vector<Index> faces(region.begin(), region.end());
+    std::sort(faces.begin(), faces.end());
+    return faces;
+}
+
+/// Whether a border loop is the only border of a small piece of the mesh: a patch over it would
+/// close the piece into a bag (and fold onto it), so it is not a hole to close. The piece is walked
+/// from the loop's faces over shared edges, up to `kMaxPieceFaces` faces (a bigger piece is no
+/// speck); it is that loop's piece when every border edge of it lies on the loop.
+constexpr std::size_t kMaxPieceFaces = 2000;
+
+bool is_outer_border_of_piece(const ZipMesh& mesh, const std::vector<Index>& loop) {
+    const auto key = [](Index a, Index b) {
+        return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+    };
+    std::unordered_set<std::uint64_t> loop_edges;
+    for (std::size_t k = 0; k < loop.size(); ++k)
+        loop_edges.insert(key(loop[k], loop[(k + 1) % loop.size()]));
+    std::unordered_set<Index> piece;
+    std::vector<Index> todo = mesh.edge_faces(loop[0], loop[1]);
+    piece.insert(todo.begin(), todo.end());
+    while (!todo.empty()) {
+        const Index f = todo.back();
+        todo.pop_back();
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index a = t[j], b = t[(j + 1) % 3];
+            const std::vector<Index> across = mesh.edge_faces(a, b);
+            if (across.size() == 1 && !loop_edges.count(key(a, b))) return false;  // another border
+            for (Index g : across)
+                if (piece.insert(g).second) todo.push_back(g);
+        }
+        if (piece.size() > kMaxPieceFaces) return false;
+    }
+    return true;
+}
+
+/// The seam holes repair left (every patch crossed the other sheet, or reused an edge), tried again
+/// once cleaning is done: a patch as the hole is, else the seam faces around the hole are remade
+/// with it (one ring, then two with the input faces), so that the patch spans a wider loop that
+/// clears the other sheet. A hole is never left wider than it was. Returns the holes closed.
+std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+    std::size_t closed = 0;
+    for (const std::vector<Index>& loop : seam_holes(mesh, max_hole_edges)) {
+        bool still_open = true;  // an earlier remake can have closed it
+        for (std::size_t k = 0; k < loop.size(); ++k)
+            still_open &= mesh.edge_face_count(loop[k], loop[(k + 1) % loop.size()]) == 1;
+        if (!still_open || is_outer_border_of_piece(mesh, loop)) continue;
+        // Flat patches are refused here: cleaning, which would collapse them, has run.
+        if (fill_hole(mesh, loop, report, false) || fan_from_corner(mesh, loop, report, false) ||
+            fan_hole(mesh, loop, report)) {
+            ++closed;
+            continue;
+        }
+        for (int rings = 1; rings <= 2; ++rings) {
+            std::vector<Index> seeds;
+            for (Index v : loop)
+                mesh.for_each_face_of_vertex(v, [&](Index k) {
+                    if (mesh.face_seam[k] || rings == 2) seeds.push_back(k);
+                });
+            if (remake_region(mesh, region_around(mesh, seeds, rings - 1, rings == 2), max_hole_edges, false,
+                              true, report)) {
+                ++closed;
+                ++report.holes_filled;
+                break;
+            }
+        }
+    }
+    return closed;
+}
+
+/// Where two used vertices sit at one position (the fans of a bowtie, split by preprocessing or
+/// repair), the surface touches itself at that point. The vertex with the most faces keeps its fan;
+/// the faces of the others are remade away (a fan hanging on a border leaves it, ending there).
+/// Returns the fans removed.
+std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+    std::vector<Index> used;
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        bool alive = false;
+        mesh.for_each_face_of_vertex(v, [&](Index) { alive = true; });
+        if (alive) used.push_back(v);
+    }
+    const auto position = [&](Index v) {
+        const Vec3& p = mesh.positions[v];
+        return std::tie(p.x, p.y, p.z);
+    };
+    std::sort(used.begin(), used.end(), [&](Index a, Index b) {
+        return position(a) != position(b) ? position(a) < position(b) : a < b;
+    });
+    const auto faces_of = [&](Index v) {
+        std::vector<Index> faces;
+        mesh.for_each_face_of_vertex(v, [&](Index f) { faces.push_back(f); });
+        return faces;
+    };
+    std::size_t removed = 0;
+    for (std::size_t i = 0; i < used.size();) {
+        std::size_t j = i + 1;
+        while (j < used.size() && position(used[j]) == position(used[i])) ++j;
+        if (j - i > 1) {
+            Index keep = used[i];
+            for (std::size_t k = i + 1; k < j; ++k)
+                if (faces_of(used[k]).size() > faces_of(keep).size()) keep = used[k];
+            for (std::size_t k = i; k < j; ++k) {
+                const std::vector<Index> faces = faces_of(used[k]);
+                if (used[k] != keep && !faces.empty() &&
+                    remake_region(mesh, faces, max_hole_edges, true, true, report))
+                    ++removed;
+            }
+        }
+        i = j;
+    }
+    return removed;
+}
+
 }  // namespace
 
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+    // The seam holes repair left first: a patch is only checked against the faces a few rings around
+    // it, and the crossings it might still make are then found and remade with the others.
+    close_seam_holes(mesh, max_hole_edges, report);
     std::size_t crossings = 0;
     // The first round looks at the whole seam; later rounds only at the patches the round before
     // made (a pair that could not be remade with two rings around it is not tried again).
@@ -117,23 +314,14 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
             // The crossing seam faces and the seam faces around them (one vertex ring, or two on a
             // second try), so that the hole is bounded by faces that cross nothing.
             for (int rings = 1; rings <= 2; ++rings) {
-                std::unordered_set<Index> region;
                 // On the second try the input faces of the pair and around go too: the crossing is
                 // then between an input face and a seam face that cannot be remade around it.
+                std::vector<Index> seeds;
                 for (Index x : {f, g})
-                    if (mesh.face_seam[x] || rings == 2) region.insert(x);
-                for (int r = 0; r < rings; ++r) {
-                    std::vector<Index> grow;
-                    for (Index h : region)
-                        for (Index v : mesh.triangles[h])
-                            mesh.for_each_face_of_vertex(v, [&](Index k) {
-                                if (mesh.face_seam[k] || rings == 2) grow.push_back(k);
-                            });
-                    region.insert(grow.begin(), grow.end());
-                }
-                std::vector<Index> faces(region.begin(), region.end());
-                std::sort(faces.begin(), faces.end());
-                if (remake_region(mesh, faces, max_hole_edges, report)) {
+                    if (mesh.face_seam[x] || rings == 2) seeds.push_back(x);
+                const std::vector<Index> faces = region_around(mesh, seeds, rings, rings == 2);
+                // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
+                if (remake_region(mesh, faces, max_hole_edges, rings == 1, false, report)) {
                     ++remade;
                     break;
                 }
@@ -141,6 +329,10 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
         }
         if (remade == 0) break;
     }
+    report.fans_removed += separate_touching_fans(mesh, max_hole_edges, report);
+    const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
+    report.holes_left = static_cast<std::size_t>(std::count_if(
+        left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
     return crossings;
 }
 

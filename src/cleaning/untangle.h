@@ -1,8 +1,12 @@
 // Untangling (after cleaning): the two sheets of a seam interpenetrate by their noise, and a cut that
 // runs through both can leave a seam face crossing the surface. Each crossing is remade: the seam faces
 // around it are removed and the hole is closed by a patch that crosses nothing; where no hole can be
-// closed that way, the faces are put back. Input samples inside a remade region are no longer used
-// (the region lies in the overlap, where the other scan stands for them); the report counts them.
+// closed that way, the faces are put back. A region of seam faces that reaches the mesh's border is
+// remade to end there (the border is a real boundary: only what the removal opened is closed). Then
+// the seam holes repair had to leave are tried again, with the seam faces around them remade, and
+// fans that touch another part of the surface at one point (split bowties) are removed.
+// Input samples inside a remade region are no longer used (the region lies in the overlap, where the
+// other scan stands for them); the report counts them.
 #pragma once
 
 #include "core/zip_mesh.h"
@@ -20,9 +24,9 @@ namespace meshzipper::zip {
 std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
 
 /// Remakes the regions around crossing seam faces (one vertex ring of seam faces around the pair, or
-/// two rings with the input faces on a second try), a few rounds. Holes of at most `max_hole_edges`
-/// edges. Returns the crossing pairs found at the start; the report counts the faces remade and the
-/// samples dropped.
+/// two rings with the input faces on a second try), a few rounds, after closing the seam holes repair
+/// left (report.holes_left is recounted); then removes the smaller of two fans at one point. Holes of at most `max_hole_edges` edges. Returns the crossing
+/// pairs found at the start; the report counts the faces remade and the samples dropped.
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
 
 }  // namespace meshzipper::zip
