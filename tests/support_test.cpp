@@ -466,6 +466,38 @@ TEST(Checks, DoubleLayersJoinedAtAFoldStillCount) {
     EXPECT_EQ(near_hit, 0u) << d.to_string();
 }
 
+TEST(Checks, DoubleLayersSeeOneSheetThroughAFanOfSlivers) {
+    // One flat sheet: two dense grids (0.02 cells) on y in [-0.2, 0] and [0.4, 0.6], joined by one row
+    // of slivers 0.02 wide and 0.4 long (as clipping leaves where a big face is retriangulated through
+    // a dense border). Slivers a few columns over lie within ε/2 of a sample, and the faces between
+    // pass right by it, but a walk from centroid to centroid zigzags 0.13 per sliver: the check must
+    // still see one sheet, not two layers.
+    const std::vector<double> ys = {-0.2, -0.18, -0.16, -0.14, -0.12, -0.1, -0.08, -0.06, -0.04, -0.02, 0.0,
+                                    0.4,  0.42,  0.44,  0.46,  0.48,  0.5,  0.52,  0.54,  0.56,  0.58,  0.6};
+    constexpr Index columns = 51;  // x = 0.02 c on [0, 1]
+    TriangleMesh m;
+    for (double y : ys)
+        for (Index c = 0; c < columns; ++c) m.positions.push_back({0.02 * c, y, 0.0});
+    const auto id = [&](std::size_t r, Index c) { return Index(r * columns + c); };
+    for (std::size_t r = 0; r + 1 < ys.size(); ++r)
+        for (Index c = 0; c + 1 < columns; ++c) {
+            m.triangles.push_back({id(r, c), id(r, c + 1), id(r + 1, c)});
+            m.triangles.push_back({id(r, c + 1), id(r + 1, c + 1), id(r + 1, c)});
+        }
+    const double eps = 0.06;
+    EXPECT_TRUE(no_double_layers(m, eps));
+
+    // The same sheet with a copy of the lower grid lifted by 0.002 on top: that is two layers.
+    TriangleMesh lifted;
+    for (std::size_t v = 0; v < 11 * columns; ++v)
+        lifted.positions.push_back(m.positions[v] + Vec3{0, 0, 0.002});
+    for (std::size_t f = 0; f < 2 * 10 * (columns - 1); ++f) lifted.triangles.push_back(m.triangles[f]);
+    TriangleMesh stacked = m;
+    append_mesh(stacked, lifted);
+    const DoubleLayers d = double_layers(stacked, eps);
+    EXPECT_GE(d.affected_faces, 2 * lifted.triangles.size()) << d.to_string();
+}
+
 // ---- 5. Distance to the inputs -----------------------------------------------------------------------
 
 TEST(Checks, DistanceFindsAVertexMovedOffTheInputs) {

@@ -235,9 +235,9 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     Targets t;
     t.boundary_loops = 1;
     t.components = 1;
-    // TARGET (issue 3): no double layer; measured today: 76 of 4428 faces (1.72 %): the ring of dense
-    // faces between the hole and the quad's border stays on top of the uncut quad.
-    t.max_double_layer_fraction = 0.019;
+    // Met: no double layer. (The check found 73 of 4436 faces, 1.65 %, while its walk went from
+    // centroid to centroid only: through the fan of long slivers the quad is cut into, faces that meet
+    // along the hole's rim looked far apart. The mesh is one sheet there.)
     // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 30.8 % (of 78).
     t.min_seam_fraction_above_10deg = 0.29;
     expect_zipper_output(z, t);
@@ -257,7 +257,8 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     EXPECT_EQ(off_square, 0u) << "boundary vertices not on the outer square, of " << boundary_vertices;
     // The patch covers the hole and nothing is covered twice: the area is that of the flat square,
     // up to the tilt of the seam band where the mesh climbs 0.1 spacing to the quad (far below 1e-5).
-    // TARGET (issue 3): |area - 1| < 1e-5; measured today: 1.3e-4 (the double layer above).
+    // TARGET (issue 3): |area - 1| < 1e-5; measured today: 1.3e-4 (not a double layer: the check finds
+    // none).
     record("figure8_area_excess", surface_area(z.mesh()) - size * size);
     EXPECT_NEAR(surface_area(z.mesh()), size * size, 1.6e-4 * size * size);
     // Both scans contribute: the dense grid around the hole, the quad inside it. The quad keeps at
@@ -337,8 +338,9 @@ void expect_one_sheet_today_three(const Zipped& z) {
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 2.86 % of the faces, 29 pairs, 10.8 %.
-    expect_zipper_output(z, fine_coarse_targets(0.031, 32, 0.10));
+    // measured today: 1.29 % of the faces (2.86 % before the check saw through long faces), 29 pairs,
+    // 10.8 %.
+    expect_zipper_output(z, fine_coarse_targets(0.014, 32, 0.10));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -356,8 +358,9 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 2.84 % of the faces, 15 pairs, 17.4 %.
-    expect_zipper_output(z, fine_coarse_targets(0.031, 18, 0.16));
+    // measured today: 0.97 % of the faces (2.84 % before the check saw through long faces), 15 pairs,
+    // 17.4 %.
+    expect_zipper_output(z, fine_coarse_targets(0.011, 18, 0.16));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -537,13 +540,13 @@ TEST(ZipperOrderIndependence, PairSwappedGivesDifferentMeshForOrderCriterion) {
 TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
     // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
-    // measured today: 57 degenerate faces, 94 seam gaps of 436 boundary edges, double layers 3.40 %,
+    // measured today: 57 degenerate faces, 94 seam gaps of 436 boundary edges, double layers 2.80 %,
     // 265 self-intersecting pairs, 57.9 % of seam triangles above 10°, 5 components, 7 loops (repair
     // welds and fills only where nothing passes through the surface around).
     Targets t;
     t.max_degenerate_faces = 62;
     t.max_seam_gaps = 100;
-    t.max_double_layer_fraction = 0.036;
+    t.max_double_layer_fraction = 0.03;
     t.max_self_intersections = 290;
     t.min_seam_fraction_above_10deg = 0.55;
     expect_zipper_output(z, t);
@@ -560,14 +563,14 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     // ZipperCoincidentSamples.
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
     // TARGET (issue 3): all checks, one sheet, one loop; measured today: 85 degenerate faces, 133 seam
-    // gaps, double layers 0.88 %, 335 self-intersecting pairs, 60.5 % seam angles above 10°, 20 loops.
+    // gaps, double layers 0.33 %, 335 self-intersecting pairs, 60.5 % seam angles above 10°, 20 loops.
     // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
     // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
     Targets t;
     t.components = 1;
     t.max_degenerate_faces = 92;
     t.max_seam_gaps = 140;
-    t.max_double_layer_fraction = 0.0095;
+    t.max_double_layer_fraction = 0.0036;
     t.max_self_intersections = 340;
     t.min_seam_fraction_above_10deg = 0.58;
     expect_zipper_output(z, t);
@@ -621,7 +624,7 @@ constexpr SeedBounds kSeedBounds[] = {
     {6, 1, 0, 3, 0.0, 7, 0.86},      // 3 gaps, 6 intersecting pairs, seam 87.0 %
     {7, 1, 0, 0, 0.0, 0, 0.945},     // seam 95.7 %
     {8, 1, 0, 0, 0.0, 0, 0.865},     // seam 87.7 %
-    {9, 1, 0, 0, 0.0006, 0, 0.895},  // double layers 0.043 % (1 face), seam 90.8 %
+    {9, 1, 0, 0, 0.0, 0, 0.895},     // seam 90.8 %
     {10, 1, 0, 3, 0.0, 0, 0.95},     // 3 gaps, seam 96.0 %
     // Seed 11 had 10 intersecting pairs at 33a6118; 14 since 6faafca, which reads the covered side
     // from A's orientation unless A clearly disagrees (it halved the inconsistent edges on the bunny).

@@ -544,9 +544,10 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
     }
 
     // Stamps instead of clearing per sample: a value equal to the current stamp means "set for this
-    // sample". One counter serves all three arrays.
-    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), ring(nv, 0);
-    std::vector<double> dist(nf, kInf);
+    // sample". One counter serves seen, target, in_ball and vertex_seen (ring has its own).
+    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), ring(nv, 0), in_ball(nf, 0), vertex_seen(nv, 0);
+    std::vector<double> dist(nf, kInf), vertex_dist(nv, kInf);
+    std::vector<Index> near_stack;
     std::uint32_t stamp = 0;
     using Item = std::pair<double, Index>;
     std::vector<Item> heap;
@@ -615,6 +616,8 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
         if (++stamp == 0) {  // wrapped: start the stamps afresh
             std::fill(seen.begin(), seen.end(), 0);
             std::fill(target.begin(), target.end(), 0);
+            std::fill(in_ball.begin(), in_ball.end(), 0);
+            std::fill(vertex_seen.begin(), vertex_seen.end(), 0);
             stamp = 1;
         }
         std::size_t left = 0;
@@ -651,7 +654,66 @@ DoubleLayers double_layers_impl(const TriangleMesh& out, const TriangleSet& face
                 }
             }
         }
-        return left > 0;  // some face within reach is not within the geodesic bound: another layer
+        if (left == 0) return false;
+        // The centroid walk overestimates the way through long faces: across a fan of slivers (a seam
+        // retriangulated through big faces) neighbouring centroids lie far apart, though the slivers
+        // meet along short edges and pass right by the sample. Two more ways prove a face near: a way
+        // along the mesh's edges, from p through f's corners, within the bound...
+        heap.clear();
+        for (Index v : t) {
+            vertex_seen[v] = stamp;
+            vertex_dist[v] = distance(p, out.positions[v]);
+            heap.push_back({vertex_dist[v], v});
+        }
+        std::make_heap(heap.begin(), heap.end(), later);
+        while (!heap.empty() && left > 0) {
+            std::pop_heap(heap.begin(), heap.end(), later);
+            const auto [d, v] = heap.back();
+            heap.pop_back();
+            if (d > vertex_dist[v]) continue;
+            for (std::size_t k = edges.vf_begin[v]; k < edges.vf_begin[v + 1]; ++k) {
+                const Index g = edges.vf[k];
+                if (target[g] == stamp) {  // the way to v ends on g
+                    target[g] = 0;
+                    --left;
+                }
+                for (Index w : out.triangles[g]) {
+                    const double dw = d + distance(out.positions[v], out.positions[w]);
+                    if (dw > geodesic) continue;
+                    if (vertex_seen[w] != stamp || dw < vertex_dist[w]) {
+                        vertex_seen[w] = stamp;
+                        vertex_dist[w] = dw;
+                        heap.push_back({dw, w});
+                        std::push_heap(heap.begin(), heap.end(), later);
+                    }
+                }
+            }
+        }
+        if (left == 0) return false;
+        // ...or a chain of edge-adjacent faces from f that all pass within half the bound of p: one
+        // sheet around p, however long its faces. A fold farther than that from p still counts.
+        const double within = 0.5 * geodesic;
+        near_stack.assign(1, f);
+        in_ball[f] = stamp;
+        while (!near_stack.empty() && left > 0) {
+            const Index x = near_stack.back();
+            near_stack.pop_back();
+            if (target[x] == stamp) {
+                target[x] = 0;
+                --left;
+            }
+            for (std::size_t k = edges.adj_begin[x]; k < edges.adj_begin[x + 1]; ++k) {
+                const Index y = edges.adj[k];
+                if (in_ball[y] == stamp || degenerate[y]) continue;
+                in_ball[y] = stamp;
+                const Triangle& u = out.triangles[y];
+                if (spatial::closest_point_on_triangle(p, out.positions[u[0]], out.positions[u[1]],
+                                                       out.positions[u[2]])
+                        .squared_distance <= within * within)
+                    near_stack.push_back(y);
+            }
+        }
+        return left > 0;  // some face within reach is not within the geodesic bound either way: another layer
     };
 
     const std::size_t per_side = std::max<std::size_t>(

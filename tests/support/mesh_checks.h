@@ -90,8 +90,10 @@ struct DoubleLayerOptions {
     double distance_factor = 0.5;
     /// ...facing the same way (dot of the unit face normals above this)...
     double min_normal_dot = 0.5;
-    /// ...and that face is not reachable from the sample's face within geodesic_factor * ε over the
-    /// mesh (a walk between edge-adjacent faces, centroid to centroid). So neighbours on the same
+    /// ...and that face is not reachable from the sample within geodesic_factor * ε over the mesh
+    /// (by a walk between edge-adjacent faces, centroid to centroid, or along the mesh's edges from
+    /// the sample's face's corners), nor through edge-adjacent faces that all pass within half that
+    /// of the sample (the same sheet around it, however long its faces). So neighbours on the same
     /// sheet never count, and two sheets joined only at a fold count wherever they are more than
     /// about 1.5 ε from the fold.
     double geodesic_factor = 3.0;
