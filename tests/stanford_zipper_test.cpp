@@ -135,8 +135,11 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
     const test::DoubleLayers& d = checks().layers;
     record("pair_double_layer_face_fraction", d.face_fraction);
-    // TARGET (issue 3): no double layer (0 faces); measured today: 0.120 % of the faces.
-    EXPECT_LE(d.face_fraction, 0.0014) << all();
+    // TARGET (issue 3): no double layer (0 faces); measured today: 28 faces, 0.027 % (0.120 % before
+    // the check saw one sheet through long faces). 16 are faces of bun045 where no other scan lies
+    // within ε: the two sides of narrow notches and folded flaps of the scan itself (5 of them count
+    // in bun045 alone too); 12 are seam faces at one tangle near (-0.061, 0.154, 0.030).
+    EXPECT_LE(d.face_fraction, 0.0003) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045StaysWithinEpsilonOfInputs) {
@@ -260,9 +263,9 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LE(c.mesh.inconsistent_orientation_edges, 90u) << all;
     // TARGET (issue 3): no seam gap; measured today: 284-307 of ~1560 boundary edges (2002 of 4754).
     EXPECT_LE(c.gaps.count, 340u) << all;
-    // TARGET (issue 3): no double layer; measured today: 0.226 % of the faces (0.201 %: the refilled
-    // seam holes put back a little surface where the sheets lie close).
-    EXPECT_LE(c.layers.face_fraction, 0.0025) << all;
+    // TARGET (issue 3): no double layer; measured today: 675 faces, 0.204 % (0.218 % before the check
+    // saw one sheet through long faces); seven in ten are seam faces.
+    EXPECT_LE(c.layers.face_fraction, 0.0022) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
