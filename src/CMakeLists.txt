@@ -38,6 +38,7 @@ add_library(meshzipper_zipper STATIC
   erosion/quality.cpp
   erosion/redundancy.cpp
   erosion/erode.cpp
+  erosion/islands.cpp
   clipping/refine.cpp
   clipping/retriangulate.cpp
   clipping/clip.cpp

@@ -311,7 +311,7 @@ std::size_t index_of(const Zipped& z, const std::string& name) {
 }
 
 /// Today's figures of the fine/coarse pairs, bounded (both orders measure alike: 2 degenerate faces,
-/// 3 components and up to 4 loops, up to 5 seam gaps at the coarse scan's corners over the fine one:
+/// 1 component and up to 2 loops, up to 5 seam gaps at the coarse scan's corners over the fine one:
 /// since repair refuses hole patches that pass through the surface around, one crack there stays open
 /// instead of being closed by a patch through the other sheet).
 Targets fine_coarse_targets(double double_layers, std::size_t intersections, double seam_above) {
@@ -329,18 +329,19 @@ Targets fine_coarse_targets(double double_layers, std::size_t intersections, dou
 void expect_one_sheet_today_three(const Zipped& z) {
     record("components", double(z.checks.mesh.connected_components));
     record("boundary_loops", double(z.checks.boundary.loops));
-    // TARGET (issue 3): one sheet with one boundary loop; measured today: 3 components, 4 loops (two
-    // slivers of the cut scan are left detached at the coarse scan's corners, one crack stays open).
-    EXPECT_LE(z.checks.mesh.connected_components, 3u);
-    EXPECT_LE(z.checks.boundary.loops, 4u);
+    // TARGET (issue 3): one sheet with one boundary loop; measured today: 1 component, 1-2 loops (one
+    // crack stays open). Before erosion dropped its covered islands: 3 components, 4 loops (two
+    // slivers of the cut scan were left detached at the coarse scan's corners).
+    EXPECT_EQ(z.checks.mesh.connected_components, 1u);
+    EXPECT_LE(z.checks.boundary.loops, 2u);
 }
 
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 1.29 % of the faces (2.86 % before the check saw through long faces), 29 pairs,
-    // 10.8 %.
-    expect_zipper_output(z, fine_coarse_targets(0.014, 32, 0.10));
+    // measured today: 0.84 % of the faces (1.29 % before erosion dropped its covered islands, 2.86 %
+    // before the check saw through long faces), 18 pairs (29), 10.8 %.
+    expect_zipper_output(z, fine_coarse_targets(0.009, 20, 0.10));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -358,9 +359,9 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
     // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 0.97 % of the faces (2.84 % before the check saw through long faces), 15 pairs,
-    // 17.4 %.
-    expect_zipper_output(z, fine_coarse_targets(0.011, 18, 0.16));
+    // measured today: 0.42 % of the faces (0.97 % before erosion dropped its covered islands, 2.84 %
+    // before the check saw through long faces), 4 pairs (15), 17.4 %.
+    expect_zipper_output(z, fine_coarse_targets(0.005, 6, 0.16));
     expect_one_sheet_today_three(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -540,18 +541,19 @@ TEST(ZipperOrderIndependence, PairSwappedGivesDifferentMeshForOrderCriterion) {
 TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
     // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
-    // measured today: 57 degenerate faces, 94 seam gaps of 436 boundary edges, double layers 2.80 %,
-    // 265 self-intersecting pairs, 57.9 % of seam triangles above 10°, 5 components, 7 loops (repair
-    // welds and fills only where nothing passes through the surface around).
+    // measured today: 57 degenerate faces, 94 seam gaps of 387 boundary edges, double layers 1.32 %,
+    // 134 self-intersecting pairs, 56.8 % of seam triangles above 10°, 1 component, 3 loops (repair
+    // welds and fills only where nothing passes through the surface around). Before erosion dropped
+    // its covered islands: 2.80 %, 279 pairs, 58.1 %, 4 components, 7 loops.
     Targets t;
     t.max_degenerate_faces = 62;
     t.max_seam_gaps = 100;
-    t.max_double_layer_fraction = 0.03;
-    t.max_self_intersections = 290;
+    t.max_double_layer_fraction = 0.015;
+    t.max_self_intersections = 150;
     t.min_seam_fraction_above_10deg = 0.55;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.mesh.connected_components, 5u);
-    EXPECT_LE(z.checks.boundary.loops, 7u);
+    EXPECT_EQ(z.checks.mesh.connected_components, 1u);
+    EXPECT_LE(z.checks.boundary.loops, 3u);
 }
 
 // ---- three-way overlap ---------------------------------------------------------------------------------
@@ -586,15 +588,15 @@ TEST(ZipperThreeWay, ThreeScansOfDifferentResolutionGiveOneSheet) {
     std::vector<Scan> scans = test::three_way_overlap(tp);
     const ZipperParams p = params_with_eps(scans);
     const Zipped z = zip_and_check(std::move(scans), p);
-    // TARGET (issue 3): all checks, one sheet; measured today: double layers 0.25 %, 2 self-intersecting
-    // pairs, 92.7 % seam angles above 10°, 2 components and 2 loops.
+    // TARGET (issue 3): all checks; measured today: 95.4 % seam angles above 10°. Met: one sheet with
+    // one loop, no double layer, no self-intersection (before erosion dropped its covered islands: a
+    // 2-face island of the fine scan on the middle one at the corner (1, 0), double layers 0.25 %,
+    // 2 self-intersecting pairs, 2 components and 2 loops).
     Targets t;
-    t.max_double_layer_fraction = 0.003;
-    t.max_self_intersections = 3;
-    t.min_seam_fraction_above_10deg = 0.91;
+    t.components = 1;
+    t.boundary_loops = 1;
+    t.min_seam_fraction_above_10deg = 0.94;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.mesh.connected_components, 2u);
-    EXPECT_LE(z.checks.boundary.loops, 2u);
 }
 
 // ---- seeded random cases -------------------------------------------------------------------------------
@@ -630,8 +632,9 @@ constexpr SeedBounds kSeedBounds[] = {
     // from A's orientation unless A clearly disagrees (it halved the inconsistent edges on the bunny).
     // Repair's crossing test (a crack is left open rather than closed through the other sheet): 8 gaps
     // and 12 pairs.
-    {11, 3, 1, 8, 0.0065, 15, 0.945},  // 3 components, 1 inconsistent edge, 8 gaps, 0.59 %, 12 pairs, 95.5 %
-    {12, 1, 0, 0, 0.0, 0, 0.85},       // seam 86.1 %
+    // Erosion's covered islands dropped: 1 component (3), double layers 0 (0.59 %), 0 pairs (12).
+    {11, 1, 1, 8, 0.0, 0, 0.945},  // 1 inconsistent edge, 5-8 gaps, seam 95.7 %
+    {12, 1, 0, 0, 0.0, 0, 0.85},   // seam 86.1 %
 };
 
 TEST_P(ZipperRandomCase, PassesAllChecks) {

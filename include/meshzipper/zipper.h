@@ -47,6 +47,8 @@ struct ErosionReport {
     std::size_t faces_tested = 0;
     std::size_t faces_removed = 0;
     std::size_t samples_tested = 0;
+    /// Faces of the small islands erosion left on other scans, removed after it (not in faces_removed).
+    std::size_t island_faces_removed = 0;
 };
 
 struct ClipReport {

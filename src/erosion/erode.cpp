@@ -199,6 +199,7 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
         for (Index v : mesh.triangles[f])
             e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
     e.run();
+    e.report.island_faces_removed = remove_covered_islands(mesh, indices, overlaps, eps, e.max_gap);
     return e.report;
 }
 

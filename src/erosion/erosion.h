@@ -117,6 +117,15 @@ bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatia
                           const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
                           std::vector<Index>& hints);
 
+/// Removes the islands erosion leaves on top of other scans: alive components of a scan of a few
+/// faces whose every sample (sampled `max_gap[scan]` apart) projects on another scan of
+/// `overlaps[scan]` or lies over that scan's border line (and no third scan is near such a
+/// sample). Returns the number of faces removed.
+/// See src/erosion/islands.cpp.
+std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+                                   const std::vector<std::vector<Index>>& overlaps, double eps,
+                                   const std::vector<double>& max_gap);
+
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,

@@ -87,7 +87,8 @@ std::string ZipperReport::to_json() const {
                        {"removed_isolated_vertices", preprocess.removed_isolated_vertices}};
     j["erosion"] = {{"faces_tested", erosion.faces_tested},
                     {"faces_removed", erosion.faces_removed},
-                    {"samples_tested", erosion.samples_tested}};
+                    {"samples_tested", erosion.samples_tested},
+                    {"island_faces_removed", erosion.island_faces_removed}};
     j["clipping"] = {{"order", clip.order},
                      {"pairs_clipped", clip.pairs_clipped},
                      {"border_edges", clip.border_edges},

@@ -1,0 +1,100 @@
+// Covered islands: the small pieces of a scan that erosion leaves on top of another scan.
+//
+// Where two scans end along the same line (both borders on one crease or silhouette), erosion can
+// cut a scan's strip there into a few faces cut off from the rest. Their samples lie on the other
+// scan, but those right over its border project on its border, so by §2.1's test the faces are not
+// redundant and stay: a double layer of a few faces that clipping does not settle. An island is
+// dropped when every one of its samples either projects on another scan or lies over that scan's
+// border line (its foot on the scan is the border point itself, to within a hair): the other scan
+// covers all of it. An island over a hole of the other scan, or beyond its border, has samples that
+// do neither, and stays (the quad over the hole of the paper's Figure 8 is one). So does an island
+// where a third scan comes within ε of such a border sample: there the borders of several scans
+// meet and clipping zips them through the island (on the ten bunny scans, removing those opened
+// seam gaps and crossings; every island there is of that kind, so the pass leaves them as they were).
+#include "erosion/erosion.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace meshzipper::zip {
+
+namespace {
+
+/// Components of at most this many faces are islands. Preprocessing drops the scans' own
+/// components below 50 faces, so a smaller one here was mostly cut off by erosion.
+constexpr std::size_t kMaxIslandFaces = 50;
+/// A sample "over the border line" of the other scan lies at most this fraction of the sample gap
+/// beside it (measured in the other scan's tangent plane).
+constexpr double kOverBorderFraction = 0.05;
+
+/// The alive faces of f's scan edge-connected to f; `seen` marks them.
+std::vector<Index> component_of(const ZipMesh& mesh, Index f, std::vector<std::uint8_t>& seen) {
+    std::vector<Index> faces{f}, stack{f};
+    seen[f] = 1;
+    while (!stack.empty()) {
+        const Index g = stack.back();
+        stack.pop_back();
+        const Triangle& t = mesh.triangles[g];
+        for (int j = 0; j < 3; ++j) {
+            const Index h = mesh.opposite_face(g, t[j], t[(j + 1) % 3]);
+            if (h == kInvalidIndex || seen[h] || mesh.face_scan[h] != mesh.face_scan[f]) continue;
+            seen[h] = 1;
+            faces.push_back(h);
+            stack.push_back(h);
+        }
+    }
+    return faces;
+}
+
+/// Whether p lies on another scan of `others`: it projects, or its closest point is on that scan's
+/// border and p lies over it (beside it by at most `beside` in that scan's tangent plane).
+bool covered(const ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+             const std::vector<Index>& others, Index own, Vec3 p, double eps, double beside) {
+    for (Index s : others) {
+        if (s == own) continue;
+        const spatial::Projection q = spatial::project(mesh, indices[s], p, eps);
+        if (!q.closest.found()) continue;
+        if (!q.on_border) return true;
+        const Vec3 n = mesh.face_normal(q.closest.face);
+        const Vec3 d = p - q.closest.where.point;
+        const Vec3 tangential = d - dot(d, n) * n;
+        if (dot(tangential, tangential) > beside * beside) continue;
+        // Over s's border line. Where a third scan comes within ε too, the island is where the
+        // borders of several scans meet, and clipping zips them through it: it stays.
+        for (Index t : others)
+            if (t != own && t != s && spatial::project(mesh, indices[t], p, eps).closest.found())
+                return false;
+        return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+                                   const std::vector<std::vector<Index>>& overlaps, double eps,
+                                   const std::vector<double>& max_gap) {
+    std::vector<std::uint8_t> seen(mesh.face_count(), 0);
+    std::size_t removed = 0;
+    // In face order, so that the result is deterministic; each island is tested against the other
+    // scans as they are then, so two islands on each other cannot both go.
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || seen[f]) continue;
+        const Index s = mesh.face_scan[f];
+        const std::vector<Index> island = component_of(mesh, f, seen);
+        if (island.size() > kMaxIslandFaces || s >= overlaps.size() || overlaps[s].empty()) continue;
+        const double gap = max_gap[s], beside = kOverBorderFraction * gap;
+        const bool all_covered = std::all_of(island.begin(), island.end(), [&](Index g) {
+            const std::vector<Vec3> samples = face_samples(mesh, g, gap);
+            return std::all_of(samples.begin(), samples.end(), [&](Vec3 p) {
+                return covered(mesh, indices, overlaps[s], s, p, eps, beside);
+            });
+        });
+        if (!all_covered) continue;
+        for (Index g : island) mesh.remove_face(g);
+        removed += island.size();
+    }
+    return removed;
+}
+
+}  // namespace meshzipper::zip
