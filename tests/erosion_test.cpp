@@ -274,6 +274,42 @@ TEST(ErosionRedundancy, FaceOverInteriorVersusOverBorder) {
     EXPECT_LE(few, 3u);
 }
 
+// Small islands of scan 1 on scan 0 (a 10 x 10 grid with a 2 x 2 hole at (4, 4)), at height 0.1:
+// the one over scan 0's border line x = 10 goes; the one reaching beyond that border, the one over
+// the hole, and the one whose border samples a third scan (on [10, 12] x [8, 10]) comes near stay.
+TEST(ErosionIslands, OnlyIslandsTheOtherScanCoversGo) {
+    const auto join = [](std::vector<Scan> parts) {
+        Scan out = parts.front();
+        for (std::size_t k = 1; k < parts.size(); ++k) {
+            const auto base = static_cast<Index>(out.mesh.positions.size());
+            for (const Vec3& p : parts[k].mesh.positions) out.mesh.positions.push_back(p);
+            for (Triangle t : parts[k].mesh.triangles)
+                out.mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+        }
+        return out;
+    };
+    const Scan holed =
+        grid(10, 10, 1, 0, 0, 0, [](int i, int j) { return i >= 4 && i < 6 && j >= 4 && j < 6; });
+    const Scan islands = join({grid(1, 1, 1, 9, 4, 0.1),        // over the border line x = 10: covered
+                               grid(1, 1, 1, 9.5, 6, 0.1),      // half beyond x = 10
+                               grid(1, 1, 2.4, 3.8, 3.8, 0.1),  // over the hole
+                               grid(1, 1, 1, 9, 8, 0.1)});      // next to the third scan
+    ZipMesh zm = zip::build_zip_mesh({holed, islands, grid(2, 2, 1, 10, 8, 0.05)});
+    const auto indices = build_indices(zm);
+    const std::size_t before = alive_of_scan(zm, 1);
+    ASSERT_EQ(before, 8u);
+    EXPECT_EQ(zip::remove_covered_islands(zm, indices, all_pairs(3), 0.5, {0.25, 0.25, 0.25}), 2u);
+    EXPECT_EQ(alive_of_scan(zm, 1), 6u);
+    for (Index f = 0; f < zm.face_count(); ++f) {
+        if (zm.face_scan[f] != 1) continue;
+        const Vec3 c = centroid(zm, f);
+        const bool over_border_line = c.x > 9 && c.x < 10 && c.y > 4 && c.y < 5;
+        EXPECT_EQ(zm.alive(f), !over_border_line) << "face at " << c.x << ", " << c.y;
+    }
+    EXPECT_EQ(alive_of_scan(zm, 0), 192u);  // the other scans are left as they were
+    EXPECT_EQ(alive_of_scan(zm, 2), 8u);
+}
+
 TEST(ErosionRedundancy, SamplesMayProjectOnDifferentScans) {
     // Two half grids meeting at x = 5 (each with its own border there) and a face across the seam
     // whose samples avoid x = 5: together the halves cover it, neither alone does.
