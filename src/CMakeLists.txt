@@ -42,6 +42,7 @@ add_library(meshzipper_zipper STATIC
   clipping/retriangulate.cpp
   clipping/clip.cpp
   cleaning/clean_seam.cpp
+  cleaning/crossing_search.cpp
   cleaning/relax_seam.cpp
   cleaning/patches.cpp
   cleaning/repair.cpp

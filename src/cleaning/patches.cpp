@@ -6,14 +6,12 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
-#include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <unordered_set>
 
 namespace meshzipper::zip {
 namespace {
@@ -126,21 +124,30 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
 /// The alive faces within `rings` vertex rings of the loop: where the two sheets of a seam that a
 /// patch could run into are (they are joined to the loop within a few faces).
 std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& loop, int rings) {
-    std::unordered_set<Index> vertices(loop.begin(), loop.end()), faces;
-    std::vector<Index> frontier = loop;
+    // A few hundred faces at most: sorted vectors beat hash sets here (repair asks this for every
+    // patch it tries).
+    std::vector<Index> vertices(loop), faces, frontier(loop), next;
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    frontier = vertices;
     for (int r = 0; r < rings; ++r) {
-        std::vector<Index> next;
+        next.clear();
         for (Index v : frontier)
             mesh.for_each_face_of_vertex(v, [&](Index f) {
-                faces.insert(f);
+                faces.push_back(f);
                 for (Index x : mesh.triangles[f])
-                    if (vertices.insert(x).second) next.push_back(x);
+                    if (!std::binary_search(vertices.begin(), vertices.end(), x)) next.push_back(x);
             });
-        frontier = std::move(next);
+        std::sort(next.begin(), next.end());
+        next.erase(std::unique(next.begin(), next.end()), next.end());
+        const auto middle = static_cast<std::ptrdiff_t>(vertices.size());
+        vertices.insert(vertices.end(), next.begin(), next.end());
+        std::inplace_merge(vertices.begin(), vertices.begin() + middle, vertices.end());
+        std::swap(frontier, next);
     }
-    std::vector<Index> out(faces.begin(), faces.end());
-    std::sort(out.begin(), out.end());
-    return out;
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    return faces;
 }
 
 /// A patch must not pass through the surface around the hole: where the two sheets of the seam cross,
@@ -148,11 +155,7 @@ std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& l
 /// self-intersection.
 static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop,
                                const std::vector<Triangle>& tris) {
-    const std::vector<Index> around = faces_around(mesh, loop, 3);
-    for (const Triangle& t : tris)
-        for (Index f : around)
-            if (triangles_cross(mesh, t, mesh.triangles[f])) return true;
-    return false;
+    return crosses_any(mesh, tris, faces_around(mesh, loop, 3));
 }
 
 /// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
@@ -270,58 +273,6 @@ bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& r
     ++report.holes_filled;
     report.hole_triangles += n;
     return true;
-}
-
-std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces) {
-    // The given faces against every face near them: pairs of two input faces are the scans' own
-    // folds, kept as they came, and are not looked for. "Near" is a hash grid of the given faces'
-    // boxes, so that the box intersection sees a band around them, not the whole mesh.
-    using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, Index>;
-    const auto box_of = [&](Index f) {
-        const Triangle& t = mesh.triangles[f];
-        return point_of(mesh, t[0]).bbox() + point_of(mesh, t[1]).bbox() + point_of(mesh, t[2]).bbox();
-    };
-    std::vector<Box> seam;
-    double extent = 0;
-    for (Index f : faces)
-        if (mesh.alive(f)) {
-            seam.emplace_back(box_of(f), f);
-            const CGAL::Bbox_3& b = seam.back().bbox();
-            extent = std::max({extent, b.xmax() - b.xmin(), b.ymax() - b.ymin(), b.zmax() - b.zmin()});
-        }
-    std::vector<std::pair<Index, Index>> out;
-    if (seam.empty()) return out;
-    const double cell = std::max(extent, 1e-12);
-    const auto key = [&](double x, double y, double z) { return grid_cell(x, y, z, cell); };
-    std::unordered_set<GridCell, GridCellHash> occupied;
-    for (const Box& b : seam) {
-        const CGAL::Bbox_3& bb = b.bbox();
-        const GridCell lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
-        for (long long x = lo.x; x <= hi.x; ++x)
-            for (long long y = lo.y; y <= hi.y; ++y)
-                for (long long z = lo.z; z <= hi.z; ++z) occupied.insert({x, y, z});
-    }
-    std::vector<Box> near;
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f)) continue;
-        const CGAL::Bbox_3 bb = box_of(f);
-        const GridCell lo = key(bb.xmin(), bb.ymin(), bb.zmin()), hi = key(bb.xmax(), bb.ymax(), bb.zmax());
-        bool hit = false;
-        for (long long x = lo.x; x <= hi.x && !hit; ++x)
-            for (long long y = lo.y; y <= hi.y && !hit; ++y)
-                for (long long z = lo.z; z <= hi.z && !hit; ++z) hit = occupied.count({x, y, z}) != 0;
-        if (hit) near.emplace_back(bb, f);
-    }
-    CGAL::box_intersection_d(seam.begin(), seam.end(), near.begin(), near.end(),
-                             [&](const Box& a, const Box& b) {
-                                 const Index f = a.info(), g = b.info();
-                                 if (f == g || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
-                                 if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
-                                     out.emplace_back(std::min(f, g), std::max(f, g));
-                             });
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
 }
 
 }  // namespace meshzipper::zip

@@ -5,6 +5,7 @@
 // sheet of a seam.
 #pragma once
 
+#include "cleaning/crossing_search.h"
 #include "core/zip_mesh.h"
 
 #include <meshzipper/zipper.h>
@@ -31,10 +32,6 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g);
 
 /// The alive faces within `rings` vertex rings of the given vertices, ascending.
 std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& vertices, int rings);
-
-/// Pairs of faces (f < g) that cross, f or g one of `faces`, at least one of them a seam face. A box
-/// intersection over the band of faces near the given ones, then triangles_cross.
-std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces);
 
 /// Closes the hole bounded by `loop` (in the direction the faces around traverse it) with CGAL's
 /// minimum-weight triangulation. `allow_flat` admits zero-area triangles (a crack whose sides are

@@ -4,6 +4,7 @@
 #include "core/geometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -56,6 +57,38 @@ std::vector<std::vector<Index>> fans_of(const ZipMesh& mesh, Index v) {
     return fans;
 }
 
+/// Whether v's alive faces form at most one fan: the answer for nearly every vertex, told with the
+/// grouping of fans_of on small local arrays, without allocating. False (fans_of decides) also when v
+/// has too many faces for the arrays.
+bool has_at_most_one_fan(const ZipMesh& mesh, Index v) {
+    constexpr std::size_t kMaxFaces = 32;
+    std::array<std::uint8_t, kMaxFaces> parent{};
+    std::array<std::pair<Index, std::uint8_t>, 2 * kMaxFaces> first_with{};
+    std::size_t faces = 0, edges = 0;
+    const auto find = [&](std::uint8_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (Index f : mesh.vertex_faces[v]) {
+        if (!mesh.face_alive[f]) continue;
+        if (faces == kMaxFaces) return false;
+        const auto i = static_cast<std::uint8_t>(faces++);
+        parent[i] = i;
+        for (Index x : mesh.triangles[f]) {
+            if (x == v) continue;
+            std::size_t k = 0;
+            while (k < edges && first_with[k].first != x) ++k;
+            if (k == edges)
+                first_with[edges++] = {x, i};
+            else
+                parent[find(i)] = find(first_with[k].second);
+        }
+    }
+    std::size_t roots = 0;
+    for (std::size_t i = 0; i < faces; ++i) roots += find(static_cast<std::uint8_t>(i)) == i;
+    return roots <= 1;
+}
+
 void replace_vertex(ZipMesh& mesh, const std::vector<Index>& faces, Index from, Index to) {
     for (Index f : faces) {
         Triangle t = mesh.triangles[f];
@@ -73,7 +106,7 @@ void replace_vertex(ZipMesh& mesh, const std::vector<Index>& faces, Index from, 
 void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& report) {
     const auto n = static_cast<Index>(mesh.vertex_count());
     for (Index v = 0; v < n; ++v) {
-        if (mesh.vertex_faces[v].size() < 2) continue;
+        if (mesh.vertex_faces[v].size() < 2 || has_at_most_one_fan(mesh, v)) continue;
         const std::vector<std::vector<Index>> fans = fans_of(mesh, v);
         for (std::size_t k = 1; k < fans.size(); ++k) {
             const bool all_seam =
@@ -199,11 +232,9 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
     }
     // Nor may a moved face pass through the surface around (the weld moves it by a rounding, but at a
     // seam where the sheets cross, that can be enough).
-    for (Index f : faces_around(mesh, {from, to}, 3)) {
-        if (std::find(moved.begin(), moved.end(), f) != moved.end()) continue;
-        for (const Triangle& t : made)
-            if (triangles_cross(mesh, t, mesh.triangles[f])) return false;
-    }
+    std::vector<Index> around = faces_around(mesh, {from, to}, 3);
+    std::erase_if(around, [&](Index f) { return std::find(moved.begin(), moved.end(), f) != moved.end(); });
+    if (crosses_any(mesh, made, around)) return false;
     for (Index f : moved) mesh.remove_face(f);
     for (std::size_t i = 0; i < made.size(); ++i)
         mesh.add_face(made[i], mesh.face_scan[made_from[i]], mesh.face_seam[made_from[i]] != 0);
