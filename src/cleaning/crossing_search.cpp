@@ -5,8 +5,10 @@
 #include "core/geometry.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
-#include <unordered_map>
+#include <limits>
 
 namespace meshzipper::zip {
 
@@ -36,69 +38,183 @@ bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const s
     return false;
 }
 
+namespace {
+
+/// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it,
+/// with their boxes, in one array (cell by cell), found through an open-addressing table of the
+/// cells in use (the band around a seam fills a small part of its box). The cell is twice the
+/// median extent of the boxes: a few large faces span many cells, where the largest extent as the
+/// cell put hundreds of faces into each. A coarse dense bitmap of the cells in use answers first,
+/// so that the faces far from every given one cost a few bit tests.
+class QueryGrid {
+public:
+    struct Entry {
+        FaceBox box;
+        Index face;
+    };
+
+    QueryGrid(const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
+        std::vector<double> extents;
+        extents.reserve(boxes.size());
+        for (const FaceBox& b : boxes) {
+            for (int i = 0; i < 3; ++i) {
+                bounds_.min[i] = std::min(bounds_.min[i], b.min[i]);
+                bounds_.max[i] = std::max(bounds_.max[i], b.max[i]);
+            }
+            extents.push_back(std::max({b.max.x - b.min.x, b.max.y - b.min.y, b.max.z - b.min.z}));
+        }
+        const auto middle = extents.begin() + static_cast<std::ptrdiff_t>(extents.size() / 2);
+        std::nth_element(extents.begin(), middle, extents.end());
+        double size = 0;
+        for (int i = 0; i < 3; ++i) size = std::max(size, bounds_.max[i] - bounds_.min[i]);
+        // At most a million cells per axis, so that packed cell numbers fit in 64 bits.
+        fine_.size = std::max({2 * *middle, 1e-12, size / 1e6});
+        coarse_.size = std::max(fine_.size, size / kCoarseCells);
+        for (Layout* layout : {&fine_, &coarse_})
+            for (int i = 0; i < 3; ++i)
+                layout->dims[i] = layout->index_unclamped(bounds_, bounds_.max, i) + 1;
+        used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
+        // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
+        std::size_t spans = 0;
+        for (const FaceBox& b : boxes) {
+            coarse_.for_each_cell(bounds_, b, [&](std::uint64_t c) { used_[c] = 1; });
+            fine_.for_each_cell(bounds_, b, [&](std::uint64_t) { ++spans; });
+        }
+        capacity_ = 16;
+        while (capacity_ < 2 * spans) capacity_ *= 2;
+        slots_.assign(capacity_, Slot{});
+        for (const FaceBox& b : boxes)
+            fine_.for_each_cell(bounds_, b, [&](std::uint64_t c) { ++slot(c).end; });
+        Index placed = 0;
+        for (Slot& k : slots_)
+            if (k.cell != kNoCell) {
+                k.begin = placed;
+                placed += k.end;
+                k.end = k.begin;
+            }
+        entries_.resize(placed);
+        for (std::size_t q = 0; q < boxes.size(); ++q)
+            fine_.for_each_cell(bounds_, boxes[q], [&](std::uint64_t c) {
+                entries_[slot(c).end++] = {boxes[q], faces[q]};
+            });
+    }
+
+    /// Calls fn(cell, entry) for every given face in every cell that `box` spans.
+    template <class Fn>
+    void for_each_candidate(const FaceBox& box, Fn&& fn) const {
+        if (!box.overlaps(bounds_)) return;
+        bool near = false;
+        coarse_.for_each_cell(bounds_, box, [&](std::uint64_t c) { near |= used_[c] != 0; });
+        if (!near) return;
+        fine_.for_each_cell(bounds_, box, [&](std::uint64_t c) {
+            const Slot* k = find(c);
+            if (!k) return;
+            for (Index e = k->begin; e < k->end; ++e) fn(c, entries_[e]);
+        });
+    }
+
+    /// The cell of a point of a given box.
+    std::uint64_t cell_of(Vec3 p) const { return fine_.cell_of(bounds_, p); }
+
+private:
+    static constexpr double kCoarseCells = 64;
+    static constexpr double kInf = std::numeric_limits<double>::infinity();
+    static constexpr std::uint64_t kNoCell = ~std::uint64_t{0};
+
+    struct Slot {
+        std::uint64_t cell = kNoCell;
+        Index begin = 0, end = 0;
+    };
+    static std::size_t hash(std::uint64_t c) {
+        return static_cast<std::size_t>(c * 0x9E3779B97F4A7C15ull >> 17);
+    }
+    /// The slot of cell c, taken when c had none.
+    Slot& slot(std::uint64_t c) {
+        for (std::size_t i = hash(c) & (capacity_ - 1);; i = (i + 1) & (capacity_ - 1)) {
+            if (slots_[i].cell == c) return slots_[i];
+            if (slots_[i].cell == kNoCell) {
+                slots_[i].cell = c;
+                return slots_[i];
+            }
+        }
+    }
+    const Slot* find(std::uint64_t c) const {
+        for (std::size_t i = hash(c) & (capacity_ - 1);; i = (i + 1) & (capacity_ - 1)) {
+            if (slots_[i].cell == c) return &slots_[i];
+            if (slots_[i].cell == kNoCell) return nullptr;
+        }
+    }
+
+    struct Layout {
+        double size = 1;
+        std::array<long long, 3> dims{};
+        long long index_unclamped(const FaceBox& bounds, Vec3 p, int axis) const {
+            return static_cast<long long>(std::floor((p[axis] - bounds.min[axis]) / size));
+        }
+        long long index(const FaceBox& bounds, Vec3 p, int axis) const {
+            return std::clamp<long long>(index_unclamped(bounds, p, axis), 0, dims[axis] - 1);
+        }
+        std::uint64_t pack(long long x, long long y, long long z) const {
+            return static_cast<std::uint64_t>((z * dims[1] + y) * dims[0] + x);
+        }
+        std::uint64_t cell_of(const FaceBox& bounds, Vec3 p) const {
+            return pack(index(bounds, p, 0), index(bounds, p, 1), index(bounds, p, 2));
+        }
+        template <class Fn>
+        void for_each_cell(const FaceBox& bounds, const FaceBox& box, Fn&& fn) const {
+            const long long x0 = index(bounds, box.min, 0), x1 = index(bounds, box.max, 0),
+                            y0 = index(bounds, box.min, 1), y1 = index(bounds, box.max, 1),
+                            z0 = index(bounds, box.min, 2), z1 = index(bounds, box.max, 2);
+            for (long long z = z0; z <= z1; ++z)
+                for (long long y = y0; y <= y1; ++y)
+                    for (long long x = x0; x <= x1; ++x) fn(pack(x, y, z));
+        }
+    };
+
+    FaceBox bounds_{{kInf, kInf, kInf}, {-kInf, -kInf, -kInf}};
+    Layout fine_, coarse_;
+    std::vector<std::uint8_t> used_;  // coarse cells spanned by a given box
+    std::size_t capacity_ = 0;        // a power of two, at least twice the cells in use
+    std::vector<Slot> slots_;
+    std::vector<Entry> entries_;
+};
+
+}  // namespace
+
 std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces) {
     // The given faces against every face near them: pairs of two input faces are the scans' own
-    // folds, kept as they came, and are not looked for. The given faces' boxes go into a hash grid
-    // whose cell is their largest extent (so a box spans at most two cells per axis); every alive face
-    // then looks up the cells its box spans. A sweep over the band (CGAL's box_intersection_d) cost
-    // ten times more than the exact tests it led to, over the mesh size of the bunny.
+    // folds, kept as they came, and are not looked for. The given faces' boxes go into a grid, and
+    // every alive face looks up the cells its box spans. (CGAL's box_intersection_d over the band
+    // cost more than the exact tests it led to.)
     std::vector<Index> query;
     std::vector<FaceBox> query_box;
     std::vector<std::uint8_t> is_query(mesh.face_count(), 0);
-    double extent = 0;
     for (Index f : faces) {
         if (!mesh.alive(f) || is_query[f]) continue;
         is_query[f] = 1;
         query.push_back(f);
-        const FaceBox& b = query_box.emplace_back(face_box(mesh, mesh.triangles[f]));
-        extent = std::max({extent, b.max.x - b.min.x, b.max.y - b.min.y, b.max.z - b.min.z});
+        query_box.push_back(face_box(mesh, mesh.triangles[f]));
     }
     std::vector<std::pair<Index, Index>> out;
     if (query.empty()) return out;
-    const double cell = std::max(extent, 1e-12);
-    const auto key = [&](Vec3 p) { return grid_cell(p, cell); };
-    // Cell -> the first of its entries; entries chain (query face, next entry).
-    constexpr Index kEnd = kInvalidIndex;
-    std::unordered_map<GridCell, Index, GridCellHash> first;
-    first.reserve(4 * query.size());
-    std::vector<std::pair<Index, Index>> entries;
-    entries.reserve(4 * query.size());
-    for (Index q = 0; q < query.size(); ++q) {
-        const GridCell lo = key(query_box[q].min), hi = key(query_box[q].max);
-        for (long long x = lo.x; x <= hi.x; ++x)
-            for (long long y = lo.y; y <= hi.y; ++y)
-                for (long long z = lo.z; z <= hi.z; ++z) {
-                    auto [it, fresh] = first.try_emplace(GridCell{x, y, z}, kEnd);
-                    entries.emplace_back(q, it->second);
-                    it->second = static_cast<Index>(entries.size() - 1);
-                }
-    }
+    const QueryGrid grid(query, query_box);
     for (Index g = 0; g < mesh.face_count(); ++g) {
         if (!mesh.alive(g)) continue;
         const FaceBox gb = face_box(mesh, mesh.triangles[g]);
-        const GridCell lo = key(gb.min), hi = key(gb.max);
-        for (long long x = lo.x; x <= hi.x; ++x)
-            for (long long y = lo.y; y <= hi.y; ++y)
-                for (long long z = lo.z; z <= hi.z; ++z) {
-                    const auto it = first.find(GridCell{x, y, z});
-                    if (it == first.end()) continue;
-                    for (Index e = it->second; e != kEnd; e = entries[e].second) {
-                        const Index q = entries[e].first, f = query[q];
-                        const FaceBox& fb = query_box[q];
-                        if (f == g || !fb.overlaps(gb) || (!mesh.face_seam[f] && !mesh.face_seam[g]))
-                            continue;
-                        // Each pair once: in the cell of the low corner of the boxes' intersection
-                        // (it lies in both boxes, so both span that cell) ...
-                        const GridCell meet = key({std::max(fb.min.x, gb.min.x), std::max(fb.min.y, gb.min.y),
-                                                   std::max(fb.min.z, gb.min.z)});
-                        if (meet.x != x || meet.y != y || meet.z != z) continue;
-                        // ... and, when both are given faces, from the lower one only (the test is
-                        // symmetric).
-                        if (is_query[g] && g < f) continue;
-                        if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
-                            out.emplace_back(std::min(f, g), std::max(f, g));
-                    }
-                }
+        const bool g_given = is_query[g] != 0;
+        grid.for_each_candidate(gb, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
+            const Index f = e.face;
+            // Each pair once: when both are given faces, from the lower one only (the test is
+            // symmetric) ...
+            if ((g_given && g <= f) || !e.box.overlaps(gb)) return;
+            // ... and in the cell of the low corner of the boxes' intersection (it lies in both
+            // boxes, so both span that cell).
+            const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),
+                            std::max(e.box.min.z, gb.min.z)};
+            if (grid.cell_of(meet) != cell || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
+            if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
+                out.emplace_back(std::min(f, g), std::max(f, g));
+        });
     }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());

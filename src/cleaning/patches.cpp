@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 
 namespace meshzipper::zip {
 namespace {
@@ -115,9 +116,24 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
         return CGAL::coplanar(P(a), P(b), P(of[0]), P(og[0])) &&
                CGAL::coplanar_orientation(P(a), P(b), P(of[0]), P(og[0])) == CGAL::POSITIVE;
     }
+    // Corners strictly on one side of the other triangle's plane cannot meet it. The statically
+    // filtered orientation says so for most pairs of neighbours at a small part of the cost of
+    // do_intersect, which filters its whole construction with interval arithmetic.
+    const auto one_side = [&](const Triangle& t, std::initializer_list<Index> corners) {
+        CGAL::Orientation first = CGAL::COPLANAR;
+        for (Index c : corners) {
+            const CGAL::Orientation o = CGAL::orientation(P(t[0]), P(t[1]), P(t[2]), P(c));
+            if (o == CGAL::COPLANAR || (first != CGAL::COPLANAR && o != first)) return false;
+            first = o;
+        }
+        return true;
+    };
     if (n == 1)
-        return CGAL::do_intersect(tf, Kernel::Segment_3(P(og[0]), P(og[1]))) ||
-               CGAL::do_intersect(tg, Kernel::Segment_3(P(of[0]), P(of[1])));
+        return (!one_side(f, {og[0], og[1]}) &&
+                CGAL::do_intersect(tf, Kernel::Segment_3(P(og[0]), P(og[1])))) ||
+               (!one_side(g, {of[0], of[1]}) &&
+                CGAL::do_intersect(tg, Kernel::Segment_3(P(of[0]), P(of[1]))));
+    if (one_side(f, {g[0], g[1], g[2]}) || one_side(g, {f[0], f[1], f[2]})) return false;
     return CGAL::do_intersect(tf, tg);
 }
 

@@ -89,26 +89,51 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
     // At a seam the two sheets are a noise apart, and a slide can push a face through the other
     // sheet: every moved vertex of a face that crosses another is put back, until no moved vertex is
     // in a crossing (a crossing that was there before the moves only costs the moves near it).
-    for (int pass = 0; pass < 4; ++pass) {
-        std::vector<Index> moved_faces;
+    // Only the first pass searches all moved faces. A later pass keeps the crossings found before
+    // between faces that did not change and searches again only around the vertices just put back:
+    // what it finds is what a search of all the faces still moved would find.
+    const auto moved_faces = [&]() {
+        std::vector<Index> out;
         for (std::size_t i = 0; i < candidates.size(); ++i)
             if (!(mesh.positions[candidates[i]] == start[i]))
-                mesh.for_each_face_of_vertex(candidates[i], [&](Index f) { moved_faces.push_back(f); });
-        std::sort(moved_faces.begin(), moved_faces.end());
-        moved_faces.erase(std::unique(moved_faces.begin(), moved_faces.end()), moved_faces.end());
-        if (moved_faces.empty()) break;
+                mesh.for_each_face_of_vertex(candidates[i], [&](Index f) { out.push_back(f); });
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+        return out;
+    };
+    std::vector<Index> moved = moved_faces();
+    std::vector<std::pair<Index, Index>> crossings;
+    if (!moved.empty()) crossings = crossings_of(mesh, moved);
+    for (int pass = 0; pass < 4; ++pass) {
+        if (moved.empty()) break;
         std::unordered_set<Index> undo;
-        for (const auto& [f, g] : crossings_of(mesh, moved_faces))
+        for (const auto& [f, g] : crossings)
             for (Index x : {f, g})
                 for (Index v : mesh.triangles[x]) undo.insert(v);
-        bool undone = false;
+        std::vector<Index> changed;  // the faces of the vertices put back
         for (std::size_t i = 0; i < candidates.size(); ++i)
             if (undo.count(candidates[i]) && !(mesh.positions[candidates[i]] == start[i])) {
                 mesh.positions[candidates[i]] = start[i];
                 --moves;
-                undone = true;
+                mesh.for_each_face_of_vertex(candidates[i], [&](Index f) { changed.push_back(f); });
             }
-        if (!undone) break;
+        if (changed.empty() || pass == 3) break;
+        std::sort(changed.begin(), changed.end());
+        changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+        moved = moved_faces();
+        const auto in = [](const std::vector<Index>& sorted, Index f) {
+            return std::binary_search(sorted.begin(), sorted.end(), f);
+        };
+        // The faces still moved are among those of the pass before, and a pair of unchanged faces
+        // crosses as it did then.
+        std::erase_if(crossings, [&](const std::pair<Index, Index>& p) {
+            return in(changed, p.first) || in(changed, p.second) ||
+                   (!in(moved, p.first) && !in(moved, p.second));
+        });
+        for (const auto& p : crossings_of(mesh, changed))
+            if (in(moved, p.first) || in(moved, p.second)) crossings.push_back(p);
+        std::sort(crossings.begin(), crossings.end());
+        crossings.erase(std::unique(crossings.begin(), crossings.end()), crossings.end());
     }
     return moves;
 }
