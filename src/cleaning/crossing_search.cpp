@@ -72,7 +72,8 @@ public:
         coarse_.size = std::max(fine_.size, size / kCoarseCells);
         for (Layout* layout : {&fine_, &coarse_})
             for (int i = 0; i < 3; ++i)
-                layout->dims[i] = layout->index_unclamped(bounds_, bounds_.max, i) + 1;
+                layout->dims[i] =
+                    static_cast<long long>(std::floor((bounds_.max[i] - bounds_.min[i]) / layout->size)) + 1;
         used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
         // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
         std::size_t spans = 0;
@@ -148,11 +149,13 @@ private:
     struct Layout {
         double size = 1;
         std::array<long long, 3> dims{};
-        long long index_unclamped(const FaceBox& bounds, Vec3 p, int axis) const {
-            return static_cast<long long>(std::floor((p[axis] - bounds.min[axis]) / size));
-        }
+        /// floor((p - bounds.min) / size) on the axis, clamped to the grid. The quotient is clamped
+        /// first and then truncated: the same for the grid's cells, without a call to floor.
         long long index(const FaceBox& bounds, Vec3 p, int axis) const {
-            return std::clamp<long long>(index_unclamped(bounds, p, axis), 0, dims[axis] - 1);
+            const double at = (p[axis] - bounds.min[axis]) / size;
+            const auto last = static_cast<double>(dims[axis] - 1);
+            if (!(at > 0)) return 0;
+            return at >= last ? dims[axis] - 1 : static_cast<long long>(at);
         }
         std::uint64_t pack(long long x, long long y, long long z) const {
             return static_cast<std::uint64_t>((z * dims[1] + y) * dims[0] + x);

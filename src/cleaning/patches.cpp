@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+#include <optional>
 
 namespace meshzipper::zip {
 namespace {
@@ -176,8 +177,9 @@ static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& lo
 
 /// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
 /// and no edge between two loop vertices that the mesh already has elsewhere (it would get a third face).
+/// `around`: the faces around the loop, found on first use (fan_from_corner asks for every corner).
 static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
-                       bool allow_flat) {
+                       bool allow_flat, std::optional<std::vector<Index>>& around) {
     const auto n = loop.size();
     const auto on_loop = [&](Index a, Index b) {
         for (std::size_t i = 0; i < n; ++i)
@@ -196,7 +198,8 @@ static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, cons
                 return false;
         if (face_exists(mesh, t)) return false;
     }
-    return !patch_crosses_mesh(mesh, loop, tris);
+    if (!around) around = faces_around(mesh, loop, 3);
+    return !crosses_any(mesh, tris, *around);
 }
 
 static void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
@@ -223,7 +226,8 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
         for (int j = 0; j < 3; ++j)
             if (t[j] == loop[0] && t[(j + 1) % 3] == loop[1])
                 for (Triangle& u : tris) std::swap(u[1], u[2]);
-    if (!patch_fits(mesh, loop, tris, allow_flat)) return false;
+    std::optional<std::vector<Index>> around;
+    if (!patch_fits(mesh, loop, tris, allow_flat, around)) return false;
     add_patch(mesh, loop, tris, report);
     return true;
 }
@@ -237,12 +241,13 @@ bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairRe
     const std::size_t n = loop.size();
     std::vector<Triangle> best;
     double best_angle = -1;
+    std::optional<std::vector<Index>> around;  // the mesh does not change until the best fan is added
     for (std::size_t apex = 0; apex < n; ++apex) {
         std::vector<Triangle> tris;
         // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
         for (std::size_t k = 1; k + 1 < n; ++k)
             tris.push_back({loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]});
-        if (!patch_fits(mesh, loop, tris, allow_flat)) continue;
+        if (!patch_fits(mesh, loop, tris, allow_flat, around)) continue;
         double smallest = 180;
         for (const Triangle& t : tris)
             smallest = std::min(

@@ -203,6 +203,11 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
                 p.values.insert(p.values.end(), s.mesh.positions.size(), 0.0);
         }
         zm.vertex_faces.resize(zm.positions.size());
+        // Each fan's list at its final size at once, rather than grown face by face.
+        std::vector<Index> corners(s.mesh.positions.size(), 0);
+        for (const Triangle& t : s.mesh.triangles)
+            for (Index v : t) ++corners[v];
+        for (std::size_t v = 0; v < corners.size(); ++v) zm.vertex_faces[offset + v].reserve(corners[v]);
         for (const Triangle& t : s.mesh.triangles)
             zm.add_face({t[0] + offset, t[1] + offset, t[2] + offset}, scan_id, false);
 

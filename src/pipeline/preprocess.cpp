@@ -67,19 +67,33 @@ struct HalfEdge {
 };
 
 std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
-    std::vector<HalfEdge> he;
-    he.reserve(3 * mesh.triangles.size());
+    // Sorted by (lo, hi, face): a counting sort by lo puts each vertex's half-edges together in face
+    // order, and then only those few are sorted by (hi, face). A comparison sort of all of them was
+    // most of the preprocessing.
+    const std::size_t nv = mesh.positions.size();
+    const auto kept = [&](std::size_t f) { return keep[f] && !has_repeated_index(mesh.triangles[f]); };
+    std::vector<Index> start(nv + 1, 0);
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        if (kept(f))
+            for (int j = 0; j < 3; ++j) {
+                const Triangle& t = mesh.triangles[f];
+                ++start[std::min(t[j], t[(j + 1) % 3]) + 1];
+            }
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<HalfEdge> he(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+        if (!kept(f)) continue;
         const Triangle& t = mesh.triangles[f];
-        if (!keep[f] || has_repeated_index(t)) continue;
         for (int j = 0; j < 3; ++j) {
             const Index u = t[j], v = t[(j + 1) % 3];
-            he.push_back({std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v});
+            he[fill[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v};
         }
     }
-    std::sort(he.begin(), he.end(), [](const HalfEdge& a, const HalfEdge& b) {
-        return std::tie(a.lo, a.hi, a.face) < std::tie(b.lo, b.hi, b.face);
-    });
+    for (std::size_t v = 0; v < nv; ++v)
+        std::sort(he.begin() + start[v], he.begin() + start[v + 1], [](const HalfEdge& a, const HalfEdge& b) {
+            return std::tie(a.hi, a.face) < std::tie(b.hi, b.face);
+        });
     return he;
 }
 
