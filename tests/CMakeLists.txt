@@ -55,6 +55,7 @@ meshzipper_test(test_zipper unit
   erosion_test.cpp
   clip_test.cpp
   clean_seam_test.cpp
+  crossing_search_test.cpp
   repair_test.cpp
   zipper_test.cpp
 )

@@ -1,0 +1,102 @@
+// The crossing search against brute force: a flat sheet, a jagged sheet of finer faces through it
+// and one large face through both. Every pair that crosses (triangles_cross, one of them a seam face,
+// one of them asked about) must be found, once, whatever the sizes of the faces and the cells of the
+// search's grid; and the box-filtered patch test must agree with testing every face.
+#include "cleaning/crossing_search.h"
+#include "cleaning/patches.h"
+
+#include <gtest/gtest.h>
+
+#include <utility>
+#include <vector>
+
+namespace meshzipper::zip {
+namespace {
+
+/// An n x n grid of cells of size `cell` from `origin`, with heights z(i, j).
+template <class Height>
+TriangleMesh sheet(std::uint32_t n, Vec3 origin, double cell, Height z) {
+    TriangleMesh m;
+    for (std::uint32_t j = 0; j <= n; ++j)
+        for (std::uint32_t i = 0; i <= n; ++i)
+            m.positions.push_back(origin + Vec3{cell * i, cell * j, z(i, j)});
+    const auto at = [&](std::uint32_t i, std::uint32_t j) { return Index(j * (n + 1) + i); };
+    for (std::uint32_t j = 0; j < n; ++j)
+        for (std::uint32_t i = 0; i < n; ++i) {
+            m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    return m;
+}
+
+Scan scan_of(TriangleMesh m) {
+    Scan s;
+    s.mesh = std::move(m);
+    return s;
+}
+
+ZipMesh tangle() {
+    TriangleMesh big;
+    big.positions = {{-1, -1, 0.05}, {9, -0.5, 0.15}, {-0.5, 9, -0.1}};
+    big.triangles = {{0, 1, 2}};
+    ZipMesh m = build_zip_mesh({scan_of(sheet(8, {0, 0, 0}, 1.0, [](auto, auto) { return 0.0; })),
+                                scan_of(sheet(13, {0.3, 0.2, 0}, 0.45,
+                                              [](std::uint32_t i, std::uint32_t j) {
+                                                  return 0.3 * (static_cast<double>((i * 7 + j * 3) % 5) - 2);
+                                              })),
+                                scan_of(big)});
+    for (Index f = 0; f < m.face_count(); ++f) m.face_seam[f] = m.face_scan[f] != 0;
+    // A face removed must be neither asked about nor found.
+    m.remove_face(5);
+    return m;
+}
+
+std::vector<std::pair<Index, Index>> brute_force(const ZipMesh& m, const std::vector<Index>& asked) {
+    std::vector<bool> is_asked(m.face_count(), false);
+    for (Index f : asked) is_asked[f] = true;
+    std::vector<std::pair<Index, Index>> out;
+    for (Index f = 0; f < m.face_count(); ++f)
+        for (Index g = f + 1; g < m.face_count(); ++g)
+            if (m.alive(f) && m.alive(g) && (is_asked[f] || is_asked[g]) &&
+                (m.face_seam[f] || m.face_seam[g]) && triangles_cross(m, m.triangles[f], m.triangles[g]))
+                out.emplace_back(f, g);
+    return out;
+}
+
+TEST(CrossingSearch, FindsWhatTestingEveryPairFinds) {
+    const ZipMesh m = tangle();
+    std::vector<Index> seam, some;
+    for (Index f = 0; f < m.face_count(); ++f) {
+        if (m.face_seam[f]) seam.push_back(f);
+        if (f % 3 == 0) some.push_back(f);  // seam and input faces, the removed one among them
+    }
+    some.push_back(some.front());  // asked twice: found once
+    for (const std::vector<Index>* asked : {&seam, &some}) {
+        const auto expected = brute_force(m, *asked);
+        ASSERT_GT(expected.size(), 20u);
+        EXPECT_EQ(crossings_of(m, *asked), expected);
+    }
+    EXPECT_TRUE(crossings_of(m, {}).empty());
+}
+
+TEST(CrossingSearch, PatchTestAgreesWithTestingEveryFace) {
+    const ZipMesh m = tangle();
+    std::vector<Index> all;
+    for (Index f = 0; f < m.face_count(); ++f)
+        if (m.alive(f)) all.push_back(f);
+    std::size_t crossing = 0;
+    for (Index f = 0; f < m.face_count(); ++f) {
+        const std::vector<Triangle> tris{m.triangles[f]};
+        std::vector<Index> others;
+        for (Index g : all)
+            if (g != f) others.push_back(g);
+        bool expected = false;
+        for (Index g : others) expected |= triangles_cross(m, tris[0], m.triangles[g]);
+        EXPECT_EQ(crosses_any(m, tris, others), expected) << "face " << f;
+        crossing += expected;
+    }
+    EXPECT_GT(crossing, 20u);
+}
+
+}  // namespace
+}  // namespace meshzipper::zip
