@@ -41,21 +41,35 @@ std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
 // A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
 // the same three samples make every one of their edges non-manifold or doubled.
 std::size_t drop_duplicates(const TriangleMesh& mesh, std::vector<bool>& keep) {
-    std::vector<std::pair<Triangle, Index>> keys;
-    keys.reserve(mesh.triangles.size());
+    // The faces' sorted vertex triples in order (triple, face): a counting sort by the lowest vertex,
+    // then each vertex's few triples sorted (the order of one comparison sort of all of them, at a
+    // fraction of its cost). Equal triples are neighbours; the lowest face of each is kept.
+    const std::size_t nv = mesh.positions.size();
+    std::vector<Index> start(nv + 1, 0);
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        if (keep[f]) {
+            const Triangle& t = mesh.triangles[f];
+            ++start[std::min({t[0], t[1], t[2]}) + 1];
+        }
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<std::pair<Triangle, Index>> keys(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
         if (!keep[f]) continue;
         Triangle t = mesh.triangles[f];
         std::sort(t.begin(), t.end());
-        keys.emplace_back(t, static_cast<Index>(f));
+        keys[fill[t[0]]++] = {t, static_cast<Index>(f)};
     }
-    std::sort(keys.begin(), keys.end());
     std::size_t n = 0;
-    for (std::size_t i = 1; i < keys.size(); ++i)
-        if (keys[i].first == keys[i - 1].first) {
-            keep[keys[i].second] = false;
-            ++n;
-        }
+    for (std::size_t v = 0; v < nv; ++v) {
+        const auto first = keys.begin() + start[v], last = keys.begin() + start[v + 1];
+        std::sort(first, last);
+        for (auto it = first; it != last; ++it)
+            if (it != first && it->first == (it - 1)->first) {
+                keep[it->second] = false;
+                ++n;
+            }
+    }
     return n;
 }
 
