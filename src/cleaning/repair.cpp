@@ -147,13 +147,29 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
             for (Index v : mesh.triangles[f]) near_seam[v] = 1;
     for (Index v = 0; v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_original[v]) near_seam[v] = 1;
+    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. Each vertex is
+    // asked about once per face of its fan: its fan's other corners are gathered once.
+    std::vector<std::pair<Index, Index>> fan_corners(mesh.vertex_count(), {0, 0});  // [begin, end) in pool
+    std::vector<Index> pool;
+    const auto is_border_edge = [&](Index a, Index b) {
+        auto& [begin, end] = fan_corners[a];
+        if (begin == end) {
+            begin = static_cast<Index>(pool.size());
+            mesh.for_each_face_of_vertex(a, [&](Index f) {
+                for (Index x : mesh.triangles[f])
+                    if (x != a) pool.push_back(x);
+            });
+            end = static_cast<Index>(pool.size());
+        }
+        return std::count(pool.begin() + begin, pool.begin() + end, b) == 1;
+    };
     std::vector<std::pair<Index, Index>> starts;
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
         const Triangle& t = mesh.triangles[f];
         if (!near_seam[t[0]] && !near_seam[t[1]] && !near_seam[t[2]]) continue;
         for (int j = 0; j < 3; ++j)
-            if (mesh.edge_face_count(t[j], t[(j + 1) % 3]) == 1) starts.emplace_back(t[j], t[(j + 1) % 3]);
+            if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
     const auto key = [](Index a, Index b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
     std::unordered_set<std::uint64_t> walked;
