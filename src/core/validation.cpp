@@ -87,18 +87,20 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     }
 
     // Within one lower vertex (a handful of half-edges), order by the higher vertex, then cut groups.
+    // The higher vertex is read once per half-edge into (higher, half-edge) pairs, not once per
+    // comparison.
     const auto higher = [&](Index h) { return std::max(he_from(mesh, h), he_to(mesh, h)); };
     g.begin.reserve(g.sorted.size() / 2 + 1);
+    std::vector<std::pair<Index, Index>> keyed;
     for (std::size_t v = 0; v < nv; ++v) {
-        const auto first = g.sorted.begin() + start[v], last = g.sorted.begin() + start[v + 1];
-        std::sort(first, last, [&](Index a, Index b) {
-            const Index ha = higher(a), hb = higher(b);
-            return ha != hb ? ha < hb : a < b;
-        });
-        for (auto it = first; it != last; ++it) {
-            if (it == first || higher(*it) != higher(*(it - 1)))
-                g.begin.push_back(static_cast<Index>(it - g.sorted.begin()));
-            g.edge_of[*it] = static_cast<Index>(g.begin.size() - 1);
+        keyed.clear();
+        for (Index i = start[v]; i < start[v + 1]; ++i) keyed.emplace_back(higher(g.sorted[i]), g.sorted[i]);
+        std::sort(keyed.begin(), keyed.end());
+        for (std::size_t k = 0; k < keyed.size(); ++k) {
+            const Index at = start[v] + static_cast<Index>(k);
+            g.sorted[at] = keyed[k].second;
+            if (k == 0 || keyed[k].first != keyed[k - 1].first) g.begin.push_back(at);
+            g.edge_of[keyed[k].second] = static_cast<Index>(g.begin.size() - 1);
         }
     }
     g.begin.push_back(static_cast<Index>(g.sorted.size()));
