@@ -76,6 +76,11 @@ TEST(CrossingSearch, FindsWhatTestingEveryPairFinds) {
         ASSERT_GT(expected.size(), 20u);
         EXPECT_EQ(crossings_of(m, *asked), expected);
     }
+    // A few small faces: the large face spans more cells than they fill, and is looked up another way.
+    const std::vector<Index> few{140, 440};
+    const auto expected = brute_force(m, few);
+    ASSERT_FALSE(expected.empty());
+    EXPECT_EQ(crossings_of(m, few), expected);
     EXPECT_TRUE(crossings_of(m, {}).empty());
 }
 

@@ -69,11 +69,17 @@ public:
         for (int i = 0; i < 3; ++i) size = std::max(size, bounds_.max[i] - bounds_.min[i]);
         // At most a million cells per axis, so that packed cell numbers fit in 64 bits.
         fine_.size = std::max({2 * *middle, 1e-12, size / 1e6});
+        // Where many given faces are far larger than the median (a few dozen cells each on average),
+        // larger cells: the grid's size follows the number of faces, whatever their shapes.
+        for (;;) {
+            fine_.set_dims(bounds_);
+            double spans = 0;
+            for (const FaceBox& b : boxes) spans += fine_.cells_spanned(bounds_, b);
+            if (spans <= 32.0 * static_cast<double>(boxes.size()) + 4096) break;
+            fine_.size *= 2;
+        }
         coarse_.size = std::max(fine_.size, size / kCoarseCells);
-        for (Layout* layout : {&fine_, &coarse_})
-            for (int i = 0; i < 3; ++i)
-                layout->dims[i] =
-                    static_cast<long long>(std::floor((bounds_.max[i] - bounds_.min[i]) / layout->size)) + 1;
+        coarse_.set_dims(bounds_);
         used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
         // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
         std::size_t spans = 0;
@@ -107,6 +113,14 @@ public:
         bool near = false;
         coarse_.for_each_cell(bounds_, box, [&](std::uint64_t c) { near |= used_[c] != 0; });
         if (!near) return;
+        // A box larger than the given ones together looks at every entry instead of every cell it
+        // spans (fn keeps one entry per face either way: the one in the cell where the boxes meet).
+        if (fine_.cells_spanned(bounds_, box) > static_cast<double>(entries_.size())) {
+            for (const Slot& k : slots_)
+                if (k.cell != kNoCell)
+                    for (Index e = k.begin; e < k.end; ++e) fn(k.cell, entries_[e]);
+            return;
+        }
         fine_.for_each_cell(bounds_, box, [&](std::uint64_t c) {
             const Slot* k = find(c);
             if (!k) return;
@@ -156,6 +170,16 @@ private:
             const auto last = static_cast<double>(dims[axis] - 1);
             if (!(at > 0)) return 0;
             return at >= last ? dims[axis] - 1 : static_cast<long long>(at);
+        }
+        void set_dims(const FaceBox& bounds) {
+            for (int i = 0; i < 3; ++i)
+                dims[i] = static_cast<long long>(std::floor((bounds.max[i] - bounds.min[i]) / size)) + 1;
+        }
+        double cells_spanned(const FaceBox& bounds, const FaceBox& box) const {
+            double n = 1;
+            for (int i = 0; i < 3; ++i)
+                n *= static_cast<double>(index(bounds, box.max, i) - index(bounds, box.min, i) + 1);
+            return n;
         }
         std::uint64_t pack(long long x, long long y, long long z) const {
             return static_cast<std::uint64_t>((z * dims[1] + y) * dims[0] + x);
