@@ -367,6 +367,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         }
         group[s] = 1;
     }
+    // Clipping remade the seam band's faces, some several times: the fans there list more dead faces
+    // than alive ones, and repair walks them ring by ring.
+    mesh.compact_adjacency();
     clock.stop();
 
     clock.start("repair");
