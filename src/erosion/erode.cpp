@@ -108,8 +108,12 @@ struct Eroder {
     // a vertex's fan is of one scan and is_border_vertex is border_faces' own test; the queue's
     // order does not depend on the order of the pushes. One look per vertex instead of three fan
     // walks per face and scan.
-    bool own_vertices = true;  ///< every face's corners belong to the face's scan
-    bool use_memo = true;      ///< false with more scans than ClosestFaceMemo can name
+    //
+    // A vertex's answer depends on the alive faces of its fan only, so it is kept from pass to pass
+    // and looked at again only when a face of its fan was removed (drain forgets it then).
+    bool own_vertices = true;         ///< every face's corners belong to the face's scan
+    bool use_memo = true;             ///< false with more scans than ClosestFaceMemo can name
+    std::vector<std::int8_t> border;  ///< per vertex: 1 border, 0 not, -1 to look at again (its fan changed)
 
     void push_border_faces() {
         if (!own_vertices) {
@@ -118,7 +122,6 @@ struct Eroder {
                     for (Index f : mesh.border_faces(s)) push(f);
             return;
         }
-        std::vector<std::int8_t> border(mesh.vertex_count(), -1);  // -1: not looked at yet
         for (Index f = 0; f < mesh.face_count(); ++f) {
             if (!mesh.alive(f) || !erodible(mesh.face_scan[f])) continue;
             for (Index v : mesh.triangles[f]) {
@@ -159,10 +162,12 @@ struct Eroder {
             ++report.faces_removed;
             // Removing f puts every face that shares a vertex with it on the border: each corner of f
             // now has a border edge (an edge of f lost a face).
-            for (Index v : mesh.triangles[f])
+            for (Index v : mesh.triangles[f]) {
+                border[v] = -1;
                 mesh.for_each_face_of_vertex(v, [&](Index g) {
                     if (!queued[g] && erodible(mesh.face_scan[g])) push(g);
                 });
+            }
         }
     }
 };
@@ -172,11 +177,12 @@ struct Eroder {
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params) {
+    std::vector<std::int8_t> border = border_vertices(mesh);
     Eroder e{mesh,
              indices,
              overlaps,
              eps,
-             face_quality(mesh, params.criterion, params, eps),
+             face_quality(mesh, params.criterion, params, eps, border),
              {},
              {},
              {},
@@ -186,7 +192,8 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
              {},
              {},
              true,
-             true};
+             true,
+             std::move(border)};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);

@@ -19,6 +19,13 @@ namespace meshzipper::zip {
 /// src/erosion/quality.cpp. `eps` is the projection distance.
 std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
                                  double eps);
+/// The same, with border_vertices(mesh) given (erosion needs it for its first queue too).
+std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
+                                 double eps, const std::vector<std::int8_t>& border);
+
+/// Per vertex: 1 where ZipMesh::is_border_vertex holds (an alive face and a border edge), else 0.
+/// These are exactly the ends of the alive faces' border edges, found with one look at each fan.
+std::vector<std::int8_t> border_vertices(const ZipMesh& mesh);
 
 /// The samples of face f: a barycentric grid of n+1 points per edge (n = number of segments),
 /// n chosen so that neighbouring samples are at most `max_gap` apart.

@@ -20,7 +20,8 @@ using Qualities = std::vector<double>;
 
 Qualities by_order(const ZipMesh& mesh, double sign) {
     Qualities q(mesh.face_count());
-    for (Index f = 0; f < q.size(); ++f) q[f] = sign * static_cast<double>(mesh.scans[mesh.face_scan[f]].input_order);
+    for (Index f = 0; f < q.size(); ++f)
+        q[f] = sign * static_cast<double>(mesh.scans[mesh.face_scan[f]].input_order);
     return q;
 }
 
@@ -38,23 +39,20 @@ double saturation_length(const ZipMesh& mesh, Index scan, const ErosionParams& p
 // Per-vertex shortest-path distance along the edges of each scan's alive faces from that scan's border
 // as it is now (the start of erosion), capped at the saturation length. Dijkstra from all border
 // vertices at once; scans share no vertices before clipping, so one run serves all of them.
-std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionParams& params) {
+// The border vertices (see border_vertices) are the ends of the border edges, and the queue pops by
+// (distance, vertex), so the order in which they are found changes nothing.
+std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionParams& params,
+                                           const std::vector<std::int8_t>& border) {
     const double inf = std::numeric_limits<double>::infinity();
     const std::size_t nv = mesh.vertex_count();
     std::vector<double> dist(nv, inf);
     using Item = std::pair<double, Index>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f)) continue;
-        const Triangle& t = mesh.triangles[f];
-        for (int j = 0; j < 3; ++j)
-            if (mesh.is_border_edge(t[j], t[(j + 1) % 3]))
-                for (Index v : {t[j], t[(j + 1) % 3]})
-                    if (dist[v] != 0) {
-                        dist[v] = 0;
-                        queue.emplace(0.0, v);
-                    }
-    }
+    for (Index v = 0; v < nv; ++v)
+        if (border[v]) {
+            dist[v] = 0;
+            queue.emplace(0.0, v);
+        }
     while (!queue.empty()) {
         const auto [d, v] = queue.top();
         queue.pop();
@@ -81,8 +79,9 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
 
 // Distance from the scan's own border: the frontier between two scans runs mid-way through their
 // overlap (Figure 3(d) of the paper), as both are eroded at the same pace.
-Qualities border_distance_quality(const ZipMesh& mesh, const ErosionParams& params) {
-    const std::vector<double> vd = vertex_border_distance(mesh, params);
+Qualities border_distance_quality(const ZipMesh& mesh, const ErosionParams& params,
+                                  const std::vector<std::int8_t>& border) {
+    const std::vector<double> vd = vertex_border_distance(mesh, params, border);
     Qualities q(mesh.face_count());
     for (Index f = 0; f < q.size(); ++f) {
         const Triangle& t = mesh.triangles[f];
@@ -100,8 +99,8 @@ std::vector<Vec3> towards_scanner(const ZipMesh& mesh) {
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
         const Triangle& t = mesh.triangles[f];
-        area_normal[mesh.face_scan[f]] += cross(mesh.positions[t[1]] - mesh.positions[t[0]],
-                                                mesh.positions[t[2]] - mesh.positions[t[0]]);
+        area_normal[mesh.face_scan[f]] +=
+            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
     }
     for (std::size_t s = 0; s < dir.size(); ++s) {
         const auto& vd = mesh.scans[s].view_direction;
@@ -149,9 +148,10 @@ Qualities resolution_quality(const ZipMesh& mesh) {
 
 // Turk & Levoy's confidence: the view angle, ramped down to 0 towards the scan's border (where range
 // data is least reliable) over the saturation length.
-Qualities default_quality(const ZipMesh& mesh, const ErosionParams& params) {
+Qualities default_quality(const ZipMesh& mesh, const ErosionParams& params,
+                          const std::vector<std::int8_t>& border) {
     Qualities q = view_angle_quality(mesh);
-    const Qualities bd = border_distance_quality(mesh, params);
+    const Qualities bd = border_distance_quality(mesh, params, border);
     for (Index f = 0; f < q.size(); ++f) {
         const double cap = saturation_length(mesh, mesh.face_scan[f], params);
         const double ramp = cap > 0 ? std::min(1.0, bd[f] / cap) : 1.0;
@@ -168,9 +168,10 @@ const PropertyArray* confidence_of(const ZipMesh& mesh) {
 // The scanner's own per-vertex confidence, averaged over the face. Without a "confidence" or
 // "quality" property this is Default's value: the caller checks for the property and warns, since it
 // is the one that can tell the user.
-Qualities confidence_quality(const ZipMesh& mesh, const ErosionParams& params) {
+Qualities confidence_quality(const ZipMesh& mesh, const ErosionParams& params,
+                             const std::vector<std::int8_t>& border) {
     const PropertyArray* conf = confidence_of(mesh);
-    if (!conf) return default_quality(mesh, params);
+    if (!conf) return default_quality(mesh, params, border);
     Qualities q(mesh.face_count());
     for (Index f = 0; f < q.size(); ++f) {
         const Triangle& t = mesh.triangles[f];
@@ -181,18 +182,50 @@ Qualities confidence_quality(const ZipMesh& mesh, const ErosionParams& params) {
 
 }  // namespace
 
+std::vector<std::int8_t> border_vertices(const ZipMesh& mesh) {
+    std::vector<std::int8_t> border(mesh.vertex_count(), 0);
+    for (Index v = 0; v < mesh.vertex_count(); ++v) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
+    return border;
+}
+
 std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
-                                 double /*eps: no criterion uses it yet; kept so one can (e.g. a ramp in ε)*/) {
+                                 double eps) {
+    const bool needs_border = criterion == QualityCriterion::BorderDistance ||
+                              criterion == QualityCriterion::Confidence ||
+                              criterion == QualityCriterion::Default;
+    return face_quality(mesh, criterion, params, eps,
+                        needs_border ? border_vertices(mesh) : std::vector<std::int8_t>{});
+}
+
+std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
+                                 double /*eps: no criterion uses it yet; kept so one can (e.g. a ramp in ε)*/,
+                                 const std::vector<std::int8_t>& border) {
     Qualities q;
     switch (criterion) {
-        case QualityCriterion::Order: q = order_quality(mesh); break;
-        case QualityCriterion::ReverseOrder: q = reverse_order_quality(mesh); break;
-        case QualityCriterion::BorderDistance: q = border_distance_quality(mesh, params); break;
-        case QualityCriterion::Confidence: q = confidence_quality(mesh, params); break;
-        case QualityCriterion::ViewAngle: q = view_angle_quality(mesh); break;
-        case QualityCriterion::AspectRatio: q = aspect_ratio_quality(mesh); break;
-        case QualityCriterion::Resolution: q = resolution_quality(mesh); break;
-        case QualityCriterion::Default: q = default_quality(mesh, params); break;
+        case QualityCriterion::Order:
+            q = order_quality(mesh);
+            break;
+        case QualityCriterion::ReverseOrder:
+            q = reverse_order_quality(mesh);
+            break;
+        case QualityCriterion::BorderDistance:
+            q = border_distance_quality(mesh, params, border);
+            break;
+        case QualityCriterion::Confidence:
+            q = confidence_quality(mesh, params, border);
+            break;
+        case QualityCriterion::ViewAngle:
+            q = view_angle_quality(mesh);
+            break;
+        case QualityCriterion::AspectRatio:
+            q = aspect_ratio_quality(mesh);
+            break;
+        case QualityCriterion::Resolution:
+            q = resolution_quality(mesh);
+            break;
+        case QualityCriterion::Default:
+            q = default_quality(mesh, params, border);
+            break;
     }
     // A NaN (from a NaN coordinate that slipped through) would break the queue's ordering; such a
     // face is the least trustworthy of all.

@@ -175,11 +175,9 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double small = std::min(eps, max_gap);
-    // The scans a sample still has to query: on the stack for the usual few other scans.
-    constexpr std::size_t kLocal = 16;
-    std::pair<Index, ClosestFaceMemo::Slot> local[kLocal];
-    if (others.size() > kLocal) open.resize(others.size());
-    std::pair<Index, ClosestFaceMemo::Slot>* const open_begin = others.size() > kLocal ? open.data() : local;
+    // The scans a sample still has to query, in the caller's scratch space (made once, not per face).
+    if (open.size() < others.size()) open.resize(others.size());
+    std::pair<Index, ClosestFaceMemo::Slot>* const open_begin = open.data();
     const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
         std::size_t open_count = 0;
@@ -209,16 +207,18 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                 // just above its distance gives the same answer as `radius` (the closest face within
                 // `radius`, or none) and lets the BVH prune more.
                 double r = radius;
+                // The query starts from the hint, which it then need not measure again.
+                spatial::ClosestPoint known;
                 const Index hint = memo.hint(s);
                 if (hint != kInvalidIndex && mesh.alive(hint)) {
                     const Triangle& h = mesh.triangles[hint];
-                    const double d2 = spatial::closest_point_on_triangle(
-                                          p, mesh.positions[h[0]], mesh.positions[h[1]], mesh.positions[h[2]])
-                                          .squared_distance;
+                    known.face = hint;
+                    known.where = spatial::closest_point_on_triangle(
+                        p, mesh.positions[h[0]], mesh.positions[h[1]], mesh.positions[h[2]]);
                     // The margin keeps the hint's own distance inside the radius despite rounding.
-                    r = std::min(r, std::sqrt(d2) * (1 + 1e-9));
+                    r = std::min(r, std::sqrt(known.where.squared_distance) * (1 + 1e-9));
                 }
-                const spatial::ClosestPoint cp = indices[s].closest(p, r);
+                const spatial::ClosestPoint cp = indices[s].closest(p, r, known);
                 if (!cp.found()) {
                     e.face = kInvalidIndex;
                     e.empty = level;

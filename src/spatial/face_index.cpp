@@ -13,8 +13,10 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -43,7 +45,14 @@ float round_down(double v) {
 
 float round_up(double v) {
     auto f = static_cast<float>(v);
-    if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    if (static_cast<double>(f) < v) {
+        // Every query rounds its radius up; for a float with the sign bit clear (below FLT_MAX) the
+        // next one up is the next bit pattern, without libm's call.
+        if (const auto bits = std::bit_cast<std::uint32_t>(f); bits < 0x7f7fffffu)
+            f = std::bit_cast<float>(bits + 1);
+        else
+            f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    }
     return f;
 }
 
@@ -84,14 +93,16 @@ struct QueryState {
     double max_d2;
     float pad;  ///< float slack added to every radius given to Embree (rounding of the query point)
     ClosestPoint best;
+    Index known = kInvalidIndex;  ///< the face best started as, if any
 };
 
 bool visit_face(RTCPointQueryFunctionArguments* args) {
     auto* q = static_cast<QueryState*>(args->userPtr);
     const Index f = q->impl->faces[args->primID];
     const zip::ZipMesh& mesh = *q->impl->mesh;
-    // Erosion removes faces while the index lives: a dead face is invisible, without a rebuild.
-    if (!mesh.face_alive[f]) return false;
+    // Erosion removes faces while the index lives: a dead face is invisible, without a rebuild. The
+    // face the query started from is measured already.
+    if (!mesh.face_alive[f] || f == q->known) return false;
     const Triangle& t = mesh.triangles[f];
     const TrianglePoint tp =
         closest_point_on_triangle(q->p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
@@ -148,7 +159,9 @@ FaceIndex& FaceIndex::operator=(FaceIndex&&) noexcept = default;
 
 const std::vector<Index>& FaceIndex::faces() const { return impl_->faces; }
 
-ClosestPoint FaceIndex::closest(Vec3 p, double max_distance) const {
+ClosestPoint FaceIndex::closest(Vec3 p, double max_distance) const { return closest(p, max_distance, {}); }
+
+ClosestPoint FaceIndex::closest(Vec3 p, double max_distance, const ClosestPoint& known) const {
     QueryState state{impl_.get(), p, 0, 0, {}};
     if (!impl_->scene || !(max_distance >= 0) || !is_finite(p)) return state.best;
     state.max_d2 = max_distance * max_distance;
@@ -163,6 +176,13 @@ ClosestPoint FaceIndex::closest(Vec3 p, double max_distance) const {
     query.time = 0.0f;
     query.radius = std::isinf(max_distance) ? std::numeric_limits<float>::infinity()
                                             : round_up(max_distance) + state.pad;
+    // Starting from the known face is what visit_face would have made of it: the best so far,
+    // with the radius shrunk to its distance.
+    if (known.found() && known.where.squared_distance <= state.max_d2) {
+        state.best = known;
+        state.known = known.face;
+        query.radius = std::min(query.radius, round_up(std::sqrt(known.where.squared_distance)) + state.pad);
+    }
     RTCPointQueryContext context;
     rtcInitPointQueryContext(&context);
     rtcPointQuery(impl_->scene, &query, &context, visit_face, &state);

@@ -30,6 +30,11 @@ public:
     /// The closest point on an indexed face that is still alive, within max_distance of p.
     /// Thread-safe for concurrent queries.
     ClosestPoint closest(Vec3 p, double max_distance) const;
+    /// The same answer, given `known`: an alive indexed face with its closest point to p as
+    /// closest_point_on_triangle computes it (the caller's candidate, e.g. the closest face of a
+    /// neighbouring point), within max_distance. The query starts from it, so the BVH prunes with
+    /// its distance and the face itself is not measured again.
+    ClosestPoint closest(Vec3 p, double max_distance, const ClosestPoint& known) const;
 
     const std::vector<Index>& faces() const;
 
