@@ -233,6 +233,20 @@ TEST(ErosionQuality, ConfidenceUsesPropertyElseDefault) {
     EXPECT_DOUBLE_EQ(q[5], (t[0] + t[1] + t[2]) / 3.0);
 }
 
+// The border vertices erosion starts from are exactly the ends of the border edges, also around a
+// hole and after faces were removed (a hole that grew, a face removed at the outer border).
+TEST(ErosionQuality, BorderVerticesAreTheEndsOfBorderEdges) {
+    ZipMesh zm = zip::build_zip_mesh(
+        {grid(8, 8, 1, 0, 0, 0, [](int i, int j) { return i == 3 && j == 4; }), grid(3, 3, 1, 20, 0, 0)});
+    for (const Index f : {Index{40}, Index{41}, Index{0}, Index{127}}) {
+        zm.remove_face(f);
+        std::vector<std::int8_t> want(zm.vertex_count(), 0);
+        for (Index s = 0; s < zm.scans.size(); ++s)
+            for (const auto& [u, v] : zm.border_edges(s)) want[u] = want[v] = 1;
+        EXPECT_EQ(zip::border_vertices(zm), want) << "after removing face " << f;
+    }
+}
+
 // --- sampling and the redundancy test --------------------------------------------------------------
 
 TEST(ErosionSamples, UniformBarycentricGrid) {

@@ -1,7 +1,7 @@
 // FaceIndex (Embree point queries with exact double distances) and project(), the test of Figure 2
 // of Marras et al. 2010.
-#include "core/zip_mesh.h"
 #include "spatial/face_index.h"
+#include "core/zip_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -50,7 +50,8 @@ spatial::ClosestPoint brute_force(const zip::ZipMesh& zm, Vec3 p) {
     for (Index f = 0; f < zm.face_count(); ++f) {
         if (!zm.alive(f)) continue;
         const Triangle& t = zm.triangles[f];
-        const auto tp = spatial::closest_point_on_triangle(p, zm.positions[t[0]], zm.positions[t[1]], zm.positions[t[2]]);
+        const auto tp =
+            spatial::closest_point_on_triangle(p, zm.positions[t[0]], zm.positions[t[1]], zm.positions[t[2]]);
         if (tp.squared_distance < best.where.squared_distance) {
             best.face = f;
             best.where = tp;
@@ -101,6 +102,44 @@ TEST(FaceIndex, RespectsMaxDistance) {
     }
 }
 
+// A query that starts from a known face (erosion's hint) gives the answer of the plain query: the
+// same face, the same double distance and feature, whether the known face is the closest, a
+// neighbour, or farther than the radius (then it is ignored). On the flat grid many points have
+// several faces at exactly the same distance: the lowest face id must win either way.
+TEST(FaceIndex, StartingFromAKnownFaceChangesNothing) {
+    for (const bool flat : {false, true}) {
+        const zip::ZipMesh zm =
+            flat ? zip::build_zip_mesh({flat_grid(30, 30, 0.5, {1000.0, -2000.0, 50.0})}) : wavy_mesh();
+        const FaceIndex index(zm, all_faces(zm));
+        std::mt19937 rng(flat ? 5 : 13);
+        std::uniform_real_distribution<double> ux(995.0, 1025.0), uy(-2005.0, -1980.0), uz(45.0, 55.0);
+        std::uniform_int_distribution<Index> any_face(0, static_cast<Index>(zm.face_count() - 1));
+        for (int i = 0; i < 2000; ++i) {
+            // On the flat grid, points above grid vertices and edge midpoints: ties everywhere.
+            Vec3 p{ux(rng), uy(rng), uz(rng)};
+            if (flat)
+                p = {1000.0 + 0.25 * std::floor(4 * (p.x - 1000.0)),
+                     -2000.0 + 0.25 * std::floor(4 * (p.y + 2000.0)), p.z};
+            const double r = i % 3 == 0 ? std::numeric_limits<double>::infinity() : 2.0;
+            const auto want = index.closest(p, r);
+            // The closest face itself, or a random face (mostly farther than r).
+            for (const Index g : {want.found() ? want.face : any_face(rng), any_face(rng)}) {
+                spatial::ClosestPoint known;
+                known.face = g;
+                const Triangle& t = zm.triangles[g];
+                known.where = spatial::closest_point_on_triangle(p, zm.positions[t[0]], zm.positions[t[1]],
+                                                                 zm.positions[t[2]]);
+                const auto got = index.closest(p, r, known);
+                ASSERT_EQ(got.found(), want.found()) << "query " << i;
+                if (!want.found()) continue;
+                EXPECT_EQ(got.face, want.face) << "query " << i;
+                EXPECT_EQ(got.where.squared_distance, want.where.squared_distance) << "query " << i;
+                EXPECT_EQ(got.where.feature, want.where.feature) << "query " << i;
+            }
+        }
+    }
+}
+
 TEST(FaceIndex, SkipsRemovedFaces) {
     zip::ZipMesh zm = zip::build_zip_mesh({flat_grid(10, 10, 1.0)});
     const FaceIndex index(zm, all_faces(zm));
@@ -144,11 +183,13 @@ TEST(FaceIndex, ConcurrentQueriesAgree) {
     std::uniform_real_distribution<double> ux(995.0, 1025.0), uy(-2005.0, -1980.0), uz(45.0, 55.0);
     for (int i = 0; i < 4000; ++i) points.push_back({ux(rng), uy(rng), uz(rng)});
     std::vector<double> serial(points.size()), parallel(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) serial[i] = index.closest(points[i], 3.0).where.squared_distance;
+    for (std::size_t i = 0; i < points.size(); ++i)
+        serial[i] = index.closest(points[i], 3.0).where.squared_distance;
     std::vector<std::thread> threads;
     for (int t = 0; t < 4; ++t)
         threads.emplace_back([&, t] {
-            for (std::size_t i = t; i < points.size(); i += 4) parallel[i] = index.closest(points[i], 3.0).where.squared_distance;
+            for (std::size_t i = t; i < points.size(); i += 4)
+                parallel[i] = index.closest(points[i], 3.0).where.squared_distance;
         });
     for (auto& th : threads) th.join();
     EXPECT_EQ(serial, parallel);
