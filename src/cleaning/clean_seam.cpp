@@ -17,6 +17,7 @@
 //    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
 #include "cleaning/clean_seam.h"
 
+#include "cleaning/crossing_search.h"
 #include "cleaning/patches.h"
 #include "core/geometry.h"
 #include "spatial/closest_point.h"
@@ -120,49 +121,6 @@ bool traverses(const Triangle& t, Index u, Index v) {
         if (t[j] == u && t[(j + 1) % 3] == v) return true;
     return false;
 }
-
-/// The faces of the mesh by the hash-grid cells their boxes overlap: what a face a collapse would
-/// make may cross. Dead faces stay listed and are skipped by the caller.
-class FaceGrid {
-public:
-    FaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh), cell_(cell) {
-        for (Index f = 0; f < mesh.face_count(); ++f)
-            if (mesh.alive(f)) insert(f);
-    }
-
-    void insert(Index f) {
-        const Triangle& t = mesh_.triangles[f];
-        for_each_cell(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]],
-                      [&](const GridCell& c) { cells_[c].push_back(f); });
-    }
-
-    /// The faces listed in a cell that the box of (a, b, c) overlaps, sorted, unique.
-    void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
-        out.clear();
-        for_each_cell(a, b, c, [&](const GridCell& cell) {
-            const auto it = cells_.find(cell);
-            if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-        });
-        std::sort(out.begin(), out.end());
-        out.erase(std::unique(out.begin(), out.end()), out.end());
-    }
-
-private:
-    template <class Fn>
-    void for_each_cell(Vec3 a, Vec3 b, Vec3 c, Fn&& fn) const {
-        const GridCell lo =
-            grid_cell(std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z}), cell_);
-        const GridCell hi =
-            grid_cell(std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z}), cell_);
-        for (long long x = lo.x; x <= hi.x; ++x)
-            for (long long y = lo.y; y <= hi.y; ++y)
-                for (long long z = lo.z; z <= hi.z; ++z) fn(GridCell{x, y, z});
-    }
-
-    const ZipMesh& mesh_;
-    double cell_;
-    std::unordered_map<GridCell, std::vector<Index>, GridCellHash> cells_;
-};
 
 /// The cleaner's working state: the band of faces it may touch and the counts for the report.
 class SeamCleaner {

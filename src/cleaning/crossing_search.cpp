@@ -248,4 +248,33 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     return out;
 }
 
+double median_face_extent(const ZipMesh& mesh) {
+    std::vector<double> extents;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const FaceBox b = face_box(mesh, mesh.triangles[f]);
+        extents.push_back(std::max({b.max.x - b.min.x, b.max.y - b.min.y, b.max.z - b.min.z}));
+    }
+    if (extents.empty()) return 0;
+    const auto mid = extents.begin() + static_cast<std::ptrdiff_t>(extents.size() / 2);
+    std::nth_element(extents.begin(), mid, extents.end());
+    return *mid;
+}
+
+bool crosses_listed(const ZipMesh& mesh, const FaceGrid& grid, const std::vector<Index>& faces) {
+    std::vector<Index> near;
+    for (Index f : faces) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        const FaceBox fb = face_box(mesh, t);
+        grid.near(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], near);
+        for (Index g : near) {
+            if (g == f || !mesh.alive(g) || (!mesh.face_seam[f] && !mesh.face_seam[g])) continue;
+            if (fb.overlaps(face_box(mesh, mesh.triangles[g])) && triangles_cross(mesh, t, mesh.triangles[g]))
+                return true;
+        }
+    }
+    return false;
+}
+
 }  // namespace meshzipper::zip

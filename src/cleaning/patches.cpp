@@ -33,15 +33,29 @@ Kernel::Point_3 point_of(const ZipMesh& mesh, Index v) {
 /// first outgoing edge met turning counter-clockwise from v -> prev (about the vertex normal): the
 /// faces of the arriving fan lie clockwise of it.
 Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
-    std::vector<Index> out;
+    // Border walks call this for every vertex of loops that can be long: the fan is read once, and
+    // an edge v -> w is a border edge when one face of that fan has w (edge_face_count, on the fan
+    // already in hand). Buffers are reused, not allocated per call.
+    thread_local std::vector<Index> fan, out;
+    fan.clear();
+    out.clear();
+    mesh.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
     Vec3 normal{};
-    mesh.for_each_face_of_vertex(v, [&](Index f) {
+    for (Index f : fan) {
         const Triangle& t = mesh.triangles[f];
         normal +=
             cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
-        for (int j = 0; j < 3; ++j)
-            if (t[j] == v && mesh.edge_face_count(v, t[(j + 1) % 3]) == 1) out.push_back(t[(j + 1) % 3]);
-    });
+        for (int j = 0; j < 3; ++j) {
+            if (t[j] != v) continue;
+            const Index w = t[(j + 1) % 3];
+            std::size_t with_w = 0;
+            for (Index g : fan) {
+                const Triangle& u = mesh.triangles[g];
+                with_w += (u[0] == w || u[1] == w || u[2] == w) ? 1 : 0;
+            }
+            if (with_w == 1) out.push_back(w);
+        }
+    }
     if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
     const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
     Index best = kInvalidIndex;

@@ -2,11 +2,13 @@
 // crossing are removed and the hole closed again by a patch that crosses nothing (see untangle.h).
 #include "cleaning/untangle.h"
 
+#include "cleaning/crossing_search.h"
 #include "cleaning/patches.h"
 #include "cleaning/repair.h"
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
@@ -21,6 +23,23 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
 }
 
 namespace {
+
+/// The faces of the whole mesh in a grid, built the first time a patch must be checked against
+/// everything near it (crossings_of would look at every face of the mesh for each patch), and kept
+/// up to date as patches are made: untangling moves no vertex.
+class NearFaces {
+public:
+    explicit NearFaces(const ZipMesh& mesh) : mesh_(mesh) {}
+    const FaceGrid& grid() {
+        if (!grid_) grid_.emplace(mesh_, 2 * median_face_extent(mesh_));
+        grid_->index_new_faces();
+        return *grid_;
+    }
+
+private:
+    const ZipMesh& mesh_;
+    std::optional<FaceGrid> grid_;
+};
 
 /// Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
 bool close_with_patch(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& local) {
@@ -78,7 +97,8 @@ std::vector<std::vector<Index>> simple_cycles(const std::vector<Index>& walk) {
 /// patches are checked against every face near them, not only those a few rings around (for the
 /// remakes that no later round of untangling looks at again). Returns whether the faces were remade.
 bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges,
-                   bool may_end_at_border, bool check_everything_near, SeamRepairReport& report) {
+                   bool may_end_at_border, bool check_everything_near, NearFaces& near,
+                   SeamRepairReport& report) {
     std::unordered_set<Index> corners;
     std::unordered_set<std::uint64_t> removed_edges;  // undirected, (min << 32) | max
     const auto edge_key = [](Index a, Index b) {
@@ -145,7 +165,7 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
         std::vector<Index> made;
         for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
             if (mesh.alive(f)) made.push_back(f);
-        ok = crossings_of(mesh, made).empty();
+        ok = !crosses_listed(mesh, near.grid(), made);
     }
     if (!ok) {
         for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
@@ -220,7 +240,8 @@ bool is_outer_border_of_piece(const ZipMesh& mesh, const std::vector<Index>& loo
 /// once cleaning is done: a patch as the hole is, else the seam faces around the hole are remade
 /// with it (one ring, then two with the input faces), so that the patch spans a wider loop that
 /// clears the other sheet. A hole is never left wider than it was. Returns the holes closed.
-std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, NearFaces& near,
+                             SeamRepairReport& report) {
     std::size_t closed = 0;
     for (const std::vector<Index>& loop : seam_holes(mesh, max_hole_edges)) {
         bool still_open = true;  // an earlier remake can have closed it
@@ -240,7 +261,7 @@ std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepa
                     if (mesh.face_seam[k] || rings == 2) seeds.push_back(k);
                 });
             if (remake_region(mesh, region_around(mesh, seeds, rings - 1, rings == 2), max_hole_edges, false,
-                              true, report)) {
+                              true, near, report)) {
                 ++closed;
                 ++report.holes_filled;
                 break;
@@ -254,7 +275,8 @@ std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepa
 /// repair), the surface touches itself at that point. The vertex with the most faces keeps its fan;
 /// the faces of the others are remade away (a fan hanging on a border leaves it, ending there).
 /// Returns the fans removed.
-std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, NearFaces& near,
+                                   SeamRepairReport& report) {
     std::vector<Index> used;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         bool alive = false;
@@ -284,7 +306,7 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Se
             for (std::size_t k = i; k < j; ++k) {
                 const std::vector<Index> faces = faces_of(used[k]);
                 if (used[k] != keep && !faces.empty() &&
-                    remake_region(mesh, faces, max_hole_edges, true, true, report))
+                    remake_region(mesh, faces, max_hole_edges, true, true, near, report))
                     ++removed;
             }
         }
@@ -298,7 +320,8 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Se
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
-    close_seam_holes(mesh, max_hole_edges, report);
+    NearFaces near(mesh);
+    close_seam_holes(mesh, max_hole_edges, near, report);
     std::size_t crossings = 0;
     // The first round looks at the whole seam; later rounds only at the patches the round before
     // made (a pair that could not be remade with two rings around it is not tried again).
@@ -321,7 +344,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
                     if (mesh.face_seam[x] || rings == 2) seeds.push_back(x);
                 const std::vector<Index> faces = region_around(mesh, seeds, rings, rings == 2);
                 // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
-                if (remake_region(mesh, faces, max_hole_edges, rings == 1, false, report)) {
+                if (remake_region(mesh, faces, max_hole_edges, rings == 1, false, near, report)) {
                     ++remade;
                     break;
                 }
@@ -329,7 +352,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
         }
         if (remade == 0) break;
     }
-    report.fans_removed += separate_touching_fans(mesh, max_hole_edges, report);
+    report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
     report.holes_left = static_cast<std::size_t>(std::count_if(
         left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
