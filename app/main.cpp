@@ -671,9 +671,11 @@ CLI::App* add_merge_command(CLI::App& app, MergeArgs& args) {
     cmd->add_flag("--ascii", args.ascii, "Write ASCII PLY / STL instead of binary");
     cmd->add_flag("--quiet", args.quiet,
                   "No progress and no summary; warnings and errors still go to stderr");
-    cmd->add_flag("--no-clean", args.no_clean,
-                  "Skip seam cleaning (edge flips, collapses and slides of made vertices at the seam, §2.3); "
-                  "the repair of cracks and the untangling of crossings still run");
+    cmd->add_flag(
+        "--no-clean", args.no_clean,
+        "Skip seam cleaning (edge flips, collapses, slides of made vertices and removal of redundant "
+        "input samples under bad seam triangles, §2.3); "
+        "the repair of cracks and the untangling of crossings still run");
     cmd->add_option("--min-component-faces", args.min_component_faces,
                     "Before zippering, drop connected pieces of a scan with fewer faces (scanner debris)")
         ->type_name("N")

@@ -238,8 +238,8 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     // Met: no double layer. (The check found 73 of 4436 faces, 1.65 %, while its walk went from
     // centroid to centroid only: through the fan of long slivers the quad is cut into, faces that meet
     // along the hole's rim looked far apart. The mesh is one sheet there.)
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 30.8 % (of 78).
-    t.min_seam_fraction_above_10deg = 0.29;
+    // Met: >= 99 % of seam triangles above 10° (the default target); measured today: 100 % of 97
+    // (30.8 % of 78 before cleaning removed redundant samples).
     expect_zipper_output(z, t);
     record("figure8_double_layer_face_fraction", z.checks.layers.face_fraction);
     record("figure8_seam_fraction_above_10deg", z.checks.angles.fraction_above);
@@ -257,10 +257,10 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     EXPECT_EQ(off_square, 0u) << "boundary vertices not on the outer square, of " << boundary_vertices;
     // The patch covers the hole and nothing is covered twice: the area is that of the flat square,
     // up to the tilt of the seam band where the mesh climbs 0.1 spacing to the quad (far below 1e-5).
-    // TARGET (issue 3): |area - 1| < 1e-5; measured today: 1.3e-4 (not a double layer: the check finds
-    // none).
+    // TARGET (issue 3): |area - 1| < 1e-5; measured today: 2.3e-5 (1.3e-4 on each branch before the
+    // five were merged; not a double layer: the check finds none).
     record("figure8_area_excess", surface_area(z.mesh()) - size * size);
-    EXPECT_NEAR(surface_area(z.mesh()), size * size, 1.6e-4 * size * size);
+    EXPECT_NEAR(surface_area(z.mesh()), size * size, 2.5e-5 * size * size);
     // Both scans contribute: the dense grid around the hole, the quad inside it. The quad keeps at
     // least the hole's area (0.09) less a seam band of a few spacings, at most its own area (0.1296).
     ASSERT_EQ(z.report().scans.size(), 2u);
@@ -310,48 +310,47 @@ std::size_t index_of(const Zipped& z, const std::string& name) {
     return 0;
 }
 
-/// Today's figures of the fine/coarse pairs, bounded (both orders measure alike: 2 degenerate faces,
-/// 1 component and up to 2 loops, up to 5 seam gaps at the coarse scan's corners over the fine one:
-/// since repair refuses hole patches that pass through the surface around, one crack there stays open
-/// instead of being closed by a patch through the other sheet).
-Targets fine_coarse_targets(double double_layers, std::size_t intersections, double seam_above) {
+/// Today's figures of the fine/coarse pairs, bounded (both orders measure alike: 0 degenerate faces,
+/// 0 self-intersections, 1 component and 1 loop, 2 seam gaps at the coarse scan's corners over the
+/// fine one: since repair refuses hole patches that pass through the surface around, a crack there
+/// stays open instead of being closed by a patch through the other sheet).
+Targets fine_coarse_targets(double double_layers, double seam_above) {
     Targets t;
-    // TARGET (issue 3): 0 degenerate faces; measured today: 2.
-    t.max_degenerate_faces = 2;
-    // TARGET (issue 3): no seam gap; measured today: 2 of ~157 boundary edges (3-5 before untangling
+    // Met: 0 degenerate faces (2 on each branch before the five were merged) and 0 self-intersecting
+    // pairs: the Targets defaults.
+    // TARGET (issue 3): no seam gap; measured today: 2 of 145 boundary edges (3-5 before untangling
     // closed the seam holes repair left).
     t.max_seam_gaps = 2;
     t.max_double_layer_fraction = double_layers;
-    t.max_self_intersections = intersections;
     t.min_seam_fraction_above_10deg = seam_above;
     return t;
 }
 
-void expect_one_sheet_today_three(const Zipped& z) {
+void expect_one_sheet_one_loop(const Zipped& z) {
     record("components", double(z.checks.mesh.connected_components));
     record("boundary_loops", double(z.checks.boundary.loops));
-    // TARGET (issue 3): one sheet with one boundary loop; measured today: 1 component, 1-2 loops (one
-    // crack stays open). Before erosion dropped its covered islands: 3 components, 4 loops (two
-    // slivers of the cut scan were left detached at the coarse scan's corners).
+    // Met: one sheet with one boundary loop (before erosion dropped its covered islands: 3 components,
+    // 4 loops; two slivers of the cut scan were left detached at the coarse scan's corners).
     EXPECT_EQ(z.checks.mesh.connected_components, 1u);
-    EXPECT_LE(z.checks.boundary.loops, 2u);
+    EXPECT_EQ(z.checks.boundary.loops, 1u);
 }
 
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
-    // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 0.84 % of the faces (1.29 % before erosion dropped its covered islands, 2.86 %
-    // before the check saw through long faces), 18 pairs (29), 10.8 %.
-    expect_zipper_output(z, fine_coarse_targets(0.009, 20, 0.10));
-    expect_one_sheet_today_three(z);
+    // TARGETS (issue 3): no double layer, >= 99 % seam angles above 10°; measured today: 19 of 3621
+    // faces, 0.52 % (0.84 % on the double-layers branch before the merge), 93.6 % of 78 (10.8 % before
+    // cleaning removed redundant samples). Met: no self-intersection (5-18 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.0057, 0.92));
+    expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
     // The fine scan wins the whole overlap (Order, listed first): it keeps its area bar a seam band of
     // at most ε along the 1.0 long frontier; the coarse one keeps about the 60 % outside the overlap.
     // TARGET (issue 3): fine.area_kept >= input - 0.066 and coarse ratio 0.6 ± 0.1; measured today:
-    // fine keeps 0.732 of 1.014, the coarse one 88 % of its own: the coarse faces win part of the overlap.
-    EXPECT_GE(fine.area_kept, 0.70) << fine.area_kept << " of " << fine.input_area;
-    EXPECT_LE(coarse.area_kept / coarse.input_area, 0.92);
+    // fine keeps 0.738 of 1.014, the coarse one 0.883 of 1.012 (87 %): the coarse faces win part of the
+    // overlap.
+    EXPECT_GE(fine.area_kept, 0.725) << fine.area_kept << " of " << fine.input_area;
+    EXPECT_LE(coarse.area_kept / coarse.input_area, 0.91);
     EXPECT_GE(coarse.area_kept / coarse.input_area, 0.5);
     record("fine_first_fine_area_kept", fine.area_kept);
     record("fine_first_coarse_area_kept", coarse.area_kept);
@@ -359,11 +358,11 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
-    // TARGETS (issue 3): no double layer, no self-intersection, >= 99 % seam angles above 10°;
-    // measured today: 0.42 % of the faces (0.97 % before erosion dropped its covered islands, 2.84 %
-    // before the check saw through long faces), 4 pairs (15), 17.4 %.
-    expect_zipper_output(z, fine_coarse_targets(0.005, 6, 0.16));
-    expect_one_sheet_today_three(z);
+    // TARGETS (issue 3): no double layer, >= 99 % seam angles above 10°; measured today: 6 of 3037
+    // faces, 0.20 % (0.42 % on the double-layers branch before the merge), 92.0 % of 50 (17.4 % before
+    // cleaning removed redundant samples). Met: no self-intersection (4-5 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.0024, 0.90));
+    expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
     // Now the coarse scan wins the overlap: its big faces are kept whole (bar the seam band, here up
@@ -542,19 +541,19 @@ TEST(ZipperOrderIndependence, PairSwappedGivesDifferentMeshForOrderCriterion) {
 TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
     // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
-    // measured today: 57 degenerate faces, 94 seam gaps of 387 boundary edges, double layers 1.32 %,
-    // 134 self-intersecting pairs, 56.8 % of seam triangles above 10°, 1 component, 3 loops (repair
-    // welds and fills only where nothing passes through the surface around). Before erosion dropped
-    // its covered islands: 2.80 %, 279 pairs, 58.1 %, 4 components, 7 loops.
+    // measured today: 7 degenerate faces, 71 seam gaps of 358 boundary edges, double layers 54 of
+    // 8556 faces (0.63 %), 14 self-intersecting pairs, 92.0 % of seam triangles above 10°, 1 component,
+    // 2 loops (repair welds and fills only where nothing passes through the surface around). On the
+    // double-layers branch before the merge: 57, 94, 1.32 %, 134 pairs, 56.8 %, 3 loops.
     Targets t;
-    t.max_degenerate_faces = 62;
-    t.max_seam_gaps = 100;
-    t.max_double_layer_fraction = 0.015;
-    t.max_self_intersections = 150;
-    t.min_seam_fraction_above_10deg = 0.55;
+    t.max_degenerate_faces = 9;
+    t.max_seam_gaps = 76;
+    t.max_double_layer_fraction = 0.0068;
+    t.max_self_intersections = 16;
+    t.min_seam_fraction_above_10deg = 0.91;
     expect_zipper_output(z, t);
     EXPECT_EQ(z.checks.mesh.connected_components, 1u);
-    EXPECT_LE(z.checks.boundary.loops, 3u);
+    EXPECT_LE(z.checks.boundary.loops, 2u);
 }
 
 // ---- three-way overlap ---------------------------------------------------------------------------------
@@ -565,18 +564,19 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     // The generator's grids start at multiples of the spacing: samples coincide as in
     // ZipperCoincidentSamples.
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
-    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 17 degenerate faces, 82 seam
-    // gaps, double layers 0.56 %, 155 self-intersecting pairs, 88.0 % seam angles above 10°, 13 loops
-    // (85, 133, 0.88 %, 335, 60.5 % and 20 before cleaning removed redundant samples).
+    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 8 degenerate faces, 30 seam
+    // gaps of 370 boundary edges, double layers 22 of 11266 faces (0.20 %), 23 self-intersecting
+    // pairs, 93.5 % seam angles above 10°, 1 component, 2 loops (85, 133, 0.33 %, 335, 60.5 % and 20
+    // loops on the double-layers branch before the merge).
     // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
     // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
     Targets t;
     t.components = 1;
-    t.max_degenerate_faces = 92;
-    t.max_seam_gaps = 140;
-    t.max_double_layer_fraction = 0.0036;
-    t.max_self_intersections = 340;
-    t.min_seam_fraction_above_10deg = 0.58;
+    t.max_degenerate_faces = 10;
+    t.max_seam_gaps = 33;
+    t.max_double_layer_fraction = 0.0021;
+    t.max_self_intersections = 26;
+    t.min_seam_fraction_above_10deg = 0.925;
     expect_zipper_output(z, t);
     EXPECT_LE(z.checks.boundary.loops, 2u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
@@ -590,14 +590,13 @@ TEST(ZipperThreeWay, ThreeScansOfDifferentResolutionGiveOneSheet) {
     std::vector<Scan> scans = test::three_way_overlap(tp);
     const ZipperParams p = params_with_eps(scans);
     const Zipped z = zip_and_check(std::move(scans), p);
-    // TARGET (issue 3): all checks; measured today: 95.4 % seam angles above 10°. Met: one sheet with
-    // one loop, no double layer, no self-intersection (before erosion dropped its covered islands: a
-    // 2-face island of the fine scan on the middle one at the corner (1, 0), double layers 0.25 %,
-    // 2 self-intersecting pairs, 2 components and 2 loops).
+    // Met: all checks. One sheet with one loop, no double layer, no self-intersection (before erosion
+    // dropped its covered islands: a 2-face island of the fine scan on the middle one at the corner
+    // (1, 0), double layers 0.25 %, 2 self-intersecting pairs, 2 components and 2 loops); 99.8 % of
+    // the seam triangles above 10° (92.7 % before cleaning removed redundant samples).
     Targets t;
     t.components = 1;
     t.boundary_loops = 1;
-    t.min_seam_fraction_above_10deg = 0.94;
     expect_zipper_output(z, t);
 }
 
@@ -620,23 +619,23 @@ struct SeedBounds {
     double seam_above;
 };
 constexpr SeedBounds kSeedBounds[] = {
-    {1, 1, 0, 0, 0.0, 0, 0.66},      // seam 67.2 %
-    {2, 1, 0, 0, 0.0, 0, 0.85},      // seam 86.2 %
-    {3, 1, 0, 3, 0.0, 0, 0.96},      // 3 gaps, seam 97.4 %
-    {4, 1, 0, 0, 0.0, 0, 0.955},     // seam 96.5 %
-    {5, 2, 0, 0, 0.0055, 0, 0.935},  // 2 components, double layers 0.49 %, seam 94.8 %
-    {6, 1, 0, 3, 0.0, 7, 0.86},      // 3 gaps, 6 intersecting pairs, seam 87.0 %
-    {7, 1, 0, 0, 0.0, 0, 0.945},     // seam 95.7 %
-    {8, 1, 0, 0, 0.0, 0, 0.865},     // seam 87.7 %
-    {9, 1, 0, 0, 0.0, 0, 0.895},     // seam 90.8 %
-    {10, 1, 0, 3, 0.0, 0, 0.95},     // 3 gaps, seam 96.0 %
-    // Seed 11 had 10 intersecting pairs at 33a6118; 14 since 6faafca, which reads the covered side
-    // from A's orientation unless A clearly disagrees (it halved the inconsistent edges on the bunny).
-    // Repair's crossing test (a crack is left open rather than closed through the other sheet): 8 gaps
-    // and 12 pairs.
-    // Erosion's covered islands dropped: 1 component (3), double layers 0 (0.59 %), 0 pairs (12).
-    {11, 1, 1, 8, 0.0, 0, 0.945},  // 1 inconsistent edge, 5-8 gaps, seam 95.7 %
-    {12, 1, 0, 0, 0.0, 0, 0.85},   // seam 86.1 %
+    // Seam angles before cleaning removed redundant samples: 67.2, 86.2, 97.4, 96.5, 94.8, 87.0, 95.7,
+    // 87.7, 90.8, 96.0, 95.5, 86.1 %. On each branch before the five were merged, seeds 3, 6 and 10
+    // had 3 seam gaps each and seed 6 had 6 intersecting pairs.
+    {1, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
+    {2, 1, 0, 0, 0.0, 0, 0.97},     // seam 97.9 %
+    {3, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.7 %
+    {4, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.2 %
+    {5, 2, 0, 0, 0.0055, 0, 0.99},  // 2 components, double layers 11 of 2250 faces (0.49 %); seam 100 %
+    {6, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.4 %
+    {7, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
+    {8, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.6 %
+    {9, 1, 0, 0, 0.0, 0, 0.97},     // seam 97.9 %
+    {10, 1, 0, 0, 0.0, 0, 0.99},    // met: seam 99.4 %
+    // Seed 11: 3 components, double layers 0.59 % and 12 intersecting pairs before erosion dropped its
+    // covered islands; 5-8 gaps on the single branches before the merge.
+    {11, 1, 1, 6, 0.0, 0, 0.98},  // 1 inconsistent edge, 5 gaps, seam 98.6 %
+    {12, 1, 0, 0, 0.0, 0, 0.97},  // seam 97.7 %
 };
 
 TEST_P(ZipperRandomCase, PassesAllChecks) {
