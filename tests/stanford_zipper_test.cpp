@@ -232,6 +232,30 @@ TEST_F(StanfordZipper, PairBun000Bun045RecordsStageTimes) {
                                                 "cleaning", "untangle", "output"}));
 }
 
+// The same input twice gives the same mesh, bit for bit: an earlier build differed by a few faces
+// between runs (a ring summed in hash-set order), and the BVHs are built on several threads, so ties
+// must not depend on the build. The second zip uses two worker threads whatever the machine has.
+TEST_F(StanfordZipper, PairBun000Bun045IsReproducible) {
+    ZipperParams params;
+    params.threads = 2;
+    const ZipperResult again = zipper(pair().in, params);
+    const TriangleMesh& a = pair().mesh();
+    const TriangleMesh& b = again.mesh;
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    ASSERT_EQ(a.triangles.size(), b.triangles.size());
+    std::size_t positions_differ = 0, triangles_differ = 0;
+    for (std::size_t i = 0; i < a.positions.size(); ++i)
+        positions_differ += (a.positions[i].x != b.positions[i].x || a.positions[i].y != b.positions[i].y ||
+                             a.positions[i].z != b.positions[i].z)
+                                ? 1
+                                : 0;
+    for (std::size_t i = 0; i < a.triangles.size(); ++i) triangles_differ += a.triangles[i] != b.triangles[i];
+    EXPECT_EQ(positions_differ, 0u);
+    EXPECT_EQ(triangles_differ, 0u);
+    EXPECT_EQ(a.vertex_scan, b.vertex_scan);
+    EXPECT_EQ(a.face_scan, b.face_scan);
+}
+
 // ---- all ten scans through bun.conf ----------------------------------------------------------------
 
 // One test, one zip: the merge of all ten takes tens of seconds today, and ctest would repeat it for
