@@ -297,7 +297,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // TARGET (issue 3): no seam gap; measured today: 105 of 1044 boundary edges (252 before untangling
     // closed the seam holes repair had left; 2002 of 4754 before repair).
     EXPECT_LE(c.gaps.count, 115u) << all;
-    // TARGET (issue 3): no double layer; measured today: 573 of 329136 faces, 0.174 % (675, 0.204 %, on
+    // TARGET (issue 3): no double layer; measured today: 562 of 329133 faces, 0.171 % (675, 0.204 %, on
     // the double-layers branch before the merge; 0.218 % before the check saw one sheet through long
     // faces).
     EXPECT_LE(c.layers.face_fraction, 0.0019) << all;
@@ -306,13 +306,13 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 359 pairs CGAL reports, of which 208
-    // cross and 151 only touch at a vertex split into two copies (328: 210 and 118 on the crossings
-    // branch before the merge; 550: 260 and 290, before untangling ended regions at the scans'
-    // borders, closed pinched holes as two and removed fans touching at a point; 2222 before the seam
-    // was untangled at all).
+    // TARGET (issue 3): no self-intersection; measured today: 313 pairs CGAL reports, of which 208
+    // cross and 105 only touch at a vertex split into two copies (151 before the fans that the last
+    // split leaves touching were remade away; 550: 260 and 290, before untangling ended regions at the
+    // scans' borders, closed pinched holes as two and removed fans touching at a point; 2222 before
+    // the seam was untangled at all).
     EXPECT_LE(c.intersections.crossings(), 225u) << all;
-    EXPECT_LE(c.intersections.pairs, 360u) << all;
+    EXPECT_LE(c.intersections.pairs, 320u) << all;
     // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.3 % (96.9 % before
     // cleaning removed redundant samples, 93.8 % before the made vertices were relaxed).
     EXPECT_GE(c.angles.fraction_above, 0.98) << all;

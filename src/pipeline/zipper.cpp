@@ -405,7 +405,15 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     report.repair.crossings_found = zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
     // The guarantee: no face twice and every vertex with one fan, whatever the stages above left.
     report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
-    report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
+    const std::size_t split = zip::split_nonmanifold_vertices(mesh);
+    report.repair.vertices_split += split;
+    if (split > 0) {
+        // A split vertex leaves two fans touching at one point, which is a self-intersection: the
+        // smaller fans are remade away, and whatever that leaves non-manifold is split once more.
+        report.repair.fans_removed += zip::remove_touching_fans(mesh, kMaxRepairHoleEdges, report.repair);
+        report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
+        report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
+    }
     // The seam as it is written out.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
                                report.cleaning.fraction_above_10deg_after);
