@@ -18,3 +18,11 @@ add_executable(meshzipper_bench_pipeline pipeline_bench.cpp)
 target_link_libraries(meshzipper_bench_pipeline PRIVATE meshzipper::meshzipper benchmark::benchmark)
 target_compile_definitions(meshzipper_bench_pipeline PRIVATE MESHZIPPER_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 meshzipper_warnings(meshzipper_bench_pipeline)
+
+# The crossing search of the seam stages: crossings_of's hash grid against CGAL's box_intersection_d,
+# with and without the exact tests (bench/crossing_search_bench.cpp).
+add_executable(meshzipper_bench_crossing_search crossing_search_bench.cpp)
+target_link_libraries(meshzipper_bench_crossing_search PRIVATE meshzipper::meshzipper benchmark::benchmark CGAL::CGAL)
+target_include_directories(meshzipper_bench_crossing_search PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(meshzipper_bench_crossing_search PRIVATE MESHZIPPER_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+meshzipper_warnings(meshzipper_bench_crossing_search)
