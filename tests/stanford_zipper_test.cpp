@@ -139,14 +139,12 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
     const test::DoubleLayers& d = checks().layers;
     record("pair_double_layer_face_fraction", d.face_fraction);
-    // TARGET (issue 3): no double layer (0 faces); measured today: 48 of 102512 faces, 0.047 %. The
-    // bound is looser than the 0.0003 of the double-layers branch: it measured 28 faces, 0.027 %
-    // (0.120 % before the check saw one sheet through long faces), without untangling and cleaning's
-    // sample removal, which the merge brought in; which of them adds the 20 faces is not known yet.
-    // Of those 28, 16 were faces of bun045 where no other scan lies within ε (the two sides of narrow
-    // notches and folded flaps of the scan itself; 5 count in bun045 alone too) and 12 seam faces at
-    // one tangle near (-0.061, 0.154, 0.030).
-    EXPECT_LE(d.face_fraction, 0.0005) << all();
+    // TARGET (issue 3): no double layer (0 faces); measured today: 21 of 102511 faces, 0.020 %. They are
+    // 9 faces of bun045 that count in the preprocessed bun045 alone too (the two sides of narrow
+    // notches and folded flaps of the scan itself, no other scan within ε) and 12 seam faces at one
+    // tangle near (-0.061, 0.154, 0.030). (Was 48: untangle left one bun000 face alone under 24
+    // faces of bun045 near (-0.025, 0.156, -0.004); it now removes the faces it leaves alone.)
+    EXPECT_LE(d.face_fraction, 0.00025) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045StaysWithinEpsilonOfInputs) {

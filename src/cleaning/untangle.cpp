@@ -315,6 +315,27 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
     return removed;
 }
 
+std::size_t edge_neighbours(const ZipMesh& mesh, Index f) {
+    const Triangle& t = mesh.triangles[f];
+    std::size_t n = 0;
+    for (int j = 0; j < 3; ++j) n += mesh.opposite_face(f, t[j], t[(j + 1) % 3]) != kInvalidIndex;
+    return n;
+}
+
+// A remade region that ends at a face's every edge leaves that face alone: a single triangle of an
+// input scan, cut off the sheet it was a strip of, lying in the overlap on top of the other scan (the
+// pair has one, under 24 faces of bun045 that then count as a double layer). A lone face is no
+// surface; the ones the input had (lone_before) stay.
+std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before) {
+    std::size_t removed = 0;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f]) && edge_neighbours(mesh, f) == 0) {
+            mesh.remove_face(f);
+            ++removed;
+        }
+    return removed;
+}
+
 }  // namespace
 
 std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
@@ -323,6 +344,9 @@ std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Seam
 }
 
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+    std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        lone_before[f] = mesh.alive(f) && edge_neighbours(mesh, f) == 0;
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
     NearFaces near(mesh);
@@ -358,6 +382,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
         if (remade == 0) break;
     }
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
+    report.faces_untangled += remove_faces_left_alone(mesh, lone_before);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
     report.holes_left = static_cast<std::size_t>(std::count_if(
         left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
