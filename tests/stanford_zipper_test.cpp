@@ -292,8 +292,9 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
     // Met today: 0 degenerate faces (1 before untangling remade the seam's tangles).
     EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 66 inconsistent edges (126).
-    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 72u) << all;
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 61 inconsistent edges (66 before
+    // untangling tried a third ring; 126).
+    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 66u) << all;
     // TARGET (issue 3): no seam gap; measured today: 105 of 1044 boundary edges (252 before untangling
     // closed the seam holes repair had left; 2002 of 4754 before repair).
     EXPECT_LE(c.gaps.count, 115u) << all;
@@ -306,15 +307,17 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 313 pairs CGAL reports, of which 208
-    // cross and 105 only touch at a vertex split into two copies (151 before the fans that the last
-    // split leaves touching were remade away; 550: 260 and 290, before untangling ended regions at the
-    // scans' borders, closed pinched holes as two and removed fans touching at a point; 2222 before
-    // the seam was untangled at all).
-    EXPECT_LE(c.intersections.crossings(), 225u) << all;
-    EXPECT_LE(c.intersections.pairs, 320u) << all;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.3 % (96.9 % before
-    // cleaning removed redundant samples, 93.8 % before the made vertices were relaxed).
+    // TARGET (issue 3): no self-intersection; measured today: 203 pairs CGAL reports, of which 98
+    // cross and 105 only touch at a vertex split into two copies (313: 208 and 105, before untangling
+    // remade a third vertex ring around a crossing it could not remake with two; 151 before the fans
+    // that the last split leaves touching were remade away; 550: 260 and 290, before untangling ended
+    // regions at the scans' borders, closed pinched holes as two and removed fans touching at a point;
+    // 2222 before the seam was untangled at all).
+    EXPECT_LE(c.intersections.crossings(), 105u) << all;
+    EXPECT_LE(c.intersections.pairs, 210u) << all;
+    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.4 % (98.3 % before
+    // untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 % before
+    // the made vertices were relaxed).
     EXPECT_GE(c.angles.fraction_above, 0.98) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());

@@ -322,6 +322,9 @@ std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Seam
     return separate_touching_fans(mesh, max_hole_edges, near, report);
 }
 
+/// The widest region remade around a crossing, in vertex rings about the crossing pair.
+constexpr int kMaxUntangleRings = 3;
+
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
@@ -339,15 +342,19 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
         std::size_t remade = 0;
         for (const auto& [f, g] : pairs) {
             if (!mesh.alive(f) || !mesh.alive(g)) continue;  // remade with an earlier pair
-            // The crossing seam faces and the seam faces around them (one vertex ring, or two on a
-            // second try), so that the hole is bounded by faces that cross nothing.
-            for (int rings = 1; rings <= 2; ++rings) {
-                // On the second try the input faces of the pair and around go too: the crossing is
-                // then between an input face and a seam face that cannot be remade around it.
+            // The crossing seam faces and the seam faces around them (one vertex ring, then two,
+            // then three), so that the hole is bounded by faces that cross nothing. Most tangles
+            // that two rings cannot remake are walks that meet a vertex with no way on along the
+            // border, or patches that still reach the other sheet; a third ring puts the loop
+            // beyond both (all ten: 208 -> 98 crossing pairs). The loop's length (max_hole_edges)
+            // bounds the region.
+            for (int rings = 1; rings <= kMaxUntangleRings; ++rings) {
+                // From the second try on the input faces of the pair and around go too: the crossing
+                // is then between an input face and a seam face that cannot be remade around it.
                 std::vector<Index> seeds;
                 for (Index x : {f, g})
-                    if (mesh.face_seam[x] || rings == 2) seeds.push_back(x);
-                const std::vector<Index> faces = region_around(mesh, seeds, rings, rings == 2);
+                    if (mesh.face_seam[x] || rings >= 2) seeds.push_back(x);
+                const std::vector<Index> faces = region_around(mesh, seeds, rings, rings >= 2);
                 // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
                 if (remake_region(mesh, faces, max_hole_edges, rings == 1, false, near, report)) {
                     ++remade;

@@ -23,11 +23,11 @@ namespace meshzipper::zip {
 /// least `first_face`.
 std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
 
-/// Remakes the regions around crossing seam faces (one vertex ring of seam faces around the pair, or
-/// two rings with the input faces on a second try), a few rounds, after closing the seam holes repair
-/// left (report.holes_left is recounted); then removes the smaller of two fans at one point. Holes of at most
-/// `max_hole_edges` edges. Returns the crossing pairs found at the start; the report counts the faces remade
-/// and the samples dropped.
+/// Remakes the regions around crossing seam faces (one vertex ring of seam faces around the pair, then
+/// two and three rings with the input faces on later tries), a few rounds, after closing the seam holes
+/// repair left (report.holes_left is recounted); then removes the smaller of two fans at one point. Holes of
+/// at most `max_hole_edges` edges. Returns the crossing pairs found at the start; the report counts the faces
+/// remade and the samples dropped.
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
 
 /// Where two used vertices sit at one position, the faces of all but the largest fan are remade away
