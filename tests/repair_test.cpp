@@ -230,5 +230,61 @@ TEST(RelaxMadeVertices, VertexNextToACornerSlidesOffItsSliversAndSamplesStay) {
     EXPECT_EQ(c.degenerate_faces, 0u);
 }
 
+/// Reverses the corners of face f (what a cut or patch that read the side wrongly makes).
+void reverse_face(ZipMesh& m, Index f) { std::swap(m.triangles[f][1], m.triangles[f][2]); }
+
+std::size_t inconsistent_edges(const ZipMesh& m) {
+    return check_mesh(to_triangle_mesh(m)).inconsistent_orientation_edges;
+}
+
+TEST(OrientSeamFaces, ReversedSeamFaceAndReversedPairAreTurnedBack) {
+    ZipMesh m = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "plane")});
+    mark_seam(m, 0);
+    // Face 0 of cell (1,1) alone, and both faces of cell (4,3) (a pair that agree with each other).
+    const Index single = 2 * (1 * 6 + 1), pair = 2 * (3 * 6 + 4);
+    const std::vector<Triangle> before(m.triangles.begin(), m.triangles.end());
+    reverse_face(m, single);
+    reverse_face(m, pair);
+    reverse_face(m, pair + 1);
+    ASSERT_EQ(inconsistent_edges(m), 3u + 4u);
+
+    EXPECT_EQ(orient_seam_faces(m, 64), 3u);
+    EXPECT_EQ(inconsistent_edges(m), 0u);
+    for (Index f = 0; f < m.face_count(); ++f) {
+        // The same corners in the same cyclic order as the grid had them: the same faces.
+        Triangle t = m.triangles[f];
+        std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+        Triangle u = before[f];
+        std::rotate(u.begin(), std::min_element(u.begin(), u.end()), u.end());
+        EXPECT_EQ(t, u) << "face " << f;
+    }
+}
+
+TEST(OrientSeamFaces, InputFacesAndLargeGroupsKeepTheirSide) {
+    ZipMesh m = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "plane")});
+    // A reversed input face inside a ring of seam faces: the ring agrees with the input faces around
+    // it, and an input face is never reversed, so nothing changes.
+    const Index input = 2 * (2 * 6 + 2);
+    for (Index f = 0; f < m.face_count(); ++f) {
+        const Index i = (f / 2) % 6, j = (f / 2) / 6;
+        m.face_seam[f] = i >= 1 && i <= 3 && j >= 1 && j <= 3 && f != input;
+    }
+    reverse_face(m, input);
+    ASSERT_EQ(inconsistent_edges(m), 3u);
+    EXPECT_EQ(orient_seam_faces(m, 64), 0u);
+    EXPECT_EQ(inconsistent_edges(m), 3u);
+
+    // The left three columns of cells reversed: a sheet of 36 faces that only its border with the
+    // other half disputes. With a cap below its size it keeps its side; with a cap above, it turns.
+    ZipMesh half = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "plane")});
+    mark_seam(half, 0);
+    for (Index f = 0; f < half.face_count(); ++f)
+        if ((f / 2) % 6 < 3) reverse_face(half, f);
+    const std::size_t disputed = inconsistent_edges(half);
+    ASSERT_GT(disputed, 0u);
+    EXPECT_EQ(orient_seam_faces(half, 16), 0u);
+    EXPECT_EQ(inconsistent_edges(half), disputed);
+}
+
 }  // namespace
 }  // namespace meshzipper::zip

@@ -121,8 +121,9 @@ TEST_F(StanfordZipper, PairBun000Bun045IsManifoldWithoutDuplicateOrDegenerateFac
 TEST_F(StanfordZipper, PairBun000Bun045IsConsistentlyOriented) {
     const std::size_t n = checks().mesh.inconsistent_orientation_edges;
     record("pair_inconsistent_orientation_edges", double(n));
-    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 1.
-    EXPECT_LE(n, 2u) << all();
+    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 1 (where the seam joins the
+    // two sheets with opposite sides along one edge, both sheets larger than orient_seam_faces turns).
+    EXPECT_LE(n, 1u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {

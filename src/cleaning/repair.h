@@ -34,4 +34,11 @@ std::vector<std::vector<Index>> seam_holes(const ZipMesh& mesh, std::size_t max_
 /// Only the vertex part of repair_seam: afterwards every vertex has one fan.
 std::size_t split_nonmanifold_vertices(ZipMesh& mesh);
 
+/// Reverses small groups of seam faces (at most `max_region_faces`, joined by consistently oriented
+/// edges) that most of their neighbours traverse the same way as they do: where clipping or a patch
+/// read the orientation of the sheet it joins the wrong way round. Only the order of corners changes,
+/// so no face moves, no edge is made and nothing can cross. Input faces are never reversed. Returns
+/// the faces reversed.
+std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces);
+
 }  // namespace meshzipper::zip

@@ -37,6 +37,9 @@ constexpr double kWeldFraction = 0.05;
 // A made seam vertex moves at most this fraction of the spacing per relaxation step (five steps): far
 // enough to open a sliver, never far from the surface it lay on.
 constexpr double kMaxRelaxStep = 0.3;
+// A group of seam faces that disagrees in orientation with the faces around it is a cut or patch
+// read the wrong way round: a few faces. A larger group is a sheet of its own and keeps its side.
+constexpr std::size_t kMaxReorientedFaces = 64;
 
 class StageClock {
 public:
@@ -414,6 +417,10 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
         report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     }
+    // Last, since no stage after it remakes faces: seam faces that the faces around them traverse
+    // the other way are reversed (clipping reads a sheet's side from noisy normals, see
+    // clipping/retriangulate.cpp).
+    zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     // The seam as it is written out.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
                                report.cleaning.fraction_above_10deg_after);
