@@ -634,7 +634,7 @@ constexpr SeedBounds kSeedBounds[] = {
     {10, 1, 0, 0, 0.0, 0, 0.99},    // met: seam 99.4 %
     // Seed 11: 3 components, double layers 0.59 % and 12 intersecting pairs before erosion dropped its
     // covered islands; 5-8 gaps on the single branches before the merge.
-    {11, 1, 1, 6, 0.0, 0, 0.98},  // 1 inconsistent edge, 5 gaps, seam 98.6 %
+    {11, 1, 0, 6, 0.0, 0, 0.98},  // 5 gaps, seam 98.6 % (1 inconsistent edge before orient_seam_faces)
     {12, 1, 0, 0, 0.0, 0, 0.97},  // seam 97.7 %
 };
 
