@@ -291,9 +291,10 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
     // Met today: 0 degenerate faces (1 before untangling remade the seam's tangles).
     EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 61 inconsistent edges (66 before
-    // untangling tried a third ring; 126).
-    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 66u) << all;
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 36 inconsistent edges (61 before
+    // orient_seam_faces reversed the small seam groups read the wrong way round; 66 before untangling
+    // tried a third ring; 126).
+    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 40u) << all;
     // TARGET (issue 3): no seam gap; measured today: 105 of 1044 boundary edges (252 before untangling
     // closed the seam holes repair had left; 2002 of 4754 before repair).
     EXPECT_LE(c.gaps.count, 115u) << all;
