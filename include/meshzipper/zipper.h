@@ -89,6 +89,7 @@ struct SeamRepairReport {
     std::size_t hole_triangles = 0;
     std::size_t holes_left = 0;          ///< seam holes too large to fill, or whose filling failed
     std::size_t fans_removed = 0;        ///< small seam fans detached from a non-manifold vertex
+    std::size_t faces_reoriented = 0;    ///< seam faces turned over to agree with the faces around them
     std::size_t vertices_split = 0;      ///< non-manifold vertices given one copy per extra fan
     std::size_t vertices_welded = 0;     ///< clipping's border vertices merged into one a rounding away
     std::size_t duplicates_removed = 0;  ///< made faces that repeated another face's corners

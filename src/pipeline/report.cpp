@@ -117,6 +117,7 @@ std::string ZipperReport::to_json() const {
                    {"hole_triangles", repair.hole_triangles},
                    {"holes_left", repair.holes_left},
                    {"fans_removed", repair.fans_removed},
+                   {"faces_reoriented", repair.faces_reoriented},
                    {"vertices_split", repair.vertices_split},
                    {"vertices_welded", repair.vertices_welded},
                    {"duplicates_removed", repair.duplicates_removed},

@@ -420,7 +420,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // Last, since no stage after it remakes faces: seam faces that the faces around them traverse
     // the other way are reversed (clipping reads a sheet's side from noisy normals, see
     // clipping/retriangulate.cpp).
-    zip::orient_seam_faces(mesh, kMaxReorientedFaces);
+    report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     // The seam as it is written out.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
                                report.cleaning.fraction_above_10deg_after);
