@@ -381,14 +381,12 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.stop();
 
     clock.start("cleaning");
-    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
-                               report.cleaning.fraction_above_10deg_before);
-    if (params.cleaning.enabled) {
-        const auto before_hist = report.cleaning.min_angle_histogram_before;
-        const double before_frac = report.cleaning.fraction_above_10deg_before;
+    if (!params.cleaning.enabled) {
+        zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
+                                   report.cleaning.fraction_above_10deg_before);
+    } else {
+        // clean_seam's report measures the seam as it found it: that is the "before" of the stage.
         report.cleaning = zip::clean_seam(mesh, params.cleaning, report.spacing, eps);
-        report.cleaning.min_angle_histogram_before = before_hist;
-        report.cleaning.fraction_above_10deg_before = before_frac;
         if (params.cleaning.relax_made_vertices) {
             // Slide the made vertices off their slivers, then let flips and collapses use the room.
             report.cleaning.vertices_relaxed =
