@@ -46,10 +46,14 @@ void report_counters(benchmark::State& state, const ZipperReport& report) {
     state.counters["peak_rss_MB"] = peak_rss_mb();
 }
 
-/// zipper() on the first `count` scans of bun.conf (bun000 and bun045 come first).
+/// zipper() on the first `count` scans of bun.conf (bun000 and bun045 come first), with `threads`
+/// worker threads (ZipperParams::threads; 0 = all cores). Issue 3 asks for the pair's time on one
+/// core, so each case runs with threads:1 next to the default.
 void BM_zipper_bunny(benchmark::State& state) {
     const std::vector<Scan>& all = bunny_scans();
     const auto count = static_cast<std::size_t>(state.range(0));
+    ZipperParams params;
+    params.threads = static_cast<int>(state.range(1));
     if (all.size() < count) {
         state.SkipWithError("bunny/data/bun.conf not found under MESHZIPPER_DATA_DIR");
         return;
@@ -59,7 +63,7 @@ void BM_zipper_bunny(benchmark::State& state) {
         state.PauseTiming();  // the copy is setup: zipper() takes its scans by value
         std::vector<Scan> scans(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(count));
         state.ResumeTiming();
-        ZipperResult result = zipper(std::move(scans));
+        ZipperResult result = zipper(std::move(scans), params);
         benchmark::DoNotOptimize(result.mesh.triangles.data());
         state.PauseTiming();
         last = std::move(result.report);  // destroying the mesh is not part of the zipper either
@@ -70,9 +74,11 @@ void BM_zipper_bunny(benchmark::State& state) {
 }
 
 BENCHMARK(BM_zipper_bunny)
-    ->ArgName("scans")
-    ->Arg(2)
-    ->Arg(10)
+    ->ArgNames({"scans", "threads"})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Args({10, 0})
+    ->Args({10, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->Repetitions(3)
