@@ -248,6 +248,64 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     return out;
 }
 
+FaceGrid::FaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    // A block of 4 x 4 x 4 cells holds a few hundred faces of a sheet; at most 64 blocks a side, so
+    // that the counts stay small for any box.
+    constexpr double kCellsPerBlock = 4, kMaxBlocksPerSide = 64;
+    // The box of every vertex, used or not (one pass over the positions rather than the faces): the
+    // grid's layout only, since a face outside it is listed in the border blocks.
+    bounds_ = {{kInf, kInf, kInf}, {-kInf, -kInf, -kInf}};
+    for (const Vec3& p : mesh.positions)
+        for (int i = 0; i < 3; ++i) {
+            bounds_.min[i] = std::min(bounds_.min[i], p[i]);
+            bounds_.max[i] = std::max(bounds_.max[i], p[i]);
+        }
+    if (!(bounds_.min.x <= bounds_.max.x)) bounds_ = {};  // no vertex: one block at the origin
+    double size = 0;
+    for (int i = 0; i < 3; ++i) size = std::max(size, bounds_.max[i] - bounds_.min[i]);
+    double block = std::max({kCellsPerBlock * cell, size / kMaxBlocksPerSide, 1e-12});
+    if (!std::isfinite(block)) block = std::max(size, 1.0);
+    per_block_ = 1 / block;
+    for (int i = 0; i < 3; ++i)
+        dims_[i] = std::min(static_cast<long long>(kMaxBlocksPerSide),
+                            static_cast<long long>((bounds_.max[i] - bounds_.min[i]) * per_block_) + 1);
+    const auto blocks = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
+    // Count the faces of each block, then place them: block k's faces are entries_[first_[k], first_[k+1]).
+    first_.assign(blocks + 1, 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f))
+            for_each_block(face_box(mesh, mesh.triangles[f]), [&](std::size_t k) { ++first_[k + 1]; });
+    for (std::size_t k = 0; k < blocks; ++k) first_[k + 1] += first_[k];
+    entries_.resize(first_[blocks]);
+    std::vector<Index> next(first_.begin(), first_.end() - 1);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f))
+            for_each_block(face_box(mesh, mesh.triangles[f]),
+                           [&](std::size_t k) { entries_[next[k]++] = f; });
+    added_.resize(blocks);
+    indexed_up_to_ = static_cast<Index>(mesh.face_count());
+}
+
+void FaceGrid::insert(Index f) {
+    for_each_block(face_box(mesh_, mesh_.triangles[f]), [&](std::size_t k) { added_[k].push_back(f); });
+}
+
+void FaceGrid::near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
+    out.clear();
+    const FaceBox box{{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})},
+                      {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}};
+    const auto take = [&](Index g) {
+        if (box.overlaps(face_box(mesh_, mesh_.triangles[g]))) out.push_back(g);
+    };
+    for_each_block(box, [&](std::size_t k) {
+        for (Index e = first_[k]; e < first_[k + 1]; ++e) take(entries_[e]);
+        for (Index g : added_[k]) take(g);
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
 double median_face_extent(const ZipMesh& mesh) {
     std::vector<double> extents;
     for (Index f = 0; f < mesh.face_count(); ++f) {

@@ -7,6 +7,7 @@
 #include "core/zip_mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <unordered_map>
 
 #include <utility>
@@ -31,59 +32,61 @@ bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const s
 /// alive face whose box overlaps the box of one of `faces` is tested with triangles_cross.
 std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces);
 
-/// The faces of a mesh by the hash-grid cells their boxes overlap, kept while a stage adds and
-/// removes faces (vertices must not move): what a face that a stage would make may cross. Dead faces
-/// stay listed and are skipped by the caller; faces added later are listed by insert() or
+/// The faces of a mesh by the blocks of a uniform grid their boxes overlap, kept while a stage adds
+/// and removes faces (vertices must not move): what a face that a stage would make may cross. Dead
+/// faces stay listed and are skipped by the caller; faces added later are listed by insert() or
 /// index_new_faces().
+///
+/// A grid is made over the whole mesh for a few dozen to a few hundred queries, so it is made for a
+/// cheap build: blocks of a few cells (most faces in one block), counted into one array over the
+/// mesh's box, where a hash map of per-cell lists cost more to fill and free than the queries it
+/// served. A query then sorts out the faces of its blocks by their boxes.
 class FaceGrid {
 public:
-    /// Every alive face; `cell` is the cell's edge (about twice the typical face size).
-    FaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh), cell_(cell) {
-        for (Index f = 0; f < mesh.face_count(); ++f)
-            if (mesh.alive(f)) insert(f);
-        indexed_up_to_ = mesh.face_count();
-    }
+    /// Every alive face; `cell` is about twice the typical face size.
+    FaceGrid(const ZipMesh& mesh, double cell);
 
-    void insert(Index f) {
-        const Triangle& t = mesh_.triangles[f];
-        for_each_cell(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]],
-                      [&](const GridCell& c) { cells_[c].push_back(f); });
-    }
+    void insert(Index f);
 
     /// Lists the faces added to the mesh since the grid was built or last brought up to date (alive
     /// or not: a face removed now may be restored later).
     void index_new_faces() {
         for (Index f = indexed_up_to_; f < mesh_.face_count(); ++f) insert(f);
-        indexed_up_to_ = mesh_.face_count();
+        indexed_up_to_ = static_cast<Index>(mesh_.face_count());
     }
 
-    /// The faces listed in a cell that the box of (a, b, c) overlaps, sorted, unique.
-    void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
-        out.clear();
-        for_each_cell(a, b, c, [&](const GridCell& cell) {
-            const auto it = cells_.find(cell);
-            if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-        });
-        std::sort(out.begin(), out.end());
-        out.erase(std::unique(out.begin(), out.end()), out.end());
-    }
+    /// The listed faces whose boxes overlap the box of (a, b, c), sorted, unique: every listed face
+    /// that a triangle (a, b, c) could cross.
+    void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const;
 
 private:
+    /// The block of p on an axis, clamped to the grid (so a box outside it gets the border blocks).
+    long long index(Vec3 p, int axis) const {
+        const double at = (p[axis] - bounds_.min[axis]) * per_block_;
+        const auto last = static_cast<double>(dims_[axis] - 1);
+        if (!(at > 0)) return 0;
+        return at >= last ? dims_[axis] - 1 : static_cast<long long>(at);
+    }
+    /// Calls fn(block) for every block that `box` spans.
     template <class Fn>
-    void for_each_cell(Vec3 a, Vec3 b, Vec3 c, Fn&& fn) const {
-        const GridCell lo =
-            grid_cell(std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z}), cell_);
-        const GridCell hi =
-            grid_cell(std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z}), cell_);
-        for (long long x = lo.x; x <= hi.x; ++x)
-            for (long long y = lo.y; y <= hi.y; ++y)
-                for (long long z = lo.z; z <= hi.z; ++z) fn(GridCell{x, y, z});
+    void for_each_block(const FaceBox& box, Fn&& fn) const {
+        const long long x0 = index(box.min, 0), x1 = index(box.max, 0), y0 = index(box.min, 1),
+                        y1 = index(box.max, 1), z0 = index(box.min, 2), z1 = index(box.max, 2);
+        for (long long z = z0; z <= z1; ++z)
+            for (long long y = y0; y <= y1; ++y)
+                for (long long x = x0; x <= x1; ++x)
+                    fn(static_cast<std::size_t>((z * dims_[1] + y) * dims_[0] + x));
     }
 
     const ZipMesh& mesh_;
-    double cell_;
     Index indexed_up_to_ = 0;
-    std::unordered_map<GridCell, std::vector<Index>, GridCellHash> cells_;
+    FaceBox bounds_{};  ///< of the faces alive when the grid was made
+    double per_block_ = 1;  ///< 1 / the blocks' edge
+    std::array<long long, 3> dims_{1, 1, 1};
+    std::vector<Index>
+        first_;  ///< block k's faces (listed at construction) are entries_[first_[k], first_[k+1])
+    std::vector<Index> entries_;
+    std::vector<std::vector<Index>> added_;  ///< per block, the faces inserted later
 };
 
 /// The median over the alive faces of their boxes' largest extent: the typical face size, for a
