@@ -135,8 +135,14 @@ public:
                                  : 0),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
         changed_.assign(mesh_.vertex_count(), 0);
+        // Per-face arrays grow with every face made (thousands): room for as many faces again is
+        // reserved (untouched memory costs nothing), so that they are not copied when they grow.
+        min_angle_.reserve(2 * mesh_.face_count());
         min_angle_.assign(mesh_.face_count(), kUnknownAngle);
-        for (auto& v : nothing_at_) v.assign(mesh_.face_count(), kNever);
+        for (auto& v : nothing_at_) {
+            v.reserve(2 * mesh_.face_count());
+            v.assign(mesh_.face_count(), kNever);
+        }
         for (Index f = 0; f < mesh_.face_count(); ++f)
             if (in_band(f)) band_.push_back(f);
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
@@ -230,7 +236,7 @@ private:
     }
     /// True when a plan of this kind found nothing for f and nothing around f changed since.
     bool known_nothing(Kind kind, Index f) const {
-        const std::uint64_t at = nothing_at_[kind][f];
+        const std::uint32_t at = nothing_at_[kind][f];
         if (at == kNever) return false;
         const Triangle& t = mesh_.triangles[f];
         return changed_[t[0]] <= at && changed_[t[1]] <= at && changed_[t[2]] <= at;
@@ -595,13 +601,15 @@ private:
     std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
     std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
-    static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+    // 32 bits: the clock counts faces made and removed (tens of thousands), and the six per-face
+    // and per-vertex arrays of it are most of the memory a cleaner touches.
+    static constexpr std::uint32_t kNever = std::numeric_limits<std::uint32_t>::max();
     mutable std::vector<double> min_angle_;  ///< per face, its minimum angle (NaN: not computed yet)
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
         scratch_near_;
-    std::uint64_t clock_ = 0;             ///< counts the faces that came or went
-    std::vector<std::uint64_t> changed_;  ///< per vertex, the clock when a face around it came or went
-    std::array<std::vector<std::uint64_t>, kKinds>
+    std::uint32_t clock_ = 0;             ///< counts the faces that came or went
+    std::vector<std::uint32_t> changed_;  ///< per vertex, the clock when a face around it came or went
+    std::array<std::vector<std::uint32_t>, kKinds>
         nothing_at_;  ///< per kind and face: clock of "found nothing"
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
