@@ -162,16 +162,20 @@ private:
 
     struct Layout {
         double size = 1;
+        double per_size = 1;  ///< 1 / size (set_dims)
         std::array<long long, 3> dims{};
-        /// floor((p - bounds.min) / size) on the axis, clamped to the grid. The quotient is clamped
-        /// first and then truncated: the same for the grid's cells, without a call to floor.
+        /// floor((p - bounds.min) / size) on the axis (up to rounding, by a product: any function that
+        /// grows with p would do, as long as every box is placed by the same one), clamped to the
+        /// grid. The quotient is clamped first and then truncated: the same for the grid's cells,
+        /// without a call to floor.
         long long index(const FaceBox& bounds, Vec3 p, int axis) const {
-            const double at = (p[axis] - bounds.min[axis]) / size;
+            const double at = (p[axis] - bounds.min[axis]) * per_size;
             const auto last = static_cast<double>(dims[axis] - 1);
             if (!(at > 0)) return 0;
             return at >= last ? dims[axis] - 1 : static_cast<long long>(at);
         }
         void set_dims(const FaceBox& bounds) {
+            per_size = 1 / size;
             for (int i = 0; i < 3; ++i)
                 dims[i] = static_cast<long long>(std::floor((bounds.max[i] - bounds.min[i]) / size)) + 1;
         }
@@ -228,17 +232,17 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     for (Index g = 0; g < mesh.face_count(); ++g) {
         if (!mesh.alive(g)) continue;
         const FaceBox gb = face_box(mesh, mesh.triangles[g]);
-        const bool g_given = is_query[g] != 0;
+        const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
         grid.for_each_candidate(gb, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
             const Index f = e.face;
             // Each pair once: when both are given faces, from the lower one only (the test is
             // symmetric) ...
-            if ((g_given && g <= f) || !e.box.overlaps(gb)) return;
+            if ((g_given && g <= f) || !e.box.overlaps(gb) || (!mesh.face_seam[f] && !g_seam)) return;
             // ... and in the cell of the low corner of the boxes' intersection (it lies in both
             // boxes, so both span that cell).
             const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),
                             std::max(e.box.min.z, gb.min.z)};
-            if (grid.cell_of(meet) != cell || (!mesh.face_seam[f] && !mesh.face_seam[g])) return;
+            if (grid.cell_of(meet) != cell) return;
             if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
                 out.emplace_back(std::min(f, g), std::max(f, g));
         });
