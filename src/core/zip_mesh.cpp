@@ -173,6 +173,42 @@ void ZipMesh::compact_adjacency() {
                     faces.end());
 }
 
+namespace {
+
+/// median_edge_length of the faces [first_face, face_count()), all alive and without a repeated
+/// vertex, read from the fans the mesh has (faces listed in ascending order) instead of sorting the
+/// scan's half-edges again: each edge counts once, from the first face that has it.
+double median_edge_of_faces(const ZipMesh& zm, Index first_face) {
+    std::vector<double> lengths;
+    lengths.reserve(2 * (zm.face_count() - first_face));
+    for (Index f = first_face; f < zm.face_count(); ++f) {
+        const Triangle& t = zm.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index u = t[j], v = t[(j + 1) % 3];
+            bool first = true;
+            for (Index g : zm.vertex_faces[u]) {
+                if (g >= f) break;
+                const Triangle& o = zm.triangles[g];
+                if (o[0] == v || o[1] == v || o[2] == v) {
+                    first = false;
+                    break;
+                }
+            }
+            if (first) lengths.push_back(distance(zm.positions[u], zm.positions[v]));
+        }
+    }
+    if (lengths.empty()) return 0;
+    // As validation's median: the mean of the two middle lengths for an even count.
+    const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
+    std::nth_element(lengths.begin(), mid, lengths.end());
+    if (lengths.size() % 2 == 1) return *mid;
+    const double upper = *mid;
+    const double lower = *std::max_element(lengths.begin(), mid);
+    return 0.5 * (lower + upper);
+}
+
+}  // namespace
+
 ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
     ZipMesh zm;
     std::size_t nv = 0, nf = 0;
@@ -208,6 +244,7 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         for (const Triangle& t : s.mesh.triangles)
             for (Index v : t) ++corners[v];
         for (std::size_t v = 0; v < corners.size(); ++v) zm.vertex_faces[offset + v].reserve(corners[v]);
+        const auto first_face = static_cast<Index>(zm.triangles.size());
         for (const Triangle& t : s.mesh.triangles)
             zm.add_face({t[0] + offset, t[1] + offset, t[2] + offset}, scan_id, false);
 
@@ -215,7 +252,7 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         info.name = s.name;
         info.view_direction = s.view_direction;
         info.viewpoint = s.viewpoint;
-        info.spacing = median_edge_length(s.mesh);
+        info.spacing = median_edge_of_faces(zm, first_face);  // = median_edge_length(s.mesh)
         info.input_order = si;
         for (const Vec3& p : s.mesh.positions) info.bbox.add(p);
         zm.scans.push_back(std::move(info));
