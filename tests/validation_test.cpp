@@ -156,6 +156,18 @@ TEST(CheckMesh, DuplicateFace) {
     EXPECT_FALSE(c.is_clean());
 }
 
+// Faces with a repeated index have no edges to meet their duplicates on: they are compared apart,
+// and never with a proper face.
+TEST(CheckMesh, DuplicateFacesWithRepeatedIndex) {
+    TriangleMesh m = two_triangles();
+    m.triangles.push_back({0, 0, 1});
+    m.triangles.push_back({1, 0, 0});  // the same vertex set again
+    m.triangles.push_back({0, 1, 1});  // another set
+    m.triangles.push_back({1, 2, 0});  // the first face again
+    const MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.duplicate_faces, 2u);
+}
+
 TEST(CheckMesh, DegenerateFaces) {
     TriangleMesh m = two_triangles();
     m.positions.push_back({2, 0, 0});

@@ -283,12 +283,30 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     }
     c.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), false));
 
-    // Duplicates: the same vertex set, whatever the order or orientation.
-    std::vector<Triangle> keys(mesh.triangles);
-    for (Triangle& t : keys) std::sort(t.begin(), t.end());
-    std::sort(keys.begin(), keys.end());
-    for (std::size_t i = 1; i < keys.size(); ++i)
-        if (keys[i] == keys[i - 1]) ++c.duplicate_faces;
+    // Duplicates: the same vertex set, whatever the order or orientation; each face that an earlier
+    // face repeats counts. Two such faces (without a repeated index) share every edge, so a face is
+    // only compared with the few others on its first edge, instead of sorting all the faces.
+    const auto sorted_key = [](Triangle t) {
+        std::sort(t.begin(), t.end());
+        return t;
+    };
+    std::vector<Triangle> repeated_keys;  // faces with a repeated index have no edges: sorted apart
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+        const Triangle key = sorted_key(mesh.triangles[f]);
+        if (has_repeated_index(key)) {
+            repeated_keys.push_back(key);
+            continue;
+        }
+        const Index e = g.edge_of[3 * f];
+        for (Index i = g.begin[e]; i < g.begin[e + 1]; ++i)
+            if (g.sorted[i] / 3 < f && sorted_key(mesh.triangles[g.sorted[i] / 3]) == key) {
+                ++c.duplicate_faces;
+                break;
+            }
+    }
+    std::sort(repeated_keys.begin(), repeated_keys.end());
+    for (std::size_t i = 1; i < repeated_keys.size(); ++i)
+        if (repeated_keys[i] == repeated_keys[i - 1]) ++c.duplicate_faces;
 
     for (std::size_t e = 0; e < g.count(); ++e) {
         const std::size_t n = g.size(e);
