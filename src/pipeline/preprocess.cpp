@@ -125,8 +125,7 @@ void for_each_edge(const std::vector<HalfEdge>& he, Fn&& fn) {
 // An edge with more than two faces keeps two: the lowest face, and with it the first face that
 // traverses the edge the other way (the pair that can be consistently oriented), else the next face.
 // Dropping faces only lowers other edges' counts, so one pass leaves no non-manifold edge.
-std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, std::vector<bool>& keep) {
-    const std::vector<HalfEdge> he = sorted_half_edges(mesh, keep);
+std::size_t drop_nonmanifold_edge_faces(const std::vector<HalfEdge>& he, std::vector<bool>& keep) {
     std::size_t n = 0;
     std::vector<std::size_t> alive;
     for_each_edge(he, [&](std::size_t first, std::size_t last) {
@@ -163,16 +162,23 @@ void unite(std::vector<Index>& parent, Index a, Index b) {
 }
 
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
-// scanner's background, too small to zip against anything.
-void drop_small_components(const TriangleMesh& mesh, std::vector<bool>& keep, std::size_t min_faces,
-                           PreprocessReport& report) {
+// scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
+// at some earlier point (sorted_half_edges); the faces dropped since are skipped.
+void drop_small_components(const TriangleMesh& mesh, const std::vector<HalfEdge>& he, std::vector<bool>& keep,
+                           std::size_t min_faces, PreprocessReport& report) {
     if (min_faces <= 1) return;
     const std::size_t nf = mesh.triangles.size();
     std::vector<Index> parent(nf);
     std::iota(parent.begin(), parent.end(), Index{0});
-    const std::vector<HalfEdge> he = sorted_half_edges(mesh, keep);
     for_each_edge(he, [&](std::size_t first, std::size_t last) {
-        for (std::size_t i = first + 1; i < last; ++i) unite(parent, he[first].face, he[i].face);
+        Index joined = kInvalidIndex;  // the edge's first kept face
+        for (std::size_t i = first; i < last; ++i) {
+            if (!keep[he[i].face]) continue;
+            if (joined == kInvalidIndex)
+                joined = he[i].face;
+            else
+                unite(parent, joined, he[i].face);
+        }
     });
     std::vector<std::size_t> size(nf, 0);
     for (std::size_t f = 0; f < nf; ++f)
@@ -270,9 +276,14 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     std::vector<bool> keep(mesh.triangles.size(), true);
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
     if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, keep);
+    // One sort of the half-edges for both (the components skip the faces dropped in between: each
+    // root is its component's lowest face whatever the order of the unions).
+    const std::vector<HalfEdge> he = params.remove_nonmanifold_edges || params.min_component_faces > 1
+                                         ? sorted_half_edges(mesh, keep)
+                                         : std::vector<HalfEdge>{};
     if (params.remove_nonmanifold_edges)
-        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, keep);
-    drop_small_components(mesh, keep, params.min_component_faces, report);
+        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(he, keep);
+    drop_small_components(mesh, he, keep, params.min_component_faces, report);
     if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
