@@ -140,8 +140,13 @@ FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_
     IndexData* data = impl_.get();
     RTCDevice device = shared_device();
     impl_->scene = rtcNewScene(device);
-    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+    // Low build quality (scene and geometry): on one core the SAH build of a scan (78k faces) took
+    // ~43 ms, the low-quality build ~19 ms (bench/face_index_bench, taskset -c 1), and the queries
+    // the erosion makes cost the same within the noise (pair: erosion 0.388 vs 0.390 s CPU). The
+    // answers do not depend on the tree.
+    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_LOW);
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
     rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(impl_->faces.size()));
     rtcSetGeometryUserData(geom, data);
     rtcSetGeometryBoundsFunction(geom, face_bounds, data);
