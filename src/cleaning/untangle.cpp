@@ -315,11 +315,22 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
     return removed;
 }
 
-std::size_t edge_neighbours(const ZipMesh& mesh, Index f) {
+/// edge_neighbours(mesh, f) == 0, stopping at the first neighbour: the fan of t[0] holds the faces
+/// of two of f's edges, the fan of t[1] those of the third. It is asked of every face, twice.
+bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
     const Triangle& t = mesh.triangles[f];
-    std::size_t n = 0;
-    for (int j = 0; j < 3; ++j) n += mesh.opposite_face(f, t[j], t[(j + 1) % 3]) != kInvalidIndex;
-    return n;
+    for (Index g : mesh.vertex_faces[t[0]]) {
+        if (g == f || !mesh.alive(g)) continue;
+        const Triangle& o = mesh.triangles[g];
+        for (Index w : o)
+            if (w == t[1] || w == t[2]) return false;
+    }
+    for (Index g : mesh.vertex_faces[t[1]]) {
+        if (g == f || !mesh.alive(g)) continue;
+        const Triangle& o = mesh.triangles[g];
+        if (o[0] == t[2] || o[1] == t[2] || o[2] == t[2]) return false;
+    }
+    return true;
 }
 
 // A remade region that ends at a face's every edge leaves that face alone: a single triangle of an
@@ -329,7 +340,7 @@ std::size_t edge_neighbours(const ZipMesh& mesh, Index f) {
 std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before) {
     std::size_t removed = 0;
     for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f]) && edge_neighbours(mesh, f) == 0) {
+        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f]) && has_no_edge_neighbour(mesh, f)) {
             mesh.remove_face(f);
             ++removed;
         }
@@ -349,7 +360,7 @@ constexpr int kMaxUntangleRings = 3;
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
     std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
-        lone_before[f] = mesh.alive(f) && edge_neighbours(mesh, f) == 0;
+        lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
     NearFaces near(mesh);
