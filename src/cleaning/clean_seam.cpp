@@ -4,7 +4,7 @@
 // never looks at the rest of the mesh; it works on the faces ZipMesh::face_seam marks and, only
 // when a bad seam face needs it, on their edge-neighbours.
 //
-// Two local operations, both checked before they are applied so that the mesh stays
+// Three local operations, all checked before they are applied so that the mesh stays
 // edge-manifold, consistently oriented and without degenerate faces:
 //  * collapse of a short edge onto the end that is kept. The kept end keeps its exact position, so
 //    no input sample ever moves. The removed end is a vertex made by refinement or clipping
@@ -15,6 +15,8 @@
 //    stitched into the other scan's faces: only the sample's removal opens them.
 //  * flip of the diagonal of two nearly coplanar faces when that raises the smaller of their
 //    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
+//  * removal of a vertex whose star no collapse improves, its star polygon triangulated anew by
+//    the max-min angle triangulation (the same vertices may go, under the same rules).
 #include "cleaning/clean_seam.h"
 
 #include "cleaning/crossing_search.h"
@@ -56,7 +58,9 @@ constexpr double kMaxRemovedSampleOffset = 0.2;
 /// A face that replaces part of a removed sample's fan must not turn by more than this (cos 30°)
 /// from the face it replaces (from the fan's mean normal where that face was bad, its normal noise).
 constexpr double kMinSampleNormalAgreement = 0.866;
-constexpr int kMaxRounds = 8;
+/// Rounds of (tiny collapses, flips, quality collapses): the second cleaning of the bunny pair still
+/// found work in its eighth round, and none after its fifteenth.
+constexpr int kMaxRounds = 16;
 constexpr int kMaxFlipPasses = 64;
 
 /// min_angle_deg(a, b, c) < threshold, for a positive threshold, with the same atan2 per corner but
@@ -125,8 +129,10 @@ bool traverses(const Triangle& t, Index u, Index v) {
 /// The cleaner's working state: the band of faces it may touch and the counts for the report.
 class SeamCleaner {
 public:
-    SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon)
+    SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
+                bool final_pass)
         : mesh_(mesh),
+          final_pass_(final_pass),
           params_(params),
           spacing_(spacing),
           tiny_length_(kTinyEdgeFraction * spacing),
@@ -170,6 +176,12 @@ public:
             done += collapse_for_quality(false);
             // Last, and only where no made vertex could go: a redundant input sample.
             if (done == 0 && max_sample_offset_ > 0) done += collapse_for_quality(true);
+            // Then, in the final pass only, the stars that no collapse could simplify, triangulated
+            // anew without the vertex. Before untangling they change the seam it is given, and on the
+            // ten bunny scans it then left more crossings and seam gaps (209 CGAL pairs instead of
+            // 203, 108 gap edges instead of 105).
+            if (final_pass_ && done == 0) done += remove_vertices_for_quality(false);
+            if (final_pass_ && done == 0 && max_sample_offset_ > 0) done += remove_vertices_for_quality(true);
             if (done == 0) break;
         }
     }
@@ -221,7 +233,16 @@ private:
     // passes still walk the band in the same order and apply the same operations; they only skip
     // the evaluations whose answer is known to be "nothing", so the result is unchanged.
 
-    enum Kind { kFlipInside, kFlipOutside, kCollapseTiny, kCollapseQuality, kRemoveSample, kKinds };
+    enum Kind {
+        kFlipInside,
+        kFlipOutside,
+        kCollapseTiny,
+        kCollapseQuality,
+        kRemoveSample,
+        kStarMade,
+        kStarSample,
+        kKinds
+    };
 
     /// Marks the corners of a face that came or went.
     void touch(const Triangle& t) {
@@ -283,6 +304,8 @@ private:
         const double new_min = std::min(min1, min2);
         if (new_min < needed) return false;
         if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok)
+            return false;
+        if (final_pass_ && new_faces_cross(std::vector<Triangle>{t1, t2}, std::vector<Index>{f, g}))
             return false;
         plan = {f, g, t1, t2, new_min - old_min, min1, min2};
         return true;
@@ -461,7 +484,8 @@ private:
             plan.new_faces.emplace_back(nt, mesh_.face_scan[f]);
         }
         plan.old_faces = old_faces;
-        return !sample || sample_removal_fits(plan, fan_normal);
+        if (sample) return sample_removal_fits(plan, fan_normal);
+        return !final_pass_ || !new_faces_cross(plan.new_faces, plan.old_faces);
     }
 
     /// The stricter rules for removing an input sample: its surface must stay where it was (the new
@@ -585,7 +609,229 @@ private:
         return done;
     }
 
+    // --- removal of a vertex, its star triangulated anew ----------------------------------------
+    //
+    // A half-edge collapse is one triangulation of the removed vertex's star: the fan from the kept
+    // end. Around a needle or a cap at the seam every such fan may fold a face or make another
+    // sliver while a different triangulation of the same star polygon is well shaped. So, for a face
+    // still bad after flips and collapses, one of its interior vertices may be removed and its star
+    // polygon triangulated by the max-min angle triangulation (a dynamic programme over the polygon,
+    // which has a handful of corners). The same rules hold as for a collapse: a made vertex, or a
+    // redundant input sample under the stricter rules of sample_removal_fits; no face turns over,
+    // the local minimum angle rises, and the new faces cross nothing. A face for which no star
+    // plan was found is skipped like the other kinds while nothing around its corners changes (the
+    // plan also reads edges between the link vertices and the faces nearby: a change there is only
+    // seen once something around the face changes too; that can cost a repair, never validity).
+
+    struct StarPlan {
+        Index removed = kInvalidIndex;
+        std::vector<Index> old_faces;
+        std::vector<std::pair<Triangle, Index>> new_faces;
+        double old_min = 0, new_min = 0;
+    };
+
+    /// The link of v as one closed cycle, in the order v's faces traverse it, and for each link
+    /// edge (cycle[i], cycle[i+1]) the face of v on it. False when v is on a border or its faces are
+    /// not one disc around it.
+    bool star_cycle(Index v, std::vector<Index>& cycle, std::vector<Index>& faces_on) const {
+        std::vector<Index>& fan = scratch_old_;
+        fan.clear();
+        mesh_.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
+        if (fan.size() < 3) return false;
+        // For each face (v, a, b): the link edge a -> b.
+        std::vector<std::array<Index, 3>> edges;  // a, b, face
+        for (Index f : fan) {
+            const Triangle& t = mesh_.triangles[f];
+            int k = 0;
+            while (t[k] != v) ++k;
+            edges.push_back({t[(k + 1) % 3], t[(k + 2) % 3], f});
+        }
+        cycle.clear();
+        faces_on.clear();
+        Index at = edges.front()[0];
+        for (std::size_t step = 0; step < edges.size(); ++step) {
+            const auto it =
+                std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e[0] == at; });
+            if (it == edges.end()) return false;  // a border, or an inconsistently oriented face
+            cycle.push_back(at);
+            faces_on.push_back((*it)[2]);
+            at = (*it)[1];
+        }
+        if (at != cycle.front()) return false;
+        std::vector<Index> sorted = cycle;
+        std::sort(sorted.begin(), sorted.end());
+        return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();  // one disc, not two
+    }
+
+    /// Removing v and triangulating its star polygon anew, if that is allowed and raises the minimum
+    /// angle of the star.
+    bool plan_star(Index v, StarPlan& plan) const {
+        const bool sample = mesh_.vertex_original[v] != 0;
+        std::vector<Index> cycle, faces_on;
+        if (!star_cycle(v, cycle, faces_on)) return false;
+        const std::size_t k = cycle.size();
+        constexpr std::size_t kMaxStar = 16;
+        if (k > kMaxStar) return false;
+        if (k == 3) {
+            // The one new face would be (a copy of) a face already on the other side: the link
+            // condition of a collapse.
+            bool exists = false;
+            mesh_.for_each_face_of_vertex(cycle[0], [&](Index f) {
+                const Triangle& t = mesh_.triangles[f];
+                exists = exists || (!contains(t, v) && contains(t, cycle[1]) && contains(t, cycle[2]));
+            });
+            if (exists) return false;
+        }
+        Vec3 fan_normal{};
+        double old_min = 180;
+        for (Index f : faces_on) {
+            // A made vertex's faces are all in the band; a sample's may reach into its scan (as for a
+            // collapse, those faces are remade as seam faces).
+            if (!sample && !mesh_.face_seam[f]) return false;
+            const Triangle& t = mesh_.triangles[f];
+            fan_normal += cross(mesh_.positions[t[1]] - mesh_.positions[t[0]],
+                                mesh_.positions[t[2]] - mesh_.positions[t[0]]);
+            old_min = std::min(old_min, face_min_angle(f));
+        }
+        fan_normal = normalized(fan_normal);
+        if (squared_norm(fan_normal) == 0) return false;
+        const double min_agreement = sample ? kMinSampleNormalAgreement : kMinNormalAgreement;
+        // The quality of triangle (cycle[i], cycle[m], cycle[j]), i < m < j, or -1 where it may not
+        // be made: degenerate, or turned from the star's mean normal by more than a collapse may
+        // turn a face (for a sample also from the good old faces on its link edges: the 30° rule of
+        // sample_removal_fits); a diagonal that is already an edge of the mesh is never made.
+        // (Comparing a made vertex's new faces with the old ones on the link edges too halves what
+        // this step repairs on the bunny: around a needle those faces are creased by the noise.)
+        const auto diagonal_free = [&](std::size_t i, std::size_t j) {
+            return j == i + 1 || (i == 0 && j == k - 1) || mesh_.edge_face_count(cycle[i], cycle[j]) == 0;
+        };
+        const auto quality = [&](std::size_t i, std::size_t m, std::size_t j) {
+            const Vec3 a = mesh_.positions[cycle[i]], b = mesh_.positions[cycle[m]],
+                       c = mesh_.positions[cycle[j]];
+            if (is_degenerate(a, b, c)) return -1.0;
+            const Vec3 n = triangle_normal(a, b, c);
+            if (dot(n, fan_normal) < min_agreement) return -1.0;
+            for (const auto& [x, y] : {std::pair{i, m}, std::pair{m, j}, std::pair{i, j}}) {
+                const bool link_edge = y == x + 1 || (x == 0 && y == k - 1);
+                if (!sample || !link_edge) continue;
+                const Index f = faces_on[y == x + 1 ? x : k - 1];
+                if (!is_bad(f) && dot(n, mesh_.face_normal(f)) < min_agreement) return -1.0;
+            }
+            return min_angle_deg(a, b, c);
+        };
+        // best[i][j]: the max-min angle triangulation of the sub-polygon cycle[i..j] (its closing
+        // edge i-j a diagonal or the link edge k-1 -> 0), -1 where there is none.
+        std::vector<double> best(k * k, -1.0);
+        std::vector<std::size_t> split(k * k, 0);
+        for (std::size_t i = 0; i + 1 < k; ++i) best[i * k + i + 1] = 180;  // an edge: nothing to make
+        for (std::size_t len = 2; len < k; ++len)
+            for (std::size_t i = 0; i + len < k; ++i) {
+                const std::size_t j = i + len;
+                if (!diagonal_free(i, j)) continue;
+                for (std::size_t m = i + 1; m < j; ++m) {
+                    const double sub = std::min(best[i * k + m], best[m * k + j]);
+                    if (!(sub > best[i * k + j])) continue;
+                    const double q = quality(i, m, j);
+                    if (std::min(sub, q) > best[i * k + j]) {
+                        best[i * k + j] = std::min(sub, q);
+                        split[i * k + j] = m;
+                    }
+                }
+            }
+        const double new_min = best[0 * k + k - 1];
+        if (!(new_min >= old_min + kMinGainDeg)) return false;
+        plan.removed = v;
+        plan.old_faces = faces_on;
+        plan.old_min = old_min;
+        plan.new_min = new_min;
+        plan.new_faces.clear();
+        std::vector<std::pair<std::size_t, std::size_t>> todo{{0, k - 1}};
+        while (!todo.empty()) {
+            const auto [i, j] = todo.back();
+            todo.pop_back();
+            if (j <= i + 1) continue;
+            const std::size_t m = split[i * k + j];
+            // The new face takes the scan of the old face on its first link edge.
+            const std::size_t on = m == i + 1 ? i : (j == m + 1 ? m : i);
+            plan.new_faces.emplace_back(Triangle{cycle[i], cycle[m], cycle[j]},
+                                        mesh_.face_scan[faces_on[on]]);
+            todo.push_back({i, m});
+            todo.push_back({m, j});
+        }
+        if (sample) {
+            const Vec3 p = mesh_.positions[v];
+            double nearest = std::numeric_limits<double>::infinity();
+            for (const auto& [t, scan] : plan.new_faces)
+                nearest = std::min(
+                    nearest, spatial::closest_point_on_triangle(p, mesh_.positions[t[0]],
+                                                                mesh_.positions[t[1]], mesh_.positions[t[2]])
+                                 .squared_distance);
+            if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
+        }
+        return !new_faces_cross(plan.new_faces, plan.old_faces);
+    }
+
+    /// Whether one of `faces` (made to replace the alive faces `old_faces`) crosses another of them
+    /// or an alive face of the mesh other than those it replaces.
+    bool new_faces_cross(const std::vector<Triangle>& faces, const std::vector<Index>& old_faces) const {
+        if (!grid_) grid_.emplace(mesh_, 2 * spacing_);
+        std::vector<Index>& near = scratch_near_;
+        for (std::size_t i = 0; i < faces.size(); ++i) {
+            const Triangle& nt = faces[i];
+            for (std::size_t j = 0; j < i; ++j)
+                if (triangles_cross(mesh_, nt, faces[j])) return true;
+            grid_->near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
+            for (Index g : near) {
+                if (!mesh_.alive(g) || std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end())
+                    continue;
+                if (triangles_cross(mesh_, nt, mesh_.triangles[g])) return true;
+            }
+        }
+        return false;
+    }
+    bool new_faces_cross(const std::vector<std::pair<Triangle, Index>>& faces,
+                         const std::vector<Index>& old_faces) const {
+        std::vector<Triangle> tris;
+        for (const auto& [t, scan] : faces) tris.push_back(t);
+        return new_faces_cross(tris, old_faces);
+    }
+
+    /// For each seam face still bad, removes the one of its vertices (made ones, or with `samples`
+    /// redundant input samples) whose new star is best shaped, where that raises the minimum angle.
+    std::size_t remove_vertices_for_quality(bool samples) {
+        std::size_t done = 0;
+        const Kind kind = samples ? kStarSample : kStarMade;
+        const std::size_t n = band_.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index f = band_[i];
+            if (!in_band(f) || !is_bad(f) || known_nothing(kind, f)) continue;
+            const Triangle t = mesh_.triangles[f];
+            StarPlan best, plan;
+            for (Index v : t) {
+                if ((mesh_.vertex_original[v] != 0) != samples) continue;
+                if (plan_star(v, plan) && (best.removed == kInvalidIndex || plan.new_min > best.new_min))
+                    best = std::move(plan);
+            }
+            if (best.removed == kInvalidIndex) {
+                found_nothing(kind, f);
+                continue;
+            }
+            for (Index g : best.old_faces) remove_face(g);
+            for (const auto& [nt, scan] : best.new_faces) replace_face(nt, scan);
+            if (samples)
+                ++samples_removed_;
+            else
+                ++collapses_;
+            ++done;
+        }
+        compact_band();
+        return done;
+    }
+
     ZipMesh& mesh_;
+    /// After untangling: every flip and collapse is also checked to make no crossing face, and
+    /// vertices may be removed with their stars triangulated anew.
+    bool final_pass_;
     const SeamCleaningParams& params_;
     double spacing_;
     double tiny_length_;
@@ -650,14 +896,14 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
     fraction_above_10 = total == 0 ? 1.0 : static_cast<double>(above) / static_cast<double>(total);
 }
 
-SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
-                              double epsilon) {
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
+                              bool final_pass) {
     SeamCleaningReport report;
     seam_angle_statistics(mesh, report.min_angle_histogram_before, report.fraction_above_10deg_before);
     report.seam_faces = alive_seam_faces(mesh);
     if (params.enabled && report.seam_faces > 0) {
         if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
-        SeamCleaner cleaner(mesh, params, spacing, epsilon);
+        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass);
         cleaner.run();
         report.flips = cleaner.flips();
         report.collapses = cleaner.collapses();

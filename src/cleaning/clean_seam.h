@@ -10,13 +10,17 @@
 namespace meshzipper::zip {
 
 /// Edge flips that raise the minimum angle (Delaunay-like, only between nearly coplanar faces, never
-/// flipping a normal) and collapses of tiny edges onto a kept vertex, limited to the seam band. An
-/// original sample is never moved; a collapse may remove a vertex made by clipping and, for a bad
-/// face nothing else repairs, a redundant input sample (one the new faces pass within 0.2 ε of; see
+/// flipping a normal), collapses of tiny edges onto a kept vertex and removals of a vertex with its
+/// star triangulated anew, limited to the seam band. An original sample is never moved; a collapse
+/// or a removal may take a vertex made by clipping and, for a bad face nothing else repairs, a
+/// redundant input sample (one the new faces pass within 0.2 ε of; see
 /// SeamCleaningParams::remove_redundant_samples). The mesh stays edge-manifold and conforming.
 /// `spacing` is the typical edge length (to tell a tiny edge), `epsilon` the zippering distance.
-SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
-                              double epsilon);
+/// `final_pass`: the cleaning after the seam was untangled. Every operation is also checked to make
+/// no face that crosses another, and a vertex whose star no collapse improves may be removed with
+/// its star triangulated anew (same rules as a collapse).
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
+                              bool final_pass = false);
 
 /// The histogram (10° bins, [0,10) ... [50,60]) of minimum angles of the alive seam faces, and the
 /// fraction above 10°.

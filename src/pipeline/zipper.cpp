@@ -415,10 +415,20 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
         report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     }
-    // Last, since no stage after it remakes faces: seam faces that the faces around them traverse
-    // the other way are reversed (clipping reads a sheet's side from noisy normals, see
-    // clipping/retriangulate.cpp).
+    // After the stages that remake faces regardless of their neighbours' orientation: seam faces
+    // that the faces around them traverse the other way are reversed (clipping reads a sheet's side from
+    // noisy normals, see clipping/retriangulate.cpp).
     report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
+    if (params.cleaning.enabled) {
+        // Untangling and the fan removal remade seam faces without regard to their shape, and left
+        // slivers that cleaning could not open before: a last cleaning, each of whose flips and
+        // collapses is checked to make no crossing. It may come after the orientation: it flips no
+        // inconsistently oriented pair and its new faces keep the orientation of those they replace.
+        const SeamCleaningReport last = zip::clean_seam(mesh, params.cleaning, report.spacing, eps, true);
+        report.cleaning.flips += last.flips;
+        report.cleaning.collapses += last.collapses;
+        report.cleaning.samples_removed += last.samples_removed;
+    }
     // The seam as it is written out.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
                                report.cleaning.fraction_above_10deg_after);
