@@ -183,8 +183,8 @@ TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
     record("pair_samples_removed_by_cleaning", double(pair().report().cleaning.samples_removed));
     EXPECT_GT(a.faces, 0u) << all();
     // Met: >= 99 % of the seam triangles with a minimum angle above 10° after cleaning; measured
-    // today: 99.04 % of 9493 (97.4 % before cleaning removed redundant samples, 95.6 % before the made
-    // vertices were relaxed).
+    // today: 99.36 % of 9448 (99.04 % of 9493 before the last cleaning after untangling, 97.4 % before
+    // cleaning removed redundant samples, 95.6 % before the made vertices were relaxed).
     EXPECT_GE(a.fraction_above, 0.99) << all();
 }
 
@@ -315,10 +315,11 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // 2222 before the seam was untangled at all).
     EXPECT_LE(c.intersections.crossings(), 105u) << all;
     EXPECT_LE(c.intersections.pairs, 210u) << all;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.4 % (98.3 % before
-    // untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 % before
-    // the made vertices were relaxed).
-    EXPECT_GE(c.angles.fraction_above, 0.98) << all;
+    // Met: >= 99 % of seam triangles above 10°; measured today: 99.02 % (98.4 % before the last
+    // cleaning after untangling, which also removes vertices with their stars triangulated anew; 98.3 %
+    // before untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 %
+    // before the made vertices were relaxed).
+    EXPECT_GE(c.angles.fraction_above, 0.99) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());
     EXPECT_EQ(z->mesh().face_scan.size(), z->mesh().triangles.size());

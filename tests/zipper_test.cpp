@@ -338,9 +338,10 @@ void expect_one_sheet_one_loop(const Zipped& z) {
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
     // TARGETS (issue 3): no double layer, >= 99 % seam angles above 10°; measured today: 19 of 3621
-    // faces, 0.52 % (0.84 % on the double-layers branch before the merge), 93.6 % of 78 (10.8 % before
-    // cleaning removed redundant samples). Met: no self-intersection (5-18 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.0057, 0.92));
+    // faces, 0.52 % (0.84 % on the double-layers branch before the merge), 94.8 % of 77 (93.6 % of 78
+    // before the last cleaning after untangling, 10.8 % before cleaning removed redundant samples).
+    // Met: no self-intersection (5-18 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.0057, 0.94));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -566,8 +567,9 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
     // TARGET (issue 3): all checks, one sheet, one loop; measured today: 8 degenerate faces, 30 seam
     // gaps of 370 boundary edges, double layers 22 of 11266 faces (0.20 %), 23 self-intersecting
-    // pairs, 93.5 % seam angles above 10°, 1 component, 2 loops (85, 133, 0.33 %, 335, 60.5 % and 20
-    // loops on the double-layers branch before the merge).
+    // pairs, 97.5 % seam angles above 10° (93.5 % before the last cleaning after untangling), 1
+    // component, 2 loops (85, 133, 0.33 %, 335, 60.5 % and 20 loops on the double-layers branch before
+    // the merge).
     // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
     // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
     Targets t;
@@ -576,7 +578,7 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     t.max_seam_gaps = 33;
     t.max_double_layer_fraction = 0.0021;
     t.max_self_intersections = 26;
-    t.min_seam_fraction_above_10deg = 0.925;
+    t.min_seam_fraction_above_10deg = 0.97;
     expect_zipper_output(z, t);
     EXPECT_LE(z.checks.boundary.loops, 2u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
@@ -623,15 +625,15 @@ constexpr SeedBounds kSeedBounds[] = {
     // 87.7, 90.8, 96.0, 95.5, 86.1 %. On each branch before the five were merged, seeds 3, 6 and 10
     // had 3 seam gaps each and seed 6 had 6 intersecting pairs.
     {1, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
-    {2, 1, 0, 0, 0.0, 0, 0.97},     // seam 97.9 %
+    {2, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.1 % (97.9 % before the last cleaning after untangling)
     {3, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.7 %
     {4, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.2 %
     {5, 2, 0, 0, 0.0055, 0, 0.99},  // 2 components, double layers 11 of 2250 faces (0.49 %); seam 100 %
     {6, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.4 %
     {7, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
     {8, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.6 %
-    {9, 1, 0, 0, 0.0, 0, 0.97},     // seam 97.9 %
-    {10, 1, 0, 0, 0.0, 0, 0.99},    // met: seam 99.4 %
+    {9, 1, 0, 0, 0.0, 0, 0.985},    // seam 98.9 % (97.9 % before the last cleaning after untangling)
+    {10, 1, 0, 0, 0.0, 0, 0.99},    // met: seam 99.5 %
     // Seed 11: 3 components, double layers 0.59 % and 12 intersecting pairs before erosion dropped its
     // covered islands; 5-8 gaps on the single branches before the merge.
     {11, 1, 0, 6, 0.0, 0, 0.98},  // 5 gaps, seam 98.6 % (1 inconsistent edge before orient_seam_faces)
