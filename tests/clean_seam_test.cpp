@@ -671,5 +671,23 @@ TEST(CleanSeam, RepairsHeavyRandomClippingDamage) {
     for (unsigned seed = 1; seed <= 4; ++seed) expect_random_repair(seed, 600);
 }
 
+// The last cleaning after untangling (final_pass) on random damage: every flip and collapse is
+// checked for crossings (on a plane, where every face touches its neighbours, the hardest case for
+// that test) and vertices may go with their stars triangulated anew. It repairs what the first
+// cleaning repairs, keeps every invariant and leaves nothing for a second final pass.
+TEST(CleanSeam, FinalPassRepairsRandomClippingDamage) {
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        SCOPED_TRACE(testing::Message() << "seed " << seed);
+        ZipMesh m = damaged_strip(seed, 300);
+        const Snapshot before(m);
+        const SeamCleaningReport r = clean_seam(m, SeamCleaningParams{}, 1.0, 3.0, true);
+        EXPECT_LT(r.fraction_above_10deg_before, 0.9);
+        EXPECT_GE(r.fraction_above_10deg_after, 0.99);
+        expect_sound(before, m, false);
+        const SeamCleaningReport again = clean_seam(m, SeamCleaningParams{}, 1.0, 3.0, true);
+        EXPECT_EQ(again.flips + again.collapses + again.samples_removed, 0u);
+    }
+}
+
 }  // namespace
 }  // namespace meshzipper::zip

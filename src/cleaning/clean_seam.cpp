@@ -145,6 +145,7 @@ public:
         for (auto& v : nothing_at_) v.assign(mesh_.face_count(), kNever);
         for (Index f = 0; f < mesh_.face_count(); ++f)
             if (in_band(f)) band_.push_back(f);
+        if (final_pass_) keep_band_around_bad_faces();
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
         // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
         // chain of flips could walk out into the untouched scan.
@@ -187,6 +188,27 @@ public:
     }
 
 private:
+    /// The final pass only works where a seam face is still bad: on the seam faces within two
+    /// vertex rings of one (the rest of the band was settled by the cleaning before untangling).
+    void keep_band_around_bad_faces() {
+        std::vector<std::uint8_t> near(mesh_.vertex_count(), 0);
+        std::vector<Index> ring;
+        for (Index f : band_)
+            if (is_bad(f))
+                for (Index v : mesh_.triangles[f]) near[v] = 1;
+        for (Index f : band_)
+            if (is_bad(f))
+                for (Index v : mesh_.triangles[f])
+                    mesh_.for_each_face_of_vertex(v, [&](Index g) {
+                        for (Index w : mesh_.triangles[g]) ring.push_back(w);
+                    });
+        for (Index w : ring) near[w] = 1;
+        std::erase_if(band_, [&](Index f) {
+            const Triangle& t = mesh_.triangles[f];
+            return !near[t[0]] && !near[t[1]] && !near[t[2]];
+        });
+    }
+
     bool in_band(Index f) const { return mesh_.face_alive[f] && mesh_.face_seam[f]; }
 
     // A face's vertices never move here (a collapse keeps the kept end where it is), so its minimum
@@ -784,9 +806,19 @@ private:
             for (Index g : near) {
                 if (!mesh_.alive(g) || std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end())
                     continue;
-                if (triangles_cross(mesh_, nt, mesh_.triangles[g])) return true;
+                if (triangles_cross(mesh_, nt, mesh_.triangles[g]) || touches_at_copy(nt, mesh_.triangles[g]))
+                    return true;
             }
         }
+        return false;
+    }
+    /// Whether t has a corner at the position of a different vertex of g: a copy that splitting a
+    /// non-manifold vertex made. triangles_cross lets faces meet there, but the faces of the two
+    /// copies touch at a point, which is a self-intersection: a new face adds no such contact.
+    bool touches_at_copy(const Triangle& t, const Triangle& g) const {
+        for (Index a : t)
+            for (Index b : g)
+                if (a != b && mesh_.positions[a] == mesh_.positions[b]) return true;
         return false;
     }
     bool new_faces_cross(const std::vector<std::pair<Triangle, Index>>& faces,
