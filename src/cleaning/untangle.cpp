@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <tuple>
 #include <unordered_map>
@@ -90,15 +91,47 @@ std::vector<std::vector<Index>> simple_cycles(const std::vector<Index>& walk) {
     return cycles;
 }
 
+/// Where a walk along a border meets a vertex with no way on (no outgoing border edge, or only the
+/// one back), a face of the rim traverses the border the other way: clipping read its sheet's side
+/// from noisy normals, and orient_seam_faces, which turns such faces, runs last. The border still
+/// goes on there: when v has exactly two border edges, the one that does not lead back to `prev` is
+/// the way on. Otherwise kInvalidIndex.
+Index other_border_neighbour(const ZipMesh& mesh, Index v, Index prev) {
+    std::vector<Index> corners;  // the fan's corners other than v, once per face
+    mesh.for_each_face_of_vertex(v, [&](Index f) {
+        for (Index w : mesh.triangles[f])
+            if (w != v) corners.push_back(w);
+    });
+    std::sort(corners.begin(), corners.end());
+    std::vector<Index> border;  // corners met by one face of the fan only: far ends of border edges
+    for (std::size_t i = 0; i < corners.size();) {
+        std::size_t j = i;
+        while (j < corners.size() && corners[j] == corners[i]) ++j;
+        if (j - i == 1) border.push_back(corners[i]);
+        i = j;
+    }
+    if (border.size() != 2 || (border[0] != prev && border[1] != prev)) return kInvalidIndex;
+    return border[0] == prev ? border[1] : border[0];
+}
+
+/// How remake_region may close the holes a removal leaves.
+struct RemakeRules {
+    /// A hole that runs on along the mesh's border only has the stretches the removal opened closed
+    /// (close_opened_stretches).
+    bool may_end_at_border = false;
+    /// The patches are checked against every face near them, not only those a few rings around (for
+    /// the remakes that no later round of untangling looks at again).
+    bool check_everything_near = false;
+    /// The border walks go on across a rim face oriented against the others (other_border_neighbour)
+    /// instead of giving up there; the patches are then checked against everything near them.
+    bool walk_across_reversed_faces = false;
+};
+
 /// Removes `faces` (alive) and closes the hole(s) they leave with patches that cross nothing; when some hole
 /// cannot be closed that way (too long, pinched, or every patch would cross), everything is put back
-/// as it was. With `may_end_at_border`, a hole that runs on along the mesh's border only has the
-/// stretches the removal opened closed (close_opened_stretches). With `check_everything_near`, the
-/// patches are checked against every face near them, not only those a few rings around (for the
-/// remakes that no later round of untangling looks at again). Returns whether the faces were remade.
+/// as it was (see RemakeRules). Returns whether the faces were remade.
 bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t max_hole_edges,
-                   bool may_end_at_border, bool check_everything_near, NearFaces& near,
-                   SeamRepairReport& report) {
+                   const RemakeRules& rules, NearFaces& near, SeamRepairReport& report) {
     std::unordered_set<Index> corners;
     std::unordered_set<std::uint64_t> removed_edges;  // undirected, (min << 32) | max
     const auto edge_key = [](Index a, Index b) {
@@ -114,7 +147,7 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     }
     const std::size_t first_new_face = mesh.face_count();
     SeamRepairReport local;
-    bool ok = true, ended_at_border = false;
+    bool ok = true, ended_at_border = false, walked_across = false;
     std::unordered_set<Index> started;  // loop vertices seen so far (a pinch is never a start)
     std::vector<Index> sorted_corners(corners.begin(), corners.end());
     std::sort(sorted_corners.begin(), sorted_corners.end());
@@ -130,13 +163,20 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
         // The loop is walked whole, through its pinches (a vertex met twice: the hole touches itself
         // there), back to its start (which is no pinch).
         std::vector<Index> walk{start};
+        std::unordered_set<std::uint64_t> steps_across;  // a walk that takes one twice goes round forever
         for (Index v = first, prev = start; v != start;) {
             if (v == kInvalidIndex || walk.size() > max_walk) {
                 ok = false;
                 break;
             }
             walk.push_back(v);
-            const Index next = next_on_border(mesh, v, prev);
+            Index next = next_on_border(mesh, v, prev);
+            if ((next == kInvalidIndex || next == prev) && rules.walk_across_reversed_faces) {
+                next = other_border_neighbour(mesh, v, prev);
+                if (next != kInvalidIndex && !steps_across.insert(edge_key(v, next)).second)
+                    next = kInvalidIndex;
+                walked_across = true;
+            }
             prev = v;
             v = next;
         }
@@ -152,7 +192,7 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
             const auto n_opened = static_cast<std::size_t>(std::count(opened.begin(), opened.end(), true));
             if (n_opened == 0) continue;
             if (loop.size() <= max_hole_edges && close_with_patch(mesh, loop, local)) continue;
-            ok = may_end_at_border && n_opened < loop.size() &&
+            ok = rules.may_end_at_border && n_opened < loop.size() &&
                  close_opened_stretches(mesh, loop, opened, max_hole_edges, local);
             ended_at_border = true;
             if (!ok) break;
@@ -161,7 +201,7 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     // A patch is checked against the faces a few rings around its loop, where the other sheet of a seam
     // is joined to it. A region cut at a border can reach over a sheet that is not joined there
     // (another scan's own border): those patches are checked against everything near them.
-    if (ok && (ended_at_border || check_everything_near)) {
+    if (ok && (ended_at_border || walked_across || rules.check_everything_near)) {
         std::vector<Index> made;
         for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
             if (mesh.alive(f)) made.push_back(f);
@@ -260,8 +300,8 @@ std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, NearFace
                 mesh.for_each_face_of_vertex(v, [&](Index k) {
                     if (mesh.face_seam[k] || rings == 2) seeds.push_back(k);
                 });
-            if (remake_region(mesh, region_around(mesh, seeds, rings - 1, rings == 2), max_hole_edges, false,
-                              true, near, report)) {
+            if (remake_region(mesh, region_around(mesh, seeds, rings - 1, rings == 2), max_hole_edges,
+                              {.check_everything_near = true}, near, report)) {
                 ++closed;
                 ++report.holes_filled;
                 break;
@@ -271,10 +311,16 @@ std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, NearFace
     return closed;
 }
 
+/// A fan is remade to end at a border where it hangs on one, and no later round looks at its patch.
+constexpr RemakeRules kFanRules{
+    .may_end_at_border = true, .check_everything_near = true, .walk_across_reversed_faces = true};
+
 /// Where two used vertices sit at one position (the fans of a bowtie, split by preprocessing or
-/// repair), the surface touches itself at that point. The vertex with the most faces keeps its fan;
-/// the faces of the others are remade away (a fan hanging on a border leaves it, ending there).
-/// Returns the fans removed.
+/// repair), the surface touches itself at that point. All fans but one are remade away (a fan
+/// hanging on a border leaves it, ending there); a fan that cannot be remade on its own is remade
+/// with the faces around it (all ten: 105 -> 0 pairs touching at a split vertex). Returns the fans
+/// removed.
+
 std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, NearFaces& near,
                                    SeamRepairReport& report) {
     std::vector<Index> used;
@@ -300,14 +346,27 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
         std::size_t j = i + 1;
         while (j < used.size() && position(used[j]) == position(used[i])) ++j;
         if (j - i > 1) {
-            Index keep = used[i];
-            for (std::size_t k = i + 1; k < j; ++k)
-                if (faces_of(used[k]).size() > faces_of(keep).size()) keep = used[k];
-            for (std::size_t k = i; k < j; ++k) {
-                const std::vector<Index> faces = faces_of(used[k]);
-                if (used[k] != keep && !faces.empty() &&
-                    remake_region(mesh, faces, max_hole_edges, true, true, near, report))
-                    ++removed;
+            // Smallest fans first, so that the one left is the largest the others could be removed
+            // from; when no smaller fan can be removed, the larger one may be.
+            std::vector<Index> fans(used.begin() + static_cast<std::ptrdiff_t>(i),
+                                    used.begin() + static_cast<std::ptrdiff_t>(j));
+            std::stable_sort(fans.begin(), fans.end(),
+                             [&](Index a, Index b) { return faces_of(a).size() < faces_of(b).size(); });
+            std::size_t left = fans.size();
+            for (Index v : fans) {
+                if (left <= 1) break;
+                const std::vector<Index> faces = faces_of(v);
+                // The fan alone; else with the seam faces around it, then with every face around it,
+                // so that the patch spans a loop clear of the fan that stays.
+                for (int attempt = 0; attempt < 3; ++attempt) {
+                    const std::vector<Index> region =
+                        attempt == 0 ? faces : region_around(mesh, faces, 1, attempt == 2);
+                    if (remake_region(mesh, region, max_hole_edges, kFanRules, near, report)) {
+                        ++removed;
+                        --left;
+                        break;
+                    }
+                }
             }
         }
         i = j;
@@ -346,6 +405,66 @@ std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Seam
 /// The widest region remade around a crossing, in vertex rings about the crossing pair.
 constexpr int kMaxUntangleRings = 3;
 
+namespace {
+
+/// The crossing pairs that could not be remade one by one, in tangles: pairs that share a face or a
+/// corner are one tangle. Where several faces of two sheets cross each other, the region remade
+/// around one pair ends beside the faces of the other pairs, and every patch over it reaches them;
+/// remade as one region (the tangle, then one, two, three rings more), the patch spans the whole
+/// tangle. Its borders are walked across faces oriented against the rim. Returns the tangles remade.
+std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Index>>& pairs,
+                           std::size_t max_hole_edges, NearFaces& near, SeamRepairReport& report) {
+    // Union-find over the faces of the pairs and their corners (vertex ids tagged with the top bit).
+    constexpr Index kVertexTag = Index{1} << 31;
+    std::unordered_map<Index, Index> parent;
+    const auto find = [&](Index x) {
+        while (parent.at(x) != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    const auto join = [&](Index a, Index b) {
+        parent.emplace(a, a);
+        parent.emplace(b, b);
+        parent[find(a)] = find(b);
+    };
+    std::vector<Index> left;
+    for (const auto& [f, g] : pairs) {
+        if (!mesh.alive(f) || !mesh.alive(g)) continue;
+        join(f, g);
+        left.push_back(f);
+        left.push_back(g);
+    }
+    std::sort(left.begin(), left.end());
+    left.erase(std::unique(left.begin(), left.end()), left.end());
+    for (Index f : left)
+        for (Index v : mesh.triangles[f]) join(f, v | kVertexTag);
+    std::map<Index, std::vector<Index>> tangles;  // ordered: the result does not depend on hashing
+    for (Index f : left) tangles[find(f)].push_back(f);
+    std::vector<std::vector<Index>> ordered;
+    for (auto& [root, faces] : tangles) ordered.push_back(std::move(faces));
+    std::sort(ordered.begin(), ordered.end());
+    std::size_t remade = 0;
+    for (const std::vector<Index>& faces : ordered) {
+        if (faces.size() < 3) continue;  // a single pair: tried on its own already
+        if (!std::all_of(faces.begin(), faces.end(), [&](Index f) { return mesh.alive(f); })) continue;
+        for (int rings = 0; rings <= kMaxUntangleRings; ++rings) {
+            // As for a single pair: seam faces first, input faces too from the second ring on.
+            std::vector<Index> seeds;
+            for (Index x : faces)
+                if (mesh.face_seam[x] || rings >= 2) seeds.push_back(x);
+            if (seeds.empty()) continue;
+            const RemakeRules rules{.may_end_at_border = rings <= 1, .walk_across_reversed_faces = true};
+            if (remake_region(mesh, region_around(mesh, seeds, rings, rings >= 2), max_hole_edges, rules,
+                              near, report)) {
+                ++remade;
+                break;
+            }
+        }
+    }
+    return remade;
+}
+
+}  // namespace
+
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
     std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
@@ -380,12 +499,14 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
                     if (mesh.face_seam[x] || rings >= 2) seeds.push_back(x);
                 const std::vector<Index> faces = region_around(mesh, seeds, rings, rings >= 2);
                 // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
-                if (remake_region(mesh, faces, max_hole_edges, rings == 1, false, near, report)) {
+                if (remake_region(mesh, faces, max_hole_edges, {.may_end_at_border = rings == 1}, near,
+                                  report)) {
                     ++remade;
                     break;
                 }
             }
         }
+        remade += remake_tangles(mesh, pairs, max_hole_edges, near, report);
         if (remade == 0) break;
     }
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
