@@ -347,9 +347,9 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
         while (j < used.size() && position(used[j]) == position(used[i])) ++j;
         if (j - i > 1) {
             // Smallest fans first, so that the one left is the largest the others could be removed
-            // from; when no smaller fan can be removed, the larger one may be.
-            std::vector<Index> fans(used.begin() + static_cast<std::ptrdiff_t>(i),
-                                    used.begin() + static_cast<std::ptrdiff_t>(j));
+            // from (of equal ones, the first); when no smaller fan can be removed, the larger one may be.
+            std::vector<Index> fans(used.rend() - static_cast<std::ptrdiff_t>(j),
+                                    used.rend() - static_cast<std::ptrdiff_t>(i));
             std::stable_sort(fans.begin(), fans.end(),
                              [&](Index a, Index b) { return faces_of(a).size() < faces_of(b).size(); });
             std::size_t left = fans.size();
