@@ -25,13 +25,15 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
 
 /// Remakes the regions around crossing seam faces (one vertex ring of seam faces around the pair, then
 /// two and three rings with the input faces on later tries), a few rounds, after closing the seam holes
-/// repair left (report.holes_left is recounted); then removes the smaller of two fans at one point. Holes of
-/// at most `max_hole_edges` edges. Returns the crossing pairs found at the start; the report counts the faces
-/// remade and the samples dropped.
+/// repair left (report.holes_left is recounted); the pairs that cannot be remade one by one are remade as
+/// tangles (pairs sharing a face or a corner, one region). Then removes all but one of the fans at one
+/// point. Holes of at most `max_hole_edges` edges. Returns the crossing pairs found at the start; the report
+/// counts the faces remade and the samples dropped.
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
 
-/// Where two used vertices sit at one position, the faces of all but the largest fan are remade away
-/// (as untangle_seam does last). Returns the fans removed.
+/// Where two used vertices sit at one position, the faces of all fans but one are remade away, smallest
+/// first, with the faces around a fan that cannot be remade alone (as untangle_seam does last). Returns
+/// the fans removed.
 std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
 
 }  // namespace meshzipper::zip
