@@ -295,31 +295,33 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // untangling remade the tangles left as one region; 61 before orient_seam_faces reversed the small
     // seam groups read the wrong way round; 66 before untangling tried a third ring; 126).
     EXPECT_LE(c.mesh.inconsistent_orientation_edges, 33u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 105 of 904 boundary edges (252 before untangling
-    // closed the seam holes repair had left; 2002 of 4754 before repair).
-    EXPECT_LE(c.gaps.count, 115u) << all;
-    // TARGET (issue 3): no double layer; measured today: 511 of 328516 faces, 0.156 % (0.171 % before
-    // untangling remade the tangles left as one region and removed touching fans with the faces around;
-    // 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the check saw one
-    // sheet through long faces).
-    EXPECT_LE(c.layers.face_fraction, 0.0017) << all;
+    // TARGET (issue 3): no seam gap; measured today: 97 of 894 boundary edges (105 before untangling
+    // checked every patch against everything near it; 252 before untangling closed the seam holes
+    // repair had left; 2002 of 4754 before repair).
+    EXPECT_LE(c.gaps.count, 100u) << all;
+    // TARGET (issue 3): no double layer; measured today: 307 of 328470 faces, 0.093 % (0.156 % before
+    // untangling checked every patch against everything near it, 0.171 % before it remade the tangles
+    // left as one region and removed touching fans with the faces around; 675, 0.204 %, on the
+    // double-layers branch before the merge; 0.218 % before the check saw one sheet through long faces).
+    EXPECT_LE(c.layers.face_fraction, 0.0010) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 12 pairs CGAL reports, all crossing: 4
-    // between input faces of two scans (which untangling, looking at seam faces, does not see), 3 of
-    // an input face with a patch, 5 of seam faces where every remade region still crosses (203: 98
-    // crossing and 105 touching at a vertex split into two copies, before untangling remade the
-    // tangles that pair by pair it could not as one region, walked borders across faces oriented
-    // against the rim, and removed the touching fans it could not alone with the faces around them;
+    // TARGET (issue 3): no self-intersection; measured today: 8 pairs CGAL reports, all crossing, most
+    // between input faces of two scans (which untangling, looking at seam faces, does not see) or of
+    // seam faces where every remade region still crosses (12 before untangling checked every patch
+    // against everything near it, 3 of them of an input face with a patch; 203: 98 crossing and 105
+    // touching at a vertex split into two copies, before untangling remade the tangles that pair by
+    // pair it could not as one region, walked borders across faces oriented against the rim, and
+    // removed the touching fans it could not alone with the faces around them;
     // 313: 208 and 105, before untangling remade a third vertex ring around a crossing it could not
     // remake with two; 151 before the fans that the last split leaves touching were remade away; 550:
     // 260 and 290, before untangling ended regions at the scans' borders, closed pinched holes as two
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
-    EXPECT_LE(c.intersections.crossings(), 15u) << all;
-    EXPECT_LE(c.intersections.pairs, 15u) << all;
+    EXPECT_LE(c.intersections.crossings(), 10u) << all;
+    EXPECT_LE(c.intersections.pairs, 10u) << all;
     // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.4 % (98.3 % before
     // untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 % before
     // the made vertices were relaxed).

@@ -200,7 +200,8 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     }
     // A patch is checked against the faces a few rings around its loop, where the other sheet of a seam
     // is joined to it. A region cut at a border can reach over a sheet that is not joined there
-    // (another scan's own border): those patches are checked against everything near them.
+    // (another scan's own border): those patches, and those of the remakes whose rules ask for it, are
+    // checked against everything near them.
     if (ok && (ended_at_border || walked_across || rules.check_everything_near)) {
         std::vector<Index> made;
         for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
@@ -499,8 +500,12 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
                     if (mesh.face_seam[x] || rings >= 2) seeds.push_back(x);
                 const std::vector<Index> faces = region_around(mesh, seeds, rings, rings >= 2);
                 // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
-                if (remake_region(mesh, faces, max_hole_edges, {.may_end_at_border = rings == 1}, near,
-                                  report)) {
+                // The patch is checked against every face near it, not only the rings around: a patch
+                // over a wide loop can reach the other scan's sheet away from the seam, and the rounds
+                // after would find it crossing that sheet with no region left to remake (all ten: 12 ->
+                // 8 crossing pairs, 0.156 -> 0.093 % double layers, 105 -> 97 seam-gap edges).
+                const RemakeRules rules{.may_end_at_border = rings == 1, .check_everything_near = true};
+                if (remake_region(mesh, faces, max_hole_edges, rules, near, report)) {
                     ++remade;
                     break;
                 }
