@@ -37,6 +37,7 @@ add_library(meshzipper_zipper STATIC
   pipeline/preprocess.cpp
   erosion/quality.cpp
   erosion/redundancy.cpp
+  erosion/border_faces.cpp
   erosion/erode.cpp
   erosion/islands.cpp
   clipping/refine.cpp

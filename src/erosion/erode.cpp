@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <tuple>
 
@@ -96,7 +97,7 @@ struct Eroder {
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
                                   const Index f = batch[i], s = mesh.face_scan[f];
                                   look_ahead_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s],
-                                                       records[i], memo, found[i], hints);
+                                                       records[i], memo, found[i], hints, proof_border());
                               }
                           });
         for (const auto& answers : found)  // in batch order: the memo does not depend on the threads
@@ -114,6 +115,11 @@ struct Eroder {
     bool own_vertices = true;         ///< every face's corners belong to the face's scan
     bool use_memo = true;             ///< false with more scans than ClosestFaceMemo can name
     std::vector<std::int8_t> border;  ///< per vertex: 1 border, 0 not, -1 to look at again (its fan changed)
+
+    // The border flags the redundancy test may rely on: 0 means "not a border vertex", which holds
+    // only when each vertex's fan is of one scan (then drain marks every corner of a removed face).
+    const BorderFaces* proof_border() const { return own_vertices ? border_faces.get() : nullptr; }
+    std::unique_ptr<BorderFaces> border_faces;  ///< the faces with a corner whose `border` is not 0
 
     void push_border_faces() {
         if (!own_vertices) {
@@ -156,15 +162,17 @@ struct Eroder {
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
             if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested,
-                              use_memo ? &memo : nullptr))
+                              use_memo ? &memo : nullptr, proof_border()))
                 continue;
             mesh.remove_face(f);
+            if (border_faces) border_faces->remove(f);
             ++report.faces_removed;
             // Removing f puts every face that shares a vertex with it on the border: each corner of f
             // now has a border edge (an edge of f lost a face).
             for (Index v : mesh.triangles[f]) {
                 border[v] = -1;
                 mesh.for_each_face_of_vertex(v, [&](Index g) {
+                    if (border_faces) border_faces->add(g);
                     if (!queued[g] && erodible(mesh.face_scan[g])) push(g);
                 });
             }
@@ -193,7 +201,8 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
              {},
              true,
              true,
-             std::move(border)};
+             std::move(border),
+             nullptr};
     e.max_gap.resize(mesh.scans.size(), 0);
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
@@ -205,6 +214,13 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     for (Index f = 0; f < mesh.face_count() && e.own_vertices; ++f)
         for (Index v : mesh.triangles[f])
             e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
+    if (e.own_vertices && e.use_memo) {
+        // Cells of ε: a test's look-up (a face and the small radius around it) spans one or two
+        // per axis.
+        e.border_faces = std::make_unique<BorderFaces>(mesh, e.border, eps);
+        for (Index f = 0; f < mesh.face_count(); ++f)
+            if (mesh.alive(f) && e.border_faces->touches(f)) e.border_faces->add(f);
+    }
     e.run();
     e.report.island_faces_removed = remove_covered_islands(mesh, indices, overlaps, eps, e.max_gap);
     return e.report;

@@ -9,7 +9,10 @@
 #include <meshzipper/params.h>
 #include <meshzipper/zipper.h>
 
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -54,12 +57,18 @@ public:
         Index next = kInvalidIndex;    ///< the slot of the same sample for another scan
         std::uint16_t scan = kNoScan;  ///< kNoScan: a record's first slot, not used yet
         spatial::Feature feature = spatial::Feature::Interior;  ///< where on `face` the closest point is
-        std::uint8_t empty = 0;  ///< 1: no face of the scan within the small radius; 2: none within ε
+        /// 1: no face of the scan within the small radius; 2: none within ε; kNearOnly: `face` is
+        /// not the closest face, only one within the small radius (a start for the next test),
+        /// and `feature` holds no feature but a bound on the distance to it (see near_bound)
+        std::uint8_t empty = 0;
     };
     /// Scan ids are kept in 16 bits (12-byte slots: with ten scans the memo holds millions); a mesh
     /// with more scans than this is eroded without a memo.
     static constexpr std::uint16_t kNoScan = 0xffff;
     static constexpr std::size_t kMaxScans = kNoScan;
+    static constexpr std::uint8_t kNearOnly = 4;
+    /// The distance bound of a kNearOnly slot, in 255ths of a little more than the small radius.
+    static std::uint8_t near_bound(const Slot& e) { return static_cast<std::uint8_t>(e.feature); }
 
     explicit ClosestFaceMemo(const ZipMesh& mesh);
     /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.
@@ -82,8 +91,18 @@ public:
     /// Keeps what a look-ahead found (see look_ahead_redundant).
     void store(const Answer& answer);
 
-    /// Scratch space for is_redundant (the scans a sample still has to query, with what is known).
-    std::vector<std::pair<Index, Slot>> open;
+    /// Scratch space for is_redundant.
+    struct Scratch {
+        /// The scans a sample still has to query, with what is known.
+        std::vector<std::pair<Index, Slot>> open;
+        /// Per scan of `others`, the faces near the tested face that touch that scan's border.
+        struct NearBorder {
+            bool gathered = false;
+            std::vector<std::pair<Index, Box3>> faces;
+        };
+        std::vector<NearBorder> near_border;
+        std::vector<Index> gathered;
+    } scratch;
 
 private:
     struct Twin {
@@ -103,12 +122,88 @@ private:
     std::vector<Slot> slots_;
 };
 
+/// The faces that may touch the border of their scan as erosion goes: those with a corner whose
+/// `flags` entry is not 0 (a border vertex, or one whose fan lost a face since it was looked at).
+/// Per scan, a grid of cells (of about the given size) with each face's box, so that a redundancy test
+/// can find the border-touching faces of another scan near a point, and show that the point's
+/// closest point there is not on the border without a closest-face query. A face that died is
+/// taken out; one that stopped touching the border stays in and is skipped on use.
+class BorderFaces {
+public:
+    BorderFaces(const ZipMesh& mesh, const std::vector<std::int8_t>& flags, double cell);
+    /// Adds face f (again: nothing).
+    void add(Index f);
+    /// Takes f out (a face that died: it holds no closest point any more).
+    void remove(Index f);
+    /// Whether f has a corner that may be a border vertex now.
+    bool touches(Index f) const {
+        const Triangle& t = mesh_.triangles[f];
+        return flags_[t[0]] != 0 || flags_[t[1]] != 0 || flags_[t[2]] != 0;
+    }
+    struct Entry {
+        Index face;
+        Box3 box;
+    };
+    /// Calls fn(entry) for every added face of `scan` whose box overlaps `box` (some more than once).
+    template <class Fn>
+    void for_each_in(Index scan, const Box3& box, Fn&& fn) const {
+        if (scan >= grids_.size()) return;
+        const Grid& g = grids_[scan];
+        const auto visit = [&](const std::vector<Entry>& list) {
+            for (const Entry& e : list)
+                if (e.box.overlaps(box)) fn(e);
+        };
+        visit(g.big);
+        if (g.cells.empty()) return;
+        std::array<std::size_t, 3> lo{}, hi{};
+        for (int i = 0; i < 3; ++i) {
+            // Clamped to the grid: every face of the scan lies inside it.
+            const double l = std::floor((box.min[i] - g.origin[i]) * g.inv_cell);
+            const double h = std::floor((box.max[i] - g.origin[i]) * g.inv_cell);
+            const auto top = static_cast<double>(g.dims[i] - 1);
+            if (!(h >= 0) || !(l <= top)) return;
+            lo[i] = static_cast<std::size_t>(std::max(l, 0.0));
+            hi[i] = static_cast<std::size_t>(std::min(h, top));
+        }
+        for (std::size_t x = lo[0]; x <= hi[0]; ++x)
+            for (std::size_t y = lo[1]; y <= hi[1]; ++y)
+                for (std::size_t z = lo[2]; z <= hi[2]; ++z)
+                    if (const std::uint32_t list = g.cells[(x * g.dims[1] + y) * g.dims[2] + z];
+                        list != kNoList)
+                        visit(lists_[list]);
+    }
+
+private:
+    /// One scan's cells over the box of its faces; a cell holds the number of its list in lists_.
+    struct Grid {
+        Vec3 origin;
+        double inv_cell = 0;
+        std::array<std::size_t, 3> dims{};
+        std::vector<std::uint32_t> cells;
+        std::vector<Entry> big;  ///< faces over more than kMaxCellsPerFace cells
+    };
+    static constexpr std::uint32_t kNoList = 0xffffffffu;
+    static constexpr double kMaxCellsPerFace = 64;
+    template <class Fn>
+    void for_each_list_of(const Entry& e, bool make, Fn&& fn);
+
+    const ZipMesh& mesh_;
+    const std::vector<std::int8_t>& flags_;
+    std::vector<std::uint8_t> added_;  ///< per face
+    std::vector<Grid> grids_;          ///< per scan
+    std::vector<std::vector<Entry>> lists_;
+};
+
 /// True when every sample of face f projects on one of the scans in `others` (each sample may use a
 /// different scan). `indices[s]` indexes scan s. With a memo, the answer is the same and most
 /// queries are answered from it (see ClosestFaceMemo).
+///
+/// With `border` (and a memo), which holds every face of the other scans that may touch their
+/// border now, most samples are shown to project without a closest-face query (same answer).
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                   const std::vector<Index>& others, double eps, double max_gap,
-                  std::size_t* samples_tested = nullptr, ClosestFaceMemo* memo = nullptr);
+                  std::size_t* samples_tested = nullptr, ClosestFaceMemo* memo = nullptr,
+                  const BorderFaces* border = nullptr);
 
 /// Makes the memo's records of face f's samples (before a look-ahead, which may not make them); the
 /// pointer is valid until the next records are made.
@@ -122,7 +217,7 @@ const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_ga
 bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                           const std::vector<Index>& others, double eps, double max_gap, const Index* records,
                           const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
-                          std::vector<Index>& hints);
+                          std::vector<Index>& hints, const BorderFaces* border = nullptr);
 
 /// Removes the islands erosion leaves on top of other scans: alive components of a scan of a few
 /// faces whose every sample (sampled `max_gap[scan]` apart) projects on another scan of

@@ -1,3 +1,5 @@
+
+
 // The redundancy test of border erosion (Marras et al. 2010, §2.1). Turk & Levoy call a face
 // redundant when its three corners project on the other scan, which lets a big face over a fine scan
 // with a hole go, leaving a hole of the size of the face (the false positive of Figure 1). Here every
@@ -9,7 +11,6 @@
 #include <cmath>
 
 namespace meshzipper::zip {
-
 namespace {
 
 // Segments per edge so that neighbouring grid samples are at most max_gap apart: the longest edge
@@ -163,6 +164,25 @@ ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
 
 namespace {
 
+using RedundancyScratch = ClosestFaceMemo::Scratch;
+
+/// The distance bounds a memo keeps with a proof's face: 0 .. kNearSteps - 1 steps of
+/// near_radius / (kNearSteps - 1).
+constexpr int kNearSteps = 256;
+
+// The squared distance from p to the box (0 inside): a lower bound of the distance to what it holds.
+double box_squared_distance(const Box3& box, Vec3 p) {
+    double sum = 0;
+    for (int i = 0; i < 3; ++i) {
+        const double below = box.min[i] - p[i], above = p[i] - box.max[i];
+        if (below > 0)
+            sum += below * below;
+        else if (above > 0)
+            sum += above * above;
+    }
+    return sum;
+}
+
 // The redundancy test of one face with what `memo` knows (a policy: get(record, scan) gives a copy of
 // the slot, put(record, scan, slot) stores what a query found, hint(scan) is the last face seen on
 // the scan). The answer is that of the test without memo (see is_redundant); `tested` counts the
@@ -170,14 +190,96 @@ namespace {
 template <class Memo>
 bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                const std::vector<Index>& others, double eps, double max_gap, const Index* records, Memo& memo,
-               std::vector<std::pair<Index, ClosestFaceMemo::Slot>>& open, std::size_t& tested) {
+               RedundancyScratch& scratch, const BorderFaces* border, std::size_t& tested) {
     const Index own = mesh.face_scan[f];
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double small = std::min(eps, max_gap);
     // The scans a sample still has to query, in the caller's scratch space (made once, not per face).
+    std::vector<std::pair<Index, ClosestFaceMemo::Slot>>& open = scratch.open;
     if (open.size() < others.size()) open.resize(others.size());
     std::pair<Index, ClosestFaceMemo::Slot>* const open_begin = open.data();
+    if (scratch.near_border.size() < others.size()) scratch.near_border.resize(others.size());
+    for (std::size_t k = 0; k < others.size(); ++k) scratch.near_border[k].gathered = false;
+    // The ball around f that holds every sample of f (their rounding included).
+    const Vec3 centre = (a + b + c) / 3.0;
+    const double reach =
+        std::sqrt(std::max({squared_norm(a - centre), squared_norm(b - centre), squared_norm(c - centre)})) *
+        (1 + 1e-9);
+    // Whether p projects on others[k], shown without a closest-face query. Any alive face h of s
+    // bounds the distance d to s's closest point x; if no face of s within d of p touches s's border
+    // (has a corner that is, or may have become, a border vertex), x is not on the border, so p
+    // projects when d <= ε: the query's answer, without knowing which face holds x. The faces of s
+    // that touch its border near f are found once per test (those within `reach` + the small
+    // radius of f's centre: they hold every such face within d <= small of a sample); only those
+    // whose boxes come within d of p are measured. h is the sample's own from an earlier proof
+    // (with its bound on d), else the last face seen on s walked downhill across the edge or
+    // around the corner the closest point is at, so that d is nearly the distance to s. On success
+    // `near` and `bound` are what the memo keeps for the next test of the sample.
+    const double near_radius = small * kNearSteps / (kNearSteps - 1);  // the largest bound kept
+    const auto proves = [&](Vec3 p, std::size_t k, const ClosestFaceMemo::Slot& known, Index& near,
+                            std::uint8_t& bound) {
+        const Index s = others[k];
+        const auto measure = [&](Index g) {
+            const Triangle& q = mesh.triangles[g];
+            return spatial::closest_point_on_triangle(p, mesh.positions[q[0]], mesh.positions[q[1]],
+                                                      mesh.positions[q[2]]);
+        };
+        double d = 0;
+        if (known.empty == ClosestFaceMemo::kNearOnly && mesh.alive(known.face)) {
+            near = known.face;
+            bound = ClosestFaceMemo::near_bound(known);
+            d = near_radius * bound / (kNearSteps - 1) * (1 + 1e-12);
+        } else {
+            Index h = memo.hint(s);
+            if (h == kInvalidIndex || !mesh.alive(h)) return false;
+            spatial::TrianglePoint at = measure(h);
+            for (int step = 0; step < 4 && at.feature != spatial::Feature::Interior &&
+                               !(at.squared_distance <= small * small);
+                 ++step) {
+                Index best = h;
+                spatial::TrianglePoint best_at = at;
+                const auto consider = [&](Index g) {
+                    if (g == kInvalidIndex || g == h || mesh.face_scan[g] != s) return;
+                    const spatial::TrianglePoint tg = measure(g);
+                    if (tg.squared_distance < best_at.squared_distance) best = g, best_at = tg;
+                };
+                const Triangle& th = mesh.triangles[h];
+                if (spatial::is_edge(at.feature)) {
+                    const int j = spatial::edge_index(at.feature);
+                    consider(mesh.opposite_face(h, th[j], th[(j + 1) % 3]));
+                } else {
+                    mesh.for_each_face_of_vertex(th[spatial::vertex_index(at.feature)], consider);
+                }
+                if (best == h) break;
+                h = best;
+                at = best_at;
+            }
+            memo.hint(s) = h;
+            // The margin covers the rounding of the distances (the query's closest face is at
+            // most d away as the query computes it).
+            d = std::sqrt(at.squared_distance) * (1 + 1e-9);
+            if (!(d <= small)) return false;
+            near = h;
+            bound = static_cast<std::uint8_t>(
+                std::min<double>(kNearSteps - 1, std::ceil(d / near_radius * (kNearSteps - 1) * (1 + 1e-9))));
+        }
+        RedundancyScratch::NearBorder& around = scratch.near_border[k];
+        if (!around.gathered) {
+            around.gathered = true;
+            around.faces.clear();
+            const double r = reach + near_radius;
+            Box3 box;
+            box.min = centre - Vec3{r, r, r};
+            box.max = centre + Vec3{r, r, r};
+            border->for_each_in(s, box, [&](const BorderFaces::Entry& g) {
+                if (mesh.alive(g.face) && border->touches(g.face)) around.faces.push_back({g.face, g.box});
+            });
+        }
+        for (const auto& [g, gb] : around.faces)
+            if (box_squared_distance(gb, p) <= d * d && measure(g).squared_distance <= d * d) return false;
+        return true;
+    };
     const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
         std::size_t open_count = 0;
@@ -185,7 +287,11 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         for (std::size_t k = 0; k < others.size(); ++k) {
             const Index s = others[k];
             if (s == own) continue;
-            const ClosestFaceMemo::Slot e = memo.get(records[m], s);
+            ClosestFaceMemo::Slot e = memo.get(records[m], s);
+            if (e.empty == ClosestFaceMemo::kNearOnly) {  // a proof's face: a start, not an answer
+                open_begin[open_count++] = {static_cast<Index>(k), e};
+                continue;
+            }
             if (e.face != kInvalidIndex && mesh.alive(e.face)) {
                 memo.hint(s) = e.face;
                 if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
@@ -194,12 +300,24 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             if (e.empty >= 2) continue;  // nothing of s within ε
             open_begin[open_count++] = {static_cast<Index>(k), e};
         }
+        // Then the proofs, where the borders of the other scans are known.
+        if (border)
+            for (std::size_t o = 0; o < open_count; ++o) {
+                const auto& [k, e] = open_begin[o];
+                Index near = kInvalidIndex;
+                std::uint8_t bound = 0;
+                if ((e.empty == 0 || e.empty == ClosestFaceMemo::kNearOnly) && proves(p, k, e, near, bound)) {
+                    memo.put_near(records[m], others[k], near, bound);
+                    return true;
+                }
+            }
         // Then the queries, the small radius first for every scan, as without the memo.
         for (const std::uint8_t level : {std::uint8_t{1}, std::uint8_t{2}}) {
             const double radius = level == 1 ? small : eps;
             for (std::size_t o = 0; o < open_count; ++o) {
                 auto& [k, e] = open_begin[o];
-                if (k == kInvalidIndex) continue;  // settled by the small query
+                if (k == kInvalidIndex) continue;                        // settled by the small query
+                if (e.empty == ClosestFaceMemo::kNearOnly) e.empty = 0;  // known to be within small
                 if (e.empty >= level) continue;
                 const Index s = others[k];
                 // Any alive face of s bounds the distance to the closest one. The last face seen on
@@ -254,6 +372,17 @@ struct WritingMemo {
         into.empty = e.empty;
     }
     Index& hint(Index scan) { return memo.last[scan]; }
+    // A face of the scan within the small radius of the sample, which a proof found: the next
+    // test of the sample starts from it. Only where nothing better is known.
+    void put_near(Index record, Index scan, Index face, std::uint8_t bound) {
+        ClosestFaceMemo::Slot& into = memo.slot(record, scan);
+        if (into.empty != 0 && into.empty != ClosestFaceMemo::kNearOnly) return;
+        if (into.face != kInvalidIndex && into.empty == 0 && mesh.alive(into.face)) return;
+        into.face = face;
+        into.empty = ClosestFaceMemo::kNearOnly;
+        into.feature = static_cast<spatial::Feature>(bound);
+    }
+    const ZipMesh& mesh;
 };
 
 // For a look-ahead on another thread: reads the memo, which nobody writes meanwhile, and collects
@@ -268,6 +397,7 @@ struct ReadingMemo {
     }
     void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) { found.push_back({record, scan, e}); }
     Index& hint(Index scan) { return hints[scan]; }
+    void put_near(Index, Index, Index, std::uint8_t) {}  // a hint only: not worth a place in `found`
 };
 
 }  // namespace
@@ -286,7 +416,8 @@ void ClosestFaceMemo::store(const Answer& answer) {
         e.face = answer.slot.face;
         e.feature = answer.slot.feature;
     }
-    e.empty = std::max(e.empty, answer.slot.empty);
+    const std::uint8_t known = e.empty == kNearOnly ? std::uint8_t{0} : e.empty;
+    e.empty = std::max(known, answer.slot.empty);
 }
 
 const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_gap, ClosestFaceMemo& memo) {
@@ -298,17 +429,17 @@ const Index* prepare_redundancy_test(const ZipMesh& mesh, Index f, double max_ga
 bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                           const std::vector<Index>& others, double eps, double max_gap, const Index* records,
                           const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
-                          std::vector<Index>& hints) {
+                          std::vector<Index>& hints, const BorderFaces* border) {
     ReadingMemo reader{memo, found, hints};
-    std::vector<std::pair<Index, ClosestFaceMemo::Slot>> open;
+    RedundancyScratch scratch;
     std::size_t tested = 0;
     if (hints.size() < indices.size()) hints.resize(indices.size(), kInvalidIndex);
-    return test_face(mesh, f, indices, others, eps, max_gap, records, reader, open, tested);
+    return test_face(mesh, f, indices, others, eps, max_gap, records, reader, scratch, border, tested);
 }
 
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                   const std::vector<Index>& others, double eps, double max_gap, std::size_t* samples_tested,
-                  ClosestFaceMemo* memo) {
+                  ClosestFaceMemo* memo, const BorderFaces* border) {
     const Index own = mesh.face_scan[f];
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
@@ -317,9 +448,9 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
         // The same answer, with the queries the memo settles left out (see ClosestFaceMemo).
         if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
         const Index* records = prepare_redundancy_test(mesh, f, max_gap, *memo);
-        WritingMemo writer{*memo};
+        WritingMemo writer{*memo, mesh};
         const bool redundant =
-            test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->open, tested);
+            test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->scratch, border, tested);
         if (samples_tested) *samples_tested += tested;
         return redundant;
     }
