@@ -215,9 +215,10 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
         for (Index v : mesh.triangles[f])
             e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
     if (e.own_vertices && e.use_memo) {
-        // Cells of ε: a test's look-up (a face and the small radius around it) spans one or two
-        // per axis.
-        e.border_faces = std::make_unique<BorderFaces>(mesh, e.border, eps);
+        // Cells of 2ε: a test's look-up (a face and the small radius around it) mostly falls in one
+        // or two per axis, and a face in one or two. (On bun000+bun045 erosion takes 2.5 % more
+        // instructions with cells of 4ε, 12 % more with cells of ε/2.)
+        e.border_faces = std::make_unique<BorderFaces>(mesh, e.border, 2 * eps);
         for (Index f = 0; f < mesh.face_count(); ++f)
             if (mesh.alive(f) && e.border_faces->touches(f)) e.border_faces->add(f);
     }
