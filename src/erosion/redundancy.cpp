@@ -169,6 +169,8 @@ using RedundancyScratch = ClosestFaceMemo::Scratch;
 /// The distance bounds a memo keeps with a proof's face: 0 .. kNearSteps - 1 steps of
 /// near_radius / (kNearSteps - 1).
 constexpr int kNearSteps = 256;
+/// A proof walks its hint only from within this many small radii.
+constexpr double kWalkReach = 4;
 
 // The squared distance from p to the box (0 inside): a lower bound of the distance to what it holds.
 double box_squared_distance(const Box3& box, Vec3 p) {
@@ -234,6 +236,9 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             Index h = memo.hint(s);
             if (h == kInvalidIndex || !mesh.alive(h)) return false;
             spatial::TrianglePoint at = measure(h);
+            // A hint from far away (the last face seen on s may be anywhere) is not walked: a few
+            // steps of about a face each would not bring it within the small radius.
+            if (!(at.squared_distance <= kWalkReach * kWalkReach * small * small)) return false;
             for (int step = 0; step < 4 && at.feature != spatial::Feature::Interior &&
                                !(at.squared_distance <= small * small);
                  ++step) {
