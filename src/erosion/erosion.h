@@ -12,7 +12,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -101,7 +100,6 @@ public:
             std::vector<std::pair<Index, Box3>> faces;
         };
         std::vector<NearBorder> near_border;
-        std::vector<Index> gathered;
     } scratch;
 
 private:
