@@ -85,9 +85,12 @@ Index ClosestFaceMemo::new_record() {
 // Another face g of edge (u, v) (alive or not: its records stay valid) that cut the edge in n pieces
 // too, with the number of g's edge that is (u, v) and whether g holds it as u -> v; or kInvalidIndex.
 ClosestFaceMemo::Twin ClosestFaceMemo::twin(Index f, std::size_t n, Index u, Index v) const {
+    // The corners first: they are read anyway, and only one or two faces of the fan hold v.
     for (Index g : mesh_.vertex_faces[u]) {
-        if (g == f || face_block_[g] == kInvalidIndex || face_segments_[g] != n) continue;
+        if (g == f) continue;
         const Triangle& t = mesh_.triangles[g];
+        if (t[0] != v && t[1] != v && t[2] != v) continue;
+        if (face_block_[g] == kInvalidIndex || face_segments_[g] != n) continue;
         for (int e = 0; e < 3; ++e) {
             const Index p = t[e], q = t[(e + 1) % 3];
             if ((p == u && q == v) || (p == v && q == u)) return {g, e, p == u};
