@@ -76,16 +76,63 @@ TEST(Preprocess, SplitsGridBowtie) {
     const std::size_t bowties = check_mesh(m).non_manifold_vertices;
     ASSERT_GE(bowties, 1u);
     PreprocessReport r;
-    zip::preprocess_mesh(m, keep_small(), r);
+    PreprocessParams p = keep_small();
+    p.fill_bowtie_wedges = false;
+    zip::preprocess_mesh(m, p, r);
     EXPECT_EQ(r.split_vertices, bowties);
+    EXPECT_EQ(r.bowtie_wedges_filled, 0u);
     EXPECT_TRUE(check_mesh(m).is_clean());
     EXPECT_EQ(m.triangles.size(), 32u - 4u);
 }
 
+TEST(Preprocess, FillsGridBowtieWedgeInsteadOfSplitting) {
+    // The same grid bowtie: the two fans leave two right-angled wedges, and one triangle closes one of
+    // them in the grid's plane. The vertex becomes one fan, no sample moves, no vertex is added.
+    TriangleMesh m;
+    add_grid(m, 4, 4);
+    std::vector<bool> keep(m.triangles.size(), true);
+    const auto cell = [](int i, int j) { return static_cast<std::size_t>(2 * (j * 4 + i)); };
+    for (auto c : {cell(1, 1), cell(2, 2)}) keep[c] = keep[c + 1] = false;
+    filter_faces(m, keep);
+    const std::vector<Vec3> positions = m.positions;
+    ASSERT_EQ(check_mesh(m).non_manifold_vertices, 1u);
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.bowtie_wedges_filled, 1u);
+    EXPECT_EQ(r.split_vertices, 0u);
+    EXPECT_EQ(m.positions, positions);
+    ASSERT_EQ(m.triangles.size(), 32u - 4u + 1u);
+    const MeshCheck c = check_mesh(m);
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    // The new face uses the bowtie vertex (2, 2) and lies in the grid's plane, facing as the grid does.
+    const Triangle& t = m.triangles.back();
+    EXPECT_NE(std::find(t.begin(), t.end(), Index(2 * 5 + 2)), t.end());
+    const Vec3 n = cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]);
+    EXPECT_GT(n.z, 0);
+    EXPECT_EQ(n.x, 0);
+    EXPECT_EQ(n.y, 0);
+}
+
+TEST(Preprocess, SplitsBowtieWhoseWedgeWouldFold) {
+    // Two fans meeting at vertex 0 at a right angle (one in z = 0, one in x = 0): a triangle between
+    // them would continue neither, so the vertex is split.
+    TriangleMesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, -1, 0}, {0, -1, -1}, {0, 0, -1}};
+    m.triangles = {{0, 1, 2}, {0, 3, 4}, {0, 4, 5}};
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.bowtie_wedges_filled, 0u);
+    EXPECT_EQ(r.split_vertices, 1u);
+    EXPECT_EQ(m.triangles.size(), 3u);
+    EXPECT_TRUE(check_mesh(m).is_clean());
+}
+
 TEST(Preprocess, DropsSmallComponent) {
     TriangleMesh m;
-    add_grid(m, 6, 6);                // 72 faces
-    add_grid(m, 1, 1, {20, 0, 0});    // 2 faces
+    add_grid(m, 6, 6);              // 72 faces
+    add_grid(m, 1, 1, {20, 0, 0});  // 2 faces
     const auto b = static_cast<Index>(m.positions.size());
     m.positions.push_back({30, 0, 0});
     m.positions.push_back({31, 0, 0});
@@ -126,11 +173,11 @@ TEST(Preprocess, FixesNonManifoldEdgeKeepingConsistentPair) {
 
 TEST(Preprocess, RemovesDegenerateAndDuplicateFaces) {
     TriangleMesh m;
-    add_grid(m, 3, 3);  // 18 faces
-    m.triangles.push_back({0, 0, 1});                    // repeated index
-    m.positions.push_back({0.5, 0, 0});                  // collinear with vertices 0 and 1
+    add_grid(m, 3, 3);                   // 18 faces
+    m.triangles.push_back({0, 0, 1});    // repeated index
+    m.positions.push_back({0.5, 0, 0});  // collinear with vertices 0 and 1
     m.triangles.push_back({0, 1, static_cast<Index>(m.positions.size() - 1)});
-    m.triangles.push_back(m.triangles[3]);               // exact duplicate
+    m.triangles.push_back(m.triangles[3]);                                             // exact duplicate
     m.triangles.push_back({m.triangles[4][2], m.triangles[4][1], m.triangles[4][0]});  // flipped duplicate
     PreprocessReport r;
     zip::preprocess_mesh(m, keep_small(), r);

@@ -80,7 +80,8 @@ std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
     for (const StageTime& t : z->report().times) std::cout << ' ' << t.stage << ' ' << t.seconds;
     std::cout << '\n';
     const SeamRepairReport& rep = z->report().repair;
-    std::cout << "  preprocess: " << z->report().preprocess.split_vertices
+    std::cout << "  preprocess: " << z->report().preprocess.bowtie_wedges_filled << " bowtie wedges filled, "
+              << z->report().preprocess.split_vertices
               << " bowtie vertices split; untangle: " << rep.faces_untangled << " faces remade, "
               << rep.fans_removed << " fans removed, " << rep.holes_left << " seam holes left\n";
     for (const std::string& w : z->report().warnings) std::cout << "  warning: " << w << '\n';

@@ -60,6 +60,9 @@ struct PreprocessParams {
     std::size_t min_component_faces = 50;    ///< drop smaller connected components (never a scan's largest)
     bool remove_degenerate_faces = true;     ///< zero-area faces
     bool remove_duplicate_faces = true;
+    /// Before splitting, close a bowtie of two fans with one triangle where the wedge between them
+    /// allows a well-shaped one that continues both fans (the grid cell the scanner dropped there).
+    bool fill_bowtie_wedges = true;
 };
 
 struct ErosionParams {

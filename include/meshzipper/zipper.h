@@ -35,6 +35,7 @@ struct ScanSummary {
 
 struct PreprocessReport {
     std::size_t split_vertices = 0;
+    std::size_t bowtie_wedges_filled = 0;  ///< bowties closed by one new face instead of a split
     std::size_t removed_nonmanifold_edge_faces = 0;
     std::size_t removed_small_component_faces = 0;
     std::size_t removed_small_components = 0;

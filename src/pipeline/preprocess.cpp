@@ -4,14 +4,18 @@
 // (the "tiny components" of the bunny scans). The repairs run in this order, each on what the
 // previous ones left:
 //   degenerate faces -> duplicate faces -> faces on non-manifold edges -> small components
-//   -> bowtie vertices split.
-// Splitting goes last because removing faces can make or unmake bowties; the earlier steps never
+//   -> bowtie wedges filled -> bowtie vertices split.
+// The bowtie steps go last because removing faces can make or unmake bowties; the earlier steps never
 // create a non-manifold edge.
 #include "pipeline/preprocess.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <tuple>
+#include <unordered_map>
 #include <vector>
 
 namespace meshzipper::zip {
@@ -194,6 +198,154 @@ void drop_small_components(const TriangleMesh& mesh, std::vector<bool>& keep, st
     }
 }
 
+// The cosine bound on the faces a wedge's triangle joins: it must continue both fans' surface.
+constexpr double kMinWedgeNormalDot = 0.8;
+// The widest wedge (angle at the bowtie vertex) that one triangle closes well.
+constexpr double kMaxWedgeAngleDegrees = 135.0;
+
+std::uint64_t edge_key(Index a, Index b) {
+    return (std::uint64_t{std::min(a, b)} << 32) | std::uint64_t{std::max(a, b)};
+}
+
+Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    return normalized(cross(b - a, c - a));
+}
+
+// A bowtie of a range grid is two fans of one sheet touching at a sample, with the grid cells between
+// them missing: splitting it leaves two parts side by side that meet at no vertex, and once one of
+// the copies is gone (erosion, or the removal of fans that touch at a point) a notch between sheets
+// facing the same way, nearer than ε/2, that no stage closes (a double layer to the checks). Where
+// the two fans leave a wedge that one triangle closes, well shaped and continuing both fans' surface,
+// that triangle is added instead (new faces only; no sample moves): the vertex becomes one fan.
+// Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
+// Returns the number of faces added.
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    std::vector<Index> start(nv + 1, 0);
+    for (const Triangle& t : mesh.triangles)
+        for (Index v : t) ++start[v + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<Index> corners(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+    // Faces per undirected edge, and how many traverse it from its lower vertex.
+    struct EdgeUse {
+        int faces = 0;
+        int forward = 0;
+    };
+    std::unordered_map<std::uint64_t, EdgeUse> edges;
+    edges.reserve(3 * nf);
+    const auto use_edge = [&](Index a, Index b) {
+        EdgeUse& e = edges[edge_key(a, b)];
+        ++e.faces;
+        if (a < b) ++e.forward;
+    };
+    for (const Triangle& t : mesh.triangles)
+        for (int j = 0; j < 3; ++j) use_edge(t[j], t[(j + 1) % 3]);
+    const auto border = [&](Index a, Index b) {
+        const auto it = edges.find(edge_key(a, b));
+        return it != edges.end() && it->second.faces == 1;
+    };
+
+    const double max_angle = kMaxWedgeAngleDegrees * std::acos(-1.0) / 180.0;
+    std::vector<bool> touched(nv, false);  // a vertex of a triangle added: its fans are stale
+    std::vector<Index> parent;
+    std::size_t added = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = start[v + 1] - start[v];
+        if (n < 2 || touched[v]) continue;
+        // Fans by shared edges at v (as in split_bowtie_vertices).
+        parent.resize(n);
+        std::iota(parent.begin(), parent.end(), Index{0});
+        for (Index i = 0; i < n; ++i)
+            for (Index k = i + 1; k < n; ++k) {
+                const Triangle& a = mesh.triangles[corners[start[v] + i] / 3];
+                const Triangle& b = mesh.triangles[corners[start[v] + k] / 3];
+                int shared = 0;
+                for (Index x : a) shared += std::find(b.begin(), b.end(), x) != b.end();
+                if (shared >= 2) unite(parent, i, k);
+            }
+        // Each of exactly two fans must be open with one border edge leaving v (out) and one
+        // entering it (in), each with the face that owns it.
+        struct Fan {
+            Index root = kInvalidIndex;
+            Index out = kInvalidIndex, out_face = kInvalidIndex;
+            Index in = kInvalidIndex, in_face = kInvalidIndex;
+            int borders = 0;
+        };
+        std::array<Fan, 2> fans;
+        bool usable = true;
+        for (Index i = 0; i < n && usable; ++i) {
+            const Index r = find_root(parent, i);
+            Fan* fan = nullptr;
+            for (Fan& x : fans)
+                if (x.root == r || x.root == kInvalidIndex) {
+                    x.root = r;
+                    fan = &x;
+                    break;
+                }
+            if (!fan) {
+                usable = false;  // three fans or more
+                break;
+            }
+            const Index c = corners[start[v] + i];
+            const Triangle& t = mesh.triangles[c / 3];
+            const int j = static_cast<int>(c % 3);
+            const Index next = t[(j + 1) % 3], prev = t[(j + 2) % 3];
+            if (border(static_cast<Index>(v), next)) {
+                fan->out = next;
+                fan->out_face = c / 3;
+                ++fan->borders;
+            }
+            if (border(prev, static_cast<Index>(v))) {
+                fan->in = prev;
+                fan->in_face = c / 3;
+                ++fan->borders;
+            }
+        }
+        if (!usable || fans[1].root == kInvalidIndex) continue;
+        if (fans[0].borders != 2 || fans[1].borders != 2) continue;
+        // The two wedges: from one fan's out edge to the other's in edge. The new face runs
+        // out -> v -> in, against both border edges, so it is oriented as the fans are.
+        const Vec3 pv = mesh.positions[v];
+        double best_angle = max_angle;
+        Triangle best{};
+        Index best_face = kInvalidIndex;
+        for (int a = 0; a < 2; ++a) {
+            const Fan &from = fans[a], &to = fans[1 - a];
+            const Index y = from.out, x = to.in;
+            if (x == y || touched[x] || touched[y]) continue;
+            const Triangle t{y, static_cast<Index>(v), x};
+            const Vec3 dy = mesh.positions[y] - pv, dx = mesh.positions[x] - pv;
+            const double angle = std::acos(std::clamp(dot(normalized(dy), normalized(dx)), -1.0, 1.0));
+            if (!(angle < best_angle) || has_zero_area(mesh, t)) continue;
+            const Vec3 normal = unit_normal(mesh, t);
+            if (dot(normal, unit_normal(mesh, mesh.triangles[from.out_face])) < kMinWedgeNormalDot ||
+                dot(normal, unit_normal(mesh, mesh.triangles[to.in_face])) < kMinWedgeNormalDot)
+                continue;
+            // The closing edge x -> y: free, or a border traversed y -> x by its one face.
+            const auto it = edges.find(edge_key(x, y));
+            if (it != edges.end() && (it->second.faces != 1 || (it->second.forward == 1) != (y < x)))
+                continue;
+            best_angle = angle;
+            best = t;
+            best_face = from.out_face;
+        }
+        if (best_face == kInvalidIndex) continue;
+        mesh.triangles.push_back(best);
+        if (!mesh.face_scan.empty()) mesh.face_scan.push_back(mesh.face_scan[best_face]);
+        for (PropertyArray& p : mesh.face_properties) p.values.push_back(p.values[best_face]);
+        for (int j = 0; j < 3; ++j) {
+            use_edge(best[j], best[(j + 1) % 3]);
+            touched[best[j]] = true;
+        }
+        ++added;
+    }
+    return added;
+}
+
 // A new vertex that copies every per-vertex value of v (position, properties, provenance).
 Index duplicate_vertex(TriangleMesh& mesh, Index v) {
     const auto nv = static_cast<Index>(mesh.positions.size());
@@ -276,7 +428,10 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
-    if (params.split_nonmanifold_vertices) report.split_vertices += split_bowtie_vertices(mesh);
+    if (params.split_nonmanifold_vertices) {
+        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh);
+        report.split_vertices += split_bowtie_vertices(mesh);
+    }
     // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
     // and left out of the output by the caller.
     report.removed_isolated_vertices += count_unreferenced(mesh);

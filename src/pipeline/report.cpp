@@ -79,6 +79,7 @@ std::string ZipperReport::to_json() const {
                               {"overlaps_any", s.overlaps_any}});
     j["overlapping_pairs"] = overlapping_pairs;
     j["preprocess"] = {{"split_vertices", preprocess.split_vertices},
+                       {"bowtie_wedges_filled", preprocess.bowtie_wedges_filled},
                        {"removed_nonmanifold_edge_faces", preprocess.removed_nonmanifold_edge_faces},
                        {"removed_small_components", preprocess.removed_small_components},
                        {"removed_small_component_faces", preprocess.removed_small_component_faces},
