@@ -115,6 +115,29 @@ TEST(Preprocess, FillsGridBowtieWedgeInsteadOfSplitting) {
     EXPECT_EQ(n.y, 0);
 }
 
+TEST(Preprocess, SplitsBowtieWhoseWedgesEndAtBowties) {
+    // Four cells of a 3 x 3 grid that touch only at corners: (0,0), (1,1), (2,0), (0,2). Vertex (1,1)
+    // is a bowtie whose two wedges both end at another bowtie, (2,1) or (1,2): a run of pinches one
+    // triangle does not mend, so it is split. (2,1) closes its wedge towards cell (2,1); (1,2) then
+    // finds its wedges end at a corner just used or at (1,1), and is split too.
+    TriangleMesh m;
+    add_grid(m, 3, 3);
+    std::vector<bool> keep(m.triangles.size(), false);
+    const auto cell = [](int i, int j) { return static_cast<std::size_t>(2 * (j * 3 + i)); };
+    for (auto c : {cell(0, 0), cell(1, 1), cell(2, 0), cell(0, 2)}) keep[c] = keep[c + 1] = true;
+    filter_faces(m, keep);
+    ASSERT_EQ(check_mesh(m).non_manifold_vertices, 3u);
+    PreprocessReport r;
+    zip::preprocess_mesh(m, keep_small(), r);
+    EXPECT_EQ(r.bowtie_wedges_filled, 1u);
+    EXPECT_EQ(r.split_vertices, 2u);
+    ASSERT_EQ(m.triangles.size(), 9u);
+    const Triangle& t = m.triangles.back();
+    const auto id = [](int i, int j) { return static_cast<Index>(j * 4 + i); };
+    for (Index v : {id(2, 1), id(2, 2), id(3, 1)}) EXPECT_NE(std::find(t.begin(), t.end(), v), t.end()) << v;
+    EXPECT_TRUE(check_mesh(m).is_clean());
+}
+
 TEST(Preprocess, SplitsBowtieWhoseWedgeWouldFold) {
     // Two fans meeting at vertex 0 at a right angle (one in z = 0, one in x = 0): a triangle between
     // them would continue neither, so the vertex is split.

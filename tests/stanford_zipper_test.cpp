@@ -141,12 +141,11 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
     const test::DoubleLayers& d = checks().layers;
     record("pair_double_layer_face_fraction", d.face_fraction);
-    // TARGET (issue 3): no double layer (0 faces); measured today: 21 of 102511 faces, 0.020 %. They are
-    // 9 faces of bun045 that count in the preprocessed bun045 alone too (the two sides of narrow
-    // notches and folded flaps of the scan itself, no other scan within ε) and 12 seam faces at one
-    // tangle near (-0.061, 0.154, 0.030). (Was 48: untangle left one bun000 face alone under 24
-    // faces of bun045 near (-0.025, 0.156, -0.004); it now removes the faces it leaves alone.)
-    EXPECT_LE(d.face_fraction, 0.00025) << all();
+    // Met: no double layer (0 faces; 21 of 102511, 0.020 %, before preprocessing closed bowtie wedges
+    // instead of splitting them: 9 faces of bun045 on both sides of the notch a split bowtie left
+    // where one copy lost its fan, and 12 seam faces near (-0.061, 0.154, 0.030) beyond the tip of a
+    // bun045 face whose apex was a split bowtie's copy; before that, 48).
+    EXPECT_EQ(d.affected_faces, 0u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045StaysWithinEpsilonOfInputs) {
@@ -292,31 +291,36 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
     // Met today: 0 degenerate faces (1 before untangling remade the seam's tangles).
     EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 36 inconsistent edges (61 before
+    // TARGET (issue 3): a consistently oriented mesh; measured today: 35 inconsistent edges (36 before
+    // preprocessing closed bowtie wedges; 61 before
     // orient_seam_faces reversed the small seam groups read the wrong way round; 66 before untangling
     // tried a third ring; 126).
     EXPECT_LE(c.mesh.inconsistent_orientation_edges, 40u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 105 of 1044 boundary edges (252 before untangling
-    // closed the seam holes repair had left; 2002 of 4754 before repair).
-    EXPECT_LE(c.gaps.count, 115u) << all;
-    // TARGET (issue 3): no double layer; measured today: 562 of 329133 faces, 0.171 % (675, 0.204 %, on
+    // TARGET (issue 3): no seam gap; measured today: 98 of 1006 boundary edges (105 of 1044 before
+    // preprocessing closed bowtie wedges; 252 before untangling closed the seam holes repair had left;
+    // 2002 of 4754 before repair).
+    EXPECT_LE(c.gaps.count, 108u) << all;
+    // TARGET (issue 3): no double layer; measured today: 455 of 328664 faces, 0.138 % (562, 0.171 %,
+    // before preprocessing closed bowtie wedges; 675, 0.204 %, on
     // the double-layers branch before the merge; 0.218 % before the check saw one sheet through long
     // faces).
-    EXPECT_LE(c.layers.face_fraction, 0.0019) << all;
+    EXPECT_LE(c.layers.face_fraction, 0.0015) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 203 pairs CGAL reports, of which 98
-    // cross and 105 only touch at a vertex split into two copies (313: 208 and 105, before untangling
+    // TARGET (issue 3): no self-intersection; measured today: 162 pairs CGAL reports, of which 98
+    // cross and 64 only touch at a vertex split into two copies (203: 98 and 105, before preprocessing
+    // closed bowtie wedges instead of splitting them all; 313: 208 and 105, before untangling
     // remade a third vertex ring around a crossing it could not remake with two; 151 before the fans
     // that the last split leaves touching were remade away; 550: 260 and 290, before untangling ended
     // regions at the scans' borders, closed pinched holes as two and removed fans touching at a point;
     // 2222 before the seam was untangled at all).
     EXPECT_LE(c.intersections.crossings(), 105u) << all;
-    EXPECT_LE(c.intersections.pairs, 210u) << all;
-    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.4 % (98.3 % before
+    EXPECT_LE(c.intersections.pairs, 170u) << all;
+    // TARGET (issue 3): >= 99 % of seam triangles above 10°; measured today: 98.38 % (98.39 % before
+    // preprocessing closed bowtie wedges; 98.3 % before
     // untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 % before
     // the made vertices were relaxed).
     EXPECT_GE(c.angles.fraction_above, 0.98) << all;

@@ -252,11 +252,9 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
     const double max_angle = kMaxWedgeAngleDegrees * std::acos(-1.0) / 180.0;
     std::vector<bool> touched(nv, false);  // a vertex of a triangle added: its fans are stale
     std::vector<Index> parent;
-    std::size_t added = 0;
-    for (std::size_t v = 0; v < nv; ++v) {
+    // Groups the faces at v into fans by shared edges (as split_bowtie_vertices does); returns how many.
+    const auto group_fans = [&](std::size_t v) {
         const Index n = start[v + 1] - start[v];
-        if (n < 2 || touched[v]) continue;
-        // Fans by shared edges at v (as in split_bowtie_vertices).
         parent.resize(n);
         std::iota(parent.begin(), parent.end(), Index{0});
         for (Index i = 0; i < n; ++i)
@@ -267,6 +265,20 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
                 for (Index x : a) shared += std::find(b.begin(), b.end(), x) != b.end();
                 if (shared >= 2) unite(parent, i, k);
             }
+        std::size_t fans = 0;
+        for (Index i = 0; i < n; ++i) fans += find_root(parent, i) == i;
+        return fans;
+    };
+    // A wedge whose far corners are bowties too lies in a run of cells that touch only at corners
+    // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
+    // the split leaves it to erosion as before.
+    std::vector<bool> pinched(nv, false);
+    for (std::size_t v = 0; v < nv; ++v) pinched[v] = start[v + 1] - start[v] >= 2 && group_fans(v) > 1;
+    std::size_t added = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = start[v + 1] - start[v];
+        if (!pinched[v] || touched[v]) continue;
+        group_fans(v);
         // Each of exactly two fans must be open with one border edge leaving v (out) and one
         // entering it (in), each with the face that owns it.
         struct Fan {
@@ -316,7 +328,7 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
         for (int a = 0; a < 2; ++a) {
             const Fan &from = fans[a], &to = fans[1 - a];
             const Index y = from.out, x = to.in;
-            if (x == y || touched[x] || touched[y]) continue;
+            if (x == y || touched[x] || touched[y] || pinched[x] || pinched[y]) continue;
             const Triangle t{y, static_cast<Index>(v), x};
             const Vec3 dy = mesh.positions[y] - pv, dx = mesh.positions[x] - pv;
             const double angle = std::acos(std::clamp(dot(normalized(dy), normalized(dx)), -1.0, 1.0));
