@@ -12,10 +12,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <numeric>
 #include <tuple>
-#include <unordered_map>
 #include <vector>
 
 namespace meshzipper::zip {
@@ -203,10 +201,6 @@ constexpr double kMinWedgeNormalDot = 0.8;
 // The widest wedge (angle at the bowtie vertex) that one triangle closes well.
 constexpr double kMaxWedgeAngleDegrees = 135.0;
 
-std::uint64_t edge_key(Index a, Index b) {
-    return (std::uint64_t{std::min(a, b)} << 32) | std::uint64_t{std::max(a, b)};
-}
-
 Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     return normalized(cross(b - a, c - a));
@@ -230,41 +224,49 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < nf; ++f)
         for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
-    // Faces per undirected edge, and how many traverse it from its lower vertex.
+    // The faces at a on edge (a, b), and how many of them traverse it a -> b: read off a's corners,
+    // which stay current for every vertex no added face touches.
     struct EdgeUse {
         int faces = 0;
-        int forward = 0;
+        int from_a = 0;
     };
-    std::unordered_map<std::uint64_t, EdgeUse> edges;
-    edges.reserve(3 * nf);
-    const auto use_edge = [&](Index a, Index b) {
-        EdgeUse& e = edges[edge_key(a, b)];
-        ++e.faces;
-        if (a < b) ++e.forward;
+    const auto edge_use = [&](Index a, Index b) {
+        EdgeUse e;
+        for (Index k = start[a]; k < start[a + 1]; ++k) {
+            const Triangle& t = mesh.triangles[corners[k] / 3];
+            const int j = static_cast<int>(corners[k] % 3);
+            if (t[(j + 1) % 3] == b) {
+                ++e.faces;
+                ++e.from_a;
+            } else if (t[(j + 2) % 3] == b) {
+                ++e.faces;
+            }
+        }
+        return e;
     };
-    for (const Triangle& t : mesh.triangles)
-        for (int j = 0; j < 3; ++j) use_edge(t[j], t[(j + 1) % 3]);
-    const auto border = [&](Index a, Index b) {
-        const auto it = edges.find(edge_key(a, b));
-        return it != edges.end() && it->second.faces == 1;
-    };
+    const auto border = [&](Index a, Index b) { return edge_use(a, b).faces == 1; };
 
     const double max_angle = kMaxWedgeAngleDegrees * std::acos(-1.0) / 180.0;
     std::vector<bool> touched(nv, false);  // a vertex of a triangle added: its fans are stale
     std::vector<Index> parent;
+    std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face)
     // Groups the faces at v into fans by shared edges (as split_bowtie_vertices does); returns how many.
     const auto group_fans = [&](std::size_t v) {
         const Index n = start[v + 1] - start[v];
+        neighbour.clear();
+        for (Index i = 0; i < n; ++i) {
+            const Index c = corners[start[v] + i];
+            const Triangle& t = mesh.triangles[c / 3];
+            const int j = static_cast<int>(c % 3);
+            neighbour.emplace_back(t[(j + 1) % 3], i);
+            neighbour.emplace_back(t[(j + 2) % 3], i);
+        }
+        std::sort(neighbour.begin(), neighbour.end());
         parent.resize(n);
         std::iota(parent.begin(), parent.end(), Index{0});
-        for (Index i = 0; i < n; ++i)
-            for (Index k = i + 1; k < n; ++k) {
-                const Triangle& a = mesh.triangles[corners[start[v] + i] / 3];
-                const Triangle& b = mesh.triangles[corners[start[v] + k] / 3];
-                int shared = 0;
-                for (Index x : a) shared += std::find(b.begin(), b.end(), x) != b.end();
-                if (shared >= 2) unite(parent, i, k);
-            }
+        for (std::size_t k = 1; k < neighbour.size(); ++k)
+            if (neighbour[k].first == neighbour[k - 1].first)
+                unite(parent, neighbour[k].second, neighbour[k - 1].second);
         std::size_t fans = 0;
         for (Index i = 0; i < n; ++i) fans += find_root(parent, i) == i;
         return fans;
@@ -338,9 +340,8 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
                 dot(normal, unit_normal(mesh, mesh.triangles[to.in_face])) < kMinWedgeNormalDot)
                 continue;
             // The closing edge x -> y: free, or a border traversed y -> x by its one face.
-            const auto it = edges.find(edge_key(x, y));
-            if (it != edges.end() && (it->second.faces != 1 || (it->second.forward == 1) != (y < x)))
-                continue;
+            const EdgeUse closing = edge_use(y, x);
+            if (closing.faces > 1 || (closing.faces == 1 && closing.from_a != 1)) continue;
             best_angle = angle;
             best = t;
             best_face = from.out_face;
@@ -349,10 +350,7 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
         mesh.triangles.push_back(best);
         if (!mesh.face_scan.empty()) mesh.face_scan.push_back(mesh.face_scan[best_face]);
         for (PropertyArray& p : mesh.face_properties) p.values.push_back(p.values[best_face]);
-        for (int j = 0; j < 3; ++j) {
-            use_edge(best[j], best[(j + 1) % 3]);
-            touched[best[j]] = true;
-        }
+        for (Index u : best) touched[u] = true;
         ++added;
     }
     return added;
