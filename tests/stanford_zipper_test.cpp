@@ -80,7 +80,8 @@ std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
     for (const StageTime& t : z->report().times) std::cout << ' ' << t.stage << ' ' << t.seconds;
     std::cout << '\n';
     const SeamRepairReport& rep = z->report().repair;
-    std::cout << "  preprocess: " << z->report().preprocess.split_vertices
+    std::cout << "  preprocess: " << z->report().preprocess.bowtie_wedges_filled << " bowtie wedges filled, "
+              << z->report().preprocess.split_vertices
               << " bowtie vertices split; untangle: " << rep.faces_untangled << " faces remade, "
               << rep.fans_removed << " fans removed, " << rep.holes_left << " seam holes left\n";
     for (const std::string& w : z->report().warnings) std::cout << "  warning: " << w << '\n';
@@ -140,12 +141,11 @@ TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
 TEST_F(StanfordZipper, PairBun000Bun045HasNoDoubleLayer) {
     const test::DoubleLayers& d = checks().layers;
     record("pair_double_layer_face_fraction", d.face_fraction);
-    // TARGET (issue 3): no double layer (0 faces); measured today: 21 of 102511 faces, 0.020 %. They are
-    // 9 faces of bun045 that count in the preprocessed bun045 alone too (the two sides of narrow
-    // notches and folded flaps of the scan itself, no other scan within ε) and 12 seam faces at one
-    // tangle near (-0.061, 0.154, 0.030). (Was 48: untangle left one bun000 face alone under 24
-    // faces of bun045 near (-0.025, 0.156, -0.004); it now removes the faces it leaves alone.)
-    EXPECT_LE(d.face_fraction, 0.00025) << all();
+    // Met: no double layer (0 faces; 21 of 102511, 0.020 %, before preprocessing closed bowtie wedges
+    // instead of splitting them: 9 faces of bun045 on both sides of the notch a split bowtie left
+    // where one copy lost its fan, and 12 seam faces near (-0.061, 0.154, 0.030) beyond the tip of a
+    // bun045 face whose apex was a split bowtie's copy; before that, 48).
+    EXPECT_EQ(d.affected_faces, 0u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045StaysWithinEpsilonOfInputs) {

@@ -4,12 +4,14 @@
 // (the "tiny components" of the bunny scans). The repairs run in this order, each on what the
 // previous ones left:
 //   degenerate faces -> duplicate faces -> faces on non-manifold edges -> small components
-//   -> bowtie vertices split.
-// Splitting goes last because removing faces can make or unmake bowties; the earlier steps never
+//   -> bowtie wedges filled -> bowtie vertices split.
+// The bowtie steps go last because removing faces can make or unmake bowties; the earlier steps never
 // create a non-manifold edge.
 #include "pipeline/preprocess.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -200,6 +202,166 @@ void drop_small_components(const TriangleMesh& mesh, const std::vector<HalfEdge>
     }
 }
 
+// The cosine bound on the faces a wedge's triangle joins: it must continue both fans' surface.
+constexpr double kMinWedgeNormalDot = 0.8;
+// The widest wedge (angle at the bowtie vertex) that one triangle closes well.
+constexpr double kMaxWedgeAngleDegrees = 135.0;
+
+Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    return normalized(cross(b - a, c - a));
+}
+
+// A bowtie of a range grid is two fans of one sheet touching at a sample, with the grid cells between
+// them missing: splitting it leaves two parts side by side that meet at no vertex, and once one of
+// the copies is gone (erosion, or the removal of fans that touch at a point) a notch between sheets
+// facing the same way, nearer than ε/2, that no stage closes (a double layer to the checks). Where
+// the two fans leave a wedge that one triangle closes, well shaped and continuing both fans' surface,
+// that triangle is added instead (new faces only; no sample moves): the vertex becomes one fan.
+// Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
+// Returns the number of faces added.
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    std::vector<Index> start(nv + 1, 0);
+    for (const Triangle& t : mesh.triangles)
+        for (Index v : t) ++start[v + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<Index> corners(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+    // The faces at a on edge (a, b), and how many of them traverse it a -> b: read off a's corners,
+    // which stay current for every vertex no added face touches.
+    struct EdgeUse {
+        int faces = 0;
+        int from_a = 0;
+    };
+    const auto edge_use = [&](Index a, Index b) {
+        EdgeUse e;
+        for (Index k = start[a]; k < start[a + 1]; ++k) {
+            const Triangle& t = mesh.triangles[corners[k] / 3];
+            const int j = static_cast<int>(corners[k] % 3);
+            if (t[(j + 1) % 3] == b) {
+                ++e.faces;
+                ++e.from_a;
+            } else if (t[(j + 2) % 3] == b) {
+                ++e.faces;
+            }
+        }
+        return e;
+    };
+    const auto border = [&](Index a, Index b) { return edge_use(a, b).faces == 1; };
+
+    const double max_angle = kMaxWedgeAngleDegrees * std::acos(-1.0) / 180.0;
+    std::vector<bool> touched(nv, false);  // a vertex of a triangle added: its fans are stale
+    std::vector<Index> parent;
+    std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face)
+    // Groups the faces at v into fans by shared edges (as split_bowtie_vertices does); returns how many.
+    const auto group_fans = [&](std::size_t v) {
+        const Index n = start[v + 1] - start[v];
+        neighbour.clear();
+        for (Index i = 0; i < n; ++i) {
+            const Index c = corners[start[v] + i];
+            const Triangle& t = mesh.triangles[c / 3];
+            const int j = static_cast<int>(c % 3);
+            neighbour.emplace_back(t[(j + 1) % 3], i);
+            neighbour.emplace_back(t[(j + 2) % 3], i);
+        }
+        std::sort(neighbour.begin(), neighbour.end());
+        parent.resize(n);
+        std::iota(parent.begin(), parent.end(), Index{0});
+        for (std::size_t k = 1; k < neighbour.size(); ++k)
+            if (neighbour[k].first == neighbour[k - 1].first)
+                unite(parent, neighbour[k].second, neighbour[k - 1].second);
+        std::size_t fans = 0;
+        for (Index i = 0; i < n; ++i) fans += find_root(parent, i) == i;
+        return fans;
+    };
+    // A wedge whose far corners are bowties too lies in a run of cells that touch only at corners
+    // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
+    // the split leaves it to erosion as before.
+    std::vector<bool> pinched(nv, false);
+    for (std::size_t v = 0; v < nv; ++v) pinched[v] = start[v + 1] - start[v] >= 2 && group_fans(v) > 1;
+    std::size_t added = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = start[v + 1] - start[v];
+        if (!pinched[v] || touched[v]) continue;
+        group_fans(v);
+        // Each of exactly two fans must be open with one border edge leaving v (out) and one
+        // entering it (in), each with the face that owns it.
+        struct Fan {
+            Index root = kInvalidIndex;
+            Index out = kInvalidIndex, out_face = kInvalidIndex;
+            Index in = kInvalidIndex, in_face = kInvalidIndex;
+            int borders = 0;
+        };
+        std::array<Fan, 2> fans;
+        bool usable = true;
+        for (Index i = 0; i < n && usable; ++i) {
+            const Index r = find_root(parent, i);
+            Fan* fan = nullptr;
+            for (Fan& x : fans)
+                if (x.root == r || x.root == kInvalidIndex) {
+                    x.root = r;
+                    fan = &x;
+                    break;
+                }
+            if (!fan) {
+                usable = false;  // three fans or more
+                break;
+            }
+            const Index c = corners[start[v] + i];
+            const Triangle& t = mesh.triangles[c / 3];
+            const int j = static_cast<int>(c % 3);
+            const Index next = t[(j + 1) % 3], prev = t[(j + 2) % 3];
+            if (border(static_cast<Index>(v), next)) {
+                fan->out = next;
+                fan->out_face = c / 3;
+                ++fan->borders;
+            }
+            if (border(prev, static_cast<Index>(v))) {
+                fan->in = prev;
+                fan->in_face = c / 3;
+                ++fan->borders;
+            }
+        }
+        if (!usable || fans[1].root == kInvalidIndex) continue;
+        if (fans[0].borders != 2 || fans[1].borders != 2) continue;
+        // The two wedges: from one fan's out edge to the other's in edge. The new face runs
+        // out -> v -> in, against both border edges, so it is oriented as the fans are.
+        const Vec3 pv = mesh.positions[v];
+        double best_angle = max_angle;
+        Triangle best{};
+        Index best_face = kInvalidIndex;
+        for (int a = 0; a < 2; ++a) {
+            const Fan &from = fans[a], &to = fans[1 - a];
+            const Index y = from.out, x = to.in;
+            if (x == y || touched[x] || touched[y] || pinched[x] || pinched[y]) continue;
+            const Triangle t{y, static_cast<Index>(v), x};
+            const Vec3 dy = mesh.positions[y] - pv, dx = mesh.positions[x] - pv;
+            const double angle = std::acos(std::clamp(dot(normalized(dy), normalized(dx)), -1.0, 1.0));
+            if (!(angle < best_angle) || has_zero_area(mesh, t)) continue;
+            const Vec3 normal = unit_normal(mesh, t);
+            if (dot(normal, unit_normal(mesh, mesh.triangles[from.out_face])) < kMinWedgeNormalDot ||
+                dot(normal, unit_normal(mesh, mesh.triangles[to.in_face])) < kMinWedgeNormalDot)
+                continue;
+            // The closing edge x -> y: free, or a border traversed y -> x by its one face.
+            const EdgeUse closing = edge_use(y, x);
+            if (closing.faces > 1 || (closing.faces == 1 && closing.from_a != 1)) continue;
+            best_angle = angle;
+            best = t;
+            best_face = from.out_face;
+        }
+        if (best_face == kInvalidIndex) continue;
+        mesh.triangles.push_back(best);
+        if (!mesh.face_scan.empty()) mesh.face_scan.push_back(mesh.face_scan[best_face]);
+        for (PropertyArray& p : mesh.face_properties) p.values.push_back(p.values[best_face]);
+        for (Index u : best) touched[u] = true;
+        ++added;
+    }
+    return added;
+}
+
 // A new vertex that copies every per-vertex value of v (position, properties, provenance).
 Index duplicate_vertex(TriangleMesh& mesh, Index v) {
     const auto nv = static_cast<Index>(mesh.positions.size());
@@ -287,7 +449,10 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
-    if (params.split_nonmanifold_vertices) report.split_vertices += split_bowtie_vertices(mesh);
+    if (params.split_nonmanifold_vertices) {
+        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh);
+        report.split_vertices += split_bowtie_vertices(mesh);
+    }
     // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
     // and left out of the output by the caller.
     report.removed_isolated_vertices += count_unreferenced(mesh);
