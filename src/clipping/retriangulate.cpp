@@ -133,8 +133,10 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // Which side of each segment is covered: the left one when A and B face the same way.
     std::unordered_map<std::uint64_t, bool> left_is_covered;
     const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
-    for (const auto& [u, v] : segments) {
-        if (u == v) return fail(CutFailure::CoincidentPoints);
+    const auto covered_on_left = [&](Index u, Index v) {
+        if (const auto ext = refinement.extension_left_covered.find(key(u, v));
+            ext != refinement.extension_left_covered.end())
+            return ext->second;  // a cut extended past the end of A's border
         // The normal of A near the segment: the A face on it.
         Vec3 na{};
         mesh.for_each_face_of_vertex(u, [&](Index g) {
@@ -142,12 +144,43 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             for (int j = 0; j < 3; ++j)
                 if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
         });
-        if (const auto ext = refinement.extension_left_covered.find(key(u, v));
-            ext != refinement.extension_left_covered.end())
-            left_is_covered[key(u, v)] = ext->second;  // a cut extended past the end of A's border
-        else
-            left_is_covered[key(u, v)] = a_faces_same_way(na, fnormal);
+        return a_faces_same_way(na, fnormal);
+    };
+    for (const auto& [u, v] : segments) {
+        if (u == v) return fail(CutFailure::CoincidentPoints);
+        left_is_covered[key(u, v)] = covered_on_left(u, v);
         cdt.insert_constraint(handle[u], handle[v]);
+    }
+    // Where A's projected border runs along a side of the face (it crosses a crease of B there: the
+    // crease's edge is the point of B closest to a whole wedge of space), its segments lie on the
+    // side, listed for either of the side's two faces. They separate covered from kept like any
+    // other segment, so that the piece kept along them lies on their uncovered side and traverses
+    // the seam edge against A's face there; kept whole, the face would traverse it with A's face.
+    // The side is constrained already between consecutive points: each piece takes the label of
+    // the segment it lies on.
+    for (int j = 0; j < 3; ++j) {
+        const std::vector<std::pair<double, Index>>& pts = side_points[j];
+        std::unordered_map<Index, std::size_t> at;
+        for (std::size_t k = 0; k < pts.size(); ++k) at.emplace(pts[k].second, k);
+        const auto mark = [&](const std::vector<std::pair<Index, Index>>& list) {
+            for (const auto& [u, v] : list) {
+                const auto iu = at.find(u), iv = at.find(v);
+                if (iu == at.end() || iv == at.end() || u == v) continue;
+                const bool left = covered_on_left(u, v);
+                const std::size_t lo = std::min(iu->second, iv->second),
+                                  hi = std::max(iu->second, iv->second);
+                for (std::size_t k = lo; k < hi; ++k) {
+                    const Index a = pts[k].second, b = pts[k + 1].second;
+                    // Directed as the segment: from u's end towards v's.
+                    left_is_covered.emplace(iu->second < iv->second ? key(a, b) : key(b, a), left);
+                }
+            }
+        };
+        mark(segments);
+        const Index g = mesh.opposite_face(f, tri[j], tri[(j + 1) % 3]);
+        if (g == kInvalidIndex) continue;
+        if (const auto it = refinement.segments_by_face.find(g); it != refinement.segments_by_face.end())
+            mark(it->second);
     }
     // A constraint crossing another makes a point of its own: the border folds over itself here.
     if (cdt.number_of_vertices() != handle.size()) return fail(CutFailure::CrossingSegments);
@@ -159,9 +192,11 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             if (!fh->is_constrained(i)) continue;
             const PointInfo& pa = fh->vertex(Cdt::ccw(i))->info();
             const PointInfo& pb = fh->vertex(Cdt::cw(i))->info();
-            if (pa.sides & pb.sides) continue;  // a piece of a side of the face, not of A's border
             // fh lies on the left of the directed edge vertex(ccw(i)) -> vertex(cw(i)).
             const Index a = pa.id, b = pb.id;
+            if ((pa.sides & pb.sides) && !left_is_covered.count(key(a, b)) &&
+                !left_is_covered.count(key(b, a)))
+                continue;  // a piece of a side of the face, not of A's border
             Label label;
             if (auto it = left_is_covered.find(key(a, b)); it != left_is_covered.end())
                 label = it->second ? kDiscard : kKeep;
