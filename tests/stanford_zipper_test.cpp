@@ -122,9 +122,10 @@ TEST_F(StanfordZipper, PairBun000Bun045IsManifoldWithoutDuplicateOrDegenerateFac
 TEST_F(StanfordZipper, PairBun000Bun045IsConsistentlyOriented) {
     const std::size_t n = checks().mesh.inconsistent_orientation_edges;
     record("pair_inconsistent_orientation_edges", double(n));
-    // TARGET (issue 3): 0 inconsistently oriented edges; measured today: 1 (where the seam joins the
-    // two sheets with opposite sides along one edge, both sheets larger than orient_seam_faces turns).
-    EXPECT_LE(n, 1u) << all();
+    // Met: 0 inconsistently oriented edges, and orient_seam_faces turns no face over (1 edge, where
+    // the seam joined the two sheets with opposite sides, before clipping kept the pieces of B on
+    // the right of A's directed border always, also where that border runs along an edge of B).
+    EXPECT_EQ(n, 0u) << all();
 }
 
 TEST_F(StanfordZipper, PairBun000Bun045HasNoSeamGap) {
@@ -291,10 +292,11 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
     // Met today: 0 degenerate faces (1 before untangling remade the seam's tangles).
     EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
-    // TARGET (issue 3): a consistently oriented mesh; measured today: 30 inconsistent edges (36 before
-    // untangling remade the tangles left as one region; 61 before orient_seam_faces reversed the small
-    // seam groups read the wrong way round; 66 before untangling tried a third ring; 126).
-    EXPECT_LE(c.mesh.inconsistent_orientation_edges, 33u) << all;
+    // Met: a consistently oriented mesh, and orient_seam_faces turns no face over (36 inconsistent
+    // edges, 59 faces turned, before clipping kept the pieces of B on the right of A's directed
+    // border always instead of reading the side from two face normals, and also where that border
+    // runs along an edge of B; 61 before orient_seam_faces; 126).
+    EXPECT_EQ(c.mesh.inconsistent_orientation_edges, 0u) << all;
     // TARGET (issue 3): no seam gap; measured today: 97 of 894 boundary edges (105 before untangling
     // checked every patch against everything near it; 252 before untangling closed the seam holes
     // repair had left; 2002 of 4754 before repair).

@@ -64,8 +64,6 @@ struct Refinement {
     std::unordered_map<Index, Anchor> anchors;
     /// Vertices that lie on an edge of B, by edge (p < q): these split B's faces on both sides.
     std::map<std::pair<Index, Index>, std::vector<Index>> on_edge_vertices;
-    /// Cuts that continue A's border past a free end (see extend_dangling_ends): which side is under A.
-    std::unordered_map<std::uint64_t, bool> extension_left_covered;
     std::size_t border_edges = 0;
     std::size_t vertices_inserted = 0;
     std::size_t midpoint_splits = 0;

@@ -49,12 +49,6 @@ struct FacePlan {
     std::array<bool, 3> side_keep{};
 };
 
-/// Whether A (its border face's normal na) and B (the cut face's normal nb) face the same way, so
-/// that A lies on the left of its directed border. Scans are oriented towards their scanners, so they
-/// agree except where a thin border face of A is tilted by noise; only a clear disagreement counts,
-/// since reading the sides the wrong way round would also turn the new triangles against A's faces.
-bool a_faces_same_way(Vec3 na, Vec3 nb) { return dot(na, nb) > -0.5; }
-
 struct FaceFrame {
     Vec3 origin, e1, e2;
     std::array<double, 2> to_2d(Vec3 p) const { return {dot(p - origin, e1), dot(p - origin, e2)}; }
@@ -68,8 +62,8 @@ FaceFrame face_frame(const ZipMesh& mesh, Index f) {
     return {a, e1, cross(n, e1)};
 }
 
-/// Cuts face f of B along `segments` (directed border edges of A, A on their left when A and B face
-/// the same way) and retriangulates; `whole_label` labels a face that has no segment.
+/// Cuts face f of B along `segments` (directed border edges of A, A on their left) and
+/// retriangulates; `whole_label` labels a face that has no segment.
 FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Index, Index>>& segments,
                    const Refinement& refinement, Label whole_label) {
     FacePlan plan;
@@ -80,7 +74,6 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     };
     const Triangle& tri = mesh.triangles[f];
     const FaceFrame frame = face_frame(mesh, f);
-    const Vec3 fnormal = mesh.face_normal(f);
     std::array<std::array<double, 2>, 3> corner2d;
     for (int j = 0; j < 3; ++j) corner2d[j] = frame.to_2d(mesh.positions[tri[j]]);
 
@@ -127,60 +120,49 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     for (auto& pts : side_points) {
         std::sort(pts.begin(), pts.end());
         for (std::size_t k = 0; k + 1 < pts.size(); ++k)
-            if (pts[k].second != pts[k + 1].second) cdt.insert_constraint(handle[pts[k].second], handle[pts[k + 1].second]);
+            if (pts[k].second != pts[k + 1].second)
+                cdt.insert_constraint(handle[pts[k].second], handle[pts[k + 1].second]);
     }
 
-    // Which side of each segment is covered: the left one when A and B face the same way.
-    std::unordered_map<std::uint64_t, bool> left_is_covered;
+    // The covered side of each segment is its left, in this face's frame as in A's: the pieces kept
+    // on the right then traverse each seam edge against A's face on it, so that A and B make one
+    // consistently oriented mesh. (Reading the side from the normals of A's border face and of this
+    // face kept the covered side, or glued the kept one to A the same way round, wherever the two
+    // disagreed: at a crease of B, or where a border face of A is tilted by noise.)
+    std::unordered_set<std::uint64_t> a_on_left;
     const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
-    const auto covered_on_left = [&](Index u, Index v) {
-        if (const auto ext = refinement.extension_left_covered.find(key(u, v));
-            ext != refinement.extension_left_covered.end())
-            return ext->second;  // a cut extended past the end of A's border
-        // The normal of A near the segment: the A face on it.
-        Vec3 na{};
-        mesh.for_each_face_of_vertex(u, [&](Index g) {
-            const Triangle& t = mesh.triangles[g];
-            for (int j = 0; j < 3; ++j)
-                if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
-        });
-        return a_faces_same_way(na, fnormal);
-    };
     for (const auto& [u, v] : segments) {
         if (u == v) return fail(CutFailure::CoincidentPoints);
-        left_is_covered[key(u, v)] = covered_on_left(u, v);
+        a_on_left.insert(key(u, v));
         cdt.insert_constraint(handle[u], handle[v]);
     }
     // Where A's projected border runs along a side of the face (it crosses a crease of B there: the
     // crease's edge is the point of B closest to a whole wedge of space), its segments lie on the
     // side, listed for either of the side's two faces. They separate covered from kept like any
-    // other segment, so that the piece kept along them lies on their uncovered side and traverses
-    // the seam edge against A's face there; kept whole, the face would traverse it with A's face.
-    // The side is constrained already between consecutive points: each piece takes the label of
-    // the segment it lies on.
+    // other segment; kept whole, the face would traverse them with A's faces. The side is
+    // constrained already between consecutive points: each piece is directed as the segment it
+    // lies on.
     for (int j = 0; j < 3; ++j) {
         const std::vector<std::pair<double, Index>>& pts = side_points[j];
         std::unordered_map<Index, std::size_t> at;
         for (std::size_t k = 0; k < pts.size(); ++k) at.emplace(pts[k].second, k);
-        const auto mark = [&](const std::vector<std::pair<Index, Index>>& list) {
+        const auto add_pieces = [&](const std::vector<std::pair<Index, Index>>& list) {
             for (const auto& [u, v] : list) {
                 const auto iu = at.find(u), iv = at.find(v);
                 if (iu == at.end() || iv == at.end() || u == v) continue;
-                const bool left = covered_on_left(u, v);
                 const std::size_t lo = std::min(iu->second, iv->second),
                                   hi = std::max(iu->second, iv->second);
                 for (std::size_t k = lo; k < hi; ++k) {
                     const Index a = pts[k].second, b = pts[k + 1].second;
-                    // Directed as the segment: from u's end towards v's.
-                    left_is_covered.emplace(iu->second < iv->second ? key(a, b) : key(b, a), left);
+                    a_on_left.insert(iu->second < iv->second ? key(a, b) : key(b, a));
                 }
             }
         };
-        mark(segments);
+        add_pieces(segments);
         const Index g = mesh.opposite_face(f, tri[j], tri[(j + 1) % 3]);
         if (g == kInvalidIndex) continue;
         if (const auto it = refinement.segments_by_face.find(g); it != refinement.segments_by_face.end())
-            mark(it->second);
+            add_pieces(it->second);
     }
     // A constraint crossing another makes a point of its own: the border folds over itself here.
     if (cdt.number_of_vertices() != handle.size()) return fail(CutFailure::CrossingSegments);
@@ -194,14 +176,13 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             const PointInfo& pb = fh->vertex(Cdt::cw(i))->info();
             // fh lies on the left of the directed edge vertex(ccw(i)) -> vertex(cw(i)).
             const Index a = pa.id, b = pb.id;
-            if ((pa.sides & pb.sides) && !left_is_covered.count(key(a, b)) &&
-                !left_is_covered.count(key(b, a)))
-                continue;  // a piece of a side of the face, not of A's border
             Label label;
-            if (auto it = left_is_covered.find(key(a, b)); it != left_is_covered.end())
-                label = it->second ? kDiscard : kKeep;
-            else if (auto jt = left_is_covered.find(key(b, a)); jt != left_is_covered.end())
-                label = jt->second ? kKeep : kDiscard;
+            if (a_on_left.count(key(a, b)))
+                label = kDiscard;
+            else if (a_on_left.count(key(b, a)))
+                label = kKeep;
+            else if (pa.sides & pb.sides)
+                continue;  // a piece of a side of the face, not of A's border
             else
                 return fail(CutFailure::SplitSegment);
             if (fh->info() != kUnset && fh->info() != label) return fail(CutFailure::NotSeparated);
@@ -288,7 +269,6 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
         }
         const Triangle tri = mesh.triangles[f];
         const FaceFrame frame = face_frame(mesh, f);
-        const Vec3 fnormal = mesh.face_normal(f);
         std::array<std::array<double, 2>, 3> c2;
         for (int j = 0; j < 3; ++j) c2[j] = frame.to_2d(mesh.positions[tri[j]]);
         for (const auto& [u, v] : segments) {
@@ -333,17 +313,8 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
                     refinement.anchors[e] = an;
                     refinement.on_edge_vertices[{an.p, an.q}].push_back(e);
                 }
-                // The side of the extension that is covered is the side of the segment it continues.
-                Vec3 na{};
-                mesh.for_each_face_of_vertex(u, [&](Index g) {
-                    const Triangle& t = mesh.triangles[g];
-                    for (int j = 0; j < 3; ++j)
-                        if (t[j] == u && t[(j + 1) % 3] == v) na = mesh.face_normal(g);
-                });
-                const std::pair<Index, Index> ext = at_end ? std::pair{x, e} : std::pair{e, x};
-                refinement.extension_left_covered[(std::uint64_t(ext.first) << 32) | ext.second] =
-                    a_faces_same_way(na, fnormal);
-                added.push_back({f, ext});
+                // Directed as the segment it continues, so that A lies on its left too.
+                added.push_back({f, at_end ? std::pair{x, e} : std::pair{e, x}});
                 degree[x] = 2;
                 ++extended;
             }
