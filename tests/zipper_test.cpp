@@ -879,6 +879,18 @@ TEST(ZipperAwkwardInput, EmptyScanListIsInvalidInput) {
     EXPECT_THROW(zipper({}, ZipperParams{}), InvalidInput);
 }
 
+// A scan given inside out faces the other way everywhere: clipping still discards the part of the
+// other scan under it (it decides the covered side once for the pair, not from each face's normal).
+// The seam cannot be consistently oriented then; everything else is as for the pair the right way.
+TEST(ZipperAwkwardInput, ScanGivenInsideOutIsStillCutOnItsCoveredSide) {
+    std::vector<Scan> scans = realistic_pair();
+    for (Triangle& t : scans[1].mesh.triangles) std::swap(t[1], t[2]);
+    const Zipped z = zip_and_check(std::move(scans), ZipperParams{});
+    Targets t = one_sheet();
+    t.max_inconsistent_edges = std::numeric_limits<std::size_t>::max();  // along the seam, necessarily
+    expect_zipper_output(z, t);
+}
+
 // Scan 1 lifted by 2 ε: the boxes still overlap, but no sample is within ε of the other scan, so
 // nothing is redundant and nothing can be zipped. The output is valid and holds both scans whole.
 TEST(ZipperAwkwardInput, MisalignedScanGivesValidOutput) {

@@ -62,10 +62,11 @@ FaceFrame face_frame(const ZipMesh& mesh, Index f) {
     return {a, e1, cross(n, e1)};
 }
 
-/// Cuts face f of B along `segments` (directed border edges of A, A on their left) and
-/// retriangulates; `whole_label` labels a face that has no segment.
+/// Cuts face f of B along `segments` (directed border edges of A, A's faces on their left) and
+/// retriangulates; the covered side is their left when A faces the same way as B (see
+/// a_faces_same_way_as_b); `whole_label` labels a face that has no segment.
 FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Index, Index>>& segments,
-                   const Refinement& refinement, Label whole_label) {
+                   const Refinement& refinement, bool a_faces_b, Label whole_label) {
     FacePlan plan;
     Cdt cdt;
     const auto fail = [&](CutFailure why) {
@@ -124,11 +125,13 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
                 cdt.insert_constraint(handle[pts[k].second], handle[pts[k + 1].second]);
     }
 
-    // The covered side of each segment is its left, in this face's frame as in A's: the pieces kept
-    // on the right then traverse each seam edge against A's face on it, so that A and B make one
-    // consistently oriented mesh. (Reading the side from the normals of A's border face and of this
-    // face kept the covered side, or glued the kept one to A the same way round, wherever the two
-    // disagreed: at a crease of B, or where a border face of A is tilted by noise.)
+    // The covered side of each segment is its left, in this face's frame as in A's (A facing B's way,
+    // as it does but for a scan given inside out): the pieces kept on the right then traverse each
+    // seam edge against A's face on it, so that A and B make one consistently oriented mesh. (Reading the
+    // side from the normals of A's border face and of this face kept the covered side, or glued the kept one
+    // to A the same way round, wherever the two disagreed: at a crease of B, or where a border face of A is
+    // tilted by noise.)
+    const Label left_label = a_faces_b ? kDiscard : kKeep, right_label = a_faces_b ? kKeep : kDiscard;
     std::unordered_set<std::uint64_t> a_on_left;
     const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
     for (const auto& [u, v] : segments) {
@@ -178,9 +181,9 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             const Index a = pa.id, b = pb.id;
             Label label;
             if (a_on_left.count(key(a, b)))
-                label = kDiscard;
+                label = left_label;
             else if (a_on_left.count(key(b, a)))
-                label = kKeep;
+                label = right_label;
             else if (pa.sides & pb.sides)
                 continue;  // a piece of a side of the face, not of A's border
             else
@@ -234,6 +237,26 @@ bool covered_by(const ZipMesh& mesh, Index g, const spatial::FaceIndex& a_index,
     for (Index v : t)
         if (!a_index.closest(mesh.positions[v], eps).found()) return false;
     return true;
+}
+
+/// Whether A faces the same way as B along the seam, so that A lies on the left of its directed
+/// border in B's faces too. Overlapping scans are seen from the same side, each oriented towards its
+/// scanner, so they agree but for a scan given inside out. Decided once for all the cut, by the
+/// normals of A's border faces against those of the faces of B under them: face by face they also
+/// disagree at creases of B and where a border face of A is tilted by noise.
+bool a_faces_same_way_as_b(const ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement) {
+    double agreement = 0;
+    for (const auto& [f, segments] : refinement.segments_by_face) {
+        const Vec3 nb = mesh.face_normal(f);
+        for (const auto& [u, v] : segments)
+            mesh.for_each_face_of_vertex(u, [&](Index g) {
+                if (target.contains_face(mesh, g)) return;
+                const Triangle& t = mesh.triangles[g];
+                for (int j = 0; j < 3; ++j)
+                    if (t[j] == u && t[(j + 1) % 3] == v) agreement += dot(mesh.face_normal(g), nb);
+            });
+    }
+    return agreement >= 0;
 }
 
 }  // namespace
@@ -350,13 +373,14 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
             if (target.contains_face(mesh, f)) affected.insert(f);
 
     static const std::vector<std::pair<Index, Index>> kNoSegments;
+    const bool a_faces_b = a_faces_same_way_as_b(mesh, target, refinement);
     std::unordered_map<Index, FacePlan> plans;
     for (Index f : affected) {
         const auto it = refinement.segments_by_face.find(f);
         const bool has_segments = it != refinement.segments_by_face.end();
         // A face with only points on its edges is kept whole or dropped whole.
         const Label whole = (!has_segments && covered_by(mesh, f, a_index, eps)) ? kDiscard : kKeep;
-        plans[f] = plan_face(mesh, f, has_segments ? it->second : kNoSegments, refinement, whole);
+        plans[f] = plan_face(mesh, f, has_segments ? it->second : kNoSegments, refinement, a_faces_b, whole);
     }
 
     // Flood the discarded label from the cut faces into the untouched faces of B under A.

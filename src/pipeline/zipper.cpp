@@ -416,8 +416,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     }
     // After the stages that remake faces regardless of their neighbours' orientation: seam faces
-    // that the faces around them traverse the other way are reversed (clipping reads a sheet's side from
-    // noisy normals, see clipping/retriangulate.cpp).
+    // that the faces around them traverse the other way are reversed. A safety net: clipping keeps
+    // B's pieces on the right of A's directed border (clipping/retriangulate.cpp), so on the Stanford
+    // scans it turns none.
     report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     if (params.cleaning.enabled) {
         // Untangling and the fan removal remade seam faces without regard to their shape, and left
