@@ -303,7 +303,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // the covered side as above; 105 before untangling checked every patch against everything near it; 252
     // before untangling closed the seam holes repair had left; 2002 of 4754 before repair).
     EXPECT_LE(c.gaps.count, 6u) << all;
-    // TARGET (issue 3): no double layer; measured today: 228 of 327982 faces, 0.070 % (307, 0.093 %, before
+    // TARGET (issue 3): no double layer; measured today: 228 of 328038 faces, 0.070 % (307, 0.093 %, before
     // clipping read the covered side as above; 0.156 % before untangling checked every patch against
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
     // with the faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the
