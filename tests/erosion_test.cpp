@@ -324,6 +324,28 @@ TEST(ErosionIslands, OnlyIslandsTheOtherScanCoversGo) {
     EXPECT_EQ(alive_of_scan(zm, 2), 8u);
 }
 
+// A lone face of scan 1 over scan 0's border line where a third scan comes near (the spot where a
+// 2-face island stays above) goes: clipping has no strip of scan 1 to zip there. A lone face over
+// scan 0's hole, farther than ε from every other scan in its middle, stays.
+TEST(ErosionIslands, LoneFacesWithinEpsOfAnotherScanGo) {
+    Scan lone;
+    lone.mesh.positions = {{9.2, 8.2, 0.1}, {10, 8.2, 0.1},  {10, 8.9, 0.1},    // by the third scan
+                           {4.1, 4.1, 0.1}, {5.9, 4.1, 0.1}, {4.1, 5.9, 0.1}};  // over the hole
+    lone.mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
+    const Scan holed =
+        grid(10, 10, 1, 0, 0, 0, [](int i, int j) { return i >= 4 && i < 6 && j >= 4 && j < 6; });
+    ZipMesh zm = zip::build_zip_mesh({holed, lone, grid(2, 2, 1, 10, 8, 0.05)});
+    const auto indices = build_indices(zm);
+    ASSERT_EQ(alive_of_scan(zm, 1), 2u);
+    EXPECT_EQ(zip::remove_covered_islands(zm, indices, all_pairs(3), 0.5, {0.25, 0.25, 0.25}), 1u);
+    for (Index f = 0; f < zm.face_count(); ++f) {
+        if (zm.face_scan[f] != 1) continue;
+        EXPECT_EQ(zm.alive(f), centroid(zm, f).x < 6) << "face at " << centroid(zm, f).x;
+    }
+    EXPECT_EQ(alive_of_scan(zm, 0), 192u);
+    EXPECT_EQ(alive_of_scan(zm, 2), 8u);
+}
+
 TEST(ErosionRedundancy, SamplesMayProjectOnDifferentScans) {
     // Two half grids meeting at x = 5 (each with its own border there) and a face across the seam
     // whose samples avoid x = 5: together the halves cover it, neither alone does.

@@ -299,16 +299,19 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // reversed the small seam groups read the wrong way round; 66 before untangling tried a third
     // ring; 126).
     EXPECT_EQ(c.mesh.inconsistent_orientation_edges, 0u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 4 of 658 boundary edges (97 of 894 before clipping read
-    // the covered side as above; 105 before untangling checked every patch against everything near it; 252
-    // before untangling closed the seam holes repair had left; 2002 of 4754 before repair).
-    EXPECT_LE(c.gaps.count, 6u) << all;
-    // TARGET (issue 3): no double layer; measured today: 228 of 328038 faces, 0.070 % (307, 0.093 %, before
-    // clipping read the covered side as above; 0.156 % before untangling checked every patch against
+    // Met: no seam gap (0 of 635 boundary edges; 4 of 658 before erosion dropped lone faces within ε of
+    // another scan and untangling lone seam faces: 3 were the edges of a lone bun045 face; 97 of 894 before
+    // clipping read the covered side as above; 105 before untangling checked every patch against
+    // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
+    // repair).
+    EXPECT_EQ(c.gaps.count, 0u) << all;
+    // TARGET (issue 3): no double layer; measured today: 149 of 327593 faces, 0.045 % (228, 0.070 %, before
+    // erosion dropped lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %,
+    // before clipping read the covered side as above; 0.156 % before untangling checked every patch against
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
     // with the faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the
     // check saw one sheet through long faces).
-    EXPECT_LE(c.layers.face_fraction, 0.0008) << all;
+    EXPECT_LE(c.layers.face_fraction, 0.0005) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
@@ -328,11 +331,11 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
     EXPECT_LE(c.intersections.crossings(), 2u) << all;
     EXPECT_LE(c.intersections.pairs, 2u) << all;
-    // Met: >= 99 % of seam triangles above 10°; measured today: 99.2 % (99.02 % before clipping read
-    // the covered side as above; 98.4 % before the last
-    // cleaning after untangling, which also removes vertices with their stars triangulated anew; 98.3 %
-    // before untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 %
-    // before the made vertices were relaxed).
+    // Met: >= 99 % of seam triangles above 10°; measured today: 99.29 % (99.20 % before erosion dropped
+    // lone faces within ε of another scan; 99.02 % before clipping read the covered side as above; 98.4 %
+    // before the last cleaning after untangling, which also removes vertices with their stars triangulated
+    // anew; 98.3 % before untangling tried a third ring; 96.9 % before cleaning removed redundant samples,
+    // 93.8 % before the made vertices were relaxed).
     EXPECT_GE(c.angles.fraction_above, 0.99) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());

@@ -396,11 +396,14 @@ bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
 // A remade region that ends at a face's every edge leaves that face alone: a single triangle of an
 // input scan, cut off the sheet it was a strip of, lying in the overlap on top of the other scan (the
 // pair has one, under 24 faces of bun045 that then count as a double layer). A lone face is no
-// surface; the ones the input had (lone_before) stay.
+// surface; the input faces that were lone before (lone_before) stay, but not a seam face, which
+// clipping made and repair's hole filling left alone (all ten: one bun000 seam face over the
+// bun045/top3 seam, the last seam-gap edge and 8 double-layer faces).
 std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before) {
     std::size_t removed = 0;
     for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f]) && has_no_edge_neighbour(mesh, f)) {
+        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f] || mesh.face_seam[f]) &&
+            has_no_edge_neighbour(mesh, f)) {
             mesh.remove_face(f);
             ++removed;
         }

@@ -10,7 +10,11 @@
 // do neither, and stays (the quad over the hole of the paper's Figure 8 is one). So does an island
 // where a third scan comes within ε of such a border sample: there the borders of several scans
 // meet and clipping zips them through the island (on the ten bunny scans, removing those opened
-// seam gaps and crossings; every island there is of that kind, so the pass leaves them as they were).
+// seam gaps and crossings). A lone face (an island of one face) is no such strip: clipping has no
+// border of its scan to zip beside it, and it stays a loose triangle on top of the other scans, so it
+// goes when every sample of it comes within ε of another scan, border or not (all ten: a bun045
+// face left over the bun090/top3 seam was 3 of the 4 seam-gap edges and, with the faces under it,
+// 53 of the 228 double-layer faces).
 #include "erosion/erosion.h"
 
 #include <algorithm>
@@ -47,14 +51,15 @@ std::vector<Index> component_of(const ZipMesh& mesh, Index f, std::vector<std::u
 }
 
 /// Whether p lies on another scan of `others`: it projects, or its closest point is on that scan's
-/// border and p lies over it (beside it by at most `beside` in that scan's tangent plane).
+/// border and p lies over it (beside it by at most `beside` in that scan's tangent plane). For a
+/// sample of a lone face, any scan within ε covers it.
 bool covered(const ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
-             const std::vector<Index>& others, Index own, Vec3 p, double eps, double beside) {
+             const std::vector<Index>& others, Index own, Vec3 p, double eps, double beside, bool lone) {
     for (Index s : others) {
         if (s == own) continue;
         const spatial::Projection q = spatial::project(mesh, indices[s], p, eps);
         if (!q.closest.found()) continue;
-        if (!q.on_border) return true;
+        if (!q.on_border || lone) return true;
         const Vec3 n = mesh.face_normal(q.closest.face);
         const Vec3 d = p - q.closest.where.point;
         const Vec3 tangential = d - dot(d, n) * n;
@@ -87,7 +92,7 @@ std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::Fac
         const bool all_covered = std::all_of(island.begin(), island.end(), [&](Index g) {
             const std::vector<Vec3> samples = face_samples(mesh, g, gap);
             return std::all_of(samples.begin(), samples.end(), [&](Vec3 p) {
-                return covered(mesh, indices, overlaps[s], s, p, eps, beside);
+                return covered(mesh, indices, overlaps[s], s, p, eps, beside, island.size() == 1);
             });
         });
         if (!all_covered) continue;
