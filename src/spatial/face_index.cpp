@@ -39,7 +39,16 @@ RTCDevice shared_device() {
 
 float round_down(double v) {
     auto f = static_cast<float>(v);
-    if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    if (static_cast<double>(f) > v) {
+        // Every box corner is rounded down: the next float down is the bit pattern one away from
+        // zero for a negative f (-0 included), one toward zero for a positive one, and the smallest
+        // negative subnormal for +0; the same as nextafter towards -inf, without libm's call.
+        const auto bits = std::bit_cast<std::uint32_t>(f);
+        if (bits & 0x80000000u)
+            f = std::bit_cast<float>(bits + 1);
+        else
+            f = std::bit_cast<float>(bits == 0 ? 0x80000001u : bits - 1);
+    }
     return f;
 }
 
@@ -75,15 +84,17 @@ struct IndexData {
 void face_bounds(const RTCBoundsFunctionArguments* args) {
     const auto* impl = static_cast<const IndexData*>(args->geometryUserPtr);
     const Triangle& t = impl->mesh->triangles[impl->faces[args->primID]];
-    Box3 b;
-    for (Index v : t) b.add(impl->mesh->positions[v]);
+    const Vec3 &p = impl->mesh->positions[t[0]], &q = impl->mesh->positions[t[1]],
+               &r = impl->mesh->positions[t[2]];
+    // std::min/max, not Box3::add: fmin and fmax are libm calls (half the build's time went to them),
+    // and they differ only for NaN coordinates, which zipper() rejects before any index is built.
     RTCBounds* o = args->bounds_o;
-    o->lower_x = round_down(b.min.x);
-    o->lower_y = round_down(b.min.y);
-    o->lower_z = round_down(b.min.z);
-    o->upper_x = round_up(b.max.x);
-    o->upper_y = round_up(b.max.y);
-    o->upper_z = round_up(b.max.z);
+    o->lower_x = round_down(std::min({p.x, q.x, r.x}));
+    o->lower_y = round_down(std::min({p.y, q.y, r.y}));
+    o->lower_z = round_down(std::min({p.z, q.z, r.z}));
+    o->upper_x = round_up(std::max({p.x, q.x, r.x}));
+    o->upper_y = round_up(std::max({p.y, q.y, r.y}));
+    o->upper_z = round_up(std::max({p.z, q.z, r.z}));
 }
 
 // The state of one query; lives on the caller's stack, so concurrent queries share nothing.
