@@ -936,10 +936,9 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
     fraction_above_10 = total == 0 ? 1.0 : static_cast<double>(above) / static_cast<double>(total);
 }
 
-SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
-                              bool final_pass) {
+SeamCleaningReport clean_seam_unmeasured(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
+                                         double epsilon, bool final_pass) {
     SeamCleaningReport report;
-    seam_angle_statistics(mesh, report.min_angle_histogram_before, report.fraction_above_10deg_before);
     report.seam_faces = alive_seam_faces(mesh);
     if (params.enabled && report.seam_faces > 0) {
         if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
@@ -949,6 +948,17 @@ SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, d
         report.collapses = cleaner.collapses();
         report.samples_removed = cleaner.samples_removed();
     }
+    return report;
+}
+
+SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
+                              bool final_pass) {
+    std::vector<std::size_t> histogram_before;
+    double fraction_before = 0;
+    seam_angle_statistics(mesh, histogram_before, fraction_before);
+    SeamCleaningReport report = clean_seam_unmeasured(mesh, params, spacing, epsilon, final_pass);
+    report.min_angle_histogram_before = std::move(histogram_before);
+    report.fraction_above_10deg_before = fraction_before;
     seam_angle_statistics(mesh, report.min_angle_histogram_after, report.fraction_above_10deg_after);
     return report;
 }

@@ -22,6 +22,11 @@ namespace meshzipper::zip {
 SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
                               bool final_pass = false);
 
+/// clean_seam without its two measures of the seam's angles (the report's histograms and fractions
+/// stay empty): for a caller that cleans several times and measures once before and once after.
+SeamCleaningReport clean_seam_unmeasured(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
+                                         double epsilon, bool final_pass = false);
+
 /// The histogram (10° bins, [0,10) ... [50,60]) of minimum angles of the alive seam faces, and the
 /// fraction above 10°.
 void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histogram,

@@ -381,17 +381,23 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.stop();
 
     clock.start("cleaning");
-    if (!params.cleaning.enabled) {
-        zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
-                                   report.cleaning.fraction_above_10deg_before);
-    } else {
-        // clean_seam's report measures the seam as it found it: that is the "before" of the stage.
-        report.cleaning = zip::clean_seam(mesh, params.cleaning, report.spacing, eps);
+    // The seam as clipping and repair left it is the "before" of the cleanings; the seam as written
+    // out their "after" (measured below). The cleanings in between measure nothing themselves.
+    zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
+                               report.cleaning.fraction_above_10deg_before);
+    if (params.cleaning.enabled) {
+        const SeamCleaningReport first =
+            zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps);
+        report.cleaning.seam_faces = first.seam_faces;
+        report.cleaning.flips = first.flips;
+        report.cleaning.collapses = first.collapses;
+        report.cleaning.samples_removed = first.samples_removed;
         if (params.cleaning.relax_made_vertices) {
             // Slide the made vertices off their slivers, then let flips and collapses use the room.
             report.cleaning.vertices_relaxed =
                 zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5);
-            const SeamCleaningReport again = zip::clean_seam(mesh, params.cleaning, report.spacing, eps);
+            const SeamCleaningReport again =
+                zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps);
             report.cleaning.flips += again.flips;
             report.cleaning.collapses += again.collapses;
             report.cleaning.samples_removed += again.samples_removed;
@@ -424,7 +430,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         // slivers that cleaning could not open before: a last cleaning, each of whose flips and
         // collapses is checked to make no crossing. It may come after the orientation: it flips no
         // inconsistently oriented pair and its new faces keep the orientation of those they replace.
-        const SeamCleaningReport last = zip::clean_seam(mesh, params.cleaning, report.spacing, eps, true);
+        const SeamCleaningReport last =
+            zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps, true);
         report.cleaning.flips += last.flips;
         report.cleaning.collapses += last.collapses;
         report.cleaning.samples_removed += last.samples_removed;
