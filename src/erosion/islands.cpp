@@ -14,6 +14,7 @@
 #include "erosion/erosion.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace meshzipper::zip {
@@ -27,6 +28,29 @@ constexpr std::size_t kMaxIslandFaces = 50;
 /// beside it (measured in the other scan's tangent plane).
 constexpr double kOverBorderFraction = 0.05;
 
+/// The faces ZipMesh::opposite_face gives across g's edges (t0 t1), (t1 t2), (t2 t0), mostly with two
+/// fan walks instead of three: t0's fan holds the faces across both edges at t0. Across (t2 t0),
+/// opposite_face takes the last face of t2's fan; t0's fan lists the same faces (every fan lists the
+/// alive faces that hold its vertex, see ZipMesh::add_face), in another order, so where it holds
+/// more than one of them t2's fan is walked as before.
+std::array<Index, 3> opposite_faces(const ZipMesh& mesh, Index g) {
+    const Triangle& t = mesh.triangles[g];
+    std::array<Index, 3> across{kInvalidIndex, kInvalidIndex, kInvalidIndex};
+    int at_t2 = 0;
+    mesh.for_each_face_of_vertex(t[0], [&](Index h) {
+        if (h == g) return;
+        const Triangle& u = mesh.triangles[h];
+        if (u[0] == t[1] || u[1] == t[1] || u[2] == t[1]) across[0] = h;
+        if (u[0] == t[2] || u[1] == t[2] || u[2] == t[2]) {
+            across[2] = h;
+            ++at_t2;
+        }
+    });
+    across[1] = mesh.opposite_face(g, t[1], t[2]);
+    if (at_t2 > 1) across[2] = mesh.opposite_face(g, t[2], t[0]);
+    return across;
+}
+
 /// The alive faces of f's scan edge-connected to f; `seen` marks them.
 std::vector<Index> component_of(const ZipMesh& mesh, Index f, std::vector<std::uint8_t>& seen) {
     std::vector<Index> faces{f}, stack{f};
@@ -34,9 +58,7 @@ std::vector<Index> component_of(const ZipMesh& mesh, Index f, std::vector<std::u
     while (!stack.empty()) {
         const Index g = stack.back();
         stack.pop_back();
-        const Triangle& t = mesh.triangles[g];
-        for (int j = 0; j < 3; ++j) {
-            const Index h = mesh.opposite_face(g, t[j], t[(j + 1) % 3]);
+        for (const Index h : opposite_faces(mesh, g)) {
             if (h == kInvalidIndex || seen[h] || mesh.face_scan[h] != mesh.face_scan[f]) continue;
             seen[h] = 1;
             faces.push_back(h);
