@@ -176,7 +176,8 @@ constexpr int kNearSteps = 256;
 constexpr double kWalkReach = 4;
 
 // The squared distance from p to the box (0 inside): a lower bound of the distance to what it holds.
-double box_squared_distance(const Box3& box, Vec3 p) {
+// Inlined into the proofs' loop over the faces near the border (GCC left it a call there).
+[[gnu::always_inline]] inline double box_squared_distance(const Box3& box, Vec3 p) {
     double sum = 0;
     for (int i = 0; i < 3; ++i) {
         const double below = box.min[i] - p[i], above = p[i] - box.max[i];
