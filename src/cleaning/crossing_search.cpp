@@ -276,17 +276,32 @@ FaceGrid::FaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh) {
                             static_cast<long long>((bounds_.max[i] - bounds_.min[i]) * per_block_) + 1);
     const auto blocks = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
     // Count the faces of each block, then place them: block k's faces are entries_[first_[k], first_[k+1]).
+    // Most faces lie in one block: the counting pass keeps it, so that placing them reads no corner
+    // again (the other faces' boxes are made anew).
+    constexpr Index kDead = std::numeric_limits<Index>::max(), kSeveral = kDead - 1;
+    std::vector<Index> only_block(mesh.face_count(), kDead);
     first_.assign(blocks + 1, 0);
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f))
-            for_each_block(face_box(mesh, mesh.triangles[f]), [&](std::size_t k) { ++first_[k + 1]; });
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        std::size_t spanned = 0, last = 0;
+        for_each_block(face_box(mesh, mesh.triangles[f]), [&](std::size_t k) {
+            ++first_[k + 1];
+            ++spanned;
+            last = k;
+        });
+        only_block[f] = spanned == 1 ? static_cast<Index>(last) : kSeveral;
+    }
     for (std::size_t k = 0; k < blocks; ++k) first_[k + 1] += first_[k];
     entries_.resize(first_[blocks]);
     std::vector<Index> next(first_.begin(), first_.end() - 1);
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f))
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (only_block[f] == kDead) continue;
+        if (only_block[f] != kSeveral)
+            entries_[next[only_block[f]]++] = f;
+        else
             for_each_block(face_box(mesh, mesh.triangles[f]),
                            [&](std::size_t k) { entries_[next[k]++] = f; });
+    }
     added_.resize(blocks);
     indexed_up_to_ = static_cast<Index>(mesh.face_count());
 }
