@@ -67,9 +67,26 @@ float round_up(double v) {
 
 double max_abs(Vec3 p) { return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}); }
 
+/// A face's box rounded outwards to float, as Embree is given it.
+struct FloatBox {
+    float lower[3], upper[3];
+};
+
+FloatBox float_box(Vec3 p, Vec3 q, Vec3 r) {
+    // std::min/max, not Box3::add: fmin and fmax are libm calls (half the build's time went to them),
+    // and they differ only for NaN coordinates, which zipper() rejects before any index is built.
+    return {{round_down(std::min({p.x, q.x, r.x})), round_down(std::min({p.y, q.y, r.y})),
+             round_down(std::min({p.z, q.z, r.z}))},
+            {round_up(std::max({p.x, q.x, r.x})), round_up(std::max({p.y, q.y, r.y})),
+             round_up(std::max({p.z, q.z, r.z}))}};
+}
+
 struct IndexData {
     const zip::ZipMesh* mesh = nullptr;
     std::vector<Index> faces;
+    /// Per face, its box, made in one pass over the faces before the build and freed after it:
+    /// Embree asks for most boxes twice, in no order that keeps the corners in cache.
+    std::vector<FloatBox> boxes;
     RTCScene scene = nullptr;
     double extent = 0;  ///< max |coordinate| of the indexed vertices: the scale of float rounding
 
@@ -83,18 +100,14 @@ struct IndexData {
 
 void face_bounds(const RTCBoundsFunctionArguments* args) {
     const auto* impl = static_cast<const IndexData*>(args->geometryUserPtr);
-    const Triangle& t = impl->mesh->triangles[impl->faces[args->primID]];
-    const Vec3 &p = impl->mesh->positions[t[0]], &q = impl->mesh->positions[t[1]],
-               &r = impl->mesh->positions[t[2]];
-    // std::min/max, not Box3::add: fmin and fmax are libm calls (half the build's time went to them),
-    // and they differ only for NaN coordinates, which zipper() rejects before any index is built.
+    const FloatBox& b = impl->boxes[args->primID];
     RTCBounds* o = args->bounds_o;
-    o->lower_x = round_down(std::min({p.x, q.x, r.x}));
-    o->lower_y = round_down(std::min({p.y, q.y, r.y}));
-    o->lower_z = round_down(std::min({p.z, q.z, r.z}));
-    o->upper_x = round_up(std::max({p.x, q.x, r.x}));
-    o->upper_y = round_up(std::max({p.y, q.y, r.y}));
-    o->upper_z = round_up(std::max({p.z, q.z, r.z}));
+    o->lower_x = b.lower[0];
+    o->lower_y = b.lower[1];
+    o->lower_z = b.lower[2];
+    o->upper_x = b.upper[0];
+    o->upper_y = b.upper[1];
+    o->upper_z = b.upper[2];
 }
 
 // The state of one query; lives on the caller's stack, so concurrent queries share nothing.
@@ -141,9 +154,12 @@ struct FaceIndex::Impl : IndexData {};
 FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_(std::make_unique<Impl>()) {
     impl_->mesh = &mesh;
     impl_->faces = std::move(faces);
+    impl_->boxes.reserve(impl_->faces.size());
     for (Index f : impl_->faces) {
         MZ_CHECK(f < mesh.triangles.size(), "FaceIndex: face index out of range");
-        for (Index v : mesh.triangles[f]) impl_->extent = std::max(impl_->extent, max_abs(mesh.positions[v]));
+        const Triangle& t = mesh.triangles[f];
+        for (Index v : t) impl_->extent = std::max(impl_->extent, max_abs(mesh.positions[v]));
+        impl_->boxes.push_back(float_box(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]));
     }
     if (impl_->faces.empty()) return;
     MZ_CHECK(impl_->faces.size() <= std::numeric_limits<unsigned>::max(), "FaceIndex: too many faces");
@@ -165,6 +181,7 @@ FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_
     rtcAttachGeometry(impl_->scene, geom);
     rtcReleaseGeometry(geom);
     rtcCommitScene(impl_->scene);
+    std::vector<FloatBox>().swap(impl_->boxes);
     if (const RTCError err = rtcGetDeviceError(device); err != RTC_ERROR_NONE)
         throw InternalError("Embree: building the face BVH failed (error " + std::to_string(err) + ")");
 }
