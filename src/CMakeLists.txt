@@ -40,6 +40,7 @@ add_library(meshzipper_zipper STATIC
   erosion/border_faces.cpp
   erosion/erode.cpp
   erosion/islands.cpp
+  erosion/seed_holes.cpp
   clipping/refine.cpp
   clipping/retriangulate.cpp
   clipping/clip.cpp

@@ -797,6 +797,7 @@ TEST(ZipperAwkwardInput, ScanInsideAnotherIsRemovedWhenTheOuterWins) {
     t.attributes = false;
     expect_zipper_output(z, t);
     // All of the inner scan is redundant; the output is the outer scan.
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 0u);
     EXPECT_EQ(z.report().scans[1].area_kept, 0.0);
     EXPECT_EQ(z.mesh().triangles.size(), z.in[0].mesh.triangles.size());
     EXPECT_TRUE(face_keys(z.mesh(), z.in) == face_keys(z.in[0].mesh, z.in))
@@ -810,14 +811,15 @@ TEST(ZipperAwkwardInput, ScanInsideAnotherIsZippedInWhenTheInnerWins) {
     Targets t = one_sheet();
     t.attributes = false;
     expect_zipper_output(z, t);
-    // TARGET (issue 3): the inner scan is kept whole but for a seam band (ε = 0.06 wide at most along
-    // its 1.6 long border), and the outer one is cut around it. Measured today: the inner scan is
-    // eroded away entirely (area kept 0) whatever the criterion, since erosion only works inwards from
-    // borders and the outer scan has none over the inner one; the output is the outer scan, valid.
+    // The inner scan is kept whole but for a seam band (ε = 0.06 wide at most along its 1.6 long
+    // border), and the outer one is cut around it: erosion opens a seed hole in the outer scan over
+    // the inner one (src/erosion/seed_holes.cpp), since the outer scan has no border there to be
+    // eroded from.
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 1u);
     const ScanSummary& inner = z.report().scans[1];
     record("inner_area_kept", inner.area_kept);
     record("inner_input_area", inner.input_area);
-    EXPECT_TRUE(inner.area_kept == 0.0 || inner.area_kept >= inner.input_area - 0.06 * 1.6)
+    EXPECT_GE(inner.area_kept, inner.input_area - 0.06 * 1.6)
         << inner.area_kept << " of " << inner.input_area;
     EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
 }

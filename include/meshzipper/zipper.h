@@ -50,6 +50,9 @@ struct ErosionReport {
     std::size_t samples_tested = 0;
     /// Faces of the small islands erosion left on other scans, removed after it (not in faces_removed).
     std::size_t island_faces_removed = 0;
+    /// Holes opened in a scan over another that lies wholly inside it and wins by the criterion
+    /// (their faces are not in faces_removed).
+    std::size_t seed_holes_opened = 0;
 };
 
 struct ClipReport {

@@ -186,12 +186,19 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params) {
     std::vector<std::int8_t> border = border_vertices(mesh);
+    std::vector<double> quality = face_quality(mesh, params.criterion, params, eps, border);
+    std::vector<double> max_gap(mesh.scans.size(), 0);
+    for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
+        max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
+    // A scan wholly inside another has no border to be eroded from; see seed_holes.cpp.
+    const std::size_t seed_holes = open_seed_holes(mesh, indices, overlaps, eps, quality, max_gap);
+    if (seed_holes > 0) border = border_vertices(mesh);
     Eroder e{mesh,
              indices,
              overlaps,
              eps,
-             face_quality(mesh, params.criterion, params, eps, border),
-             {},
+             std::move(quality),
+             std::move(max_gap),
              {},
              {},
              ClosestFaceMemo(mesh),
@@ -203,9 +210,7 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
              true,
              std::move(border),
              nullptr};
-    e.max_gap.resize(mesh.scans.size(), 0);
-    for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
-        e.max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
+    e.report.seed_holes_opened = seed_holes;
     e.queued.assign(mesh.face_count(), 0);
     e.use_memo = mesh.scans.size() < ClosestFaceMemo::kMaxScans;
     // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).

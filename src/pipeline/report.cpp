@@ -89,7 +89,8 @@ std::string ZipperReport::to_json() const {
     j["erosion"] = {{"faces_tested", erosion.faces_tested},
                     {"faces_removed", erosion.faces_removed},
                     {"samples_tested", erosion.samples_tested},
-                    {"island_faces_removed", erosion.island_faces_removed}};
+                    {"island_faces_removed", erosion.island_faces_removed},
+                    {"seed_holes_opened", erosion.seed_holes_opened}};
     j["clipping"] = {{"order", clip.order},
                      {"pairs_clipped", clip.pairs_clipped},
                      {"border_edges", clip.border_edges},

@@ -1,0 +1,83 @@
+// Seed holes for scans lying wholly inside another one (issue 3: "a scan entirely inside another
+// follows the criterion"). Erosion (§2.1) only works inwards from borders: when scan i lies inside
+// scan j, j has no border over i, so only i's border faces are ever tested, they are all redundant
+// on j, and i is eaten away whatever the criterion says. When the criterion prefers i, j is given
+// the border it lacks instead: its faces that are redundant on i (the same test erosion makes) are
+// removed before the queue starts, and the queue then works on the two borders as on any overlap.
+//
+// Only such nested pairs are touched: when no scan lies inside another, nothing here changes the
+// mesh (the tests only read it).
+#include "erosion/erosion.h"
+
+#include <algorithm>
+
+namespace meshzipper::zip {
+
+namespace {
+
+bool box_inside(const Box3& inner, const Box3& outer, double margin) {
+    for (int k = 0; k < 3; ++k)
+        if (inner.min[k] < outer.min[k] - margin || inner.max[k] > outer.max[k] + margin) return false;
+    return !inner.empty() && !outer.empty();
+}
+
+Box3 face_box(const ZipMesh& mesh, Index f) {
+    Box3 b;
+    for (Index v : mesh.triangles[f]) b.add(mesh.positions[v]);
+    return b;
+}
+
+// The median of the criterion's quality over the given faces (the upper one of an even count).
+double median_quality(const std::vector<double>& quality, const std::vector<Index>& faces) {
+    std::vector<double> q;
+    q.reserve(faces.size());
+    for (Index f : faces) q.push_back(quality[f]);
+    const auto mid = q.begin() + static_cast<std::ptrdiff_t>(q.size() / 2);
+    std::nth_element(q.begin(), mid, q.end());
+    return *mid;
+}
+
+// Whether scan i lies wholly inside scan j: it has a border, and every border face of it is
+// redundant on j alone (every sample within ε of j, its closest point not on j's border).
+bool lies_inside(const ZipMesh& mesh, Index i, Index j, const std::vector<spatial::FaceIndex>& indices,
+                 double eps, double max_gap) {
+    if (!box_inside(mesh.scans[i].bbox, mesh.scans[j].bbox, eps))
+        return false;  // cheap: most pairs stop here
+    const std::vector<Index> border = mesh.border_faces(i);
+    if (border.empty()) return false;
+    const std::vector<Index> only_j{j};
+    return std::all_of(border.begin(), border.end(),
+                       [&](Index f) { return is_redundant(mesh, f, indices, only_j, eps, max_gap); });
+}
+
+}  // namespace
+
+std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
+                            const std::vector<std::vector<Index>>& overlaps, double eps,
+                            const std::vector<double>& quality, const std::vector<double>& max_gap) {
+    std::size_t holes = 0;
+    for (Index i = 0; i < mesh.scans.size() && i < overlaps.size(); ++i)
+        for (Index j : overlaps[i]) {
+            if (!lies_inside(mesh, i, j, indices, eps, max_gap[i])) continue;
+            // j's faces over i: those redundant on i alone (near i's box first, to test few).
+            Box3 around = mesh.scans[i].bbox;
+            around.min -= Vec3{eps, eps, eps};
+            around.max += Vec3{eps, eps, eps};
+            const std::vector<Index> only_i{i};
+            std::vector<Index> under, inner;
+            for (Index f = 0; f < mesh.face_count(); ++f) {
+                if (!mesh.alive(f)) continue;
+                if (mesh.face_scan[f] == i) inner.push_back(f);
+                if (mesh.face_scan[f] == j && face_box(mesh, f).overlaps(around) &&
+                    is_redundant(mesh, f, indices, only_i, eps, max_gap[j]))
+                    under.push_back(f);
+            }
+            // Ties go to j: then nothing changes, as for a scan that is not inside another.
+            if (under.empty() || !(median_quality(quality, inner) > median_quality(quality, under))) continue;
+            for (Index f : under) mesh.remove_face(f);
+            ++holes;
+        }
+    return holes;
+}
+
+}  // namespace meshzipper::zip
