@@ -46,8 +46,13 @@ bool lies_inside(const ZipMesh& mesh, Index i, Index j, const std::vector<spatia
     const std::vector<Index> border = mesh.border_faces(i);
     if (border.empty()) return false;
     const std::vector<Index> only_j{j};
-    return std::all_of(border.begin(), border.end(),
-                       [&](Index f) { return is_redundant(mesh, f, indices, only_j, eps, max_gap); });
+    // Spread out first: a scan that is not inside j usually has a long stretch of border off j, but
+    // the faces of one stretch are neighbours in face order, so testing in order may pass many first.
+    const std::size_t step = std::max<std::size_t>(1, border.size() / 64);
+    for (std::size_t start = 0; start < step; ++start)
+        for (std::size_t k = start; k < border.size(); k += step)
+            if (!is_redundant(mesh, border[k], indices, only_j, eps, max_gap)) return false;
+    return true;
 }
 
 }  // namespace
