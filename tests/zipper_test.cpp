@@ -824,6 +824,26 @@ TEST(ZipperAwkwardInput, ScanInsideAnotherIsZippedInWhenTheInnerWins) {
     EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
 }
 
+// The same with the inner scan twice as fine and the Resolution criterion: the finer scan wins
+// whatever the input order, so it is zipped in too.
+TEST(ZipperAwkwardInput, FinerScanInsideAnotherIsZippedInByResolution) {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("outer", 0, 0.0, 0.0, 1.0, 1.0, 0.02));
+    scans.push_back(surface_patch("inner", 1, 0.305, 0.305, 0.4, 0.4, 0.01));
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::Resolution;
+    const Zipped z = zip_and_check(std::move(scans), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 1u);
+    const ScanSummary& inner = z.report().scans[1];
+    record("inner_area_kept", inner.area_kept);
+    EXPECT_GE(inner.area_kept, inner.input_area - 0.06 * 1.6)
+        << inner.area_kept << " of " << inner.input_area;
+    EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
+}
+
 TEST(ZipperAwkwardInput, EpsilonBelowNoiseGivesWarningNotCrash) {
     test::OverlapParams op;
     op.noise = 0.25 * op.spacing;  // σ = 0.005
