@@ -212,11 +212,12 @@ private:
 
 }  // namespace
 
-std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces) {
-    // The given faces against every face near them: pairs of two input faces are the scans' own
-    // folds, kept as they came, and are not looked for. The given faces' boxes go into a grid, and
-    // every alive face looks up the cells its box spans. (CGAL's box_intersection_d over the band
-    // cost more than the exact tests it led to.)
+std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces,
+                                                  bool input_pairs_of_two_scans) {
+    // The given faces against every face near them: pairs of two input faces of one scan are its
+    // own folds, kept as they came, and are not looked for; of two scans, only when asked. The given
+    // faces' boxes go into a grid, and every alive face looks up the cells its box spans. (CGAL's
+    // box_intersection_d over the band cost more than the exact tests it led to.)
     std::vector<Index> query;
     std::vector<FaceBox> query_box;
     std::vector<std::uint8_t> is_query(mesh.face_count(), 0);
@@ -237,7 +238,10 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             const Index f = e.face;
             // Each pair once: when both are given faces, from the lower one only (the test is
             // symmetric) ...
-            if ((g_given && g <= f) || !e.box.overlaps(gb) || (!mesh.face_seam[f] && !g_seam)) return;
+            if ((g_given && g <= f) || !e.box.overlaps(gb)) return;
+            if (!mesh.face_seam[f] && !g_seam &&
+                (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
+                return;
             // ... and in the cell of the low corner of the boxes' intersection (it lies in both
             // boxes, so both span that cell).
             const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),

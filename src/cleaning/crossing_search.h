@@ -28,9 +28,11 @@ FaceBox face_box(const ZipMesh& mesh, const Triangle& t);
 /// Whether one of `tris` crosses one of the mesh's `faces` (triangles_cross, where the boxes overlap).
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces);
 
-/// Pairs of faces (f < g) that cross, f or g one of `faces`, at least one of them a seam face. Every
-/// alive face whose box overlaps the box of one of `faces` is tested with triangles_cross.
-std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces);
+/// Pairs of faces (f < g) that cross, f or g one of `faces`, at least one of them a seam face (or, with
+/// `input_pairs_of_two_scans`, two input faces of different scans). Every alive face whose box overlaps
+/// the box of one of `faces` is tested with triangles_cross.
+std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces,
+                                                  bool input_pairs_of_two_scans = false);
 
 /// The faces of a mesh by the blocks of a uniform grid their boxes overlap, kept while a stage adds
 /// and removes faces (vertices must not move): what a face that a stage would make may cross. Dead

@@ -25,6 +25,24 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
 
 namespace {
 
+/// The crossing pairs of the seam faces, and of the input faces that share a corner with one. Where
+/// the two sheets of an overlap interpenetrate by their noise, erosion can stop each of them with a face
+/// over the other, and two input faces of different scans then cross beside the seam (all ten: 3 of 5
+/// pairs left). Remade with the input faces around (the second ring on), the seam there clears both.
+std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
+    std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && mesh.face_seam[f])
+            for (Index v : mesh.triangles[f]) on_seam[v] = 1;
+    std::vector<Index> faces;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        if (mesh.face_seam[f] || on_seam[t[0]] || on_seam[t[1]] || on_seam[t[2]]) faces.push_back(f);
+    }
+    return crossings_of(mesh, faces, true);
+}
+
 /// The faces of the whole mesh in a grid, built the first time a patch must be checked against
 /// everything near it (crossings_of would look at every face of the mesh for each patch), and kept
 /// up to date as patches are made: untangling moves no vertex.
@@ -490,7 +508,8 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
     // made (a pair that could not be remade with two rings around it is not tried again).
     Index first_face = 0;
     for (int round = 0; round < 3; ++round) {
-        const std::vector<std::pair<Index, Index>> pairs = seam_crossings(mesh, first_face);
+        const std::vector<std::pair<Index, Index>> pairs =
+            round == 0 ? crossings_at_seam(mesh) : seam_crossings(mesh, first_face);
         first_face = static_cast<Index>(mesh.face_count());
         if (round == 0) crossings = pairs.size();
         if (pairs.empty()) break;
@@ -509,13 +528,19 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
                 std::vector<Index> seeds;
                 for (Index x : {f, g})
                     if (mesh.face_seam[x] || rings >= 2) seeds.push_back(x);
+                if (seeds.empty()) continue;  // two input faces: remade from the second ring on
                 const std::vector<Index> faces = region_around(mesh, seeds, rings, rings >= 2);
                 // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
+                // But where two input faces of two scans cross, erosion left both, each over the other
+                // sheet: the region around them may end at the border (all ten: 4 -> 2 crossing pairs,
+                // 89 -> 82 seam-gap edges).
                 // The patch is checked against every face near it, not only the rings around: a patch
                 // over a wide loop can reach the other scan's sheet away from the seam, and the rounds
                 // after would find it crossing that sheet with no region left to remake (all ten: 12 ->
                 // 8 crossing pairs, 0.156 -> 0.093 % double layers, 105 -> 97 seam-gap edges).
-                const RemakeRules rules{.may_end_at_border = rings == 1, .check_everything_near = true};
+                const bool two_input_faces = !mesh.face_seam[f] && !mesh.face_seam[g];
+                const RemakeRules rules{.may_end_at_border = rings == 1 || two_input_faces,
+                                        .check_everything_near = true};
                 if (remake_region(mesh, faces, max_hole_edges, rules, near, report)) {
                     ++remade;
                     break;
