@@ -420,6 +420,14 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // B's pieces on the right of A's directed border (clipping/retriangulate.cpp), so on the Stanford
     // scans it turns none.
     report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
+    if (report.repair.holes_left > 0) {
+        // Untangling once more closes most of the seam holes it had to leave, and more once the rim
+        // faces oriented against the others, where a border walk had no way on, are turned (all ten:
+        // 82 -> 64 seam-gap edges, 4 -> 1 holes left; 74 when untangled again before orienting; the
+        // pair has none left, so it pays nothing).
+        zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
+        report.repair.faces_reoriented += zip::orient_seam_faces(mesh, kMaxReorientedFaces);
+    }
     if (params.cleaning.enabled) {
         // Untangling and the fan removal remade seam faces without regard to their shape, and left
         // slivers that cleaning could not open before: a last cleaning, each of whose flips and
