@@ -51,14 +51,17 @@ ZipMesh tangle() {
     return m;
 }
 
-std::vector<std::pair<Index, Index>> brute_force(const ZipMesh& m, const std::vector<Index>& asked) {
+std::vector<std::pair<Index, Index>> brute_force(const ZipMesh& m, const std::vector<Index>& asked,
+                                                 bool input_pairs_of_two_scans = false) {
     std::vector<bool> is_asked(m.face_count(), false);
     for (Index f : asked) is_asked[f] = true;
     std::vector<std::pair<Index, Index>> out;
     for (Index f = 0; f < m.face_count(); ++f)
         for (Index g = f + 1; g < m.face_count(); ++g)
             if (m.alive(f) && m.alive(g) && (is_asked[f] || is_asked[g]) &&
-                (m.face_seam[f] || m.face_seam[g]) && triangles_cross(m, m.triangles[f], m.triangles[g]))
+                (m.face_seam[f] || m.face_seam[g] ||
+                 (input_pairs_of_two_scans && m.face_scan[f] != m.face_scan[g])) &&
+                triangles_cross(m, m.triangles[f], m.triangles[g]))
                 out.emplace_back(f, g);
     return out;
 }
@@ -82,6 +85,20 @@ TEST(CrossingSearch, FindsWhatTestingEveryPairFinds) {
     ASSERT_FALSE(expected.empty());
     EXPECT_EQ(crossings_of(m, few), expected);
     EXPECT_TRUE(crossings_of(m, {}).empty());
+}
+
+TEST(CrossingSearch, FindsInputFacesOfTwoScansOnlyWhenAsked) {
+    // The jagged sheet as input too: its faces cross the flat sheet's, both input faces of two scans
+    // (the big face stays a seam face).
+    ZipMesh m = tangle();
+    for (Index f = 0; f < m.face_count(); ++f) m.face_seam[f] = m.face_scan[f] == 2;
+    std::vector<Index> some;
+    for (Index f = 0; f < m.face_count(); ++f)
+        if (f % 3 == 0) some.push_back(f);
+    const auto seam_only = brute_force(m, some), with_inputs = brute_force(m, some, true);
+    ASSERT_GT(with_inputs.size(), seam_only.size() + 20);
+    EXPECT_EQ(crossings_of(m, some), seam_only);
+    EXPECT_EQ(crossings_of(m, some, true), with_inputs);
 }
 
 TEST(CrossingSearch, PatchTestAgreesWithTestingEveryFace) {
