@@ -299,11 +299,12 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // reversed the small seam groups read the wrong way round; 66 before untangling tried a third
     // ring; 126).
     EXPECT_EQ(c.mesh.inconsistent_orientation_edges, 0u) << all;
-    // TARGET (issue 3): no seam gap; measured today: 4 of 658 boundary edges (97 of 894 before clipping read
+    // TARGET (issue 3): no seam gap; measured today: 4 of 603 boundary edges (97 of 894 before clipping read
     // the covered side as above; 105 before untangling checked every patch against everything near it; 252
     // before untangling closed the seam holes repair had left; 2002 of 4754 before repair).
     EXPECT_LE(c.gaps.count, 6u) << all;
-    // TARGET (issue 3): no double layer; measured today: 228 of 328038 faces, 0.070 % (307, 0.093 %, before
+    // TARGET (issue 3): no double layer; measured today: 227 of 327899 faces, 0.069 % (228 before
+    // untangling ran once more where it had left seam holes; 307, 0.093 %, before
     // clipping read the covered side as above; 0.156 % before untangling checked every patch against
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
     // with the faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the
@@ -314,10 +315,10 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 1 crossing pair CGAL reports (8, all
-    // crossing, before clipping read the covered side as above, most between input faces of two scans
-    // (which untangling, looking at seam faces, does not see) or of seam faces where every remade
-    // region still crosses; 12 before untangling checked every patch
+    // Met today: no self-intersection (1 crossing pair CGAL reported, of input faces of two scans beside
+    // the seam, before untangling looked for those too; 8, all crossing, before clipping read the covered
+    // side as above, most between input faces of two scans or of seam faces where every remade region
+    // still crosses; 12 before untangling checked every patch
     // against everything near it, 3 of them of an input face with a patch; 203: 98 crossing and 105
     // touching at a vertex split into two copies, before untangling remade the tangles that pair by
     // pair it could not as one region, walked borders across faces oriented against the rim, and
@@ -326,8 +327,8 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // remake with two; 151 before the fans that the last split leaves touching were remade away; 550:
     // 260 and 290, before untangling ended regions at the scans' borders, closed pinched holes as two
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
-    EXPECT_LE(c.intersections.crossings(), 2u) << all;
-    EXPECT_LE(c.intersections.pairs, 2u) << all;
+    EXPECT_EQ(c.intersections.crossings(), 0u) << all;
+    EXPECT_EQ(c.intersections.pairs, 0u) << all;
     // Met: >= 99 % of seam triangles above 10°; measured today: 99.2 % (99.02 % before clipping read
     // the covered side as above; 98.4 % before the last
     // cleaning after untangling, which also removes vertices with their stars triangulated anew; 98.3 %

@@ -27,8 +27,9 @@ namespace {
 
 /// The crossing pairs of the seam faces, and of the input faces that share a corner with one. Where
 /// the two sheets of an overlap interpenetrate by their noise, erosion can stop each of them with a face
-/// over the other, and two input faces of different scans then cross beside the seam (all ten: 3 of 5
-/// pairs left). Remade with the input faces around (the second ring on), the seam there clears both.
+/// over the other, and two input faces of different scans then cross beside the seam (all ten: the last
+/// crossing pair, and 3 of the 5 on main c51d1e0). Remade with the input faces around (the second ring on),
+/// the seam there clears both.
 std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
     std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
@@ -532,8 +533,8 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
                 const std::vector<Index> faces = region_around(mesh, seeds, rings, rings >= 2);
                 // Only a region of seam faces may be cut at a border: input faces are erosion's to drop.
                 // But where two input faces of two scans cross, erosion left both, each over the other
-                // sheet: the region around them may end at the border (all ten: 4 -> 2 crossing pairs,
-                // 89 -> 82 seam-gap edges).
+                // sheet: the region around them may end at the border (all ten: 1 -> 0 crossing pairs,
+                // 3 -> 2 seam holes left; on c51d1e0 5 -> 2 pairs, 89 -> 82 seam-gap edges).
                 // The patch is checked against every face near it, not only the rings around: a patch
                 // over a wide loop can reach the other scan's sheet away from the seam, and the rounds
                 // after would find it crossing that sheet with no region left to remake (all ten: 12 ->

@@ -23,10 +23,11 @@ namespace meshzipper::zip {
 /// least `first_face`.
 std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
 
-/// Remakes the regions around crossing seam faces (one vertex ring of seam faces around the pair, then
-/// two and three rings with the input faces on later tries), a few rounds, after closing the seam holes
-/// repair left (report.holes_left is recounted); the pairs that cannot be remade one by one are remade as
-/// tangles (pairs sharing a face or a corner, one region). Then removes all but one of the fans at one
+/// Remakes the regions around crossing seam faces, and around input faces of two scans crossing beside
+/// the seam (one vertex ring of seam faces around the pair, then two and three rings with the input faces
+/// on later tries), a few rounds, after closing the seam holes repair left (report.holes_left is
+/// recounted); the pairs that cannot be remade one by one are remade as tangles (pairs sharing a face or a
+/// corner, one region). Then removes all but one of the fans at one
 /// point. Holes of at most `max_hole_edges` edges. Returns the crossing pairs found at the start; the report
 /// counts the faces remade and the samples dropped.
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);

@@ -421,10 +421,10 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // scans it turns none.
     report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     if (report.repair.holes_left > 0) {
-        // Untangling once more closes most of the seam holes it had to leave, and more once the rim
-        // faces oriented against the others, where a border walk had no way on, are turned (all ten:
-        // 82 -> 64 seam-gap edges, 4 -> 1 holes left; 74 when untangled again before orienting; the
-        // pair has none left, so it pays nothing).
+        // Untangling once more closes some of the seam holes it had to leave: the regions the first
+        // pass remade changed the loops around them (all ten: 2 -> 1 seam holes left, 644 -> 603
+        // boundary edges, 228 -> 227 double-layer faces; on c51d1e0 82 -> 64 seam-gap edges). The pair
+        // has none left, so it pays nothing.
         zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
         report.repair.faces_reoriented += zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     }
