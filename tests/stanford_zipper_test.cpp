@@ -317,10 +317,10 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
     // Met: >= 99.5 % of the input surface away from the borders within ε of the output.
     EXPECT_GE(c.cover.fraction, 0.995) << all;
-    // TARGET (issue 3): no self-intersection; measured today: 1 crossing pair CGAL reports (8, all
-    // crossing, before clipping read the covered side as above, most between input faces of two scans
-    // (which untangling, looking at seam faces, does not see) or of seam faces where every remade
-    // region still crosses; 12 before untangling checked every patch
+    // Met today: no self-intersection (1 crossing pair CGAL reported, of input faces of two scans beside
+    // the seam, before untangling looked for those too; 8, all crossing, before clipping read the covered
+    // side as above, most between input faces of two scans or of seam faces where every remade region
+    // still crosses; 12 before untangling checked every patch
     // against everything near it, 3 of them of an input face with a patch; 203: 98 crossing and 105
     // touching at a vertex split into two copies, before untangling remade the tangles that pair by
     // pair it could not as one region, walked borders across faces oriented against the rim, and
@@ -329,8 +329,8 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // remake with two; 151 before the fans that the last split leaves touching were remade away; 550:
     // 260 and 290, before untangling ended regions at the scans' borders, closed pinched holes as two
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
-    EXPECT_LE(c.intersections.crossings(), 2u) << all;
-    EXPECT_LE(c.intersections.pairs, 2u) << all;
+    EXPECT_EQ(c.intersections.crossings(), 0u) << all;
+    EXPECT_EQ(c.intersections.pairs, 0u) << all;
     // Met: >= 99 % of seam triangles above 10°; measured today: 99.29 % (99.20 % before erosion dropped
     // lone faces within ε of another scan; 99.02 % before clipping read the covered side as above; 98.4 %
     // before the last cleaning after untangling, which also removes vertices with their stars triangulated

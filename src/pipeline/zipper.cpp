@@ -426,6 +426,14 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // B's pieces on the right of A's directed border (clipping/retriangulate.cpp), so on the Stanford
     // scans it turns none.
     report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
+    if (report.repair.holes_left > 0) {
+        // Untangling once more closes some of the seam holes it had to leave: the regions the first
+        // pass remade changed the loops around them (all ten: 2 -> 1 seam holes left, 644 -> 603
+        // boundary edges, 228 -> 227 double-layer faces; on c51d1e0 82 -> 64 seam-gap edges). The pair
+        // has none left, so it pays nothing.
+        zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
+        report.repair.faces_reoriented += zip::orient_seam_faces(mesh, kMaxReorientedFaces);
+    }
     if (params.cleaning.enabled) {
         // Untangling and the fan removal remade seam faces without regard to their shape, and left
         // slivers that cleaning could not open before: a last cleaning, each of whose flips and
