@@ -305,7 +305,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
     // repair).
     EXPECT_EQ(c.gaps.count, 0u) << all;
-    // TARGET (issue 3): no double layer; measured today: 149 of 327593 faces, 0.045 % (228, 0.070 %, before
+    // TARGET (issue 3): no double layer; measured today: 148 of 327429 faces, 0.045 % (228, 0.070 %, before
     // erosion dropped lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %,
     // before clipping read the covered side as above; 0.156 % before untangling checked every patch against
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans

@@ -82,7 +82,7 @@ private:
 
     const ZipMesh& mesh_;
     Index indexed_up_to_ = 0;
-    FaceBox bounds_{};  ///< of the faces alive when the grid was made
+    FaceBox bounds_{};      ///< of the faces alive when the grid was made
     double per_block_ = 1;  ///< 1 / the blocks' edge
     std::array<long long, 3> dims_{1, 1, 1};
     std::vector<Index>

@@ -67,8 +67,8 @@ struct Refinement {
     std::size_t border_edges = 0;
     std::size_t vertices_inserted = 0;
     std::size_t midpoint_splits = 0;
-    std::size_t vertex_snaps = 0;  ///< border edges split at a vertex of B they pass through
-    std::size_t samples_merged = 0;  ///< border vertices of A right above a vertex of B, merged into it
+    std::size_t vertex_snaps = 0;      ///< border edges split at a vertex of B they pass through
+    std::size_t samples_merged = 0;    ///< border vertices of A right above a vertex of B, merged into it
     std::size_t unassigned_edges = 0;  ///< edges over B that could not be associated (too short to split)
     std::array<std::size_t, 5> case_counts{};  ///< how often each ProjectionCase was met
 };
@@ -78,22 +78,23 @@ Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double 
 
 /// Classifies border edge (u, v) of A against B from the anchors of its ends (§2.2.1). For
 /// AdjacentFaces, `shared_edge` receives the edge of B the two faces share.
-ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, const Anchor& au, const Anchor& av,
-                             Index* common_face = nullptr, std::pair<Index, Index>* shared_edge = nullptr);
+ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, const Anchor& au,
+                             const Anchor& av, Index* common_face = nullptr,
+                             std::pair<Index, Index>* shared_edge = nullptr);
 
 /// §2.2.1: refines A's border faces until every border edge over B is associated with one face of B.
 /// `group_a` flags (per scan id) the scans whose border is refined: one scan, or a merged group.
-Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const ClipTarget& target, double eps,
-                         const ClipParams& params);
+Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const ClipTarget& target,
+                         double eps, const ClipParams& params);
 
 /// Why a face of B could not be cut (it is then removed, leaving a small hole).
 enum class CutFailure : std::uint8_t {
-    AnchorOutsideFace,   ///< a segment end is not anchored in the face it was associated with
-    CoincidentPoints,    ///< two different vertices at one point of the face's plane
-    CrossingSegments,    ///< A's projected border crosses itself inside the face
-    SplitSegment,        ///< a point lies on a segment, splitting the constraint
-    NotSeparated,        ///< the polylines do not separate the face (a dangling end)
-    NonManifoldEdge,     ///< a new triangle would give an edge three faces
+    AnchorOutsideFace,  ///< a segment end is not anchored in the face it was associated with
+    CoincidentPoints,   ///< two different vertices at one point of the face's plane
+    CrossingSegments,   ///< A's projected border crosses itself inside the face
+    SplitSegment,       ///< a point lies on a segment, splitting the constraint
+    NotSeparated,       ///< the polylines do not separate the face (a dangling end)
+    NonManifoldEdge,    ///< a new triangle would give an edge three faces
     Count
 };
 std::string_view cut_failure_name(CutFailure f);
@@ -120,7 +121,8 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
 
 /// Both steps for one pair: the border of group A zipped into group B (flags per scan id). Fills the
 /// clip part of the report.
-void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const std::vector<std::uint8_t>& group_b,
-                     double eps, const ClipParams& params, ClipReport& report);
+void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a,
+                     const std::vector<std::uint8_t>& group_b, double eps, const ClipParams& params,
+                     ClipReport& report);
 
 }  // namespace meshzipper::zip

@@ -14,9 +14,9 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
-#include <limits>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -215,9 +215,11 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
         const PointInfo &a = fh->vertex(0)->info(), &b = fh->vertex(1)->info(), &c = fh->vertex(2)->info();
         for (int i = 0; i < 3; ++i) {
             if (!cdt.is_infinite(fh->neighbor(i))) continue;
-            const std::uint8_t common = fh->vertex(Cdt::ccw(i))->info().sides & fh->vertex(Cdt::cw(i))->info().sides;
+            const std::uint8_t common =
+                fh->vertex(Cdt::ccw(i))->info().sides & fh->vertex(Cdt::cw(i))->info().sides;
             for (int j = 0; j < 3; ++j)
-                if (common & (1u << j)) (fh->info() == kDiscard ? plan.side_discard : plan.side_keep)[j] = true;
+                if (common & (1u << j))
+                    (fh->info() == kDiscard ? plan.side_discard : plan.side_keep)[j] = true;
         }
         // A triangle whose corners all lie on one side of F is a sliver along that side (the points
         // on a side are only collinear up to rounding): it has no area in 3-D either.
@@ -266,7 +268,8 @@ namespace {
 constexpr double kSideEndFraction = 1e-3;
 
 /// The position of an anchored vertex in face f's plane coordinates (see plan_face).
-std::array<double, 2> anchor_2d(const ZipMesh& mesh, Index f, const FaceFrame& frame, const Anchor& an, Index v) {
+std::array<double, 2> anchor_2d(const ZipMesh& mesh, Index f, const FaceFrame& frame, const Anchor& an,
+                                Index v) {
     const Triangle& t = mesh.triangles[f];
     if (an.kind == Anchor::Kind::InFace && an.face == f) {
         Vec3 p{};
@@ -299,7 +302,8 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
                 const Index x = at_end ? v : u, w = at_end ? u : v;
                 const Anchor& ax = refinement.anchors.at(x);
                 if (degree[x] != 1 || ax.kind != Anchor::Kind::InFace || ax.face != f) continue;
-                const auto x2 = anchor_2d(mesh, f, frame, ax, x), w2 = anchor_2d(mesh, f, frame, refinement.anchors.at(w), w);
+                const auto x2 = anchor_2d(mesh, f, frame, ax, x),
+                           w2 = anchor_2d(mesh, f, frame, refinement.anchors.at(w), w);
                 const double dx = x2[0] - w2[0], dy = x2[1] - w2[1];
                 if (!(dx * dx + dy * dy > 0)) continue;
                 // Where the straight continuation of the border leaves the face.
@@ -349,13 +353,20 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
 
 std::string_view cut_failure_name(CutFailure f) {
     switch (f) {
-        case CutFailure::AnchorOutsideFace: return "anchor-outside-face";
-        case CutFailure::CoincidentPoints: return "coincident-points";
-        case CutFailure::CrossingSegments: return "crossing-segments";
-        case CutFailure::SplitSegment: return "split-segment";
-        case CutFailure::NotSeparated: return "not-separated";
-        case CutFailure::NonManifoldEdge: return "non-manifold-edge";
-        case CutFailure::Count: break;
+        case CutFailure::AnchorOutsideFace:
+            return "anchor-outside-face";
+        case CutFailure::CoincidentPoints:
+            return "coincident-points";
+        case CutFailure::CrossingSegments:
+            return "crossing-segments";
+        case CutFailure::SplitSegment:
+            return "split-segment";
+        case CutFailure::NotSeparated:
+            return "not-separated";
+        case CutFailure::NonManifoldEdge:
+            return "non-manifold-edge";
+        case CutFailure::Count:
+            break;
     }
     return "?";
 }
@@ -391,7 +402,8 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
         for (int j = 0; j < 3; ++j) {
             if (sides && !(*sides)[j]) continue;
             const Index g = mesh.opposite_face(f, t[j], t[(j + 1) % 3]);
-            if (g == kInvalidIndex || !target.contains_face(mesh, g) || affected.count(g) || discarded.count(g))
+            if (g == kInvalidIndex || !target.contains_face(mesh, g) || affected.count(g) ||
+                discarded.count(g))
                 continue;
             flood.push_back(g);
         }
