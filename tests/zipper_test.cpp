@@ -311,17 +311,14 @@ std::size_t index_of(const Zipped& z, const std::string& name) {
 }
 
 /// Today's figures of the fine/coarse pairs, bounded (both orders measure alike: 0 degenerate faces,
-/// 0 self-intersections, 1 component and 1 loop, 2 seam gaps at the coarse scan's corners over the
-/// fine one: since repair refuses hole patches that pass through the surface around, a crack there
-/// stays open instead of being closed by a patch through the other sheet).
-Targets fine_coarse_targets(double double_layers, double seam_above) {
+/// 0 self-intersections, 0 seam gaps, no double layer, 1 component and 1 loop).
+Targets fine_coarse_targets(double seam_above) {
     Targets t;
-    // Met: 0 degenerate faces (2 on each branch before the five were merged) and 0 self-intersecting
-    // pairs: the Targets defaults.
-    // TARGET (issue 3): no seam gap; measured today: 2 of 145 boundary edges (3-5 before untangling
-    // closed the seam holes repair left).
-    t.max_seam_gaps = 2;
-    t.max_double_layer_fraction = double_layers;
+    // Met: 0 degenerate faces (2 on each branch before the five were merged), 0 self-intersecting
+    // pairs, no seam gap and no double layer: the Targets defaults. (Before refinement told B's own
+    // border from a vertex of B that A's faces were merged into, the coarse scan's border edge from
+    // its corner sample ran on over the fine scan's interior unzipped, a slit along x = 0.6 at both
+    // corners: 2 seam gaps of 145 boundary edges and 19 / 6 double-layer faces beside it.)
     t.min_seam_fraction_above_10deg = seam_above;
     return t;
 }
@@ -337,21 +334,21 @@ void expect_one_sheet_one_loop(const Zipped& z) {
 
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
-    // TARGETS (issue 3): no double layer, >= 99 % seam angles above 10°; measured today: 19 of 3621
-    // faces, 0.52 % (0.84 % on the double-layers branch before the merge), 94.8 % of 77 (93.6 % of 78
-    // before the last cleaning after untangling, 10.8 % before cleaning removed redundant samples).
-    // Met: no self-intersection (5-18 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.0057, 0.94));
+    // TARGET (issue 3): >= 99 % seam angles above 10°; measured today: 94.5 % of 109 (94.8 % of 77 with
+    // the slit at the corners, 93.6 % of 78 before the last cleaning after untangling, 10.8 % before
+    // cleaning removed redundant samples). Met: no double layer (19 of 3621 faces before the slit was
+    // zipped), no self-intersection (5-18 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.94));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
     // The fine scan wins the whole overlap (Order, listed first): it keeps its area bar a seam band of
     // at most ε along the 1.0 long frontier; the coarse one keeps about the 60 % outside the overlap.
     // TARGET (issue 3): fine.area_kept >= input - 0.066 and coarse ratio 0.6 ± 0.1; measured today:
-    // fine keeps 0.738 of 1.014, the coarse one 0.883 of 1.012 (87 %): the coarse faces win part of the
-    // overlap.
-    EXPECT_GE(fine.area_kept, 0.725) << fine.area_kept << " of " << fine.input_area;
-    EXPECT_LE(coarse.area_kept / coarse.input_area, 0.91);
+    // fine keeps 0.743 of 1.014, the coarse one 0.878 of 1.012 (87 %; 0.738 and 0.883 with the slit at
+    // the corners): the coarse faces win part of the overlap.
+    EXPECT_GE(fine.area_kept, 0.735) << fine.area_kept << " of " << fine.input_area;
+    EXPECT_LE(coarse.area_kept / coarse.input_area, 0.89);
     EXPECT_GE(coarse.area_kept / coarse.input_area, 0.5);
     record("fine_first_fine_area_kept", fine.area_kept);
     record("fine_first_coarse_area_kept", coarse.area_kept);
@@ -359,10 +356,10 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
-    // TARGETS (issue 3): no double layer, >= 99 % seam angles above 10°; measured today: 6 of 3037
-    // faces, 0.20 % (0.42 % on the double-layers branch before the merge), 92.0 % of 50 (17.4 % before
-    // cleaning removed redundant samples). Met: no self-intersection (4-5 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.0024, 0.90));
+    // TARGET (issue 3): >= 99 % seam angles above 10°; measured today: 94.9 % of 78 (92.0 % of 50 with
+    // the slit at the corners, 17.4 % before cleaning removed redundant samples). Met: no double layer
+    // (6 of 3037 faces before the slit was zipped), no self-intersection (4-5 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.94));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];

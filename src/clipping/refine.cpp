@@ -33,6 +33,8 @@ constexpr double kInsideWeight = 1e-4;
 // vertex of B, measured in B's tangent plane, is made to go through that vertex: cutting B's faces
 // that close to their corner would only make slivers, and the recursion of §2.2.1 would not end.
 constexpr double kSnapFraction = 0.1;
+// A border edge of A longer than this many spacings of B is a chord of a coarser scan.
+constexpr double kChordSpacings = 4.0;
 
 Vec3 pull_inside(Vec3 w) {
     for (int i = 0; i < 3; ++i) w[i] = std::max(w[i], kInsideWeight);
@@ -131,6 +133,33 @@ Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double 
     return an;
 }
 
+namespace {
+
+/// The anchor of a point that refinement put on a border edge of A, a coarser scan's chord that runs
+/// off B's surface by up to its chord error: its closest point on B slides down B's slope, onto an
+/// edge or into a face next to the vertex of B the chord passes over. Taken to be at that vertex
+/// when it lies within the snap distance in B's tangent plane (as anchor_on does for a closest
+/// point at the vertex itself), instead of a sliver's width from it.
+Anchor anchor_of_chord_point(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
+    const Anchor an = anchor_on(mesh, target, v, eps);
+    if (an.kind != Anchor::Kind::InFace && an.kind != Anchor::Kind::OnEdge) return an;
+    const spatial::Projection pr = spatial::project(mesh, *target.index, mesh.positions[v], eps);
+    const Triangle& t = mesh.triangles[pr.closest.face];
+    const Vec3& w = pr.closest.where.barycentric;
+    const Index b = t[w[0] >= w[1] && w[0] >= w[2] ? 0 : (w[1] >= w[2] ? 1 : 2)];
+    const Vec3 d = mesh.positions[v] - mesh.positions[b];
+    const Vec3 n = mesh.face_normal(pr.closest.face);
+    const double tangential2 = squared_norm(d) - dot(d, n) * dot(d, n);
+    const double spacing = mesh.scans[mesh.face_scan[pr.closest.face]].spacing;
+    if (tangential2 > (kSnapFraction * spacing) * (kSnapFraction * spacing)) return an;
+    Anchor at;
+    at.kind = Anchor::Kind::AtVertex;
+    at.p = b;
+    return at;
+}
+
+}  // namespace
+
 ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, const Anchor& au, const Anchor& av,
                              Index* common_face, std::pair<Index, Index>* shared_edge) {
     const bool pu = au.kind != Anchor::Kind::None, pv = av.kind != Anchor::Kind::None;
@@ -185,15 +214,15 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
         work.emplace_back(u, w);
         work.emplace_back(w, v);
     };
-    const auto split_midpoint = [&](Index f, Index u, Index v) {
-        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) return false;
+    const auto split_midpoint = [&](Index f, Index u, Index v) -> Index {
+        if (distance(mesh.positions[u], mesh.positions[v]) <= min_length) return kInvalidIndex;
         const std::pair<Index, double> blend[2] = {{u, 0.5}, {v, 0.5}};
         const Index m = mesh.add_vertex(0.5 * (mesh.positions[u] + mesh.positions[v]), mesh.face_scan[f], blend);
         split_border_face(mesh, f, u, v, m);
         ++out.midpoint_splits;
         work.emplace_back(u, m);
         work.emplace_back(m, v);
-        return true;
+        return m;
     };
 
     // The edge passes (almost) through vertex b of B, where the faces of its two ends meet only at b:
@@ -227,6 +256,23 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
         work.emplace_back(u, b);
         work.emplace_back(b, v);
         return true;
+    };
+    // b is on B's own border: one of its edges has a single face of B (A's faces do not count).
+    const auto is_border_vertex_of_b = [&](Index b) {
+        bool on_border = false;
+        mesh.for_each_face_of_vertex(b, [&](Index g) {
+            if (!target.contains_face(mesh, g)) return;
+            for (Index x : mesh.triangles[g]) {
+                if (x == b) continue;
+                std::size_t faces_of_b = 0;
+                mesh.for_each_face_of_vertex(x, [&](Index h) {
+                    const Triangle& t = mesh.triangles[h];
+                    if (target.contains_face(mesh, h) && (t[0] == b || t[1] == b || t[2] == b)) ++faces_of_b;
+                });
+                on_border |= faces_of_b == 1;
+            }
+        });
+        return on_border;
     };
     // A vertex of B shared by a face of each candidate set, nearest to the segment.
     const auto shared_corner = [&](const Anchor& au, const Anchor& av) {
@@ -323,7 +369,8 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
                 if (sc.t >= kEdgeEndFraction && sc.t <= 1 - kEdgeEndFraction && sc.s > kEdgeEndFraction &&
                     sc.s < 1 - kEdgeEndFraction) {
                     insert_on_edge(f, u, v, sc.s, p, q, sc.t);
-                } else if (!snap_to_vertex(f, u, v, sc.t < 0.5 ? p : q) && !split_midpoint(f, u, v)) {
+                } else if (!snap_to_vertex(f, u, v, sc.t < 0.5 ? p : q) &&
+                           split_midpoint(f, u, v) == kInvalidIndex) {
                     ++out.unassigned_edges;
                 }
                 break;
@@ -332,16 +379,18 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
                 // Figure 5c: split at the middle of the border edge and try both halves again; when the
                 // two faces meet at a vertex the edge passes through, split there instead.
                 if (const Index b = shared_corner(au, av); b != kInvalidIndex && snap_to_vertex(f, u, v, b)) break;
-                if (!split_midpoint(f, u, v)) ++out.unassigned_edges;
+                if (split_midpoint(f, u, v) == kInvalidIndex) ++out.unassigned_edges;
                 break;
             case ProjectionCase::OneEndProjects: {
                 // Figure 6a: the end that does not project lies on an ideal face beyond B's border,
                 // adjacent to B through a border edge of B. Cut the edge where it crosses that border.
                 const bool u_in = au.kind != Anchor::Kind::None;
                 const Anchor& inside = u_in ? au : av;
-                // The inside end already sits on B's border: the edge has left B there (done).
+                // The inside end already sits on B's border: the edge has left B there (done). B's own
+                // border: a vertex of B that A's faces were merged into is on the mesh's border
+                // without being on B's, and the edge may run on over B's interior from it.
                 if (inside.kind == Anchor::Kind::OnEdge && mesh.edge_face_count(inside.p, inside.q) == 1) break;
-                if (inside.kind == Anchor::Kind::AtVertex && mesh.is_border_vertex(inside.p)) break;
+                if (inside.kind == Anchor::Kind::AtVertex && is_border_vertex_of_b(inside.p)) break;
                 double best = eps;
                 SegmentClosest best_sc{};
                 Index bp = kInvalidIndex, bq = kInvalidIndex;
@@ -379,7 +428,11 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
                     out.anchors[far] = on_edge_anchor(bp, bq, best_sc.t);
                     work.emplace_back(u, v);
                 } else {
-                    split_midpoint(f, u, v);  // a short edge partly over B stays a border edge
+                    // (a short edge partly over B stays a border edge). The midpoint of an edge spanning
+                    // several of B's faces is on a chord of a coarser scan (see anchor_of_chord_point).
+                    const bool chord = distance(xu, xv) > kChordSpacings * b_spacing;
+                    if (const Index m = split_midpoint(f, u, v); m != kInvalidIndex && chord)
+                        out.anchors[m] = anchor_of_chord_point(mesh, target, m, eps);
                 }
                 break;
             }
