@@ -305,7 +305,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
     // repair).
     EXPECT_EQ(c.gaps.count, 0u) << all;
-    // TARGET (issue 3): no double layer; measured today: 148 of 327429 faces, 0.045 % (228, 0.070 %, before
+    // TARGET (issue 3): no double layer; measured today: 148 of 327403 faces, 0.045 % (228, 0.070 %, before
     // erosion dropped lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %,
     // before clipping read the covered side as above; 0.156 % before untangling checked every patch against
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
@@ -331,11 +331,12 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
     EXPECT_EQ(c.intersections.crossings(), 0u) << all;
     EXPECT_EQ(c.intersections.pairs, 0u) << all;
-    // Met: >= 99 % of seam triangles above 10°; measured today: 99.29 % (99.20 % before erosion dropped
-    // lone faces within ε of another scan; 99.02 % before clipping read the covered side as above; 98.4 %
-    // before the last cleaning after untangling, which also removes vertices with their stars triangulated
-    // anew; 98.3 % before untangling tried a third ring; 96.9 % before cleaning removed redundant samples,
-    // 93.8 % before the made vertices were relaxed).
+    // Met: >= 99 % of seam triangles above 10°; measured today: 99.33 % (99.29 % before refinement zipped a
+    // coarse corner edge running on over a finer scan; 99.20 % before erosion dropped lone faces within ε of
+    // another scan; 99.02 % before clipping read the covered side as above; 98.4 % before the last cleaning
+    // after untangling, which also removes vertices with their stars triangulated anew; 98.3 % before
+    // untangling tried a third ring; 96.9 % before cleaning removed redundant samples, 93.8 % before the made
+    // vertices were relaxed).
     EXPECT_GE(c.angles.fraction_above, 0.99) << all;
     // Provenance, samples, attributes.
     EXPECT_EQ(z->mesh().vertex_scan.size(), z->mesh().positions.size());
