@@ -163,6 +163,46 @@ void unite(std::vector<Index>& parent, Index a, Index b) {
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
 }
 
+// Corners (3 * f + j) grouped by vertex: vertex v's are corners[start[v]] .. corners[start[v + 1] - 1],
+// in face order.
+void corners_by_vertex(const TriangleMesh& mesh, std::vector<Index>& start, std::vector<Index>& corners) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    start.assign(nv + 1, 0);
+    for (const Triangle& t : mesh.triangles)
+        for (Index v : t) ++start[v + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    corners.resize(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f)
+        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+}
+
+// Groups the faces at v (its corners, by corners_by_vertex) into fans, edge-connected around v.
+// Afterwards find_root(parent, i) is the fan of v's local face i, named by its lowest local face.
+// Returns the number of fans. `neighbour` is scratch space: (other vertex of an edge at v, local face).
+std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
+                    const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+                    std::vector<std::pair<Index, Index>>& neighbour) {
+    const Index n = start[v + 1] - start[v];
+    neighbour.clear();
+    for (Index i = 0; i < n; ++i) {
+        const Index c = corners[start[v] + i];
+        const Triangle& t = mesh.triangles[c / 3];
+        const int j = static_cast<int>(c % 3);
+        neighbour.emplace_back(t[(j + 1) % 3], i);
+        neighbour.emplace_back(t[(j + 2) % 3], i);
+    }
+    std::sort(neighbour.begin(), neighbour.end());
+    parent.resize(n);
+    std::iota(parent.begin(), parent.end(), Index{0});
+    for (std::size_t k = 1; k < neighbour.size(); ++k)
+        if (neighbour[k].first == neighbour[k - 1].first)
+            unite(parent, neighbour[k].second, neighbour[k - 1].second);
+    std::size_t fans = 0;
+    for (Index i = 0; i < n; ++i) fans += find_root(parent, i) == i;
+    return fans;
+}
+
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
 // scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
 // at some earlier point (sorted_half_edges); the faces dropped since are skipped.
@@ -221,15 +261,9 @@ Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
 // Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
 // Returns the number of faces added.
 std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
-    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    std::vector<Index> start(nv + 1, 0);
-    for (const Triangle& t : mesh.triangles)
-        for (Index v : t) ++start[v + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<Index> corners(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < nf; ++f)
-        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+    const std::size_t nv = mesh.positions.size();
+    std::vector<Index> start, corners;
+    corners_by_vertex(mesh, start, corners);
     // The faces at a on edge (a, b), and how many of them traverse it a -> b: read off a's corners,
     // which stay current for every vertex no added face touches.
     struct EdgeUse {
@@ -256,26 +290,8 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
     std::vector<bool> touched(nv, false);  // a vertex of a triangle added: its fans are stale
     std::vector<Index> parent;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face)
-    // Groups the faces at v into fans by shared edges (as split_bowtie_vertices does); returns how many.
     const auto group_fans = [&](std::size_t v) {
-        const Index n = start[v + 1] - start[v];
-        neighbour.clear();
-        for (Index i = 0; i < n; ++i) {
-            const Index c = corners[start[v] + i];
-            const Triangle& t = mesh.triangles[c / 3];
-            const int j = static_cast<int>(c % 3);
-            neighbour.emplace_back(t[(j + 1) % 3], i);
-            neighbour.emplace_back(t[(j + 2) % 3], i);
-        }
-        std::sort(neighbour.begin(), neighbour.end());
-        parent.resize(n);
-        std::iota(parent.begin(), parent.end(), Index{0});
-        for (std::size_t k = 1; k < neighbour.size(); ++k)
-            if (neighbour[k].first == neighbour[k - 1].first)
-                unite(parent, neighbour[k].second, neighbour[k - 1].second);
-        std::size_t fans = 0;
-        for (Index i = 0; i < n; ++i) fans += find_root(parent, i) == i;
-        return fans;
+        return fans_at(mesh, start, corners, v, parent, neighbour);
     };
     // A wedge whose far corners are bowties too lies in a run of cells that touch only at corners
     // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
@@ -375,16 +391,9 @@ Index duplicate_vertex(TriangleMesh& mesh, Index v) {
 // simple loop, so "the border vertex" of erosion and clipping is ambiguous. Each fan after the first
 // gets its own copy of the vertex. Returns the number of vertices split.
 std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
-    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    // Corners (3*f + j) grouped by vertex.
-    std::vector<Index> start(nv + 1, 0);
-    for (const Triangle& t : mesh.triangles)
-        for (Index v : t) ++start[v + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<Index> corners(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < nf; ++f)
-        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+    const std::size_t nv = mesh.positions.size();
+    std::vector<Index> start, corners;
+    corners_by_vertex(mesh, start, corners);
 
     std::size_t split = 0;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face), per vertex
@@ -392,20 +401,7 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
         if (n < 2) continue;
-        neighbour.clear();
-        for (Index i = 0; i < n; ++i) {
-            const Index c = corners[start[v] + i];
-            const Triangle& t = mesh.triangles[c / 3];
-            const int j = static_cast<int>(c % 3);
-            neighbour.emplace_back(t[(j + 1) % 3], i);
-            neighbour.emplace_back(t[(j + 2) % 3], i);
-        }
-        std::sort(neighbour.begin(), neighbour.end());
-        parent.resize(n);
-        std::iota(parent.begin(), parent.end(), Index{0});
-        for (std::size_t k = 1; k < neighbour.size(); ++k)
-            if (neighbour[k].first == neighbour[k - 1].first)
-                unite(parent, neighbour[k].second, neighbour[k - 1].second);
+        fans_at(mesh, start, corners, v, parent, neighbour);
         // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
         std::vector<Index> copy_of_root(n, kInvalidIndex);
         bool was_split = false;
