@@ -23,6 +23,17 @@ void add_grid(TriangleMesh& m, int nx, int ny, Vec3 origin = {}) {
         }
 }
 
+/// A 4 x 4 grid with the two diagonal cells (1, 1) and (2, 2) removed: two fans meet at vertex (2, 2).
+TriangleMesh grid_with_bowtie() {
+    TriangleMesh m;
+    add_grid(m, 4, 4);
+    std::vector<bool> keep(m.triangles.size(), true);
+    const auto cell = [](int i, int j) { return static_cast<std::size_t>(2 * (j * 4 + i)); };
+    for (auto c : {cell(1, 1), cell(2, 2)}) keep[c] = keep[c + 1] = false;
+    filter_faces(m, keep);
+    return m;
+}
+
 PreprocessParams keep_small() {
     PreprocessParams p;
     p.min_component_faces = 0;
@@ -67,12 +78,7 @@ TEST(Preprocess, SplitsBowtieAndCopiesVertexData) {
 
 TEST(Preprocess, SplitsGridBowtie) {
     // A grid with two diagonal cells removed around vertex (2,2): two fans meet there.
-    TriangleMesh m;
-    add_grid(m, 4, 4);
-    std::vector<bool> keep(m.triangles.size(), true);
-    const auto cell = [](int i, int j) { return static_cast<std::size_t>(2 * (j * 4 + i)); };
-    for (auto c : {cell(1, 1), cell(2, 2)}) keep[c] = keep[c + 1] = false;
-    filter_faces(m, keep);
+    TriangleMesh m = grid_with_bowtie();
     const std::size_t bowties = check_mesh(m).non_manifold_vertices;
     ASSERT_GE(bowties, 1u);
     PreprocessReport r;
@@ -88,12 +94,7 @@ TEST(Preprocess, SplitsGridBowtie) {
 TEST(Preprocess, FillsGridBowtieWedgeInsteadOfSplitting) {
     // The same grid bowtie: the two fans leave two right-angled wedges, and one triangle closes one of
     // them in the grid's plane. The vertex becomes one fan, no sample moves, no vertex is added.
-    TriangleMesh m;
-    add_grid(m, 4, 4);
-    std::vector<bool> keep(m.triangles.size(), true);
-    const auto cell = [](int i, int j) { return static_cast<std::size_t>(2 * (j * 4 + i)); };
-    for (auto c : {cell(1, 1), cell(2, 2)}) keep[c] = keep[c + 1] = false;
-    filter_faces(m, keep);
+    TriangleMesh m = grid_with_bowtie();
     const std::vector<Vec3> positions = m.positions;
     ASSERT_EQ(check_mesh(m).non_manifold_vertices, 1u);
     PreprocessReport r;

@@ -801,17 +801,14 @@ TEST(ZipperAwkwardInput, ScanInsideAnotherIsRemovedWhenTheOuterWins) {
         << "the output is not the outer scan";
 }
 
-TEST(ZipperAwkwardInput, ScanInsideAnotherIsZippedInWhenTheInnerWins) {
-    ZipperParams p;
-    p.erosion.criterion = QualityCriterion::ReverseOrder;  // "inner" last: it wins where it is
-    const Zipped z = zip_and_check(scan_inside_another(), p);
+/// The checks of a scan inside another that the criterion prefers (scan 1 inside scan 0): one valid
+/// sheet, the inner scan kept whole but for a seam band (ε = 0.06 wide at most along its 1.6 long
+/// border), and the outer one cut around it. Erosion opens a seed hole in the outer scan over the
+/// inner one (src/erosion/seed_holes.cpp), since the outer scan has no border there to be eroded from.
+void expect_inner_zipped_in(const Zipped& z) {
     Targets t = one_sheet();
     t.attributes = false;
     expect_zipper_output(z, t);
-    // The inner scan is kept whole but for a seam band (ε = 0.06 wide at most along its 1.6 long
-    // border), and the outer one is cut around it: erosion opens a seed hole in the outer scan over
-    // the inner one (src/erosion/seed_holes.cpp), since the outer scan has no border there to be
-    // eroded from.
     EXPECT_EQ(z.report().erosion.seed_holes_opened, 1u);
     const ScanSummary& inner = z.report().scans[1];
     record("inner_area_kept", inner.area_kept);
@@ -819,6 +816,13 @@ TEST(ZipperAwkwardInput, ScanInsideAnotherIsZippedInWhenTheInnerWins) {
     EXPECT_GE(inner.area_kept, inner.input_area - 0.06 * 1.6)
         << inner.area_kept << " of " << inner.input_area;
     EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
+}
+
+TEST(ZipperAwkwardInput, ScanInsideAnotherIsZippedInWhenTheInnerWins) {
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::ReverseOrder;  // "inner" last: it wins where it is
+    const Zipped z = zip_and_check(scan_inside_another(), p);
+    expect_inner_zipped_in(z);
 }
 
 // The same with the inner scan twice as fine and the Resolution criterion: the finer scan wins
@@ -830,15 +834,7 @@ TEST(ZipperAwkwardInput, FinerScanInsideAnotherIsZippedInByResolution) {
     ZipperParams p;
     p.erosion.criterion = QualityCriterion::Resolution;
     const Zipped z = zip_and_check(std::move(scans), p);
-    Targets t = one_sheet();
-    t.attributes = false;
-    expect_zipper_output(z, t);
-    EXPECT_EQ(z.report().erosion.seed_holes_opened, 1u);
-    const ScanSummary& inner = z.report().scans[1];
-    record("inner_area_kept", inner.area_kept);
-    EXPECT_GE(inner.area_kept, inner.input_area - 0.06 * 1.6)
-        << inner.area_kept << " of " << inner.input_area;
-    EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
+    expect_inner_zipped_in(z);
 }
 
 TEST(ZipperAwkwardInput, EpsilonBelowNoiseGivesWarningNotCrash) {
