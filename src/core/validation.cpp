@@ -7,6 +7,8 @@
 // when their vertex set repeats) but take no part in the edge analysis (boundary, manifoldness,
 // orientation, fans); each forms a component of its own. Zero-area faces with three distinct
 // vertices are degenerate too but are ordinary faces for the topology.
+#include "core/median.h"
+
 #include <meshzipper/errors.h>
 #include <meshzipper/validation.h>
 
@@ -140,17 +142,6 @@ std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& 
     }
     if (count) *count = next;
     return label;
-}
-
-double median_of(std::vector<double>& values) {
-    if (values.empty()) return 0;
-    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-    std::nth_element(values.begin(), mid, values.end());
-    if (values.size() % 2 == 1) return *mid;
-    // Even count: the mean of the two middle values.
-    const double upper = *mid;
-    const double lower = *std::max_element(values.begin(), mid);
-    return 0.5 * (lower + upper);
 }
 
 double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {

@@ -1,5 +1,7 @@
 #include "core/zip_mesh.h"
 
+#include "core/median.h"
+
 #include <meshzipper/errors.h>
 #include <meshzipper/validation.h>
 
@@ -197,14 +199,8 @@ double median_edge_of_faces(const ZipMesh& zm, Index first_face) {
             if (first) lengths.push_back(distance(zm.positions[u], zm.positions[v]));
         }
     }
-    if (lengths.empty()) return 0;
-    // As validation's median: the mean of the two middle lengths for an even count.
-    const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
-    std::nth_element(lengths.begin(), mid, lengths.end());
-    if (lengths.size() % 2 == 1) return *mid;
-    const double upper = *mid;
-    const double lower = *std::max_element(lengths.begin(), mid);
-    return 0.5 * (lower + upper);
+    // The same median as validation's median_edge_length (core/median.h).
+    return median_of(lengths);
 }
 
 }  // namespace

@@ -1,0 +1,22 @@
+// The median of a list of lengths, as the validation report and the zipper's spacing both take it.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace meshzipper {
+
+/// The median of `values` (reordered in place; 0 when empty). For an even count, the mean of the two
+/// middle values.
+inline double median_of(std::vector<double>& values) {
+    if (values.empty()) return 0;
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    if (values.size() % 2 == 1) return *mid;
+    const double upper = *mid;
+    const double lower = *std::max_element(values.begin(), mid);
+    return 0.5 * (lower + upper);
+}
+
+}  // namespace meshzipper
