@@ -63,15 +63,14 @@ constexpr double kMinSampleNormalAgreement = 0.866;
 constexpr int kMaxRounds = 16;
 constexpr int kMaxFlipPasses = 64;
 
-/// min_angle_deg(a, b, c) < threshold, for a positive threshold, with the same atan2 per corner but
-/// stopping at the first corner below it.
+/// Whether some corner of (a, b, c) has atan2 * 180 / π below a positive threshold (0 for a zero-length
+/// edge): the smallest such value is at a corner that may be the smallest angle (corner_angles), so
+/// only those are measured.
 bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold) {
-    const std::array<Vec3, 3> p{a, b, c};
-    for (int j = 0; j < 3; ++j) {
-        const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
-        if (squared_norm(u) == 0 || squared_norm(v) == 0) return true;  // min_angle_deg gives 0
-        if (std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / kPi < threshold) return true;
-    }
+    CornerAngles k;
+    if (!corner_angles(a, b, c, k)) return true;  // min_angle_deg gives 0
+    for (int j = 0; j < 3; ++j)
+        if (k.may_be_smallest[j] && std::atan2(k.sine[j], k.cosine[j]) * 180 / kPi < threshold) return true;
     return false;
 }
 

@@ -11,16 +11,51 @@
 
 namespace meshzipper::zip {
 
-/// Smallest interior angle of triangle (a, b, c), in degrees; 0 for a face with a zero-length edge.
-/// atan2 stays accurate for the near-0° and near-180° corners that slivers have.
-inline double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
+/// The corners of a triangle as atan2 measures their angles: per corner j, |u x v| and u . v of the
+/// edges u, v leaving it, and whether it may be the smallest angle.
+struct CornerAngles {
+    double sine[3], cosine[3];  ///< |u x v| and u . v (the angle is atan2(sine, cosine))
+    bool may_be_smallest[3];
+};
+
+/// The corners of (a, b, c), or false for a triangle with a zero-length edge. A corner may be the
+/// smallest unless another corner's angle is smaller by more than 1e-9 rad, told without trig by the
+/// sign of sin(θj − θi) = (cos θi sin θj − sin θi cos θj) / (ri rj) (θ in [0, π], so θj − θi in
+/// (−π, π) has the sign of its sine): against the margin the rounding of that product is ~1e-15, and
+/// an atan2 within an ulp of the exact angle of (sine, cosine) keeps two angles 1e-9 apart in order.
+/// So the smallest atan2 of the corners that may be the smallest is the smallest atan2 of all three,
+/// the same number, with one atan2 for most triangles instead of three.
+inline bool corner_angles(Vec3 a, Vec3 b, Vec3 c, CornerAngles& out) {
     const std::array<Vec3, 3> p{a, b, c};
-    double smallest = 180;
     for (int j = 0; j < 3; ++j) {
         const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
-        if (squared_norm(u) == 0 || squared_norm(v) == 0) return 0;
-        smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
+        if (squared_norm(u) == 0 || squared_norm(v) == 0) return false;
+        out.sine[j] = norm(cross(u, v));
+        out.cosine[j] = dot(u, v);
+        out.may_be_smallest[j] = true;
     }
+    constexpr double kMargin = 1e-9;
+    for (int i = 0; i < 3; ++i)
+        for (int j = i + 1; j < 3; ++j) {
+            const double x = out.cosine[i] * out.sine[j], y = out.sine[i] * out.cosine[j];
+            const double scale =
+                (std::fabs(out.cosine[i]) + out.sine[i]) * (std::fabs(out.cosine[j]) + out.sine[j]);
+            if (x - y > kMargin * scale) out.may_be_smallest[j] = false;  // θi < θj
+            if (y - x > kMargin * scale) out.may_be_smallest[i] = false;  // θj < θi
+        }
+    return true;
+}
+
+/// Smallest interior angle of triangle (a, b, c), in degrees; 0 for a face with a zero-length edge.
+/// atan2 stays accurate for the near-0° and near-180° corners that slivers have. (The minimum of
+/// atan2 over the three corners, computed only at the corners that may be the smallest.)
+inline double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
+    CornerAngles k;
+    if (!corner_angles(a, b, c, k)) return 0;
+    double smallest = 180;
+    for (int j = 0; j < 3; ++j)
+        if (k.may_be_smallest[j])
+            smallest = std::min(smallest, std::atan2(k.sine[j], k.cosine[j]) * 57.29577951308232);
     return smallest;
 }
 
