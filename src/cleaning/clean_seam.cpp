@@ -140,16 +140,20 @@ public:
                                  : 0),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
         changed_.assign(mesh_.vertex_count(), 0);
-        // Per-face arrays grow with every face made (thousands): room for as many faces again is
-        // reserved (untouched memory costs nothing), so that they are not copied when they grow.
-        min_angle_.reserve(2 * mesh_.face_count());
-        min_angle_.assign(mesh_.face_count(), kUnknownAngle);
-        for (auto& v : nothing_at_) {
-            v.reserve(2 * mesh_.face_count());
-            v.assign(mesh_.face_count(), kNever);
-        }
         for (Index f = 0; f < mesh_.face_count(); ++f)
             if (in_band(f)) band_.push_back(f);
+        // Per-face arrays from the band's first face on (the seam faces are the newest, and the
+        // mesh's dead faces before them are most of its face ids). They grow with every face made
+        // (thousands): room for as many faces again is reserved (untouched memory costs nothing), so
+        // that they are not copied when they grow.
+        first_band_face_ = band_.empty() ? static_cast<Index>(mesh_.face_count()) : band_.front();
+        const std::size_t per_face = mesh_.face_count() - first_band_face_;
+        min_angle_.reserve(2 * per_face);
+        min_angle_.assign(per_face, kUnknownAngle);
+        for (auto& v : nothing_at_) {
+            v.reserve(2 * per_face);
+            v.assign(per_face, kNever);
+        }
         if (final_pass_) keep_band_around_bad_faces();
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
         // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
@@ -218,9 +222,13 @@ private:
 
     // A face's vertices never move here (a collapse keeps the kept end where it is), so its minimum
     // angle is computed once per face id. min_angle_deg of a rotation of the corners is the same
-    // number (the same three atan2 calls), so the cache also serves (b, a, d) for a face (a, d, b).
+    // number (the same atan2 calls), so the cache also serves (b, a, d) for a face (a, d, b).
     double face_min_angle(Index f) const {
-        double& a = min_angle_[f];
+        if (f < first_band_face_) {  // a face outside the band (a flip's or a sample's): not cached
+            const Triangle& t = mesh_.triangles[f];
+            return min_angle_deg(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
+        }
+        double& a = min_angle_[f - first_band_face_];
         if (std::isnan(a)) {
             const Triangle& t = mesh_.triangles[f];
             a = min_angle_deg(mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
@@ -278,12 +286,12 @@ private:
     }
     /// True when a plan of this kind found nothing for f and nothing around f changed since.
     bool known_nothing(Kind kind, Index f) const {
-        const std::uint32_t at = nothing_at_[kind][f];
+        const std::uint32_t at = nothing_at_[kind][f - first_band_face_];
         if (at == kNever) return false;
         const Triangle& t = mesh_.triangles[f];
         return changed_[t[0]] <= at && changed_[t[1]] <= at && changed_[t[2]] <= at;
     }
-    void found_nothing(Kind kind, Index f) { nothing_at_[kind][f] = clock_; }
+    void found_nothing(Kind kind, Index f) { nothing_at_[kind][f - first_band_face_] = clock_; }
 
     // --- flips ---------------------------------------------------------------------------------
 
@@ -881,13 +889,15 @@ private:
     // 32 bits: the clock counts faces made and removed (tens of thousands), and the six per-face
     // and per-vertex arrays of it are most of the memory a cleaner touches.
     static constexpr std::uint32_t kNever = std::numeric_limits<std::uint32_t>::max();
-    mutable std::vector<double> min_angle_;  ///< per face, its minimum angle (NaN: not computed yet)
+    Index first_band_face_ = 0;  ///< the per-face arrays below start at this face (the band's first)
+    /// per face from first_band_face_ on, its minimum angle (NaN: not computed yet)
+    mutable std::vector<double> min_angle_;
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
         scratch_near_;
     std::uint32_t clock_ = 0;             ///< counts the faces that came or went
     std::vector<std::uint32_t> changed_;  ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint32_t>, kKinds>
-        nothing_at_;  ///< per kind and face: clock of "found nothing"
+        nothing_at_;  ///< per kind and face (from first_band_face_ on): clock of "found nothing"
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
     std::size_t samples_removed_ = 0;
