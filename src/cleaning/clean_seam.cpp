@@ -129,7 +129,7 @@ bool traverses(const Triangle& t, Index u, Index v) {
 class SeamCleaner {
 public:
     SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
-                bool final_pass)
+                bool final_pass, MeshFaceGrid* near)
         : mesh_(mesh),
           final_pass_(final_pass),
           params_(params),
@@ -139,6 +139,8 @@ public:
                                  ? kMaxRemovedSampleOffset * epsilon
                                  : 0),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
+        if (!near) near = &own_near_.emplace(mesh_, 2 * spacing_);
+        near_ = near;
         changed_.assign(mesh_.vertex_count(), 0);
         for (Index f = 0; f < mesh_.face_count(); ++f)
             if (in_band(f)) band_.push_back(f);
@@ -248,7 +250,6 @@ private:
         band_.push_back(f);
         min_angle_.push_back(min_angle);
         for (auto& v : nothing_at_) v.push_back(kNever);
-        if (grid_) grid_->insert(f);
         touch(t);
         return f;
     }
@@ -542,13 +543,13 @@ private:
             nearest = std::min(nearest, spatial::closest_point_on_triangle(p, a, b, c).squared_distance);
         }
         if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
-        if (!grid_) grid_.emplace(mesh_, 2 * spacing_);
+        const FaceGrid& grid = near_->grid();
         std::vector<Index>& near = scratch_near_;
         for (std::size_t i = 0; i < plan.new_faces.size(); ++i) {
             const Triangle& nt = plan.new_faces[i].first;
             for (std::size_t j = 0; j < i; ++j)
                 if (triangles_cross(mesh_, nt, plan.new_faces[j].first)) return false;
-            grid_->near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
+            grid.near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
             for (Index g : near) {
                 if (!mesh_.alive(g) || contains(mesh_.triangles[g], plan.removed)) continue;
                 if (triangles_cross(mesh_, nt, mesh_.triangles[g])) return false;
@@ -809,13 +810,13 @@ private:
     /// Whether one of `faces` (made to replace the alive faces `old_faces`) crosses another of them
     /// or an alive face of the mesh other than those it replaces.
     bool new_faces_cross(const std::vector<Triangle>& faces, const std::vector<Index>& old_faces) const {
-        if (!grid_) grid_.emplace(mesh_, 2 * spacing_);
+        const FaceGrid& grid = near_->grid();
         std::vector<Index>& near = scratch_near_;
         for (std::size_t i = 0; i < faces.size(); ++i) {
             const Triangle& nt = faces[i];
             for (std::size_t j = 0; j < i; ++j)
                 if (triangles_cross(mesh_, nt, faces[j])) return true;
-            grid_->near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
+            grid.near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
             for (Index g : near) {
                 if (!mesh_.alive(g) || std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end())
                     continue;
@@ -880,8 +881,11 @@ private:
     const SeamCleaningParams& params_;
     double spacing_;
     double tiny_length_;
-    double max_sample_offset_;              ///< 0: no input sample is removed
-    mutable std::optional<FaceGrid> grid_;  ///< built when a sample removal is first checked
+    double max_sample_offset_;  ///< 0: no input sample is removed
+    /// The faces a new face may cross (its grid is made when a sample removal or, in the final pass,
+    /// an operation is first checked): the caller's, or own_near_.
+    std::optional<MeshFaceGrid> own_near_;
+    MeshFaceGrid* near_ = nullptr;
     double cos_max_dihedral_;
     std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
     std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
@@ -946,12 +950,12 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
 }
 
 SeamCleaningReport clean_seam_unmeasured(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
-                                         double epsilon, bool final_pass) {
+                                         double epsilon, bool final_pass, MeshFaceGrid* near) {
     SeamCleaningReport report;
     report.seam_faces = alive_seam_faces(mesh);
     if (params.enabled && report.seam_faces > 0) {
         if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
-        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass);
+        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass, near);
         cleaner.run();
         report.flips = cleaner.flips();
         report.collapses = cleaner.collapses();

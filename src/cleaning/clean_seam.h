@@ -9,6 +9,8 @@
 
 namespace meshzipper::zip {
 
+class MeshFaceGrid;
+
 /// Edge flips that raise the minimum angle (Delaunay-like, only between nearly coplanar faces, never
 /// flipping a normal), collapses of tiny edges onto a kept vertex and removals of a vertex with its
 /// star triangulated anew, limited to the seam band. An original sample is never moved; a collapse
@@ -24,8 +26,11 @@ SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, d
 
 /// clean_seam without its two measures of the seam's angles (the report's histograms and fractions
 /// stay empty): for a caller that cleans several times and measures once before and once after.
+/// `near`: the grid of the mesh's faces that the crossing checks use, shared with the stages around
+/// (one of its own when null).
 SeamCleaningReport clean_seam_unmeasured(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
-                                         double epsilon, bool final_pass = false);
+                                         double epsilon, bool final_pass = false,
+                                         MeshFaceGrid* near = nullptr);
 
 /// The histogram (10° bins, [0,10) ... [50,60]) of minimum angles of the alive seam faces, and the
 /// fraction above 10°.

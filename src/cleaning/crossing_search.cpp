@@ -329,6 +329,16 @@ void FaceGrid::near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
     out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
+const FaceGrid& MeshFaceGrid::grid() {
+    if (!grid_) grid_.emplace(mesh_, cell_ > 0 ? cell_ : 2 * median_face_extent(mesh_));
+    grid_->index_new_faces();
+    return *grid_;
+}
+
+void MeshFaceGrid::relist_faces_of(Index v) {
+    if (grid_) mesh_.for_each_face_of_vertex(v, [&](Index f) { grid_->insert(f); });
+}
+
 double median_face_extent(const ZipMesh& mesh) {
     std::vector<double> extents;
     for (Index f = 0; f < mesh.face_count(); ++f) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <unordered_map>
 
 #include <utility>
@@ -89,6 +90,29 @@ private:
         first_;  ///< block k's faces (listed at construction) are entries_[first_[k], first_[k+1])
     std::vector<Index> entries_;
     std::vector<std::vector<Index>> added_;  ///< per block, the faces inserted later
+};
+
+/// A FaceGrid of the whole mesh, made when first asked for and from then on listing the faces made
+/// since: what the stages after clipping check the faces they would make against. One grid serves
+/// them all (a grid costs a pass over the whole mesh, the checks of one stage a few hundred queries),
+/// since none of them moves a vertex except the relaxation, which lists the faces of the vertices it
+/// moved again where they are now (relist_faces_of).
+class MeshFaceGrid {
+public:
+    /// `cell` about twice the typical face size; 0: twice the median face extent of the mesh.
+    MeshFaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh), cell_(cell) {}
+
+    /// The grid, listing every face alive when it was made and every face made since.
+    const FaceGrid& grid();
+
+    /// After v moved: its alive faces are listed where they are now (an entry where a face was is
+    /// only a candidate that FaceGrid::near sorts out by the face's box).
+    void relist_faces_of(Index v);
+
+private:
+    const ZipMesh& mesh_;
+    double cell_;
+    std::optional<FaceGrid> grid_;
 };
 
 /// The median over the alive faces of their boxes' largest extent: the typical face size, for a

@@ -1,5 +1,6 @@
 #include "cleaning/relax_seam.h"
 
+#include "cleaning/crossing_search.h"
 #include "cleaning/patches.h"
 #include "core/geometry.h"
 
@@ -31,7 +32,7 @@ double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Inde
 
 }  // namespace
 
-std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
+std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, MeshFaceGrid* near) {
     constexpr double kStep = 0.5;        // fraction of the way to the neighbours' centroid
     constexpr double kMinGainDeg = 0.5;  // a move must raise the smallest angle by this much
     // Only positions change below, so which vertices may move is settled once: made, in the seam,
@@ -135,6 +136,9 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds) {
         std::sort(crossings.begin(), crossings.end());
         crossings.erase(std::unique(crossings.begin(), crossings.end()), crossings.end());
     }
+    if (near)
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (!(mesh.positions[candidates[i]] == start[i])) near->relist_faces_of(candidates[i]);
     return moves;
 }
 

@@ -12,10 +12,13 @@
 
 namespace meshzipper::zip {
 
+class MeshFaceGrid;
+
 /// Moves the vertices made by refinement and clipping (vertex_original == 0, not on a border, in the
 /// seam) a fraction of the way to the centroid of their neighbours, within their tangent plane and by
 /// at most `max_step`, when that raises the smallest angle of their faces and turns none by more than
-/// 60°. `rounds` sweeps; returns the number of moves.
-std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds);
+/// 60°. `rounds` sweeps; returns the number of moves. The faces of the moved vertices are listed again
+/// in `near`, if given.
+std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, MeshFaceGrid* near = nullptr);
 
 }  // namespace meshzipper::zip

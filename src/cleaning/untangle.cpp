@@ -47,19 +47,7 @@ std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
 /// The faces of the whole mesh in a grid, built the first time a patch must be checked against
 /// everything near it (crossings_of would look at every face of the mesh for each patch), and kept
 /// up to date as patches are made: untangling moves no vertex.
-class NearFaces {
-public:
-    explicit NearFaces(const ZipMesh& mesh) : mesh_(mesh) {}
-    const FaceGrid& grid() {
-        if (!grid_) grid_.emplace(mesh_, 2 * median_face_extent(mesh_));
-        grid_->index_new_faces();
-        return *grid_;
-    }
-
-private:
-    const ZipMesh& mesh_;
-    std::optional<FaceGrid> grid_;
-};
+using NearFaces = MeshFaceGrid;
 
 /// Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
 bool close_with_patch(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& local) {
@@ -431,9 +419,10 @@ std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_
 
 }  // namespace
 
-std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
-    NearFaces near(mesh);
-    return separate_touching_fans(mesh, max_hole_edges, near, report);
+std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
+                                 MeshFaceGrid* near) {
+    NearFaces own(mesh, 0);
+    return separate_touching_fans(mesh, max_hole_edges, near ? *near : own, report);
 }
 
 /// The widest region remade around a crossing, in vertex rings about the crossing pair.
@@ -499,13 +488,15 @@ std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Ind
 
 }  // namespace
 
-std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
+                          MeshFaceGrid* shared_near) {
     std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
         lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
-    NearFaces near(mesh);
+    NearFaces own(mesh, 0);
+    NearFaces& near = shared_near ? *shared_near : own;
     close_seam_holes(mesh, max_hole_edges, near, report);
     std::size_t crossings = 0;
     // The first round looks at the whole seam; later rounds only at the patches the round before

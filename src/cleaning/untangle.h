@@ -19,6 +19,8 @@
 
 namespace meshzipper::zip {
 
+class MeshFaceGrid;
+
 /// Pairs of faces (f < g) that cross (exact predicates), one of them a seam face with an index of at
 /// least `first_face`.
 std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
@@ -29,12 +31,15 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
 /// recounted); the pairs that cannot be remade one by one are remade as tangles (pairs sharing a face or a
 /// corner, one region). Then removes all but one of the fans at one
 /// point. Holes of at most `max_hole_edges` edges. Returns the crossing pairs found at the start; the report
-/// counts the faces remade and the samples dropped.
-std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
+/// counts the faces remade and the samples dropped. `near`: the grid of the mesh's faces that the
+/// patches are checked against, shared with the stages around (one of its own when null).
+std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
+                          MeshFaceGrid* near = nullptr);
 
 /// Where two used vertices sit at one position, the faces of all fans but one are remade away, smallest
 /// first, with the faces around a fan that cannot be remade alone (as untangle_seam does last). Returns
 /// the fans removed.
-std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
+std::size_t remove_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
+                                 MeshFaceGrid* near = nullptr);
 
 }  // namespace meshzipper::zip

@@ -6,6 +6,7 @@
 #include <meshzipper/zipper.h>
 
 #include "cleaning/clean_seam.h"
+#include "cleaning/crossing_search.h"
 #include "cleaning/relax_seam.h"
 #include "cleaning/repair.h"
 #include "cleaning/untangle.h"
@@ -381,13 +382,16 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.stop();
 
     clock.start("cleaning");
+    // The cleanings and untangling check the faces they would make against the faces near them: one
+    // grid of the mesh's faces serves them all (made when first needed, kept up to date by each).
+    zip::MeshFaceGrid near_faces(mesh, 2 * report.spacing);
     // The seam as clipping and repair left it is the "before" of the cleanings; the seam as written
     // out their "after" (measured below). The cleanings in between measure nothing themselves.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
                                report.cleaning.fraction_above_10deg_before);
     if (params.cleaning.enabled) {
         const SeamCleaningReport first =
-            zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps);
+            zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps, false, &near_faces);
         report.cleaning.seam_faces = first.seam_faces;
         report.cleaning.flips = first.flips;
         report.cleaning.collapses = first.collapses;
@@ -395,9 +399,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         if (params.cleaning.relax_made_vertices) {
             // Slide the made vertices off their slivers, then let flips and collapses use the room.
             report.cleaning.vertices_relaxed =
-                zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5);
+                zip::relax_made_vertices(mesh, kMaxRelaxStep * report.spacing, 5, &near_faces);
             const SeamCleaningReport again =
-                zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps);
+                zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps, false, &near_faces);
             report.cleaning.flips += again.flips;
             report.cleaning.collapses += again.collapses;
             report.cleaning.samples_removed += again.samples_removed;
@@ -409,7 +413,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // Cleaning moves no vertex but changes connectivity, and clipping's cuts run through two sheets
     // that interpenetrate by their noise: wherever a seam face now crosses the surface, the faces
     // around are remade (after cleaning, so that nothing moves them again).
-    report.repair.crossings_found = zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
+    report.repair.crossings_found = zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair, &near_faces);
     // The guarantee: no face twice and every vertex with one fan, whatever the stages above left.
     report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
     const std::size_t split = zip::split_nonmanifold_vertices(mesh);
@@ -417,7 +421,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     if (split > 0) {
         // A split vertex leaves two fans touching at one point, which is a self-intersection: the
         // smaller fans are remade away, and whatever that leaves non-manifold is split once more.
-        report.repair.fans_removed += zip::remove_touching_fans(mesh, kMaxRepairHoleEdges, report.repair);
+        report.repair.fans_removed +=
+            zip::remove_touching_fans(mesh, kMaxRepairHoleEdges, report.repair, &near_faces);
         report.repair.duplicates_removed += zip::remove_duplicate_faces(mesh);
         report.repair.vertices_split += zip::split_nonmanifold_vertices(mesh);
     }
@@ -431,7 +436,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         // pass remade changed the loops around them (all ten: 2 -> 1 seam holes left, 644 -> 603
         // boundary edges, 228 -> 227 double-layer faces; on c51d1e0 82 -> 64 seam-gap edges). The pair
         // has none left, so it pays nothing.
-        zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
+        zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair, &near_faces);
         report.repair.faces_reoriented += zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     }
     if (params.cleaning.enabled) {
@@ -440,7 +445,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         // collapses is checked to make no crossing. It may come after the orientation: it flips no
         // inconsistently oriented pair and its new faces keep the orientation of those they replace.
         const SeamCleaningReport last =
-            zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps, true);
+            zip::clean_seam_unmeasured(mesh, params.cleaning, report.spacing, eps, true, &near_faces);
         report.cleaning.flips += last.flips;
         report.cleaning.collapses += last.collapses;
         report.cleaning.samples_removed += last.samples_removed;
