@@ -25,6 +25,48 @@ Kernel::Point_3 point_of(const ZipMesh& mesh, Index v) {
     return {p.x, p.y, p.z};
 }
 
+/// CGAL::do_intersect of triangle (a, b, c) (not degenerate) and segment (p, q), told by orientations
+/// alone where none of them is zero: then the segment crosses the plane strictly inside it and the
+/// line through it passes strictly inside or outside each edge, and the answer is that of any exact
+/// test. nullopt in a degenerate position, for do_intersect to decide. (do_intersect filters its
+/// whole construction with interval arithmetic; these are the statically filtered predicates, several
+/// times cheaper, and most crossing tests are between neighbours whose other corners straddle the
+/// plane through noise.)
+std::optional<bool> segment_meets_triangle(const Kernel::Point_3& a, const Kernel::Point_3& b,
+                                           const Kernel::Point_3& c, const Kernel::Point_3& p,
+                                           const Kernel::Point_3& q) {
+    const CGAL::Orientation op = CGAL::orientation(a, b, c, p), oq = CGAL::orientation(a, b, c, q);
+    if (op == CGAL::COPLANAR || oq == CGAL::COPLANAR) return std::nullopt;
+    if (op == oq) return false;
+    const CGAL::Orientation s1 = CGAL::orientation(p, q, a, b), s2 = CGAL::orientation(p, q, b, c),
+                            s3 = CGAL::orientation(p, q, c, a);
+    if (s1 == CGAL::COPLANAR || s2 == CGAL::COPLANAR || s3 == CGAL::COPLANAR) return std::nullopt;
+    return s1 == s2 && s2 == s3;
+}
+
+/// do_intersect(triangle, segment), through segment_meets_triangle where that decides.
+bool meets(const Kernel::Triangle_3& t, const Kernel::Point_3& p, const Kernel::Point_3& q) {
+    if (const std::optional<bool> r = segment_meets_triangle(t[0], t[1], t[2], p, q)) return *r;
+    return CGAL::do_intersect(t, Kernel::Segment_3(p, q));
+}
+
+/// do_intersect of two triangles (not degenerate, not sharing a corner): two triangles that are not
+/// coplanar meet exactly when an edge of one meets the other (an end of the segment they share lies
+/// on an edge of one of them), which segment_meets_triangle tells where no orientation is zero.
+bool triangles_meet(const Kernel::Triangle_3& f, const Kernel::Triangle_3& g) {
+    bool undecided = false;
+    for (const auto& [t, u] : {std::pair{&f, &g}, std::pair{&g, &f}})
+        for (int j = 0; j < 3; ++j) {
+            const std::optional<bool> r =
+                segment_meets_triangle((*u)[0], (*u)[1], (*u)[2], (*t)[j], (*t)[(j + 1) % 3]);
+            if (!r)
+                undecided = true;
+            else if (*r)
+                return true;
+        }
+    return undecided && CGAL::do_intersect(f, g);
+}
+
 }  // namespace
 
 /// The border vertex after v along the border, coming from `prev` (the face on the left traverses
@@ -144,12 +186,10 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
         return true;
     };
     if (n == 1)
-        return (!one_side(f, {og[0], og[1]}) &&
-                CGAL::do_intersect(tf, Kernel::Segment_3(P(og[0]), P(og[1])))) ||
-               (!one_side(g, {of[0], of[1]}) &&
-                CGAL::do_intersect(tg, Kernel::Segment_3(P(of[0]), P(of[1]))));
+        return (!one_side(f, {og[0], og[1]}) && meets(tf, P(og[0]), P(og[1]))) ||
+               (!one_side(g, {of[0], of[1]}) && meets(tg, P(of[0]), P(of[1])));
     if (one_side(f, {g[0], g[1], g[2]}) || one_side(g, {f[0], f[1], f[2]})) return false;
-    return CGAL::do_intersect(tf, tg);
+    return triangles_meet(tf, tg);
 }
 
 /// The alive faces within `rings` vertex rings of the loop: where the two sheets of a seam that a
