@@ -7,6 +7,7 @@
 #include "cleaning/repair.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -331,11 +332,36 @@ constexpr RemakeRules kFanRules{
 
 std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, NearFaces& near,
                                    SeamRepairReport& report) {
-    std::vector<Index> used;
+    // The used vertices that share their position with another used vertex (a handful), found
+    // through a hash table of the positions instead of sorting all of them by position.
+    std::vector<std::uint8_t> is_used(mesh.vertex_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f))
+            for (Index v : mesh.triangles[f]) is_used[v] = 1;
+    const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x == 0 ? 0.0 : x); };  // -0 == 0
+    const auto hash = [&](const Vec3& p) {
+        return (bits(p.x) * 0x9E3779B97F4A7C15ull) ^ (bits(p.y) * 0xC2B2AE3D27D4EB4Full) ^
+               (bits(p.z) * 0x165667B19E3779F9ull);
+    };
+    std::size_t capacity = 16;
+    while (capacity < 2 * mesh.vertex_count()) capacity *= 2;
+    std::vector<Index> table(capacity, kInvalidIndex);
+    std::vector<Index> used;  // every used vertex whose position another one has
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
-        bool alive = false;
-        mesh.for_each_face_of_vertex(v, [&](Index) { alive = true; });
-        if (alive) used.push_back(v);
+        if (!is_used[v]) continue;
+        const Vec3& p = mesh.positions[v];
+        for (std::size_t i = (hash(p) >> 20) & (capacity - 1);; i = (i + 1) & (capacity - 1)) {
+            if (table[i] == kInvalidIndex) {
+                table[i] = v;
+                break;
+            }
+            if (mesh.positions[table[i]] == p) {
+                if (is_used[table[i]] == 1) used.push_back(table[i]);
+                is_used[table[i]] = 2;  // listed
+                used.push_back(v);
+                break;
+            }
+        }
     }
     const auto position = [&](Index v) {
         const Vec3& p = mesh.positions[v];
