@@ -182,6 +182,7 @@ public:
         // removing the vertex is what the clipping would have done had it snapped. Then flips, which
         // handle bad diagonals and caps without touching vertices. What is still bad after that may
         // be fixed by removing one of its made vertices if the neighbourhood gets better.
+        compact_band_fans();
         for (int round = 0; round < kMaxRounds; ++round) {
             std::size_t done = collapse_tiny_edges();
             done += flip_to_fixpoint();
@@ -221,6 +222,15 @@ private:
     }
 
     bool in_band(Index f) const { return mesh_.face_alive[f] && mesh_.face_seam[f]; }
+
+    /// Drops the dead faces from the fans of the band's vertices: every plan walks those fans, and a
+    /// round of cleaning leaves thousands of dead faces in them. (Fans list the alive faces in the same
+    /// order after; nothing here restores a removed face.)
+    void compact_band_fans() {
+        for (Index f : band_)
+            for (Index v : mesh_.triangles[f])
+                std::erase_if(mesh_.vertex_faces[v], [&](Index g) { return !mesh_.face_alive[g]; });
+    }
 
     // A face's vertices never move here (a collapse keeps the kept end where it is), so its minimum
     // angle is computed once per face id. min_angle_deg of a rotation of the corners is the same
@@ -325,17 +335,18 @@ private:
         const Triangle& tg = mesh_.triangles[g];
         if (!traverses(tg, b, a)) return false;  // inconsistent orientation: leave it alone
         const Index d = third_vertex(tg, a, b);
-        if (d == c || mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
+        if (d == c) return false;
 
         const Vec3 pa = mesh_.positions[a], pb = mesh_.positions[b], pc = mesh_.positions[c],
                    pd = mesh_.positions[d];
         const Triangle t1{a, d, c}, t2{d, b, c};
         // (a, b, c) is a rotation of f and (b, a, d) of g (g traverses b -> a).
         const double old_min = std::min(face_min_angle(f), face_min_angle(g));
-        // The gain test first (a flip needs both it and an Ok geometry): most candidates fail it at
-        // their first small corner.
+        // The gain test first (a flip needs both it, a new diagonal and an Ok geometry, and the tests
+        // only read the mesh): most candidates fail it at their first small corner.
         const double needed = old_min + kMinGainDeg;
         if (min_angle_below(pa, pd, pc, needed) || min_angle_below(pd, pb, pc, needed)) return false;
+        if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
         const double min1 = min_angle_deg(pa, pd, pc), min2 = min_angle_deg(pd, pb, pc);
         const double new_min = std::min(min1, min2);
         if (new_min < needed) return false;
