@@ -195,11 +195,16 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
 /// The alive faces within `rings` vertex rings of the loop: where the two sheets of a seam that a
 /// patch could run into are (they are joined to the loop within a few faces).
 std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& loop, int rings) {
-    // A few hundred faces at most: sorted vectors beat hash sets here (repair asks this for every
-    // patch it tries).
-    std::vector<Index> vertices(loop), faces, frontier(loop), next;
-    std::sort(vertices.begin(), vertices.end());
-    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    // A few hundred faces at most, asked for every patch repair tries: the vertices reached so far
+    // are marked in a per-vertex array (cleared again before returning), not searched for.
+    thread_local std::vector<std::uint8_t> reached;
+    if (reached.size() < mesh.vertex_count()) reached.resize(mesh.vertex_count(), 0);
+    std::vector<Index> vertices, faces, frontier, next;
+    for (Index v : loop)
+        if (!reached[v]) {
+            reached[v] = 1;
+            vertices.push_back(v);
+        }
     frontier = vertices;
     for (int r = 0; r < rings; ++r) {
         next.clear();
@@ -207,15 +212,15 @@ std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& l
             mesh.for_each_face_of_vertex(v, [&](Index f) {
                 faces.push_back(f);
                 for (Index x : mesh.triangles[f])
-                    if (!std::binary_search(vertices.begin(), vertices.end(), x)) next.push_back(x);
+                    if (!reached[x]) next.push_back(x);
             });
         std::sort(next.begin(), next.end());
         next.erase(std::unique(next.begin(), next.end()), next.end());
-        const auto middle = static_cast<std::ptrdiff_t>(vertices.size());
+        for (Index x : next) reached[x] = 1;
         vertices.insert(vertices.end(), next.begin(), next.end());
-        std::inplace_merge(vertices.begin(), vertices.begin() + middle, vertices.end());
         std::swap(frontier, next);
     }
+    for (Index v : vertices) reached[v] = 0;
     std::sort(faces.begin(), faces.end());
     faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
     return faces;
