@@ -185,9 +185,12 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
         }
         return true;
     };
+    // Sharing a corner s: when the rest of one triangle lies strictly on one side of the other's plane,
+    // they meet at s only (the other's edge opposite s lies in that plane and misses s), so neither
+    // edge opposite s meets the other triangle.
     if (n == 1)
-        return (!one_side(f, {og[0], og[1]}) && meets(tf, P(og[0]), P(og[1]))) ||
-               (!one_side(g, {of[0], of[1]}) && meets(tg, P(of[0]), P(of[1])));
+        return !one_side(f, {og[0], og[1]}) && !one_side(g, {of[0], of[1]}) &&
+               (meets(tf, P(og[0]), P(og[1])) || meets(tg, P(of[0]), P(of[1])));
     if (one_side(f, {g[0], g[1], g[2]}) || one_side(g, {f[0], f[1], f[2]})) return false;
     return triangles_meet(tf, tg);
 }
