@@ -431,23 +431,25 @@ private:
         double new_min = 0, old_min = 0;
     };
 
-    /// The neighbours of v (the other vertices of its alive faces), sorted, unique.
-    void neighbours(Index v, std::vector<Index>& out) const {
+    /// The neighbours of v (the other vertices of its alive faces), sorted, unique. Returns the border
+    /// edges at v (edges of v's faces that only one face has): the neighbours that one face of v has,
+    /// i.e. that are listed once before the duplicates go (a face holds a vertex once).
+    std::size_t neighbours(Index v, std::vector<Index>& out) const {
         out.clear();
         mesh_.for_each_face_of_vertex(v, [&](Index f) {
             for (Index w : mesh_.triangles[f])
                 if (w != v) out.push_back(w);
         });
         std::sort(out.begin(), out.end());
+        std::size_t border_edges = 0;
+        for (std::size_t i = 0; i < out.size();) {
+            std::size_t j = i + 1;
+            while (j < out.size() && out[j] == out[i]) ++j;
+            border_edges += j - i == 1;
+            i = j;
+        }
         out.erase(std::unique(out.begin(), out.end()), out.end());
-    }
-
-    /// Border edges at v (edges of v's faces that only one face has), given v's neighbours.
-    std::size_t border_edge_count(Index v, const std::vector<Index>& nv) const {
-        std::size_t n = 0;
-        for (Index w : nv)
-            if (mesh_.edge_face_count(v, w) == 1) ++n;
-        return n;
+        return border_edges;
     }
 
     /// Merging `removed` into `kept` along their edge, if that is allowed. An input sample is only
@@ -480,8 +482,7 @@ private:
         // between a border vertex and anything would pinch the boundary.
         const bool border_edge = edge.size() == 1;
         std::vector<Index>& nr = scratch_nr_;
-        neighbours(removed, nr);
-        const std::size_t removed_border_edges = border_edge_count(removed, nr);
+        const std::size_t removed_border_edges = neighbours(removed, nr);
         if (border_edge ? removed_border_edges != 2 : removed_border_edges != 0) return false;
 
         // Link condition: the two ends share exactly the vertices opposite the edge, else the
