@@ -5,6 +5,7 @@
 // edge-manifold and consistently oriented with the same boundary and area, no normal flips, and
 // faces away from the seam are untouched.
 #include "cleaning/clean_seam.h"
+#include "core/geometry.h"
 
 #include <meshzipper/validation.h>
 
@@ -687,6 +688,57 @@ TEST(CleanSeam, FinalPassRepairsRandomClippingDamage) {
         const SeamCleaningReport again = clean_seam(m, SeamCleaningParams{}, 1.0, 3.0, true);
         EXPECT_EQ(again.flips + again.collapses + again.samples_removed, 0u);
     }
+}
+
+TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
+    // min_angle_deg measures only the corners that may be the smallest: the number must be the one
+    // the three atan2 calls give, to the bit, for slivers, needles, near-ties and degenerate faces.
+    const auto three_atan2 = [](Vec3 a, Vec3 b, Vec3 c) {
+        const std::array<Vec3, 3> p{a, b, c};
+        double smallest = 180;
+        for (int j = 0; j < 3; ++j) {
+            const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+            if (squared_norm(u) == 0 || squared_norm(v) == 0) return 0.0;
+            smallest = std::min(smallest, std::atan2(norm(cross(u, v)), dot(u, v)) * 57.29577951308232);
+        }
+        return smallest;
+    };
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::uniform_int_distribution<int> pick(0, 5);
+    for (int i = 0; i < 200000; ++i) {
+        Vec3 a{u(rng), u(rng), u(rng)}, b{u(rng), u(rng), u(rng)}, c{u(rng), u(rng), u(rng)};
+        const double t = std::ldexp(u(rng), -pick(rng) * 10);  // down to ~1e-15
+        switch (i % 6) {
+            case 0:
+                break;  // general
+            case 1:
+                c = a + 0.5 * (b - a) + t * Vec3{u(rng), u(rng), u(rng)};
+                break;  // cap
+            case 2:
+                c = b + t * Vec3{u(rng), u(rng), u(rng)};
+                break;  // needle
+            case 3:
+                c = a + (b - a) * (1 + t);
+                break;  // collinear-ish
+            case 4: {   // near equilateral
+                const Vec3 e1{1, 0, 0}, e2{0.5, std::sqrt(0.75), 0};
+                b = a + e1 + t * Vec3{u(rng), u(rng), u(rng)};
+                c = a + e2;
+                break;
+            }
+            case 5:
+                c = pick(rng) < 2 ? a : b;
+                break;  // repeated corner
+        }
+        const double expected = three_atan2(a, b, c);
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(min_angle_deg(a, b, c)),
+                  std::bit_cast<std::uint64_t>(expected))
+            << "triangle " << i;
+    }
+    const Vec3 o{0, 0, 0};
+    EXPECT_NEAR(min_angle_deg(o, {1, 0, 0}, {0.5, std::sqrt(0.75), 0}), 60.0, 1e-12);
+    EXPECT_EQ(min_angle_deg(o, o, {1, 0, 0}), 0.0);
 }
 
 }  // namespace

@@ -5,8 +5,12 @@
 #include "cleaning/crossing_search.h"
 #include "cleaning/patches.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
 #include <gtest/gtest.h>
 
+#include <array>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -64,6 +68,73 @@ std::vector<std::pair<Index, Index>> brute_force(const ZipMesh& m, const std::ve
                 triangles_cross(m, m.triangles[f], m.triangles[g]))
                 out.emplace_back(f, g);
     return out;
+}
+
+/// triangles_cross as it was decided with CGAL's do_intersect alone (for triangles not flat): the
+/// oracle for the orientation-only paths.
+bool crosses_by_do_intersect(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+    const auto P = [&](Index v) {
+        const Vec3 p = mesh.positions[v];
+        return K::Point_3(p.x, p.y, p.z);
+    };
+    std::array<bool, 3> f_shared{}, g_shared{};
+    std::size_t n = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k)
+            if (!g_shared[k] && (f[i] == g[k] || mesh.positions[f[i]] == mesh.positions[g[k]])) {
+                f_shared[i] = g_shared[k] = true;
+                ++n;
+                break;
+            }
+    const K::Triangle_3 tf(P(f[0]), P(f[1]), P(f[2])), tg(P(g[0]), P(g[1]), P(g[2]));
+    std::vector<Index> of, og;
+    for (int i = 0; i < 3; ++i) {
+        if (!f_shared[i]) of.push_back(f[i]);
+        if (!g_shared[i]) og.push_back(g[i]);
+    }
+    if (n == 1)
+        return CGAL::do_intersect(tf, K::Segment_3(P(og[0]), P(og[1]))) ||
+               CGAL::do_intersect(tg, K::Segment_3(P(of[0]), P(of[1])));
+    return CGAL::do_intersect(tf, tg);
+}
+
+TEST(CrossingSearch, TrianglesCrossAgreesWithDoIntersect) {
+    // Corners on a coarse lattice (coplanar, collinear and touching configurations by the thousand)
+    // and jittered off it (general position), pairs sharing no corner or one.
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> lattice(-2, 2);
+    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+    std::size_t crossing = 0, tested = 0;
+    for (int round = 0; round < 20000; ++round) {
+        ZipMesh mesh;
+        const bool off_lattice = round % 2 == 1;
+        for (int k = 0; k < 6; ++k) {
+            Vec3 p{double(lattice(rng)), double(lattice(rng)), double(lattice(rng))};
+            if (off_lattice) p += Vec3{jitter(rng), jitter(rng), jitter(rng)};
+            mesh.positions.push_back(p);
+        }
+        const Triangle f{0, 1, 2};
+        const Triangle g = round % 3 == 0 ? Triangle{0, 3, 4} : Triangle{3, 4, 5};
+        const auto flat = [&](const Triangle& t) {
+            const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+            return squared_norm(cross(b - a, c - a)) == 0;
+        };
+        if (flat(f) || flat(g)) continue;
+        // Corners at one position count as shared; only the cases of one shared corner or none here.
+        std::size_t same = 0;
+        for (Index a : f)
+            for (Index b : g) same += mesh.positions[a] == mesh.positions[b];
+        if (same != (g[0] == 0 ? 1u : 0u)) continue;
+        ++tested;
+        const bool expected = crosses_by_do_intersect(mesh, f, g);
+        crossing += expected;
+        ASSERT_EQ(triangles_cross(mesh, f, g), expected) << "round " << round;
+        ASSERT_EQ(triangles_cross(mesh, g, f), expected) << "round " << round;
+    }
+    EXPECT_GT(tested, 5000u);
+    EXPECT_GT(crossing, 500u);
+    EXPECT_LT(crossing, tested);
 }
 
 TEST(CrossingSearch, FindsWhatTestingEveryPairFinds) {
