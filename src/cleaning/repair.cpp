@@ -374,31 +374,40 @@ std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces) {
     std::size_t reversed = 0;
     // Each reversal lowers the number of inconsistent edges, so the passes end; one or two suffice.
     constexpr int kMaxPasses = 8;
+    // Per face: seen in this pass, and in the region being grown (flags, not hash sets: the pass
+    // looks at every seam face).
+    std::vector<std::uint8_t> seen(mesh.face_count()), in_region(mesh.face_count());
     for (int pass = 0; pass < kMaxPasses; ++pass) {
         std::size_t reversed_in_pass = 0;
-        std::unordered_set<Index> seen;
+        std::fill(seen.begin(), seen.end(), 0);
         for (Index f = 0; f < mesh.face_count(); ++f) {
-            if (!mesh.alive(f) || !mesh.face_seam[f] || seen.count(f)) continue;
+            if (!mesh.alive(f) || !mesh.face_seam[f] || seen[f]) continue;
             // The region: seam faces reached from f across consistently oriented edges. Its border
             // edges then lead to input faces or to seam faces that disagree with it.
             std::vector<Index> region{f};
-            std::unordered_set<Index> in_region{f};
+            in_region[f] = 1;
             bool too_large = false;
             for (std::size_t i = 0; i < region.size() && !too_large; ++i) {
                 const Triangle t = mesh.triangles[region[i]];
                 for (int j = 0; j < 3 && !too_large; ++j) {
                     const Index a = t[j], b = t[(j + 1) % 3];
                     const Index g = mesh.opposite_face(region[i], a, b);
-                    if (g == kInvalidIndex || in_region.count(g) || !mesh.face_seam[g] ||
+                    if (g == kInvalidIndex || in_region[g] || !mesh.face_seam[g] ||
                         !traverses(mesh.triangles[g], b, a))
                         continue;
                     too_large = region.size() == max_region_faces;
                     region.push_back(g);
-                    in_region.insert(g);
+                    in_region[g] = 1;
                 }
             }
-            seen.insert(region.begin(), region.end());
-            if (too_large) continue;
+            for (Index r : region) seen[r] = 1;
+            const auto leave_region = [&] {
+                for (Index r : region) in_region[r] = 0;
+            };
+            if (too_large) {
+                leave_region();
+                continue;
+            }
             // Reversing the region turns every edge between it and the rest: worth it when more of
             // those disagree than agree (edges inside it stay as they are).
             std::size_t agree = 0, disagree = 0;
@@ -407,10 +416,11 @@ std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces) {
                 for (int j = 0; j < 3; ++j) {
                     const Index a = t[j], b = t[(j + 1) % 3];
                     const Index g = mesh.opposite_face(r, a, b);
-                    if (g == kInvalidIndex || in_region.count(g)) continue;
+                    if (g == kInvalidIndex || in_region[g]) continue;
                     ++(traverses(mesh.triangles[g], b, a) ? agree : disagree);
                 }
             }
+            leave_region();
             if (disagree <= agree) continue;
             for (Index r : region) std::swap(mesh.triangles[r][1], mesh.triangles[r][2]);
             reversed_in_pass += region.size();
