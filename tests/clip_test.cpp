@@ -12,7 +12,6 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
-#include <random>
 
 namespace meshzipper::zip {
 namespace {
@@ -34,10 +33,9 @@ Scan grid_scan(const std::string& name, double x0, double y0, int nx, int ny, do
             s.mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
             s.mesh.triangles.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
         }
-    PropertyArray& conf =
-        add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32, s.mesh.positions.size());
-    for (std::size_t v = 0; v < conf.values.size(); ++v)
-        conf.values[v] = static_cast<float>(s.mesh.positions[v].x);
+    PropertyArray& conf = add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32,
+                                       s.mesh.positions.size());
+    for (std::size_t v = 0; v < conf.values.size(); ++v) conf.values[v] = static_cast<float>(s.mesh.positions[v].x);
     return s;
 }
 
@@ -53,7 +51,7 @@ Scan triangle_scan(const std::string& name, Vec3 a, Vec3 b, Vec3 c) {
 struct Pair {
     ZipMesh mesh;
     std::vector<std::uint8_t> group_b;
-    std::unique_ptr<BorderBandIndex> b_index;
+    std::unique_ptr<spatial::FaceIndex> b_index;
     ClipTarget target;
 };
 
@@ -65,8 +63,7 @@ Pair make_pair(const Scan& a, const Scan& b) {
     std::vector<Index> faces;
     for (Index f = 0; f < p.mesh.face_count(); ++f)
         if (p.mesh.face_scan[f] == 1) faces.push_back(f);
-    // No seeds: every query goes to an index of all of B.
-    p.b_index = std::make_unique<BorderBandIndex>(p.mesh, faces, std::vector<Vec3>{}, 0.0);
+    p.b_index = std::make_unique<spatial::FaceIndex>(p.mesh, faces);
     p.target = ClipTarget{p.b_index.get(), p.group_b};
     return p;
 }
@@ -81,50 +78,9 @@ Scan coarse_quad() { return grid_scan("B", 0, 0, 1, 1, 1.0, 0.0); }
 
 constexpr double kEps = 0.05;
 
-TEST(BorderBandIndex, AnswersAsAnIndexOfAllFaces) {
-    // A wavy 40 x 40 sheet, the band along a diagonal line: queries near the line (in the band) and
-    // anywhere else (the index of all faces) get the answer of one FaceIndex over every face, ties
-    // at shared vertices and edges included (grid points are queried too).
-    Scan s = grid_scan("B", 0, 0, 40, 40, 0.1, 0.0);
-    for (Vec3& q : s.mesh.positions) q.z = 0.02 * std::sin(3 * q.x) * std::cos(2 * q.y);
-    const ZipMesh mesh = build_zip_mesh({s});
-    std::vector<Index> faces;
-    for (Index f = 0; f < mesh.face_count(); ++f) faces.push_back(f);
-    const double eps = 0.15;
-    std::vector<Vec3> seeds;
-    for (int k = 0; k <= 100; ++k) seeds.push_back({0.5 + 0.03 * k, 0.4 + 0.025 * k, 0});
-    const BorderBandIndex band(mesh, faces, seeds, eps);
-    const spatial::FaceIndex all(mesh, faces);
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-0.2, 4.2), z(-0.2, 0.2), t(0, 1);
-    std::uniform_int_distribution<int> grid(0, 40);
-    std::size_t found = 0;
-    for (int i = 0; i < 20000; ++i) {
-        Vec3 p;
-        if (i % 3 == 0) {
-            p = {0.1 * grid(rng), 0.1 * grid(rng), 0.0};  // on a vertex: ties between faces
-        } else if (i % 3 == 1) {
-            const double a = t(rng);  // near the seed line
-            p = Vec3{0.5 + 3 * a, 0.4 + 2.5 * a, 0} + Vec3{z(rng), z(rng), z(rng)};
-        } else {
-            p = {u(rng), u(rng), z(rng)};
-        }
-        for (double r : {eps, 0.5 * eps}) {
-            const spatial::ClosestPoint a = band.closest(p, r), b = all.closest(p, r);
-            ASSERT_EQ(a.face, b.face) << "query " << i;
-            if (b.found()) {
-                ASSERT_EQ(a.where.squared_distance, b.where.squared_distance);
-                ++found;
-            }
-        }
-    }
-    EXPECT_GT(found, 10000u);
-}
-
 TEST(RefineCase, SameFace) {
     // Both ends of A's edge lie above the lower-left triangle of B.
-    Pair p =
-        make_pair(triangle_scan("A", {0.1, 0.1, 0.01}, {0.3, 0.1, 0.01}, {0.1, 0.3, 0.01}), coarse_quad());
+    Pair p = make_pair(triangle_scan("A", {0.1, 0.1, 0.01}, {0.3, 0.1, 0.01}, {0.1, 0.3, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::SameFace);
     const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_EQ(r.vertices_inserted, 0u);
@@ -135,8 +91,7 @@ TEST(RefineCase, SameFace) {
 
 TEST(RefineCase, AdjacentFaces) {
     // The edge from (0.2,0.2) to (0.8,0.8) crosses B's diagonal once: a vertex is made on it.
-    Pair p =
-        make_pair(triangle_scan("A", {0.2, 0.2, 0.01}, {0.8, 0.8, 0.01}, {0.2, 0.7, 0.01}), coarse_quad());
+    Pair p = make_pair(triangle_scan("A", {0.2, 0.2, 0.01}, {0.8, 0.8, 0.01}, {0.2, 0.7, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::AdjacentFaces);
     const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_GE(r.vertices_inserted, 1u);
@@ -155,7 +110,8 @@ TEST(RefineCase, AdjacentFaces) {
     EXPECT_TRUE(found);
     // Every border edge is now associated with one face of B: the edge was split, not left.
     for (const auto& [f, segs] : r.segments_by_face)
-        for (const auto& [u, v] : segs) EXPECT_EQ(case_of_edge(p, u, v, kEps), ProjectionCase::SameFace);
+        for (const auto& [u, v] : segs)
+            EXPECT_EQ(case_of_edge(p, u, v, kEps), ProjectionCase::SameFace);
 }
 
 TEST(RefineCase, NonAdjacentFaces) {
@@ -175,8 +131,7 @@ TEST(RefineCase, NonAdjacentFaces) {
 TEST(RefineCase, OneEndProjects) {
     // A's edge runs from above B to beyond B's border at x = 1: it is cut where it crosses that border,
     // and the piece beyond stays a border edge of A.
-    Pair p =
-        make_pair(triangle_scan("A", {0.6, 0.3, 0.01}, {1.4, 0.35, 0.01}, {0.6, 0.7, 0.01}), coarse_quad());
+    Pair p = make_pair(triangle_scan("A", {0.6, 0.3, 0.01}, {1.4, 0.35, 0.01}, {0.6, 0.7, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::OneEndProjects);
     const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     bool on_border = false;
@@ -201,8 +156,7 @@ TEST(RefineCase, NoEndProjects) {
 TriangleMesh clip_and_export(const Scan& a, const Scan& b, double eps, ClipReport& report) {
     ZipMesh mesh = build_zip_mesh({a, b});
     clip_group_into(mesh, {1, 0}, {0, 1}, eps, {}, report);
-    for (const auto& [why, n] : report.cut_failures)
-        std::cerr << "  cut failure " << why << ": " << n << "\n";
+    for (const auto& [why, n] : report.cut_failures) std::cerr << "  cut failure " << why << ": " << n << "\n";
     for (const auto& [c, n] : report.refinement_cases) std::cerr << "  case " << c << ": " << n << "\n";
     return to_triangle_mesh(mesh);
 }
