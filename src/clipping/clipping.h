@@ -16,7 +16,6 @@
 
 #include <cstdint>
 #include <map>
-#include <optional>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -48,43 +47,9 @@ enum class ProjectionCase : std::uint8_t {
 
 std::string_view projection_case_name(ProjectionCase c);
 
-/// A FaceIndex of the given faces for closest-point queries within ε near some seed points (A's
-/// border, where refinement asks): built over the faces that can be the answer to such a query only
-/// (those along the border, a fraction of B), with a FaceIndex of all the faces made for the first
-/// query elsewhere. The answers are those of one FaceIndex over all the faces.
-class BorderBandIndex {
-public:
-    /// `faces`: all the faces an answer may come from; `seeds`: points near which most queries are.
-    BorderBandIndex(const ZipMesh& mesh, std::vector<Index> faces, const std::vector<Vec3>& seeds,
-                    double eps);
-    spatial::ClosestPoint closest(Vec3 p, double max_distance) const;
-
-private:
-    /// The cell of coordinate x on an axis (any cell number, in the grid or not).
-    long long cell(double x, int axis) const {
-        return static_cast<long long>(std::floor((x - origin_[axis]) / cell_));
-    }
-    bool covered(Vec3 p) const;
-
-    const ZipMesh& mesh_;
-    std::vector<Index> faces_;
-    double eps_;
-    /// Cells of size cell_ from origin_: a query point in a covered cell has every face within ε of
-    /// it in band_.
-    double cell_ = 0;
-    Vec3 origin_;
-    std::array<long long, 3> dims_{0, 0, 0};
-    std::vector<std::uint8_t> covered_;
-    std::optional<spatial::FaceIndex> band_;
-    mutable std::optional<spatial::FaceIndex> all_;  ///< made for the first query outside the band
-};
-
-/// spatial::project on a BorderBandIndex.
-spatial::Projection project(const ZipMesh& mesh, const BorderBandIndex& index, Vec3 p, double eps);
-
 /// B as the clipping sees it: the faces of a group of scans, indexed.
 struct ClipTarget {
-    const BorderBandIndex* index = nullptr;
+    const spatial::FaceIndex* index = nullptr;
     std::vector<std::uint8_t> in_group;  ///< per scan id: 1 when the scan belongs to B
     bool contains_face(const ZipMesh& mesh, Index f) const {
         return mesh.alive(f) && in_group[mesh.face_scan[f]] != 0;

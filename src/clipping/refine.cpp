@@ -103,7 +103,7 @@ Anchor on_edge_anchor(Index a, Index b, double t_from_a) {
 }  // namespace
 
 Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
-    const spatial::Projection pr = project(mesh, *target.index, mesh.positions[v], eps);
+    const spatial::Projection pr = spatial::project(mesh, *target.index, mesh.positions[v], eps);
     Anchor an;
     if (!pr.projects()) return an;
     const Triangle& t = mesh.triangles[pr.closest.face];
@@ -143,7 +143,7 @@ namespace {
 Anchor anchor_of_chord_point(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
     const Anchor an = anchor_on(mesh, target, v, eps);
     if (an.kind != Anchor::Kind::InFace && an.kind != Anchor::Kind::OnEdge) return an;
-    const spatial::Projection pr = project(mesh, *target.index, mesh.positions[v], eps);
+    const spatial::Projection pr = spatial::project(mesh, *target.index, mesh.positions[v], eps);
     const Triangle& t = mesh.triangles[pr.closest.face];
     const Vec3& w = pr.closest.where.barycentric;
     const Index b = t[w[0] >= w[1] && w[0] >= w[2] ? 0 : (w[1] >= w[2] ? 1 : 2)];
