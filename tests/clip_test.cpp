@@ -228,5 +228,50 @@ TEST(RetriangulateCase, HoleCoveredByQuad) {
     EXPECT_NEAR(boundary_length, 4.0, 1e-9);  // the dense grid is 20 x 0.05 = 1 wide
 }
 
+TEST(RetriangulateCase, CoincidentGridsShareTheirSamples) {
+    // A and B are grids on one lattice, split along the same diagonals: every border edge of A over B
+    // is an edge of B, inside B (x = 1 and the staircase) or along B's own border (y = 0). The cut
+    // is made by identity: A's border vertices are B's, B's faces under A (which repeat A's) are
+    // discarded whole, the others kept whole; no vertex is made, no face fails.
+    const auto a_keeps = [](double x, double y) { return x + y < 1.5; };
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.1, 0.0, a_keeps);
+    const Scan b = grid_scan("B", 0.5, 0, 10, 10, 0.1, 0.0);
+    {
+        Pair p = make_pair(a, b);
+        const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
+        EXPECT_GT(r.coincident_edges, 10u);
+        EXPECT_EQ(r.vertices_inserted, 0u);
+        EXPECT_EQ(r.midpoint_splits, 0u);
+        EXPECT_EQ(r.vertex_snaps, 0u);
+    }
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(a, b, kEps, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
+                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces
+                              << ", duplicate " << c.duplicate_faces;
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    EXPECT_EQ(report.vertices_inserted + report.edges_split_midpoint, 0u);
+    // The output is the union of the two grids' cells, each once, on the union's lattice points.
+    std::size_t cells = 0, points = 0;
+    for (int j = 0; j < 10; ++j)
+        for (int i = 0; i < 15; ++i) cells += (i >= 5 || a_keeps((i + 0.5) * 0.1, (j + 0.5) * 0.1)) ? 1 : 0;
+    for (int j = 0; j <= 10; ++j)
+        for (int i = 0; i <= 15; ++i) {
+            bool used = false;  // a corner of a cell of the union
+            for (int dj = -1; dj <= 0; ++dj)
+                for (int di = -1; di <= 0; ++di) {
+                    const int ci = i + di, cj = j + dj;
+                    if (ci < 0 || cj < 0 || ci >= 15 || cj >= 10) continue;
+                    used |= ci >= 5 || a_keeps((ci + 0.5) * 0.1, (cj + 0.5) * 0.1);
+                }
+            points += used ? 1 : 0;
+        }
+    EXPECT_EQ(out.triangles.size(), 2 * cells);
+    EXPECT_EQ(c.vertices - c.unreferenced_vertices, points);
+}
+
 }  // namespace
 }  // namespace meshzipper::zip

@@ -538,20 +538,17 @@ TEST(ZipperOrderIndependence, PairSwappedGivesDifferentMeshForOrderCriterion) {
 // edge runs along an edge of the other scan).
 TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
-    // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
-    // measured today: 7 degenerate faces, 71 seam gaps of 358 boundary edges, double layers 54 of
-    // 8556 faces (0.63 %), 14 self-intersecting pairs, 92.0 % of seam triangles above 10°, 1 component,
-    // 2 loops (repair welds and fills only where nothing passes through the surface around). On the
-    // double-layers branch before the merge: 57, 94, 1.32 %, 134 pairs, 56.8 %, 3 loops.
+    // Met: every check of the realistic pair, one sheet with one loop, 100 % of the seam triangles
+    // above 10°. Clipping zips the border edges that are edges of the other scan by identity
+    // (src/clipping/refine.cpp, zip_coincident_border): no sliver, no crossing, nothing for repair.
+    // (Before: 7 degenerate faces in a flat fan where the two scans' outer borders coincide, 14
+    // self-intersecting pairs, 96.2 % seam angles, after 875 midpoint splits and 6 failed cuts.)
     Targets t;
-    t.max_degenerate_faces = 9;
-    t.max_seam_gaps = 76;
-    t.max_double_layer_fraction = 0.0068;
-    t.max_self_intersections = 16;
-    t.min_seam_fraction_above_10deg = 0.91;
+    t.components = 1;
+    t.boundary_loops = 1;
     expect_zipper_output(z, t);
-    EXPECT_EQ(z.checks.mesh.connected_components, 1u);
-    EXPECT_LE(z.checks.boundary.loops, 2u);
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
 }
 
 // ---- three-way overlap ---------------------------------------------------------------------------------
@@ -562,22 +559,16 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     // The generator's grids start at multiples of the spacing: samples coincide as in
     // ZipperCoincidentSamples.
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
-    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 8 degenerate faces, 30 seam
-    // gaps of 370 boundary edges, double layers 22 of 11266 faces (0.20 %), 23 self-intersecting
-    // pairs, 97.5 % seam angles above 10° (93.5 % before the last cleaning after untangling), 1
-    // component, 2 loops (85, 133, 0.33 %, 335, 60.5 % and 20 loops on the double-layers branch before
-    // the merge).
-    // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
-    // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
+    // Met: all checks, one sheet with one loop, 100 % seam angles above 10°: the border edges that
+    // are edges of the other scans are zipped by identity, as in ZipperCoincidentSamples. (Before: 7
+    // degenerate faces, 23 self-intersecting pairs, 98.3 % seam angles; the coplanar sheets crossed at
+    // the coincident samples.)
     Targets t;
     t.components = 1;
-    t.max_degenerate_faces = 10;
-    t.max_seam_gaps = 33;
-    t.max_double_layer_fraction = 0.0021;
-    t.max_self_intersections = 26;
-    t.min_seam_fraction_above_10deg = 0.97;
+    t.boundary_loops = 1;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.boundary.loops, 2u);
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 

@@ -69,6 +69,7 @@ struct Refinement {
     std::size_t midpoint_splits = 0;
     std::size_t vertex_snaps = 0;      ///< border edges split at a vertex of B they pass through
     std::size_t samples_merged = 0;    ///< border vertices of A right above a vertex of B, merged into it
+    std::size_t coincident_edges = 0;  ///< border edges of A that are an edge of B (coincident samples)
     std::size_t unassigned_edges = 0;  ///< edges over B that could not be associated (too short to split)
     std::array<std::size_t, 5> case_counts{};  ///< how often each ProjectionCase was met
 };

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <unordered_map>
 
 namespace meshzipper::zip {
 
@@ -35,6 +36,10 @@ constexpr double kInsideWeight = 1e-4;
 constexpr double kSnapFraction = 0.1;
 // A border edge of A longer than this many spacings of B is a chord of a coarser scan.
 constexpr double kChordSpacings = 4.0;
+// A border vertex of A within this fraction of B's spacing of a vertex of B is that vertex: the two
+// scans hold the same sample (a duplicated or resampled scan, grids on one lattice), to rounding.
+// No scanner puts two independent samples that close.
+constexpr double kCoincidentFraction = 1e-6;
 
 Vec3 pull_inside(Vec3 w) {
     for (int i = 0; i < 3; ++i) w[i] = std::max(w[i], kInsideWeight);
@@ -91,6 +96,67 @@ void split_border_face(ZipMesh& mesh, Index f, Index u, Index v, Index w) {
     mesh.add_face({w, v, o}, scan, true);
 }
 
+/// A's faces at x use b instead (x is left without faces).
+void move_faces_to(ZipMesh& mesh, Index x, Index b) {
+    std::vector<Index> faces;
+    mesh.for_each_face_of_vertex(x, [&](Index g) { faces.push_back(g); });
+    for (Index g : faces) {
+        Triangle t = mesh.triangles[g];
+        for (Index& c : t)
+            if (c == x) c = b;
+        const Index scan = mesh.face_scan[g];
+        mesh.remove_face(g);
+        mesh.add_face(t, scan, true);
+    }
+}
+
+Anchor at_vertex_anchor(Index b) {
+    Anchor an;
+    an.kind = Anchor::Kind::AtVertex;
+    an.p = b;
+    return an;
+}
+
+/// Edge (p, q) is on B's own border: it has a single face of B. A's faces do not count: refinement
+/// makes them share B's vertices and edges, which does not make B's border any less a border.
+bool is_border_edge_of_b(const ZipMesh& mesh, const ClipTarget& target, Index p, Index q) {
+    std::size_t faces_of_b = 0;
+    mesh.for_each_face_of_vertex(p, [&](Index h) {
+        const Triangle& t = mesh.triangles[h];
+        if (target.contains_face(mesh, h) && (t[0] == q || t[1] == q || t[2] == q)) ++faces_of_b;
+    });
+    return faces_of_b == 1;
+}
+
+/// b is on B's own border: one of its edges has a single face of B.
+bool is_border_vertex_of_b(const ZipMesh& mesh, const ClipTarget& target, Index b) {
+    bool on_border = false;
+    mesh.for_each_face_of_vertex(b, [&](Index g) {
+        if (!target.contains_face(mesh, g)) return;
+        for (Index x : mesh.triangles[g])
+            if (x != b) on_border |= is_border_edge_of_b(mesh, target, b, x);
+    });
+    return on_border;
+}
+
+/// The projection of p on B (Figure 2). The closest point is on B's border when it is on the border
+/// of the whole mesh (spatial::project) or on B's own: where A's border vertices were merged into
+/// B's (zip_coincident_border), A's faces close the mesh around a vertex or edge of B's border,
+/// which is no less a border of B for that.
+spatial::Projection project_on_b(const ZipMesh& mesh, const ClipTarget& target, Vec3 p, double eps) {
+    spatial::Projection out = spatial::project(mesh, *target.index, p, eps);
+    if (!out.closest.found() || out.on_border) return out;
+    const Triangle& t = mesh.triangles[out.closest.face];
+    const spatial::Feature feature = out.closest.where.feature;
+    if (spatial::is_edge(feature)) {
+        const int j = spatial::edge_index(feature);
+        out.on_border = is_border_edge_of_b(mesh, target, t[j], t[(j + 1) % 3]);
+    } else if (spatial::is_vertex(feature)) {
+        out.on_border = is_border_vertex_of_b(mesh, target, t[spatial::vertex_index(feature)]);
+    }
+    return out;
+}
+
 Anchor on_edge_anchor(Index a, Index b, double t_from_a) {
     Anchor an;
     an.kind = Anchor::Kind::OnEdge;
@@ -103,7 +169,7 @@ Anchor on_edge_anchor(Index a, Index b, double t_from_a) {
 }  // namespace
 
 Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
-    const spatial::Projection pr = spatial::project(mesh, *target.index, mesh.positions[v], eps);
+    const spatial::Projection pr = project_on_b(mesh, target, mesh.positions[v], eps);
     Anchor an;
     if (!pr.projects()) return an;
     const Triangle& t = mesh.triangles[pr.closest.face];
@@ -143,7 +209,7 @@ namespace {
 Anchor anchor_of_chord_point(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
     const Anchor an = anchor_on(mesh, target, v, eps);
     if (an.kind != Anchor::Kind::InFace && an.kind != Anchor::Kind::OnEdge) return an;
-    const spatial::Projection pr = spatial::project(mesh, *target.index, mesh.positions[v], eps);
+    const spatial::Projection pr = project_on_b(mesh, target, mesh.positions[v], eps);
     const Triangle& t = mesh.triangles[pr.closest.face];
     const Vec3& w = pr.closest.where.barycentric;
     const Index b = t[w[0] >= w[1] && w[0] >= w[2] ? 0 : (w[1] >= w[2] ? 1 : 2)];
@@ -156,6 +222,85 @@ Anchor anchor_of_chord_point(const ZipMesh& mesh, const ClipTarget& target, Inde
     at.kind = Anchor::Kind::AtVertex;
     at.p = b;
     return at;
+}
+
+/// The vertex of B at the very point of vertex x (within `tolerance`), or kInvalidIndex.
+Index coincident_vertex(const ZipMesh& mesh, const ClipTarget& target, Index x, double tolerance) {
+    const spatial::ClosestPoint c = target.index->closest(mesh.positions[x], tolerance);
+    if (!c.found()) return kInvalidIndex;
+    Index best = kInvalidIndex;
+    double best_distance = tolerance;
+    for (Index b : mesh.triangles[c.face])
+        if (const double d = distance(mesh.positions[x], mesh.positions[b]); d <= best_distance) {
+            best = b;
+            best_distance = d;
+        }
+    return best;
+}
+
+/// Coincident samples, which the cases of §2.2.1 do not foresee: where A's border runs exactly along
+/// B's edges through B's vertices, every projection, closest point and crossing is a tie, and
+/// refining cut B's faces into slivers and flat fans. Such a border edge is handled by identity
+/// instead: its ends are merged into B's vertices at their points (A's faces use them), and it is
+/// associated as it is with every face of B on it, so that the cut keeps the face beyond A's border
+/// whole and discards the one under it (A's own face repeats it), without a new vertex. Only the
+/// ends of such edges are merged: a lone coincident vertex (a coarse scan's sample on a fine grid)
+/// is left to the cases of §2.2.1. Returns the border edges left for those, with merged ends renamed.
+std::vector<std::pair<Index, Index>> zip_coincident_border(ZipMesh& mesh,
+                                                           const std::vector<std::uint8_t>& group_a,
+                                                           const ClipTarget& target,
+                                                           const std::vector<std::pair<Index, Index>>& border,
+                                                           double tolerance, Refinement& out) {
+    std::unordered_map<Index, Index> twin;  // A's border vertex -> B's vertex at its point
+    for (const auto& [u, v] : border)
+        for (Index x : {u, v}) {
+            if (twin.count(x)) continue;
+            Index b = coincident_vertex(mesh, target, x, tolerance);
+            // b is a vertex of A already (both copies of a split bowtie vertex of A lie there): x stays.
+            if (b != kInvalidIndex)
+                mesh.for_each_face_of_vertex(b, [&](Index g) {
+                    if (group_a[mesh.face_scan[g]]) b = kInvalidIndex;
+                });
+            twin.emplace(x, b);
+        }
+    const auto joined_in_b = [&](Index p, Index q) {
+        bool joined = false;
+        mesh.for_each_face_of_vertex(p, [&](Index g) {
+            const Triangle& t = mesh.triangles[g];
+            joined |= target.contains_face(mesh, g) && (t[0] == q || t[1] == q || t[2] == q);
+        });
+        return joined;
+    };
+    std::vector<bool> along_b(border.size(), false);
+    std::unordered_map<Index, Index> merged_into;
+    for (std::size_t k = 0; k < border.size(); ++k) {
+        const auto [u, v] = border[k];
+        const Index bu = twin.at(u), bv = twin.at(v);
+        if (bu == kInvalidIndex || bv == kInvalidIndex || bu == bv || !joined_in_b(bu, bv)) continue;
+        along_b[k] = true;
+        merged_into.emplace(u, bu);
+        merged_into.emplace(v, bv);
+    }
+    for (const auto& [x, b] : merged_into) {
+        move_faces_to(mesh, x, b);
+        out.anchors[b] = at_vertex_anchor(b);
+        ++out.samples_merged;
+    }
+    std::vector<std::pair<Index, Index>> rest;
+    for (std::size_t k = 0; k < border.size(); ++k) {
+        const auto [u, v] = border[k];
+        const auto iu = merged_into.find(u), iv = merged_into.find(v);
+        const Index mu = iu == merged_into.end() ? u : iu->second,
+                    mv = iv == merged_into.end() ? v : iv->second;
+        if (!along_b[k]) {
+            rest.emplace_back(mu, mv);
+            continue;
+        }
+        ++out.coincident_edges;
+        for (Index g : mesh.edge_faces(mu, mv))
+            if (target.contains_face(mesh, g)) out.segments_by_face[g].emplace_back(mu, mv);
+    }
+    return rest;
 }
 
 }  // namespace
@@ -188,12 +333,13 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
             border.insert(border.end(), edges.begin(), edges.end());
         }
     out.border_edges = border.size();
-    std::deque<std::pair<Index, Index>> work(border.begin(), border.end());
 
     // The spacing of B bounds how short a split edge may get (guards endless splitting at a corner).
     double b_spacing = 0;
     for (std::size_t s = 0; s < mesh.scans.size(); ++s)
         if (target.in_group[s]) b_spacing = std::max(b_spacing, mesh.scans[s].spacing);
+    border = zip_coincident_border(mesh, group_a, target, border, kCoincidentFraction * b_spacing, out);
+    std::deque<std::pair<Index, Index>> work(border.begin(), border.end());
     const double min_length = std::max(params.min_split_fraction, 1e-6) * std::max(b_spacing, eps * 1e-3);
     // Every split halves an edge or moves a vertex onto B; this bound only protects against a bug.
     const std::size_t max_steps = 64 * border.size() + 1024;
@@ -257,23 +403,6 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
         work.emplace_back(b, v);
         return true;
     };
-    // b is on B's own border: one of its edges has a single face of B (A's faces do not count).
-    const auto is_border_vertex_of_b = [&](Index b) {
-        bool on_border = false;
-        mesh.for_each_face_of_vertex(b, [&](Index g) {
-            if (!target.contains_face(mesh, g)) return;
-            for (Index x : mesh.triangles[g]) {
-                if (x == b) continue;
-                std::size_t faces_of_b = 0;
-                mesh.for_each_face_of_vertex(x, [&](Index h) {
-                    const Triangle& t = mesh.triangles[h];
-                    if (target.contains_face(mesh, h) && (t[0] == b || t[1] == b || t[2] == b)) ++faces_of_b;
-                });
-                on_border |= faces_of_b == 1;
-            }
-        });
-        return on_border;
-    };
     // A vertex of B shared by a face of each candidate set, nearest to the segment.
     const auto shared_corner = [&](const Anchor& au, const Anchor& av) {
         Index best = kInvalidIndex;
@@ -301,20 +430,8 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
                 if (c != x && mesh.edge_face_count(c, b) > 0) joined = true;
         });
         if (joined) return false;
-        std::vector<Index> faces;
-        mesh.for_each_face_of_vertex(x, [&](Index g) { faces.push_back(g); });
-        for (Index g : faces) {
-            Triangle t = mesh.triangles[g];
-            for (Index& c : t)
-                if (c == x) c = b;
-            const Index scan = mesh.face_scan[g];
-            mesh.remove_face(g);
-            mesh.add_face(t, scan, true);
-        }
-        Anchor an;
-        an.kind = Anchor::Kind::AtVertex;
-        an.p = b;
-        out.anchors[b] = an;
+        move_faces_to(mesh, x, b);
+        out.anchors[b] = at_vertex_anchor(b);
         ++out.samples_merged;
         mesh.for_each_face_of_vertex(b, [&](Index g) {
             if (!group_a[mesh.face_scan[g]]) return;
@@ -390,7 +507,8 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
                 // border: a vertex of B that A's faces were merged into is on the mesh's border
                 // without being on B's, and the edge may run on over B's interior from it.
                 if (inside.kind == Anchor::Kind::OnEdge && mesh.edge_face_count(inside.p, inside.q) == 1) break;
-                if (inside.kind == Anchor::Kind::AtVertex && is_border_vertex_of_b(inside.p)) break;
+                if (inside.kind == Anchor::Kind::AtVertex && is_border_vertex_of_b(mesh, target, inside.p))
+                    break;
                 double best = eps;
                 SegmentClosest best_sc{};
                 Index bp = kInvalidIndex, bq = kInvalidIndex;
