@@ -58,6 +58,9 @@ constexpr double kMaxRemovedSampleOffset = 0.2;
 /// A face that replaces part of a removed sample's fan must not turn by more than this (cos 30°)
 /// from the face it replaces (from the fan's mean normal where that face was bad, its normal noise).
 constexpr double kMinSampleNormalAgreement = 0.866;
+/// Made vertices joined by an edge shorter than this fraction of ε (or than a tiny edge) are one
+/// cluster, removed together when that repairs a bad face (plan_cluster).
+constexpr double kClusterEdgeFraction = 0.1;
 /// Rounds of (tiny collapses, flips, quality collapses): the second cleaning of the bunny pair still
 /// found work in its eighth round, and none after its fifteenth.
 constexpr int kMaxRounds = 16;
@@ -139,6 +142,9 @@ public:
           max_sample_offset_(params.remove_redundant_samples && epsilon > 0 && std::isfinite(epsilon)
                                  ? kMaxRemovedSampleOffset * epsilon
                                  : 0),
+          cluster_length_(std::isfinite(epsilon) ? std::max(tiny_length_, kClusterEdgeFraction * epsilon)
+                                                 : 0),
+          cluster_offset_(std::isfinite(epsilon) ? kMaxRemovedSampleOffset * epsilon : 0),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
         changed_.assign(mesh_.vertex_count(), 0);
         // Per-face arrays grow with every face made (thousands): room for as many faces again is
@@ -652,7 +658,8 @@ private:
     // seen once something around the face changes too; that can cost a repair, never validity).
 
     struct StarPlan {
-        Index removed = kInvalidIndex;
+        Index removed = kInvalidIndex;    ///< the vertex whose star is remade (kInvalidIndex: no plan)
+        std::vector<Index> also_removed;  ///< for a cluster: the other made vertices removed with it
         std::vector<Index> old_faces;
         std::vector<std::pair<Triangle, Index>> new_faces;
         double old_min = 0, new_min = 0;
@@ -694,9 +701,18 @@ private:
     /// Removing v and triangulating its star polygon anew, if that is allowed and raises the minimum
     /// angle of the star.
     bool plan_star(Index v, StarPlan& plan) const {
-        const bool sample = mesh_.vertex_original[v] != 0;
         std::vector<Index> cycle, faces_on;
         if (!star_cycle(v, cycle, faces_on)) return false;
+        plan.also_removed.clear();
+        return plan_polygon(v, cycle, faces_on, faces_on, plan);
+    }
+
+    /// The max-min angle triangulation of the polygon `cycle` around the removed vertex v (and
+    /// plan.also_removed), whose faces are `old_faces`; faces_on[i] is the old face on the polygon
+    /// edge (cycle[i], cycle[i+1]). True when it is allowed and raises the minimum angle.
+    bool plan_polygon(Index v, const std::vector<Index>& cycle, const std::vector<Index>& faces_on,
+                      const std::vector<Index>& old_faces, StarPlan& plan) const {
+        const bool sample = mesh_.vertex_original[v] != 0;
         const std::size_t k = cycle.size();
         constexpr std::size_t kMaxStar = 16;
         if (k > kMaxStar) return false;
@@ -712,7 +728,7 @@ private:
         }
         Vec3 fan_normal{};
         double old_min = 180;
-        for (Index f : faces_on) {
+        for (Index f : old_faces) {
             // A made vertex's faces are all in the band; a sample's may reach into its scan (as for a
             // collapse, those faces are remade as seam faces).
             if (!sample && !mesh_.face_seam[f]) return false;
@@ -769,7 +785,7 @@ private:
         const double new_min = best[0 * k + k - 1];
         if (!(new_min >= old_min + kMinGainDeg)) return false;
         plan.removed = v;
-        plan.old_faces = faces_on;
+        plan.old_faces = old_faces;
         plan.old_min = old_min;
         plan.new_min = new_min;
         plan.new_faces.clear();
@@ -796,7 +812,75 @@ private:
                                  .squared_distance);
             if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
         }
+        for (Index u : plan.also_removed) {
+            // A cluster's made vertices too stay covered: the new faces pass near each of them.
+            double nearest = std::numeric_limits<double>::infinity();
+            for (const auto& [t, scan] : plan.new_faces)
+                nearest = std::min(
+                    nearest, spatial::closest_point_on_triangle(mesh_.positions[u], mesh_.positions[t[0]],
+                                                                mesh_.positions[t[1]], mesh_.positions[t[2]])
+                                 .squared_distance);
+            if (!(nearest <= cluster_offset_ * cluster_offset_)) return false;
+        }
         return !new_faces_cross(plan.new_faces, plan.old_faces);
+    }
+
+    /// Removing the made vertex v together with the made vertices joined to it by edges shorter
+    /// than cluster_length_ (clipping's vertices where the two sheets cross, a few hundredths of ε
+    /// apart), their common star triangulated anew. No single collapse or star removal opens such a
+    /// cluster: each vertex of it is a corner of the others' slivers, so every collapse of one edge
+    /// fails the link condition or leaves a sliver of the rest (three made vertices within 0.004 of
+    /// each other on the fine/coarse pair, each pair of them joined).
+    bool plan_cluster(Index v, StarPlan& plan) const {
+        if (mesh_.vertex_original[v] != 0 || !(cluster_length_ > 0)) return false;
+        constexpr std::size_t kMaxCluster = 4;
+        std::vector<Index> cluster{v}, nv;
+        for (std::size_t i = 0; i < cluster.size() && cluster.size() < kMaxCluster; ++i) {
+            neighbours(cluster[i], nv);
+            for (Index u : nv)
+                if (mesh_.vertex_original[u] == 0 &&
+                    distance(mesh_.positions[u], mesh_.positions[cluster[i]]) < cluster_length_ &&
+                    std::find(cluster.begin(), cluster.end(), u) == cluster.end() &&
+                    cluster.size() < kMaxCluster)
+                    cluster.push_back(u);
+        }
+        if (cluster.size() < 2) return false;
+        const auto in_cluster = [&](Index u) {
+            return std::find(cluster.begin(), cluster.end(), u) != cluster.end();
+        };
+        std::vector<Index> old_faces;
+        for (Index c : cluster)
+            mesh_.for_each_face_of_vertex(c, [&](Index f) {
+                if (std::find(old_faces.begin(), old_faces.end(), f) == old_faces.end())
+                    old_faces.push_back(f);
+            });
+        // The polygon around the cluster: the edges of its faces with no end in it, in the order
+        // the faces traverse them. It must be one simple cycle with every cluster vertex inside
+        // (a triangulated disc with I inner vertices and B boundary edges has B + 2 I - 2 faces).
+        std::vector<std::array<Index, 3>> edges;  // a, b, face
+        for (Index f : old_faces) {
+            const Triangle& t = mesh_.triangles[f];
+            for (int j = 0; j < 3; ++j)
+                if (!in_cluster(t[j]) && !in_cluster(t[(j + 1) % 3]))
+                    edges.push_back({t[j], t[(j + 1) % 3], f});
+        }
+        if (old_faces.size() + 2 != edges.size() + 2 * cluster.size()) return false;
+        std::vector<Index> cycle, faces_on;
+        Index at = edges.front()[0];
+        for (std::size_t step = 0; step < edges.size(); ++step) {
+            const auto it =
+                std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e[0] == at; });
+            if (it == edges.end()) return false;
+            cycle.push_back(at);
+            faces_on.push_back((*it)[2]);
+            at = (*it)[1];
+        }
+        if (at != cycle.front()) return false;
+        std::vector<Index> sorted = cycle;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+        plan.also_removed.assign(cluster.begin() + 1, cluster.end());
+        return plan_polygon(v, cycle, faces_on, old_faces, plan);
     }
 
     /// Whether one of `faces` (made to replace the alive faces `old_faces`) crosses another of them
@@ -849,6 +933,9 @@ private:
                 if ((mesh_.vertex_original[v] != 0) != samples) continue;
                 if (plan_star(v, plan) && (best.removed == kInvalidIndex || plan.new_min > best.new_min))
                     best = std::move(plan);
+                if (!samples && plan_cluster(v, plan) &&
+                    (best.removed == kInvalidIndex || plan.new_min > best.new_min))
+                    best = std::move(plan);
             }
             if (best.removed == kInvalidIndex) {
                 found_nothing(kind, f);
@@ -859,7 +946,7 @@ private:
             if (samples)
                 ++samples_removed_;
             else
-                ++collapses_;
+                collapses_ += 1 + best.also_removed.size();
             ++done;
         }
         compact_band();
@@ -874,6 +961,8 @@ private:
     double spacing_;
     double tiny_length_;
     double max_sample_offset_;              ///< 0: no input sample is removed
+    double cluster_length_;                 ///< made vertices closer than this form a cluster
+    double cluster_offset_;                 ///< how far a cluster's new faces may pass from its vertices
     mutable std::optional<FaceGrid> grid_;  ///< built when a sample removal is first checked
     double cos_max_dihedral_;
     std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
