@@ -195,6 +195,8 @@ public:
             // 203, 108 gap edges instead of 105).
             if (final_pass_ && done == 0) done += remove_vertices_for_quality(false);
             if (final_pass_ && done == 0 && max_sample_offset_ > 0) done += remove_vertices_for_quality(true);
+            // Last, a border vertex that sticks out of the border by a hair, with its fan.
+            if (final_pass_ && done == 0) done += remove_border_fans_for_quality();
             if (done == 0) break;
         }
     }
@@ -948,6 +950,89 @@ private:
             else
                 collapses_ += 1 + best.also_removed.size();
             ++done;
+        }
+        compact_band();
+        return done;
+    }
+
+    // --- removal of a border vertex with its fan ---------------------------------------------------
+    //
+    // Where two scans' outer borders run side by side (the edge of the scanned region), clipping
+    // leaves border vertices of one scan a hair outside the other's border: an ear (one face) or a
+    // fan of two or three faces whose outer corner is that vertex, needles that no flip reaches (a
+    // border edge is never flipped) and no collapse opens (every fan from a border neighbour lays
+    // the rest of the border vertices on one line). Removing the vertex with its fan moves the
+    // border by that hair: the fan's link becomes the border.
+
+    /// The faces of border vertex v, if removing them is allowed: v's fan is one disc sector whose
+    /// link edges are interior edges (they become the border), whose inner link vertices are
+    /// interior (they become plain border vertices), and v lies within the offset allowed for its
+    /// kind (a sample: max_sample_offset_; a made vertex: cluster_offset_) of the link.
+    bool plan_border_fan(Index v, std::vector<Index>& fan) const {
+        constexpr std::size_t kMaxFan = 3;
+        fan.clear();
+        mesh_.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
+        if (fan.empty() || fan.size() > kMaxFan) return false;
+        for (Index f : fan)
+            if (!mesh_.face_seam[f]) return false;
+        std::vector<std::array<Index, 2>> link;
+        for (Index f : fan) {
+            const Triangle& t = mesh_.triangles[f];
+            int k = 0;
+            while (t[k] != v) ++k;
+            link.push_back({t[(k + 1) % 3], t[(k + 2) % 3]});
+        }
+        // The path's first vertex is the link vertex no link edge ends at.
+        Index at = kInvalidIndex;
+        for (const auto& e : link)
+            if (std::none_of(link.begin(), link.end(), [&](const auto& g) { return g[1] == e[0]; }))
+                at = e[0];
+        if (at == kInvalidIndex) return false;  // v is interior
+        std::vector<Index> path{at};
+        for (std::size_t step = 0; step < link.size(); ++step) {
+            const auto it = std::find_if(link.begin(), link.end(), [&](const auto& e) { return e[0] == at; });
+            if (it == link.end()) return false;
+            if (mesh_.edge_face_count((*it)[0], (*it)[1]) != 2) return false;
+            at = (*it)[1];
+            path.push_back(at);
+        }
+        std::vector<Index> sorted = path;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+        for (std::size_t i = 1; i + 1 < path.size(); ++i)
+            if (mesh_.is_border_vertex(path[i])) return false;
+        if (mesh_.edge_face_count(v, path.front()) != 1 || mesh_.edge_face_count(v, path.back()) != 1)
+            return false;
+        const double limit = mesh_.vertex_original[v] ? max_sample_offset_ : cluster_offset_;
+        const Vec3 p = mesh_.positions[v];
+        double nearest = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+            const Vec3 a = mesh_.positions[path[i]], b = mesh_.positions[path[i + 1]];
+            const double t = std::clamp(dot(p - a, b - a) / squared_norm(b - a), 0.0, 1.0);
+            nearest = std::min(nearest, squared_norm(p - (a + t * (b - a))));
+        }
+        return nearest <= limit * limit;
+    }
+
+    /// For each seam face still bad, removes the border vertex of it whose fan may go (the nearest
+    /// to its link, where several may).
+    std::size_t remove_border_fans_for_quality() {
+        std::size_t done = 0;
+        std::vector<Index> fan;
+        const std::size_t n = band_.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index f = band_[i];
+            if (!in_band(f) || !is_bad(f)) continue;
+            for (Index v : mesh_.triangles[f]) {
+                if (!plan_border_fan(v, fan)) continue;
+                for (Index g : fan) remove_face(g);
+                if (mesh_.vertex_original[v])
+                    ++samples_removed_;
+                else
+                    ++collapses_;
+                ++done;
+                break;  // f is gone
+            }
         }
         compact_band();
         return done;
