@@ -16,7 +16,9 @@
 //  * flip of the diagonal of two nearly coplanar faces when that raises the smaller of their
 //    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
 //  * removal of a vertex whose star no collapse improves, its star polygon triangulated anew by
-//    the max-min angle triangulation (the same vertices may go, under the same rules).
+//    the max-min angle triangulation (the same vertices may go, under the same rules), or of a
+//    cluster of made vertices a few hundredths of ε apart, their common star triangulated anew.
+//  * last, removal of a border vertex that sticks out of the border by a hair, with its fan.
 #include "cleaning/clean_seam.h"
 
 #include "cleaning/crossing_search.h"
@@ -966,8 +968,11 @@ private:
 
     /// The faces of border vertex v, if removing them is allowed: v's fan is one disc sector whose
     /// link edges are interior edges (they become the border), whose inner link vertices are
-    /// interior (they become plain border vertices), and v lies within the offset allowed for its
-    /// kind (a sample: max_sample_offset_; a made vertex: cluster_offset_) of the link.
+    /// interior (they become plain border vertices), whose faces are a flap in the plane of the
+    /// faces across the link (within 30°; on the bunny pair, the fan of a made vertex on a steep
+    /// silhouette was folded against them, and its removal left 3 double-layer faces there), and v
+    /// lies within the offset allowed for its kind (a sample: max_sample_offset_; a made vertex:
+    /// cluster_offset_) of the link.
     bool plan_border_fan(Index v, std::vector<Index>& fan) const {
         constexpr std::size_t kMaxFan = 3;
         fan.clear();
@@ -975,6 +980,13 @@ private:
         if (fan.empty() || fan.size() > kMaxFan) return false;
         for (Index f : fan)
             if (!mesh_.face_seam[f]) return false;
+        Vec3 fan_normal{};
+        for (Index f : fan) {
+            const Triangle& t = mesh_.triangles[f];
+            fan_normal += cross(mesh_.positions[t[1]] - mesh_.positions[t[0]],
+                                mesh_.positions[t[2]] - mesh_.positions[t[0]]);
+        }
+        fan_normal = normalized(fan_normal);
         std::vector<std::array<Index, 2>> link;
         for (Index f : fan) {
             const Triangle& t = mesh_.triangles[f];
@@ -993,6 +1005,16 @@ private:
             const auto it = std::find_if(link.begin(), link.end(), [&](const auto& e) { return e[0] == at; });
             if (it == link.end()) return false;
             if (mesh_.edge_face_count((*it)[0], (*it)[1]) != 2) return false;
+            // The fan is a flap in the surface's plane, not a fold: its face on the link edge agrees
+            // with the face across it (a bad face's normal is noise: its fan's stands in).
+            {
+                const Index own = fan[static_cast<std::size_t>(it - link.begin())];
+                const Index across = mesh_.opposite_face(own, (*it)[0], (*it)[1]);
+                const Vec3 n_own = is_bad(own) ? fan_normal : mesh_.face_normal(own);
+                if (across == kInvalidIndex ||
+                    dot(n_own, mesh_.face_normal(across)) < kMinSampleNormalAgreement)
+                    return false;
+            }
             at = (*it)[1];
             path.push_back(at);
         }

@@ -18,7 +18,8 @@ namespace meshzipper::zip {
 /// `spacing` is the typical edge length (to tell a tiny edge), `epsilon` the zippering distance.
 /// `final_pass`: the cleaning after the seam was untangled. Every operation is also checked to make
 /// no face that crosses another, and a vertex whose star no collapse improves may be removed with
-/// its star triangulated anew (same rules as a collapse).
+/// its star triangulated anew (same rules as a collapse), as may a cluster of made vertices joined
+/// by edges under 0.1 ε, or a border vertex within the same offsets of its fan's link, with its fan.
 SeamCleaningReport clean_seam(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
                               bool final_pass = false);
 
