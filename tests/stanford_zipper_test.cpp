@@ -184,7 +184,8 @@ TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
     record("pair_samples_removed_by_cleaning", double(pair().report().cleaning.samples_removed));
     EXPECT_GT(a.faces, 0u) << all();
     // Met: >= 99 % of the seam triangles with a minimum angle above 10° after cleaning; measured
-    // today: 99.36 % of 9448 (99.04 % of 9493 before the last cleaning after untangling, 97.4 % before
+    // today: 99.65 % of 9403 (99.42 % before cleaning removed clusters of made vertices, 99.04 % of
+    // 9493 before the last cleaning after untangling, 97.4 % before
     // cleaning removed redundant samples, 95.6 % before the made vertices were relaxed).
     EXPECT_GE(a.fraction_above, 0.99) << all();
 }
@@ -331,7 +332,8 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
     EXPECT_EQ(c.intersections.crossings(), 0u) << all;
     EXPECT_EQ(c.intersections.pairs, 0u) << all;
-    // Met: >= 99 % of seam triangles above 10°; measured today: 99.33 % (99.29 % before refinement zipped a
+    // Met: >= 99 % of seam triangles above 10°; measured today: 99.56 % (99.33 % before cleaning removed
+    // clusters of made vertices; 99.29 % before refinement zipped a
     // coarse corner edge running on over a finer scan; 99.20 % before erosion dropped lone faces within ε of
     // another scan; 99.02 % before clipping read the covered side as above; 98.4 % before the last cleaning
     // after untangling, which also removes vertices with their stars triangulated anew; 98.3 % before

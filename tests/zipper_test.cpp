@@ -334,11 +334,12 @@ void expect_one_sheet_one_loop(const Zipped& z) {
 
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
-    // TARGET (issue 3): >= 99 % seam angles above 10°; measured today: 94.5 % of 109 (94.8 % of 77 with
-    // the slit at the corners, 93.6 % of 78 before the last cleaning after untangling, 10.8 % before
-    // cleaning removed redundant samples). Met: no double layer (19 of 3621 faces before the slit was
-    // zipped), no self-intersection (5-18 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.94));
+    // Met: >= 99 % seam angles above 10°; measured today: 99.0 % of 104 (94.5 % of 109 before cleaning
+    // removed the clusters of made vertices where the fine border crosses the coarse edge it runs
+    // along, 94.8 % of 77 with the slit at the corners, 10.8 % before cleaning removed redundant
+    // samples). Met: no double layer (19 of 3621 faces before the slit was zipped), no
+    // self-intersection (5-18 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.99));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -356,10 +357,11 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
-    // TARGET (issue 3): >= 99 % seam angles above 10°; measured today: 94.9 % of 78 (92.0 % of 50 with
-    // the slit at the corners, 17.4 % before cleaning removed redundant samples). Met: no double layer
-    // (6 of 3037 faces before the slit was zipped), no self-intersection (4-5 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.94));
+    // Met: >= 99 % seam angles above 10°; measured today: 100 % of 74 (94.9 % of 78 before cleaning
+    // removed the clusters of made vertices, 92.0 % of 50 with the slit at the corners, 17.4 % before
+    // cleaning removed redundant samples). Met: no double layer (6 of 3037 faces before the slit was
+    // zipped), no self-intersection (4-5 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.99));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -607,9 +609,10 @@ TEST(ZipperThreeWay, ThreeScansOfDifferentResolutionGiveOneSheet) {
 // number of boundary loops is not fixed.
 class ZipperRandomCase : public ::testing::TestWithParam<std::uint64_t> {};
 
-/// Today's figures per seed where a target is not met. TARGET (issue 3) for every seed: 1 component,
-/// 0 inconsistent edges, 0 seam gaps, 0 double layers, 0 self-intersections, >= 99 % seam angles
-/// above 10°. The bounds sit just above the figures measured today, in the comment of each row.
+/// The bounds per seed. TARGET (issue 3) for every seed: 1 component, 0 inconsistent edges, 0 seam
+/// gaps, 0 double layers, 0 self-intersections, >= 99 % seam angles above 10°. Met today by every
+/// seed (the figures measured today in the comment of each row); a seed that regresses gets a row
+/// with today's figure and a comment that says why.
 struct SeedBounds {
     std::uint64_t seed;
     std::size_t components, inconsistent_edges, seam_gaps;
@@ -619,22 +622,26 @@ struct SeedBounds {
 };
 constexpr SeedBounds kSeedBounds[] = {
     // Seam angles before cleaning removed redundant samples: 67.2, 86.2, 97.4, 96.5, 94.8, 87.0, 95.7,
-    // 87.7, 90.8, 96.0, 95.5, 86.1 %. On each branch before the five were merged, seeds 3, 6 and 10
-    // had 3 seam gaps each and seed 6 had 6 intersecting pairs.
-    {1, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
-    {2, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.1 % (97.9 % before the last cleaning after untangling)
-    {3, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.7 %
-    {4, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.2 %
-    {5, 2, 0, 0, 0.0055, 0, 0.99},  // 2 components, double layers 11 of 2250 faces (0.49 %); seam 100 %
-    {6, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.4 %
-    {7, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
-    {8, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.6 %
-    {9, 1, 0, 0, 0.0, 0, 0.985},    // seam 98.9 % (97.9 % before the last cleaning after untangling)
-    {10, 1, 0, 0, 0.0, 0, 0.99},    // met: seam 99.5 %
+    // 87.7, 90.8, 96.0, 95.5, 86.1 %; before it removed the clusters of made vertices where two
+    // sheets cross and the border vertices a hair outside the other scan's border (the needles along
+    // the grids' outer edges, y = 0 and y = 0.8): 100, 98.1, 99.7, 99.2, 100, 99.4, 100, 98.6, 98.9,
+    // 99.5, 98.6, 97.7 %. On each branch before the five were merged, seeds 3, 6 and 10 had 3 seam
+    // gaps each and seed 6 had 6 intersecting pairs; seed 5 had 2 components and 11 of 2250 faces
+    // (0.49 %) in double layers, seed 11 5 seam gaps (both met on ec47c79).
+    {1, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %
+    {2, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.2 %
+    {3, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.7 %
+    {4, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.2 %
+    {5, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %, 1 component, no double layer
+    {6, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %
+    {7, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %
+    {8, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.6 %
+    {9, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.6 %
+    {10, 1, 0, 0, 0.0, 0, 0.99},  // met: seam 99.8 %
     // Seed 11: 3 components, double layers 0.59 % and 12 intersecting pairs before erosion dropped its
     // covered islands; 5-8 gaps on the single branches before the merge.
-    {11, 1, 0, 6, 0.0, 0, 0.98},  // 5 gaps, seam 98.6 % (1 inconsistent edge before orient_seam_faces)
-    {12, 1, 0, 0, 0.0, 0, 0.97},  // seam 97.7 %
+    {11, 1, 0, 0, 0.0, 0, 0.99},  // met: seam 100 %, no seam gap
+    {12, 1, 0, 0, 0.0, 0, 0.99},  // met: seam 99.3 %
 };
 
 TEST_P(ZipperRandomCase, PassesAllChecks) {
