@@ -199,6 +199,7 @@ public:
             if (final_pass_ && done == 0 && max_sample_offset_ > 0) done += remove_vertices_for_quality(true);
             // Last, a border vertex that sticks out of the border by a hair, with its fan.
             if (final_pass_ && done == 0) done += remove_border_fans_for_quality();
+            if (final_pass_ && done == 0) done += remove_lone_made_vertices();
             if (done == 0) break;
         }
     }
@@ -952,6 +953,44 @@ private:
             else
                 collapses_ += 1 + best.also_removed.size();
             ++done;
+        }
+        compact_band();
+        return done;
+    }
+
+    /// Removes the made vertices with three faces whose one face left is better shaped than the
+    /// three (whether or not any of them is below the angle threshold) and passes within
+    /// cluster_offset_ of the vertex. Such a vertex is a point where clipping cut a face of the other
+    /// scan inside one triangle of samples: it shapes nothing, and off the samples' plane by the
+    /// scans' offset it tilts its three faces (Figure 8: the quad's two corners cut into the grid's
+    /// border cells, 0.1 spacing above them, made 2.3e-5 of excess area).
+    std::size_t remove_lone_made_vertices() {
+        std::size_t done = 0;
+        std::vector<Index> fan;
+        StarPlan plan;
+        // Over every seam face, not only the final pass's band around the bad ones: these vertices
+        // are found in well-shaped faces too.
+        const auto n = static_cast<Index>(mesh_.face_count());
+        for (Index f = 0; f < n; ++f) {
+            if (!in_band(f)) continue;
+            for (Index v : mesh_.triangles[f]) {
+                if (mesh_.vertex_original[v] != 0) continue;
+                fan.clear();
+                mesh_.for_each_face_of_vertex(v, [&](Index g) { fan.push_back(g); });
+                if (fan.size() != 3 || !plan_star(v, plan)) continue;
+                const Triangle& t = plan.new_faces.front().first;
+                const Vec3 p = mesh_.positions[v];
+                const double offset =
+                    spatial::closest_point_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                                       mesh_.positions[t[2]])
+                        .squared_distance;
+                if (!(offset <= cluster_offset_ * cluster_offset_)) continue;
+                for (Index g : plan.old_faces) remove_face(g);
+                for (const auto& [nt, scan] : plan.new_faces) replace_face(nt, scan);
+                ++collapses_;
+                ++done;
+                break;  // f is gone
+            }
         }
         compact_band();
         return done;
