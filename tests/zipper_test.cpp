@@ -256,17 +256,20 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     EXPECT_GT(boundary_vertices, 0u);
     EXPECT_EQ(off_square, 0u) << "boundary vertices not on the outer square, of " << boundary_vertices;
     // The patch covers the hole and nothing is covered twice: the area is that of the flat square,
-    // up to the tilt of the seam band where the mesh climbs 0.1 spacing to the quad (far below 1e-5).
-    // TARGET (issue 3): |area - 1| < 1e-5; measured today: 2.3e-5 (1.3e-4 on each branch before the
-    // five were merged; not a double layer: the check finds none).
+    // up to the tilt of the seam band where the mesh climbs 0.1 spacing to the quad.
+    // Met: |area - 1| < 1e-5; measured today: 6e-14 (2.3e-5 before cleaning removed the two made
+    // vertices where the quad's corners were cut into the grid's border cells, 0.1 spacing above
+    // them, which tilted their three faces each; 1.3e-4 on each branch before the five were merged;
+    // not a double layer: the check finds none).
     record("figure8_area_excess", surface_area(z.mesh()) - size * size);
-    EXPECT_NEAR(surface_area(z.mesh()), size * size, 2.5e-5 * size * size);
+    EXPECT_NEAR(surface_area(z.mesh()), size * size, 1e-5 * size * size);
     // Both scans contribute: the dense grid around the hole, the quad inside it. The quad keeps at
     // least the hole's area (0.09) less a seam band of a few spacings, at most its own area (0.1296).
     ASSERT_EQ(z.report().scans.size(), 2u);
     EXPECT_GT(z.report().scans[1].area_kept, 0.09 - 4 * 0.3 * 4 * 0.02);
     // (The quad, retriangulated through the dense border's samples 0.1 spacing below it, may grow by a
-    // hair: 6e-6 today.)
+    // hair: by 6e-6 before cleaning removed the two made vertices at its corners; today it keeps 0.3 %
+    // less than its input.)
     EXPECT_LE(z.report().scans[1].area_kept, z.report().scans[1].input_area * (1 + 1e-3));
     EXPECT_GT(z.report().scans[0].area_kept, 1.0 - 0.1296 - 1e-9);
 }
