@@ -869,7 +869,7 @@ private:
                 if (!in_cluster(t[j]) && !in_cluster(t[(j + 1) % 3]))
                     edges.push_back({t[j], t[(j + 1) % 3], f});
         }
-        if (old_faces.size() + 2 != edges.size() + 2 * cluster.size()) return false;
+        if (edges.empty() || old_faces.size() + 2 != edges.size() + 2 * cluster.size()) return false;
         std::vector<Index> cycle, faces_on;
         Index at = edges.front()[0];
         for (std::size_t step = 0; step < edges.size(); ++step) {
@@ -1065,6 +1065,7 @@ private:
         if (mesh_.edge_face_count(v, path.front()) != 1 || mesh_.edge_face_count(v, path.back()) != 1)
             return false;
         const double limit = mesh_.vertex_original[v] ? max_sample_offset_ : cluster_offset_;
+        if (!(limit > 0)) return false;  // no sample is removed
         const Vec3 p = mesh_.positions[v];
         double nearest = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i + 1 < path.size(); ++i) {
@@ -1075,8 +1076,8 @@ private:
         return nearest <= limit * limit;
     }
 
-    /// For each seam face still bad, removes the border vertex of it whose fan may go (the nearest
-    /// to its link, where several may).
+    /// For each seam face still bad, removes the first of its corners that is a border vertex whose
+    /// fan may go, with that fan.
     std::size_t remove_border_fans_for_quality() {
         std::size_t done = 0;
         std::vector<Index> fan;
