@@ -184,7 +184,7 @@ TEST_F(StanfordZipper, PairBun000Bun045SeamTrianglesAreWellShaped) {
     record("pair_samples_removed_by_cleaning", double(pair().report().cleaning.samples_removed));
     EXPECT_GT(a.faces, 0u) << all();
     // Met: >= 99 % of the seam triangles with a minimum angle above 10° after cleaning; measured
-    // today: 99.65 % of 9403 (99.42 % before cleaning removed clusters of made vertices, 99.04 % of
+    // today: 99.64 % of 9285 (99.42 % before cleaning removed clusters of made vertices, 99.04 % of
     // 9493 before the last cleaning after untangling, 97.4 % before
     // cleaning removed redundant samples, 95.6 % before the made vertices were relaxed).
     EXPECT_GE(a.fraction_above, 0.99) << all();
