@@ -472,6 +472,87 @@ TEST(CleanSeam, CapOnBorderEdgeRemovesTheMadeVertex) {
     expect_sound(before, m);
 }
 
+// Where one scan's border runs along an edge of the other, clipping leaves made vertices a few
+// hundredths of ε apart next to a sample: here b 0.02 beside sample s and a 0.12 below it, each a
+// corner of the other's slivers. No collapse of one of them opens the others' slivers (b-s fails
+// the link condition through a, a-s leaves the sliver c-b-s); the final pass removes both at once.
+TEST(CleanSeam, FinalPassRemovesClusterOfMadeVertices) {
+    ZipMesh m = zip_of(unit_grid(6));
+    const Index s = grid_vertex(6, 3, 3), c = grid_vertex(6, 4, 3), e = grid_vertex(6, 4, 4);
+    const Index f = find_face(m, s, c, e);
+    ASSERT_NE(f, kInvalidIndex);
+    const Vec3 ps = m.positions[s];
+    const Index b = split_face(m, f, ps + Vec3{0.02, 0.01, 0});
+    const Index g = find_face(m, s, c, b);
+    ASSERT_NE(g, kInvalidIndex);
+    const Index a = split_face(m, g, ps + Vec3{0.004, 0.001, -0.12});
+    const std::vector<Vec3> positions = m.positions;
+
+    const SeamCleaningReport r = clean_seam(m, SeamCleaningParams{}, 1.0, 3.0, true);
+    EXPECT_LT(r.fraction_above_10deg_before, 1.0);
+    EXPECT_DOUBLE_EQ(r.fraction_above_10deg_after, 1.0);
+    for (Index w : {a, b})
+        m.for_each_face_of_vertex(w, [&](Index) { ADD_FAILURE() << w << " is still used"; });
+    // (Not expect_sound, which also wants the area kept: a's faces stood steep on the plane, whose
+    // area the mesh has again.)
+    EXPECT_EQ(m.positions, positions);
+    const TriangleMesh tm = to_triangle_mesh(m);
+    const MeshCheck check = check_mesh(tm);
+    EXPECT_EQ(check.non_manifold_edges + check.non_manifold_vertices + check.duplicate_faces, 0u);
+    EXPECT_EQ(check.degenerate_faces + check.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(check.boundary_loops, 1u);
+    EXPECT_NEAR(surface_area(tm), 36.0, 1e-9);
+}
+
+// A made vertex with three faces, 0.1 above the plane of the samples around it (clipping cut the
+// other scan's corner into this face): its faces are well shaped, but tilted. The final pass
+// removes it, the one face left is the sample's face again, and the area is the plane's.
+TEST(CleanSeam, FinalPassRemovesLoneMadeVertexOffThePlane) {
+    ZipMesh m = zip_of(unit_grid(6));
+    const Index p22 = grid_vertex(6, 2, 2), p32 = grid_vertex(6, 3, 2), p33 = grid_vertex(6, 3, 3);
+    const double flat_area = surface_area(to_triangle_mesh(m));
+    const Index f = find_face(m, p22, p32, p33);
+    ASSERT_NE(f, kInvalidIndex);
+    const Index w =
+        split_face(m, f, (m.positions[p22] + m.positions[p32] + m.positions[p33]) / 3.0 + Vec3{0, 0, 0.1});
+
+    const SeamCleaningReport r = clean_seam(m, SeamCleaningParams{}, 1.0, 3.0, true);
+    EXPECT_DOUBLE_EQ(r.fraction_above_10deg_before, 1.0);
+    EXPECT_EQ(r.collapses, 1u);
+    m.for_each_face_of_vertex(w, [&](Index) { ADD_FAILURE() << "the made vertex is still used"; });
+    EXPECT_NE(find_face(m, p22, p32, p33), kInvalidIndex);
+    EXPECT_NEAR(surface_area(to_triangle_mesh(m)), flat_area, 1e-12);
+    // The first cleaning leaves it: it repairs bad faces only.
+    ZipMesh again = zip_of(unit_grid(6));
+    split_face(again, find_face(again, p22, p32, p33),
+               (again.positions[p22] + again.positions[p32] + again.positions[p33]) / 3.0 + Vec3{0, 0, 0.1});
+    EXPECT_EQ(clean(again).collapses, 0u);
+}
+
+// Where two scans' outer borders run side by side, a border vertex of one sticks out of the
+// other's border by a hair: an ear, one needle face on the border edge a-b, its corner 0.1 beyond b
+// and 0.01 outside (no flip reaches it: the quad a-w-b-c folds). The final pass removes it with
+// its face: the border is a-b again.
+TEST(CleanSeam, FinalPassRemovesEarJustOutsideTheBorder) {
+    ZipMesh m = zip_of(unit_grid(6));
+    const Index a = grid_vertex(6, 2, 0), b = grid_vertex(6, 3, 0);
+    const double flat_area = surface_area(to_triangle_mesh(m));
+    const std::array<std::pair<Index, double>, 2> blend{{{a, 0.5}, {b, 0.5}}};
+    const Index w = m.add_vertex(Vec3{3.1, -0.01, 0}, 0, blend);
+    m.add_face({a, w, b}, 0, true);  // below the border edge a -> b of face (a, b, ...)
+    ASSERT_EQ(m.edge_face_count(a, w), 1u);
+
+    const SeamCleaningReport r = clean_seam(m, SeamCleaningParams{}, 1.0, 3.0, true);
+    EXPECT_LT(r.fraction_above_10deg_before, 1.0);
+    EXPECT_DOUBLE_EQ(r.fraction_above_10deg_after, 1.0);
+    m.for_each_face_of_vertex(w, [&](Index) { ADD_FAILURE() << "the ear is still there"; });
+    EXPECT_TRUE(m.is_border_edge(a, b));
+    EXPECT_NEAR(surface_area(to_triangle_mesh(m)), flat_area, 1e-12);
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.boundary_loops, 1u);
+}
+
 TEST(CleanSeam, GoodSeamIsLeftAlone) {
     ZipMesh m = zip_of(lattice(8, {1, 0, 0}, {0.5, 0.8, 0}));
     for (Index f = 0; f < m.face_count(); f += 3) m.face_seam[f] = 1;
