@@ -16,7 +16,9 @@
 //  * flip of the diagonal of two nearly coplanar faces when that raises the smaller of their
 //    minimum angles (the max-min angle criterion, which on a plane is Lawson's Delaunay flip).
 //  * removal of a vertex whose star no collapse improves, its star polygon triangulated anew by
-//    the max-min angle triangulation (the same vertices may go, under the same rules).
+//    the max-min angle triangulation (the same vertices may go, under the same rules), or of a
+//    cluster of made vertices a few hundredths of ε apart, their common star triangulated anew.
+//  * last, removal of a border vertex that sticks out of the border by a hair, with its fan.
 #include "cleaning/clean_seam.h"
 
 #include "cleaning/crossing_search.h"
@@ -58,6 +60,9 @@ constexpr double kMaxRemovedSampleOffset = 0.2;
 /// A face that replaces part of a removed sample's fan must not turn by more than this (cos 30°)
 /// from the face it replaces (from the fan's mean normal where that face was bad, its normal noise).
 constexpr double kMinSampleNormalAgreement = 0.866;
+/// Made vertices joined by an edge shorter than this fraction of ε (or than a tiny edge) are one
+/// cluster, removed together when that repairs a bad face (plan_cluster).
+constexpr double kClusterEdgeFraction = 0.1;
 /// Rounds of (tiny collapses, flips, quality collapses): the second cleaning of the bunny pair still
 /// found work in its eighth round, and none after its fifteenth.
 constexpr int kMaxRounds = 16;
@@ -139,6 +144,9 @@ public:
           max_sample_offset_(params.remove_redundant_samples && epsilon > 0 && std::isfinite(epsilon)
                                  ? kMaxRemovedSampleOffset * epsilon
                                  : 0),
+          cluster_length_(std::isfinite(epsilon) ? std::max(tiny_length_, kClusterEdgeFraction * epsilon)
+                                                 : 0),
+          cluster_offset_(std::isfinite(epsilon) ? kMaxRemovedSampleOffset * epsilon : 0),
           cos_max_dihedral_(std::cos(params.max_flip_dihedral_deg * kPi / 180)) {
         changed_.assign(mesh_.vertex_count(), 0);
         // Per-face arrays grow with every face made (thousands): room for as many faces again is
@@ -189,6 +197,9 @@ public:
             // 203, 108 gap edges instead of 105).
             if (final_pass_ && done == 0) done += remove_vertices_for_quality(false);
             if (final_pass_ && done == 0 && max_sample_offset_ > 0) done += remove_vertices_for_quality(true);
+            // Last, a border vertex that sticks out of the border by a hair, with its fan.
+            if (final_pass_ && done == 0) done += remove_border_fans_for_quality();
+            if (final_pass_ && done == 0) done += remove_lone_made_vertices();
             if (done == 0) break;
         }
     }
@@ -652,7 +663,8 @@ private:
     // seen once something around the face changes too; that can cost a repair, never validity).
 
     struct StarPlan {
-        Index removed = kInvalidIndex;
+        Index removed = kInvalidIndex;    ///< the vertex whose star is remade (kInvalidIndex: no plan)
+        std::vector<Index> also_removed;  ///< for a cluster: the other made vertices removed with it
         std::vector<Index> old_faces;
         std::vector<std::pair<Triangle, Index>> new_faces;
         double old_min = 0, new_min = 0;
@@ -694,9 +706,18 @@ private:
     /// Removing v and triangulating its star polygon anew, if that is allowed and raises the minimum
     /// angle of the star.
     bool plan_star(Index v, StarPlan& plan) const {
-        const bool sample = mesh_.vertex_original[v] != 0;
         std::vector<Index> cycle, faces_on;
         if (!star_cycle(v, cycle, faces_on)) return false;
+        plan.also_removed.clear();
+        return plan_polygon(v, cycle, faces_on, faces_on, plan);
+    }
+
+    /// The max-min angle triangulation of the polygon `cycle` around the removed vertex v (and
+    /// plan.also_removed), whose faces are `old_faces`; faces_on[i] is the old face on the polygon
+    /// edge (cycle[i], cycle[i+1]). True when it is allowed and raises the minimum angle.
+    bool plan_polygon(Index v, const std::vector<Index>& cycle, const std::vector<Index>& faces_on,
+                      const std::vector<Index>& old_faces, StarPlan& plan) const {
+        const bool sample = mesh_.vertex_original[v] != 0;
         const std::size_t k = cycle.size();
         constexpr std::size_t kMaxStar = 16;
         if (k > kMaxStar) return false;
@@ -712,7 +733,7 @@ private:
         }
         Vec3 fan_normal{};
         double old_min = 180;
-        for (Index f : faces_on) {
+        for (Index f : old_faces) {
             // A made vertex's faces are all in the band; a sample's may reach into its scan (as for a
             // collapse, those faces are remade as seam faces).
             if (!sample && !mesh_.face_seam[f]) return false;
@@ -769,7 +790,7 @@ private:
         const double new_min = best[0 * k + k - 1];
         if (!(new_min >= old_min + kMinGainDeg)) return false;
         plan.removed = v;
-        plan.old_faces = faces_on;
+        plan.old_faces = old_faces;
         plan.old_min = old_min;
         plan.new_min = new_min;
         plan.new_faces.clear();
@@ -796,7 +817,75 @@ private:
                                  .squared_distance);
             if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
         }
+        for (Index u : plan.also_removed) {
+            // A cluster's made vertices too stay covered: the new faces pass near each of them.
+            double nearest = std::numeric_limits<double>::infinity();
+            for (const auto& [t, scan] : plan.new_faces)
+                nearest = std::min(
+                    nearest, spatial::closest_point_on_triangle(mesh_.positions[u], mesh_.positions[t[0]],
+                                                                mesh_.positions[t[1]], mesh_.positions[t[2]])
+                                 .squared_distance);
+            if (!(nearest <= cluster_offset_ * cluster_offset_)) return false;
+        }
         return !new_faces_cross(plan.new_faces, plan.old_faces);
+    }
+
+    /// Removing the made vertex v together with the made vertices joined to it by edges shorter
+    /// than cluster_length_ (clipping's vertices where the two sheets cross, a few hundredths of ε
+    /// apart), their common star triangulated anew. No single collapse or star removal opens such a
+    /// cluster: each vertex of it is a corner of the others' slivers, so every collapse of one edge
+    /// fails the link condition or leaves a sliver of the rest (three made vertices within 0.004 of
+    /// each other on the fine/coarse pair, each pair of them joined).
+    bool plan_cluster(Index v, StarPlan& plan) const {
+        if (mesh_.vertex_original[v] != 0 || !(cluster_length_ > 0)) return false;
+        constexpr std::size_t kMaxCluster = 4;
+        std::vector<Index> cluster{v}, nv;
+        for (std::size_t i = 0; i < cluster.size() && cluster.size() < kMaxCluster; ++i) {
+            neighbours(cluster[i], nv);
+            for (Index u : nv)
+                if (mesh_.vertex_original[u] == 0 &&
+                    distance(mesh_.positions[u], mesh_.positions[cluster[i]]) < cluster_length_ &&
+                    std::find(cluster.begin(), cluster.end(), u) == cluster.end() &&
+                    cluster.size() < kMaxCluster)
+                    cluster.push_back(u);
+        }
+        if (cluster.size() < 2) return false;
+        const auto in_cluster = [&](Index u) {
+            return std::find(cluster.begin(), cluster.end(), u) != cluster.end();
+        };
+        std::vector<Index> old_faces;
+        for (Index c : cluster)
+            mesh_.for_each_face_of_vertex(c, [&](Index f) {
+                if (std::find(old_faces.begin(), old_faces.end(), f) == old_faces.end())
+                    old_faces.push_back(f);
+            });
+        // The polygon around the cluster: the edges of its faces with no end in it, in the order
+        // the faces traverse them. It must be one simple cycle with every cluster vertex inside
+        // (a triangulated disc with I inner vertices and B boundary edges has B + 2 I - 2 faces).
+        std::vector<std::array<Index, 3>> edges;  // a, b, face
+        for (Index f : old_faces) {
+            const Triangle& t = mesh_.triangles[f];
+            for (int j = 0; j < 3; ++j)
+                if (!in_cluster(t[j]) && !in_cluster(t[(j + 1) % 3]))
+                    edges.push_back({t[j], t[(j + 1) % 3], f});
+        }
+        if (edges.empty() || old_faces.size() + 2 != edges.size() + 2 * cluster.size()) return false;
+        std::vector<Index> cycle, faces_on;
+        Index at = edges.front()[0];
+        for (std::size_t step = 0; step < edges.size(); ++step) {
+            const auto it =
+                std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e[0] == at; });
+            if (it == edges.end()) return false;
+            cycle.push_back(at);
+            faces_on.push_back((*it)[2]);
+            at = (*it)[1];
+        }
+        if (at != cycle.front()) return false;
+        std::vector<Index> sorted = cycle;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+        plan.also_removed.assign(cluster.begin() + 1, cluster.end());
+        return plan_polygon(v, cycle, faces_on, old_faces, plan);
     }
 
     /// Whether one of `faces` (made to replace the alive faces `old_faces`) crosses another of them
@@ -849,6 +938,9 @@ private:
                 if ((mesh_.vertex_original[v] != 0) != samples) continue;
                 if (plan_star(v, plan) && (best.removed == kInvalidIndex || plan.new_min > best.new_min))
                     best = std::move(plan);
+                if (!samples && plan_cluster(v, plan) &&
+                    (best.removed == kInvalidIndex || plan.new_min > best.new_min))
+                    best = std::move(plan);
             }
             if (best.removed == kInvalidIndex) {
                 found_nothing(kind, f);
@@ -859,8 +951,150 @@ private:
             if (samples)
                 ++samples_removed_;
             else
-                ++collapses_;
+                collapses_ += 1 + best.also_removed.size();
             ++done;
+        }
+        compact_band();
+        return done;
+    }
+
+    /// Removes the made vertices with three faces whose one face left is better shaped than the
+    /// three (whether or not any of them is below the angle threshold) and passes within
+    /// cluster_offset_ of the vertex. Such a vertex is a point where clipping cut a face of the other
+    /// scan inside one triangle of samples: it shapes nothing, and off the samples' plane by the
+    /// scans' offset it tilts its three faces (Figure 8: the quad's two corners cut into the grid's
+    /// border cells, 0.1 spacing above them, made 2.3e-5 of excess area).
+    std::size_t remove_lone_made_vertices() {
+        std::size_t done = 0;
+        std::vector<Index> fan;
+        StarPlan plan;
+        // Over every seam face, not only the final pass's band around the bad ones: these vertices
+        // are found in well-shaped faces too.
+        const auto n = static_cast<Index>(mesh_.face_count());
+        for (Index f = 0; f < n; ++f) {
+            if (!in_band(f)) continue;
+            for (Index v : mesh_.triangles[f]) {
+                if (mesh_.vertex_original[v] != 0) continue;
+                fan.clear();
+                mesh_.for_each_face_of_vertex(v, [&](Index g) { fan.push_back(g); });
+                if (fan.size() != 3 || !plan_star(v, plan)) continue;
+                const Triangle& t = plan.new_faces.front().first;
+                const Vec3 p = mesh_.positions[v];
+                const double offset =
+                    spatial::closest_point_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                                       mesh_.positions[t[2]])
+                        .squared_distance;
+                if (!(offset <= cluster_offset_ * cluster_offset_)) continue;
+                for (Index g : plan.old_faces) remove_face(g);
+                for (const auto& [nt, scan] : plan.new_faces) replace_face(nt, scan);
+                ++collapses_;
+                ++done;
+                break;  // f is gone
+            }
+        }
+        compact_band();
+        return done;
+    }
+
+    // --- removal of a border vertex with its fan ---------------------------------------------------
+    //
+    // Where two scans' outer borders run side by side (the edge of the scanned region), clipping
+    // leaves border vertices of one scan a hair outside the other's border: an ear (one face) or a
+    // fan of two or three faces whose outer corner is that vertex, needles that no flip reaches (a
+    // border edge is never flipped) and no collapse opens (every fan from a border neighbour lays
+    // the rest of the border vertices on one line). Removing the vertex with its fan moves the
+    // border by that hair: the fan's link becomes the border.
+
+    /// The faces of border vertex v, if removing them is allowed: v's fan is one disc sector whose
+    /// link edges are interior edges (they become the border), whose inner link vertices are
+    /// interior (they become plain border vertices), whose faces are a flap in the plane of the
+    /// faces across the link (within 30°; on the bunny pair, the fan of a made vertex on a steep
+    /// silhouette was folded against them, and its removal left 3 double-layer faces there), and v
+    /// lies within the offset allowed for its kind (a sample: max_sample_offset_; a made vertex:
+    /// cluster_offset_) of the link.
+    bool plan_border_fan(Index v, std::vector<Index>& fan) const {
+        constexpr std::size_t kMaxFan = 3;
+        fan.clear();
+        mesh_.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
+        if (fan.empty() || fan.size() > kMaxFan) return false;
+        for (Index f : fan)
+            if (!mesh_.face_seam[f]) return false;
+        Vec3 fan_normal{};
+        for (Index f : fan) {
+            const Triangle& t = mesh_.triangles[f];
+            fan_normal += cross(mesh_.positions[t[1]] - mesh_.positions[t[0]],
+                                mesh_.positions[t[2]] - mesh_.positions[t[0]]);
+        }
+        fan_normal = normalized(fan_normal);
+        std::vector<std::array<Index, 2>> link;
+        for (Index f : fan) {
+            const Triangle& t = mesh_.triangles[f];
+            int k = 0;
+            while (t[k] != v) ++k;
+            link.push_back({t[(k + 1) % 3], t[(k + 2) % 3]});
+        }
+        // The path's first vertex is the link vertex no link edge ends at.
+        Index at = kInvalidIndex;
+        for (const auto& e : link)
+            if (std::none_of(link.begin(), link.end(), [&](const auto& g) { return g[1] == e[0]; }))
+                at = e[0];
+        if (at == kInvalidIndex) return false;  // v is interior
+        std::vector<Index> path{at};
+        for (std::size_t step = 0; step < link.size(); ++step) {
+            const auto it = std::find_if(link.begin(), link.end(), [&](const auto& e) { return e[0] == at; });
+            if (it == link.end()) return false;
+            if (mesh_.edge_face_count((*it)[0], (*it)[1]) != 2) return false;
+            // The fan is a flap in the surface's plane, not a fold: its face on the link edge agrees
+            // with the face across it (a bad face's normal is noise: its fan's stands in).
+            {
+                const Index own = fan[static_cast<std::size_t>(it - link.begin())];
+                const Index across = mesh_.opposite_face(own, (*it)[0], (*it)[1]);
+                const Vec3 n_own = is_bad(own) ? fan_normal : mesh_.face_normal(own);
+                if (across == kInvalidIndex ||
+                    dot(n_own, mesh_.face_normal(across)) < kMinSampleNormalAgreement)
+                    return false;
+            }
+            at = (*it)[1];
+            path.push_back(at);
+        }
+        std::vector<Index> sorted = path;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+        for (std::size_t i = 1; i + 1 < path.size(); ++i)
+            if (mesh_.is_border_vertex(path[i])) return false;
+        if (mesh_.edge_face_count(v, path.front()) != 1 || mesh_.edge_face_count(v, path.back()) != 1)
+            return false;
+        const double limit = mesh_.vertex_original[v] ? max_sample_offset_ : cluster_offset_;
+        if (!(limit > 0)) return false;  // no sample is removed
+        const Vec3 p = mesh_.positions[v];
+        double nearest = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+            const Vec3 a = mesh_.positions[path[i]], b = mesh_.positions[path[i + 1]];
+            const double t = std::clamp(dot(p - a, b - a) / squared_norm(b - a), 0.0, 1.0);
+            nearest = std::min(nearest, squared_norm(p - (a + t * (b - a))));
+        }
+        return nearest <= limit * limit;
+    }
+
+    /// For each seam face still bad, removes the first of its corners that is a border vertex whose
+    /// fan may go, with that fan.
+    std::size_t remove_border_fans_for_quality() {
+        std::size_t done = 0;
+        std::vector<Index> fan;
+        const std::size_t n = band_.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index f = band_[i];
+            if (!in_band(f) || !is_bad(f)) continue;
+            for (Index v : mesh_.triangles[f]) {
+                if (!plan_border_fan(v, fan)) continue;
+                for (Index g : fan) remove_face(g);
+                if (mesh_.vertex_original[v])
+                    ++samples_removed_;
+                else
+                    ++collapses_;
+                ++done;
+                break;  // f is gone
+            }
         }
         compact_band();
         return done;
@@ -874,6 +1108,8 @@ private:
     double spacing_;
     double tiny_length_;
     double max_sample_offset_;              ///< 0: no input sample is removed
+    double cluster_length_;                 ///< made vertices closer than this form a cluster
+    double cluster_offset_;                 ///< how far a cluster's new faces may pass from its vertices
     mutable std::optional<FaceGrid> grid_;  ///< built when a sample removal is first checked
     double cos_max_dihedral_;
     std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
