@@ -828,6 +828,75 @@ TEST(ZipperAwkwardInput, FinerScanInsideAnotherIsZippedInByResolution) {
     expect_inner_zipped_in(z);
 }
 
+// A coarse scan (spacing 0.02, 0.76 wide) wholly inside a fine one (0.01), by border distance: a face
+// deeper inside its own scan wins, and each scan's distance saturates at 10 of its spacings (0.1 for
+// the outer scan, 0.2 for the inner one). Over the inner scan the outer one is saturated, so the inner
+// one wins where it is more than 0.1 from its border, and the seed hole opens there. The hole's rim
+// is then a border of the outer scan (distance 0), so the two borders, 0.1 apart, are eroded at the
+// same pace and meet half-way: the inner scan loses a band of about 0.05 along its border. (With
+// the rim's quality left saturated the inner scan was eaten back to the rim: a band of 0.084.)
+TEST(ZipperAwkwardInput, CoarseScanInsideAnotherMeetsItHalfWayByBorderDistance) {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("outer", 0, 0.0, 0.0, 1.0, 1.0, 0.01));
+    scans.push_back(surface_patch("inner", 1, 0.125, 0.125, 0.76, 0.76, 0.02));
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::BorderDistance;
+    p.erosion.border_distance_saturation = 10;
+    const Zipped z = zip_and_check(std::move(scans), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 1u);
+    const ScanSummary& inner = z.report().scans[1];
+    // The band the inner (nearly square) scan lost along its border, from the sides of its input
+    // and of what is kept.
+    const double band = 0.5 * (std::sqrt(inner.input_area) - std::sqrt(inner.area_kept));
+    record("inner_band_lost", band);  // measured today 0.044
+    EXPECT_GT(band, 0.03);
+    EXPECT_LT(band, 0.07);
+    EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
+}
+
+// A 0.4 x 0.4 patch of spacing 0.01 over the overlap of two coarser patches (spacing 0.02; the left
+// one covers x in [0, 0.6], the right one [0.4, 1.0]): it lies inside their union, and neither alone
+// covers it. The outer grids are shifted by a quarter and a third of a cell so that no samples coincide.
+std::vector<Scan> scan_inside_two_others() {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("left", 0, 0.0, 0.0, 0.6, 1.0, 0.02));
+    scans.push_back(surface_patch("right", 1, 0.4067, 0.0067, 0.6, 1.0, 0.02));
+    scans.push_back(surface_patch("inner", 2, 0.3025, 0.3025, 0.4, 0.4, 0.01));
+    return scans;
+}
+
+// The finer scan wins by Resolution: it is zipped in, both outer scans cut around it (each has a
+// border over it, but no border of the union does; src/erosion/seed_holes.cpp).
+TEST(ZipperAwkwardInput, FinerScanInsideTwoOthersIsZippedInByResolution) {
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::Resolution;
+    const Zipped z = zip_and_check(scan_inside_two_others(), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    const ScanSummary& inner = z.report().scans[2];
+    record("inner_area_kept", inner.area_kept);
+    record("inner_input_area", inner.input_area);
+    // Measured today 0.144 of 0.162 (89 %): a band of about one fine spacing along its border goes.
+    EXPECT_GE(inner.area_kept, 0.85 * inner.input_area) << inner.area_kept << " of " << inner.input_area;
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 0u);  // each outer scan has a border over it
+}
+
+// With Order and the inner scan last, both outer scans win over it: it is eroded away.
+TEST(ZipperAwkwardInput, ScanInsideTwoOthersIsRemovedWhenTheyWin) {
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::Order;
+    const Zipped z = zip_and_check(scan_inside_two_others(), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 0u);
+    EXPECT_EQ(z.report().scans[2].area_kept, 0.0);
+}
+
 TEST(ZipperAwkwardInput, EpsilonBelowNoiseGivesWarningNotCrash) {
     test::OverlapParams op;
     op.noise = 0.25 * op.spacing;  // σ = 0.005

@@ -191,8 +191,8 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
     // A scan wholly inside another has no border to be eroded from; see seed_holes.cpp.
-    const std::size_t seed_holes = open_seed_holes(mesh, indices, overlaps, eps, quality, max_gap);
-    if (seed_holes > 0) border = border_vertices(mesh);
+    const std::size_t seed_holes =
+        open_seed_holes(mesh, indices, overlaps, eps, params, quality, border, max_gap);
     Eroder e{mesh,
              indices,
              overlaps,

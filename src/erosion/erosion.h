@@ -228,12 +228,15 @@ std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::Fac
 
 /// For each scan i that lies wholly inside another scan j of overlaps[i] (every border face of i
 /// redundant on j) and whose faces the criterion prefers to j's under them (median of `quality`),
-/// removes j's faces that are redundant on i, so that erosion finds a border of j there and works
-/// on the pair as on any overlap. Returns the number of holes opened (0: the mesh is unchanged).
-/// See src/erosion/seed_holes.cpp.
+/// removes j's faces that are redundant on i and of lower quality than i's face under them, so that
+/// erosion finds a border of j there and works on the pair as on any overlap. Then `border` is
+/// made again (border_vertices) and, when the criterion depends on the border, the qualities of
+/// the scans that got a hole are computed again. Returns the number of holes opened (0: the mesh,
+/// `quality` and `border` are unchanged). See src/erosion/seed_holes.cpp.
 std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
-                            const std::vector<double>& quality, const std::vector<double>& max_gap);
+                            const ErosionParams& params, std::vector<double>& quality,
+                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.

@@ -2,14 +2,25 @@
 // follows the criterion"). Erosion (§2.1) only works inwards from borders: when scan i lies inside
 // scan j, j has no border over i, so only i's border faces are ever tested, they are all redundant
 // on j, and i is eaten away whatever the criterion says. When the criterion prefers i, j is given
-// the border it lacks instead: its faces that are redundant on i (the same test erosion makes) are
-// removed before the queue starts, and the queue then works on the two borders as on any overlap.
+// the border it lacks instead: its faces that are redundant on i (the same test erosion makes) and
+// of lower quality than i's face under them are removed before the queue starts, and the queue then
+// works on the two borders as on any overlap.
+//
+// The qualities that depend on a scan's border (border distance, and the Default criterion's ramp)
+// are then computed again for the scans that got a hole: the hole's rim is a border of j now, as
+// untrustworthy as any other, and with its old "deep inside" quality the queue would eat i back to
+// the rim instead of meeting j half-way, where their border distances are equal.
+//
+// A scan inside the union of several others, none of which covers it alone, needs nothing here:
+// each of them has a border over it (the line where it stops covering it), and erosion works from
+// there as on any overlap (tests/zipper_test.cpp, FinerScanInsideTwoOthersIsZippedInByResolution).
 //
 // Only such nested pairs are touched: when no scan lies inside another, nothing here changes the
-// mesh (the tests only read it).
+// mesh or the qualities (the tests only read them).
 #include "erosion/erosion.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace meshzipper::zip {
 
@@ -55,12 +66,30 @@ bool lies_inside(const ZipMesh& mesh, Index i, Index j, const std::vector<spatia
     return true;
 }
 
+// Whether the criterion's quality of a face depends on where its scan's border is (see quality.cpp).
+bool depends_on_border(QualityCriterion criterion) {
+    return criterion == QualityCriterion::BorderDistance || criterion == QualityCriterion::Default ||
+           criterion == QualityCriterion::Confidence;
+}
+
+// The quality of scan i's face under face f (of another scan): the closest face of i to f's centre.
+// -infinity when i has no face within ε (then f is not redundant on i anyway).
+double quality_under(const ZipMesh& mesh, Index f, const spatial::FaceIndex& index_i, double eps,
+                     const std::vector<double>& quality) {
+    const Triangle& t = mesh.triangles[f];
+    const Vec3 centre = (1.0 / 3.0) * (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]);
+    const spatial::ClosestPoint c = index_i.closest(centre, eps);
+    return c.found() ? quality[c.face] : -std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
 
 std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
-                            const std::vector<double>& quality, const std::vector<double>& max_gap) {
+                            const ErosionParams& params, std::vector<double>& quality,
+                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap) {
     std::size_t holes = 0;
+    std::vector<std::uint8_t> holed(mesh.scans.size(), 0);
     for (Index i = 0; i < mesh.scans.size() && i < overlaps.size(); ++i)
         for (Index j : overlaps[i]) {
             if (!lies_inside(mesh, i, j, indices, eps, max_gap[i])) continue;
@@ -79,9 +108,26 @@ std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
             }
             // Ties go to j: then nothing changes, as for a scan that is not inside another.
             if (under.empty() || !(median_quality(quality, inner) > median_quality(quality, under))) continue;
-            for (Index f : under) mesh.remove_face(f);
+            // The hole is where i's face is the better one (all of j over i when the quality is one
+            // per scan, as with Order or Resolution; with border distance, where i is deeper inside
+            // than j's faces are, which are all saturated).
+            std::size_t removed = 0;
+            for (Index f : under)
+                if (quality[f] < quality_under(mesh, f, indices[i], eps, quality)) {
+                    mesh.remove_face(f);
+                    ++removed;
+                }
+            if (removed == 0) continue;
+            holed[j] = 1;
             ++holes;
         }
+    if (holes == 0) return 0;
+    border = border_vertices(mesh);
+    if (depends_on_border(params.criterion)) {
+        const std::vector<double> now = face_quality(mesh, params.criterion, params, eps, border);
+        for (Index f = 0; f < mesh.face_count(); ++f)
+            if (holed[mesh.face_scan[f]]) quality[f] = now[f];
+    }
     return holes;
 }
 
