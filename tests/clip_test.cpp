@@ -177,6 +177,37 @@ TEST(RetriangulateCase, PolylineAcrossFaces) {
     EXPECT_GT(report.faces_discarded + report.faces_clipped, 0u);
 }
 
+TEST(RetriangulateCase, SeamFaceJoinedAtACornerUnderA) {
+    // Where three or four scans meet, an earlier clipping step can leave a seam face of the group B
+    // joined to the rest of B only at a corner (all ten: faces of bun180, chin and ear_back, then
+    // covered by bun270). A later scan A that covers it must discard it like the faces under A that
+    // share edges, or it stays under A's seam as a second layer. B covers x > 0.9, A x < 1.02; the
+    // seam face hangs off B's corner (0.9, 0.5), under A.
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.102, 0.002);
+    const Scan b = grid_scan("B", 0.9, 0, 10, 10, 0.1, 0.0);
+    ZipMesh mesh = build_zip_mesh({a, b});
+    Index corner = kInvalidIndex;
+    for (Index v = 0; v < mesh.vertex_count(); ++v)
+        if (mesh.vertex_scan[v] == 1 && distance(mesh.positions[v], Vec3{0.9, 0.5, 0}) < 1e-12) corner = v;
+    ASSERT_NE(corner, kInvalidIndex);
+    const std::pair<Index, double> blend[1] = {{corner, 1.0}};
+    const Index p = mesh.add_vertex({0.8, 0.55, 0}, 1, blend), q = mesh.add_vertex({0.8, 0.45, 0}, 1, blend);
+    const Index hanging = mesh.add_face({corner, p, q}, 1, true);
+    ClipReport report;
+    clip_group_into(mesh, {1, 0}, {0, 1}, 0.05, {}, report);
+    EXPECT_FALSE(mesh.alive(hanging)) << "the seam face joined at a corner was kept under A";
+    // Nothing of B is left under A away from A's border (x < 1.02).
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || mesh.face_scan[f] != 1) continue;
+        const Triangle& t = mesh.triangles[f];
+        const double cx = (mesh.positions[t[0]].x + mesh.positions[t[1]].x + mesh.positions[t[2]].x) / 3;
+        EXPECT_GT(cx, 0.95) << "face " << f << " of B kept under A";
+    }
+    const MeshCheck c = check_mesh(to_triangle_mesh(mesh));
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.connected_components, 1u);
+}
+
 TEST(RetriangulateCase, TwoRemainingPolygons) {
     // Figure 7c: a narrow strip of A crosses one big face of B; the face keeps two polygons, one on
     // each side of the strip.

@@ -305,13 +305,15 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
     // repair).
     EXPECT_EQ(c.gaps.count, 0u) << all;
-    // TARGET (issue 3): no double layer; measured today: 148 of 327403 faces, 0.045 % (228, 0.070 %, before
+    // TARGET (issue 3): no double layer; measured today: 142 of 327488 faces, 0.043 % (148, 0.045 %, before
+    // clipping discarded the seam faces of the group under a scan that are joined to the faces it cuts only
+    // at a corner, where three or four scans meet; 228, 0.070 %, before
     // erosion dropped lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %,
     // before clipping read the covered side as above; 0.156 % before untangling checked every patch against
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
     // with the faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the
     // check saw one sheet through long faces).
-    EXPECT_LE(c.layers.face_fraction, 0.0005) << all;
+    EXPECT_LE(c.layers.face_fraction, 0.00044) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;

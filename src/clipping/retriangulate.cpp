@@ -371,6 +371,38 @@ std::string_view cut_failure_name(CutFailure f) {
     return "?";
 }
 
+namespace {
+
+/// The seam faces of B under A that the flood over shared edges cannot reach: an earlier step's seam
+/// where three or four scans meet leaves faces of B joined to the rest only at a corner (a sliver cut
+/// away beside them, a fan split apart). Kept, each stays under A's new seam as a second layer (all
+/// ten: the faces of bun180, chin and ear_back under bun270, the last scan zipped). So from the faces
+/// cut or discarded, every seam face of B that shares a corner with one and is covered by A goes too,
+/// and so on from those. Input faces are left to the flood: erosion decided what of them lies in the
+/// overlap.
+void discard_seam_faces_at_corners(const ZipMesh& mesh, const ClipTarget& target,
+                                   const std::unordered_map<Index, FacePlan>& plans,
+                                   const spatial::FaceIndex& a_index, double eps,
+                                   std::unordered_set<Index>& discarded) {
+    std::vector<Index> todo;
+    for (const auto& [f, plan] : plans) todo.push_back(f);
+    todo.insert(todo.end(), discarded.begin(), discarded.end());
+    std::unordered_set<Index> seen(todo.begin(), todo.end());
+    while (!todo.empty()) {
+        const Index f = todo.back();
+        todo.pop_back();
+        for (Index v : mesh.triangles[f])
+            mesh.for_each_face_of_vertex(v, [&](Index g) {
+                if (!mesh.face_seam[g] || !target.contains_face(mesh, g) || !seen.insert(g).second) return;
+                if (!covered_by(mesh, g, a_index, eps)) return;
+                discarded.insert(g);
+                todo.push_back(g);
+            });
+    }
+}
+
+}  // namespace
+
 RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement,
                                     const spatial::FaceIndex& a_index, double eps) {
     RetriangulationResult result;
@@ -421,6 +453,7 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
         discarded.insert(g);
         push_neighbours(g, nullptr);
     }
+    discard_seam_faces_at_corners(mesh, target, plans, a_index, eps, discarded);
 
     std::vector<Index> created;
     for (const auto& [f, plan] : plans) {
