@@ -756,6 +756,47 @@ TEST_F(ZipperAttributes, OriginalSamplesKeepExactCoordinates) {
     EXPECT_LT(z.checks.seam.size(), z.mesh().triangles.size() / 10) << "seam faces";
 }
 
+// ---- borders side by side ------------------------------------------------------------------------------
+
+// Two 0.5 x 1 patches of the default surface (0.02 spacing; ε 0.06, 3 spacings) side by side along x with a
+// gap of `gap` between scan 0's right border and scan 1's left one; scan 1's grid is shifted by a
+// third of a cell along y, so that no two border samples face each other exactly. The sheets do not
+// overlap: erosion removes nothing and clipping has nothing to cut, as at the bunny's open bottom,
+// where the chin and ear_back scans end side by side.
+constexpr double kSideBySideEps = 0.06;
+
+std::vector<Scan> patches_side_by_side(double gap) {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("left", 0, 0.0, 0.0, 0.5, 1.0, 0.02));
+    scans.push_back(surface_patch("right", 1, 0.5 + gap, 0.02 / 3, 0.5, 1.0, 0.02));
+    return scans;
+}
+
+TEST(ZipperBordersSideBySide, GapOfHalfEpsilonIsJoinedIntoOneSheet) {
+    ZipperParams p;
+    p.epsilon = Length::absolute(kSideBySideEps);
+    const Zipped z = zip_and_check(patches_side_by_side(0.5 * kSideBySideEps), p);
+    Targets t;
+    t.components = 1;
+    t.boundary_loops = 1;
+    expect_zipper_output(z, t);
+    EXPECT_GE(z.report().repair.borders_joined, 1u);
+    // The strip is new faces between the two borders (about one per border edge of each): every
+    // sample of both scans is kept where it was.
+    EXPECT_GE(z.report().repair.join_triangles, 2 * 50u);
+    EXPECT_EQ(z.checks.samples.input_found, z.checks.samples.input_vertices) << z.checks.samples.to_string();
+    EXPECT_EQ(z.checks.samples.output_new, 0u) << z.checks.samples.to_string();
+}
+
+TEST(ZipperBordersSideBySide, GapWiderThanEpsilonIsLeftOpen) {
+    ZipperParams p;
+    p.epsilon = Length::absolute(kSideBySideEps);
+    const Zipped z = zip_and_check(patches_side_by_side(1.5 * kSideBySideEps), p);
+    EXPECT_EQ(z.report().repair.borders_joined, 0u);
+    EXPECT_EQ(z.checks.mesh.connected_components, 2u);
+    EXPECT_EQ(z.checks.boundary.loops, 2u);
+}
+
 // ---- awkward input -------------------------------------------------------------------------------------
 
 TEST(ZipperAwkwardInput, ScansThatDoNotOverlapArePassedThroughUntouched) {

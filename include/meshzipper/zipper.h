@@ -96,6 +96,8 @@ struct SeamRepairReport {
     std::size_t faces_reoriented = 0;    ///< seam faces turned over to agree with the faces around them
     std::size_t vertices_split = 0;      ///< non-manifold vertices given one copy per extra fan
     std::size_t vertices_welded = 0;     ///< clipping's border vertices merged into one a rounding away
+    std::size_t borders_joined = 0;      ///< strips joining two scans' borders that ran side by side
+    std::size_t join_triangles = 0;      ///< the faces of those strips
     std::size_t duplicates_removed = 0;  ///< made faces that repeated another face's corners
     std::size_t crossings_found = 0;     ///< seam face pairs that crossed the surface before untangling
     std::size_t faces_untangled = 0;     ///< seam faces removed around crossings (their holes refilled)

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -133,6 +134,13 @@ bool touches_seam(const ZipMesh& mesh, const std::vector<Index>& loop) {
         if (seam) return true;
     }
     return false;
+}
+
+/// Whether every edge of the loop is still a border edge.
+bool still_open(const ZipMesh& mesh, const std::vector<Index>& loop) {
+    for (std::size_t i = 0; i < loop.size(); ++i)
+        if (!mesh.is_border_edge(loop[i], loop[(i + 1) % loop.size()])) return false;
+    return true;
 }
 
 /// The boundary loops of at most `max_edges` edges that pass the seam band, each in the direction the faces
@@ -299,16 +307,330 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     return welded;
 }
 
+// ---- Joining borders that run side by side ------------------------------------------------------
+//
+// Erosion can leave two scans' borders running side by side a fraction of ε apart with nothing
+// between them: each scan's faces there projected on the other only up to its border, so neither was
+// removed and neither overlaps the other, and clipping, which zips a border into the interior of the
+// other scan, has nothing to cut. Turk & Levoy (1994) join such borders with a strip of triangles
+// between the two polylines; so does join_parallel_borders, with new faces only (no sample moves).
+
+// A border vertex is matched to a border edge of another scan that runs against it (the cosine of the
+// angle between their directions below -kMinOpposite), faces like it (normals' cosine above
+// kMinFacing) and lies on its open side (the sideways part of the gap at least kMinSideways of it),
+// and it to the vertex. Consecutive matches move back along the other border by at most
+// kMaxMatchStep edges; runs shorter than kMinJoinedVertices are left alone (a single vertex near a
+// border is a corner, not two borders side by side), and so are pieces of fewer than kMinStripFaces.
+constexpr double kMinOpposite = 0.5, kMinFacing = 0.5, kMinSideways = 0.25;
+constexpr std::size_t kMaxMatchStep = 4, kMinJoinedVertices = 3, kMinStripFaces = 2;
+
+/// A border edge as the face on its left traverses it.
+struct BorderEdge {
+    Index from = kInvalidIndex, to = kInvalidIndex, face = kInvalidIndex;
+};
+
+/// Where a border vertex finds the border of another scan across the gap.
+struct BorderMatch {
+    std::size_t edge = 0;  ///< index into the border edges
+    double gap = 0;
+};
+
+/// The directed border edges of the alive faces.
+std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
+    std::vector<BorderEdge> edges;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (mesh.is_border_edge(t[j], t[(j + 1) % 3])) edges.push_back({t[j], t[(j + 1) % 3], f});
+    }
+    return edges;
+}
+
+Vec3 closest_on_segment(Vec3 p, Vec3 a, Vec3 b) {
+    const Vec3 ab = b - a;
+    const double len2 = squared_norm(ab);
+    const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    return a + ab * t;
+}
+
+/// Whether the new faces (already added) leave every edge they use with at most two faces that
+/// traverse it in opposite directions, and every vertex they use with one fan.
+bool joined_faces_are_manifold(const ZipMesh& mesh, const std::vector<Index>& faces) {
+    for (Index f : faces) {
+        const Triangle& t = mesh.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index a = t[j], b = t[(j + 1) % 3];
+            std::size_t forward = 0, backward = 0;
+            mesh.for_each_face_of_vertex(a, [&](Index g) {
+                const Triangle& u = mesh.triangles[g];
+                for (int k = 0; k < 3; ++k) {
+                    forward += u[k] == a && u[(k + 1) % 3] == b;
+                    backward += u[k] == b && u[(k + 1) % 3] == a;
+                }
+            });
+            if (forward != 1 || backward > 1) return false;
+        }
+        for (Index v : t)
+            if (!has_at_most_one_fan(mesh, v)) return false;
+    }
+    return true;
+}
+
+/// Whether triangle t (not in the mesh) crosses an alive face listed in `grid`, or one of `others`.
+bool crosses_near(const ZipMesh& mesh, const FaceGrid& grid, const Triangle& t,
+                  const std::vector<Triangle>& others) {
+    std::vector<Index> near;
+    grid.near(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], near);
+    for (Index g : near)
+        if (mesh.alive(g) && triangles_cross(mesh, t, mesh.triangles[g])) return true;
+    const FaceBox box = face_box(mesh, t);
+    for (const Triangle& u : others)
+        if (u != t && box.overlaps(face_box(mesh, u)) && triangles_cross(mesh, t, u)) return true;
+    return false;
+}
+
+/// Joins border chain `a` (in the direction its faces traverse it) to the border chain `c` across the
+/// gap (in the reverse of its faces' direction, so that c.front() lies across from a.front()) with a
+/// strip of triangles, advancing along the chain whose next diagonal is shorter. Triangles that would
+/// be slivers, face against the sheet they join, or cross the surface are left out; the pieces of the
+/// strip between them are added where they keep the mesh manifold (a piece left out leaves a hole,
+/// which the repair's hole filling may close). Returns the faces added.
+std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vector<Index>& c, FaceGrid& grid,
+                      SeamRepairReport& report) {
+    struct StripTriangle {
+        Triangle t;
+        Index beside = kInvalidIndex;  ///< the face across the chain edge the triangle closes
+    };
+    std::vector<StripTriangle> strip;
+    std::size_t i = 0, k = 0;
+    const auto length = [&](Index x, Index y) { return distance(mesh.positions[x], mesh.positions[y]); };
+    while (i + 1 < a.size() || k + 1 < c.size()) {
+        const bool along_a =
+            k + 1 == c.size() || (i + 1 < a.size() && length(a[i + 1], c[k]) <= length(a[i], c[k + 1]));
+        const Index u = along_a ? a[i] : c[k], w = along_a ? a[i + 1] : c[k + 1];
+        // The faces traverse a[i] -> a[i + 1] and c[k + 1] -> c[k]; the strip the other way.
+        const std::vector<Index> beside = mesh.edge_faces(u, w);
+        strip.push_back({along_a ? Triangle{a[i + 1], a[i], c[k]} : Triangle{c[k], c[k + 1], a[i]},
+                         beside.size() == 1 ? beside.front() : kInvalidIndex});
+        (along_a ? i : k) += 1;
+    }
+    std::vector<Triangle> tris;
+    for (const StripTriangle& s : strip) tris.push_back(s.t);
+    std::vector<bool> fits(strip.size());
+    for (std::size_t s = 0; s < strip.size(); ++s) {
+        const Triangle& t = strip[s].t;
+        const Vec3 p = mesh.positions[t[0]], q = mesh.positions[t[1]], r = mesh.positions[t[2]];
+        fits[s] = strip[s].beside != kInvalidIndex && !is_sliver(mesh, t) &&
+                  dot(normalized(cross(q - p, r - p)), mesh.face_normal(strip[s].beside)) > 0 &&
+                  !crosses_near(mesh, grid, t, tris);
+    }
+    std::size_t added = 0;
+    for (std::size_t s = 0; s < strip.size();) {
+        if (!fits[s]) {
+            ++s;
+            continue;
+        }
+        std::size_t e = s;
+        while (e < strip.size() && fits[e]) ++e;
+        std::vector<Index> piece;
+        for (std::size_t x = s; x < e; ++x)
+            piece.push_back(mesh.add_face(strip[x].t, mesh.face_scan[strip[x].beside], true));
+        if (e - s < kMinStripFaces || !joined_faces_are_manifold(mesh, piece)) {
+            for (Index f : piece) mesh.remove_face(f);
+        } else {
+            added += piece.size();
+            ++report.borders_joined;
+            report.join_triangles += piece.size();
+        }
+        s = e;
+    }
+    return added;
+}
+
 }  // namespace
 
-SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance) {
+std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report) {
+    if (!(max_gap > 0)) return 0;
+    const std::vector<BorderEdge> edges = directed_border_edges(mesh);
+    // Each border vertex with one border edge in and one out (pinches are left to the repair).
+    std::unordered_map<Index, std::size_t> out_edge, in_edge;
+    std::unordered_set<Index> pinched;
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+        if (!out_edge.emplace(edges[e].from, e).second) pinched.insert(edges[e].from);
+        if (!in_edge.emplace(edges[e].to, e).second) pinched.insert(edges[e].to);
+    }
+    // The border edges by the cells (of size max_gap) their boxes span.
+    std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> grid;
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+        const GridCell a = grid_cell(mesh.positions[edges[e].from], max_gap),
+                       b = grid_cell(mesh.positions[edges[e].to], max_gap);
+        for (long long x = std::min(a.x, b.x); x <= std::max(a.x, b.x); ++x)
+            for (long long y = std::min(a.y, b.y); y <= std::max(a.y, b.y); ++y)
+                for (long long z = std::min(a.z, b.z); z <= std::max(a.z, b.z); ++z)
+                    grid[GridCell{x, y, z}].push_back(e);
+    }
+    // Every border vertex's closest border edge of another scan across the gap: within max_gap, running
+    // the other way (two sheets that face the same way traverse facing borders in opposite directions),
+    // facing like it, and each on the open side of the other. A border beside its own scan's is left
+    // alone: a scan's own notch is its data.
+    std::unordered_map<Index, BorderMatch> match;
+    for (const auto& [v, e_out] : out_edge) {
+        if (pinched.count(v) || !in_edge.count(v)) continue;
+        const BorderEdge& in = edges[in_edge.at(v)];
+        const BorderEdge& out = edges[e_out];
+        const Vec3 p = mesh.positions[v];
+        const Vec3 along = normalized(mesh.positions[out.to] - mesh.positions[in.from]);
+        const Vec3 normal = normalized(mesh.face_normal(in.face) + mesh.face_normal(out.face));
+        const Vec3 outward = normalized(cross(along, normal));
+        const Index scan_in = mesh.face_scan[in.face], scan_out = mesh.face_scan[out.face];
+        const GridCell c = grid_cell(p, max_gap);
+        BorderMatch best{0, max_gap};
+        bool found = false;
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz) {
+                    const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
+                    if (it == grid.end()) continue;
+                    for (std::size_t e : it->second) {
+                        const BorderEdge& o = edges[e];
+                        const Index scan = mesh.face_scan[o.face];
+                        if (o.from == v || o.to == v || scan == scan_in || scan == scan_out) continue;
+                        const Vec3 a = mesh.positions[o.from], b = mesh.positions[o.to];
+                        const Vec3 q = closest_on_segment(p, a, b);
+                        const double gap = distance(p, q);
+                        if (!(gap < best.gap)) continue;
+                        const Vec3 o_along = normalized(b - a), o_normal = mesh.face_normal(o.face);
+                        const Vec3 o_outward = cross(o_along, o_normal);
+                        if (dot(o_along, along) > -kMinOpposite || dot(o_normal, normal) < kMinFacing ||
+                            dot(q - p, outward) < kMinSideways * gap ||
+                            dot(p - q, o_outward) < kMinSideways * gap)
+                            continue;
+                        best = {e, gap};
+                        found = true;
+                    }
+                }
+        if (found) match.emplace(v, best);
+    }
+    if (match.empty()) return 0;
+
+    // The border loops (chains, where a pinch interrupts one), in vertex order so that the result does
+    // not depend on hashing: each border vertex's loop and place on it.
+    std::vector<Index> border_vertices;
+    for (const auto& [v, e] : out_edge)
+        if (!pinched.count(v) && in_edge.count(v)) border_vertices.push_back(v);
+    std::sort(border_vertices.begin(), border_vertices.end());
+    struct Place {
+        std::size_t loop = 0, at = 0;
+    };
+    std::unordered_map<Index, Place> place;
+    std::vector<std::vector<Index>> loops;
+    std::vector<bool> cyclic;
+    for (Index start : border_vertices) {
+        if (place.count(start)) continue;
+        // Back up to the chain's first vertex (a pinch or the start itself, on a loop).
+        Index first = start;
+        for (std::size_t steps = 0; steps < edges.size(); ++steps) {
+            const Index prev = edges[in_edge.at(first)].from;
+            if (prev == start || pinched.count(prev) || !in_edge.count(prev) || !out_edge.count(prev)) break;
+            first = prev;
+        }
+        std::vector<Index> loop;
+        bool closed = false;
+        for (Index v = first; !place.count(v);) {
+            place[v] = {loops.size(), loop.size()};
+            loop.push_back(v);
+            const Index next = edges[out_edge.at(v)].to;
+            if (next == first) {
+                closed = true;
+                break;
+            }
+            if (pinched.count(next) || !in_edge.count(next) || !out_edge.count(next)) break;
+            v = next;
+        }
+        loops.push_back(std::move(loop));
+        cyclic.push_back(closed);
+    }
+    // A match on an edge out of a pinch has no place on a loop to run along.
+    std::erase_if(match, [&](const auto& m) { return !place.count(edges[m.second.edge].from); });
+    std::optional<FaceGrid> faces_near;
+    std::size_t joined = 0;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        const std::vector<Index>& loop = loops[l];
+        const std::size_t n = loop.size();
+        // Consecutive matched vertices whose matches lie on one border of one scan, moving back along
+        // it by a few edges at a time: a run along which the two borders face each other.
+        const auto matched_to = [&](std::size_t i) -> const BorderEdge* {
+            const auto it = match.find(loop[i % n]);
+            return it == match.end() ? nullptr : &edges[it->second.edge];
+        };
+        const auto continues = [&](std::size_t i) {  // the run goes on from loop[i] to loop[i + 1]
+            const BorderEdge *e = matched_to(i), *f = matched_to(i + 1);
+            if (!e || !f || (!cyclic[l] && i + 1 >= n)) return false;
+            if (mesh.face_scan[e->face] != mesh.face_scan[f->face] ||
+                mesh.face_scan[edges[out_edge.at(loop[i % n])].face] !=
+                    mesh.face_scan[edges[out_edge.at(loop[(i + 1) % n])].face])
+                return false;
+            const Place pe = place.at(e->from), pf = place.at(f->from);
+            if (pe.loop != pf.loop) return false;
+            const std::size_t m = loops[pe.loop].size();
+            const std::size_t back = cyclic[pe.loop] ? (pe.at + m - pf.at) % m : pe.at - pf.at;
+            return pe.at >= pf.at || cyclic[pe.loop] ? back <= kMaxMatchStep : false;
+        };
+        // Start where a run cannot come from the vertex before, so that no run is cut by the loop's start.
+        std::size_t begin = 0;
+        if (cyclic[l])
+            while (begin < n && continues((begin + n - 1) % n)) ++begin;
+        if (begin == n) begin = 0;
+        for (std::size_t i = begin; i < begin + n;) {
+            if (!matched_to(i)) {
+                ++i;
+                continue;
+            }
+            std::size_t j = i;
+            while (j + 1 < begin + n && continues(j)) ++j;
+            std::vector<Index> a;
+            for (std::size_t k = i; k <= j; ++k) a.push_back(loop[k % n]);
+            const BorderEdge *first_match = matched_to(i), *last_match = matched_to(j);
+            i = j + 1;
+            if (a.size() < kMinJoinedVertices) continue;
+            // The other border from the edge the run's last vertex faces to the one its first faces,
+            // reversed so that it starts across from a.front().
+            const Place from = place.at(last_match->from), to = place.at(first_match->from);
+            const std::vector<Index>& other = loops[from.loop];
+            const std::size_t m = other.size();
+            const std::size_t span = cyclic[from.loop] ? (to.at + m - from.at) % m : to.at - from.at;
+            std::vector<Index> c;
+            for (std::size_t k = 0; k <= span; ++k) c.push_back(other[(from.at + k) % m]);
+            c.push_back(first_match->to);
+            std::reverse(c.begin(), c.end());
+            if (std::any_of(c.begin(), c.end(),
+                            [&](Index x) { return std::find(a.begin(), a.end(), x) != a.end(); }))
+                continue;
+            if (!faces_near) faces_near.emplace(mesh, 2 * median_face_extent(mesh));
+            faces_near->index_new_faces();
+            joined += add_strip(mesh, a, c, *faces_near, report);
+        }
+    }
+    return joined;
+}
+
+SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance,
+                             double join_gap) {
     SeamRepairReport report;
     report.vertices_welded = weld_border_vertices(mesh, weld_tolerance);
+    // Borders that run side by side are joined before the holes are filled: the strips' ends leave
+    // small holes of the seam that the filling closes.
+    join_parallel_borders(mesh, join_gap, report);
     // Holes first, pinches included (a patch in the gap between two fans joins them), then the
     // vertices still pinched are fixed, then the holes that left.
     const auto fill_all = [&](bool count_left) {
         for (const std::vector<Index>& loop : border_loops(mesh, max_hole_edges)) {
             if (!touches_seam(mesh, loop)) continue;
+            // The loops are found once per pass: a patch of an earlier loop through the same pinch
+            // may have closed some of this one's edges already, and a second patch there would give
+            // them a third face.
+            if (!still_open(mesh, loop)) continue;
             if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) &&
                 !fan_hole(mesh, loop, report) && count_left)
                 ++report.holes_left;

@@ -18,9 +18,18 @@ namespace meshzipper::zip {
 /// Welds border vertices made by clipping to a border vertex within `weld_tolerance` (the cracks
 /// where the projected border met itself), fills the holes of at most `max_hole_edges` edges that
 /// touch the seam (pinched ones included), makes every vertex manifold (small seam fans removed,
-/// other extra fans given a vertex of their own) and fills the holes that leaves. Input samples are
-/// never moved.
-SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance);
+/// other extra fans given a vertex of their own) and fills the holes that leaves. Borders of two
+/// scans that run side by side at most `join_gap` apart are joined first (join_parallel_borders).
+/// Input samples are never moved.
+SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance,
+                             double join_gap = 0);
+
+/// Turk & Levoy's join of two borders: where the borders of two scans run side by side, facing each
+/// other across a gap of at most `max_gap` with no surface between them (erosion left both, and
+/// neither overlaps the other, so clipping had nothing to cut), a strip of new triangles between
+/// the two border polylines joins them. Nothing is moved. Returns the faces added; the report counts
+/// the strips (borders_joined) and their faces (join_triangles).
+std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report);
 
 /// Faces made here that repeat the corners of another face: a pair that only has each other as
 /// neighbours (a closed two-face pillow, what a fully collapsed pocket leaves) goes, otherwise the

@@ -122,6 +122,8 @@ std::string ZipperReport::to_json() const {
                    {"faces_reoriented", repair.faces_reoriented},
                    {"vertices_split", repair.vertices_split},
                    {"vertices_welded", repair.vertices_welded},
+                   {"borders_joined", repair.borders_joined},
+                   {"join_triangles", repair.join_triangles},
                    {"duplicates_removed", repair.duplicates_removed},
                    {"crossings_found", repair.crossings_found},
                    {"faces_untangled", repair.faces_untangled},

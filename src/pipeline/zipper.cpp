@@ -376,8 +376,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.stop();
 
     clock.start("repair");
-    // Where a cut could not be made exactly, close the small holes it left and separate fans.
-    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing);
+    // Where a cut could not be made exactly, close the small holes it left and separate fans; join
+    // the borders that erosion left side by side within ε.
+    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing, eps);
     clock.stop();
 
     clock.start("cleaning");
