@@ -83,7 +83,8 @@ std::unique_ptr<Zipped> zip_bunny(const std::vector<std::string>& names) {
     std::cout << "  preprocess: " << z->report().preprocess.bowtie_wedges_filled << " bowtie wedges filled, "
               << z->report().preprocess.split_vertices
               << " bowtie vertices split; untangle: " << rep.faces_untangled << " faces remade, "
-              << rep.fans_removed << " fans removed, " << rep.holes_left << " seam holes left\n";
+              << rep.fans_removed << " fans removed, " << rep.holes_left << " seam holes left; "
+              << rep.borders_joined << " border strips joined (" << rep.join_triangles << " faces)\n";
     for (const std::string& w : z->report().warnings) std::cout << "  warning: " << w << '\n';
     return z;
 }
@@ -305,13 +306,16 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
     // repair).
     EXPECT_EQ(c.gaps.count, 0u) << all;
-    // TARGET (issue 3): no double layer; measured today: 148 of 327403 faces, 0.045 % (228, 0.070 %, before
-    // erosion dropped lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %,
-    // before clipping read the covered side as above; 0.156 % before untangling checked every patch against
-    // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
-    // with the faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the
-    // check saw one sheet through long faces).
-    EXPECT_LE(c.layers.face_fraction, 0.0005) << all;
+    // TARGET (issue 3): no double layer; measured today: 108 of 327236 faces, 0.033 %, all at the seam
+    // folds where three or four scans meet, near (-0.071, 0.070, -0.006) and (-0.009, 0.035, -0.025)
+    // (148 of 327403, 0.045 %, before repair joined the borders that run side by side within ε: 40 of
+    // them were the chin and ear_back border strips at the open bottom, 0.3-0.9 ε apart and never
+    // zipped; 228, 0.070 %, before erosion dropped lone faces within ε of another scan and untangling
+    // lone seam faces; 307, 0.093 %, before clipping read the covered side as above; 0.156 % before
+    // untangling checked every patch against everything near it, 0.171 % before it remade the tangles left as
+    // one region and removed touching fans with the faces around; 675, 0.204 %, on the double-layers branch
+    // before the merge; 0.218 % before the check saw one sheet through long faces).
+    EXPECT_LE(c.layers.face_fraction, 0.00035) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;
