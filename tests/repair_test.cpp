@@ -1,8 +1,8 @@
 // Seam repair, untangling and relaxation on hand-built working meshes: a crack between two made
-// vertices a rounding apart, a seam fan pushed through another sheet, a pillow of two faces, and a
-// made vertex next to a corner. Each case checks what the stage promises (the crack closed, the
-// crossing gone without a new hole, the pillow gone, the sliver opened) and what it must keep
-// (manifold, samples where they were).
+// vertices a rounding apart, a notch between two scans' borders side by side, a seam fan pushed
+// through another sheet, a pillow of two faces, and a made vertex next to a corner. Each case checks what the
+// stage promises (the crack closed, the crossing gone without a new hole, the pillow gone, the sliver opened)
+// and what it must keep (manifold, samples where they were).
 #include "cleaning/repair.h"
 #include "cleaning/relax_seam.h"
 #include "cleaning/untangle.h"
@@ -83,6 +83,82 @@ TEST(RepairWeld, CrackBetweenTwoMadeVerticesARoundingApartIsClosed) {
     EXPECT_EQ(c.non_manifold_vertices, 0u);
     EXPECT_EQ(c.faces, 32u);
     EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+}
+
+/// A w x h grid of unit cells from the origin in the xy plane, counter-clockwise from +z; vertex
+/// (i, j) is at index j * (w + 1) + i.
+TriangleMesh rectangle(std::uint32_t w, std::uint32_t h) {
+    TriangleMesh m;
+    for (std::uint32_t j = 0; j <= h; ++j)
+        for (std::uint32_t i = 0; i <= w; ++i) m.positions.push_back(Vec3{double(i), double(j), 0});
+    const auto at = [&](std::uint32_t i, std::uint32_t j) { return Index(j * (w + 1) + i); };
+    for (std::uint32_t j = 0; j < h; ++j)
+        for (std::uint32_t i = 0; i < w; ++i) {
+            m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    return m;
+}
+
+TEST(RepairJoin, NotchBetweenTwoScansIsClosedWithNewFacesOnly) {
+    // Two 4 x 8 sheets side by side: "left" on x in [0, 4], "right" on [4, 8]. Along x = 4 they are
+    // zipped (share vertices) from y = 4 up; below it right's border is moved 0.4 away (its first
+    // column of samples at x = 4.4), a notch four cells deep whose sides belong to different scans,
+    // with its tip at (4, 4). Neither sheet overlaps the other.
+    TriangleMesh right = rectangle(4, 8);
+    for (Vec3& p : right.positions) p.x += 4;
+    for (std::uint32_t j = 0; j < 4; ++j) right.positions[j * 5].x = 4.4;
+    ZipMesh m = build_zip_mesh({scan_of(rectangle(4, 8), "left"), scan_of(right, "right")});
+    const Index right_first = 5 * 9;
+    std::vector<Index> faces;
+    for (Index f = 0; f < m.face_count(); ++f)
+        if (m.face_scan[f] == 1) faces.push_back(f);
+    for (Index f : faces) {
+        Triangle t = m.triangles[f];
+        bool zipped = false;
+        for (Index& x : t) {
+            const Index local = x - right_first;
+            if (local % 5 == 0 && local / 5 >= 4) {  // right's (0, j >= 4) is left's (4, j)
+                x = (local / 5) * 5 + 4;
+                zipped = true;
+            }
+        }
+        if (!zipped) continue;
+        m.remove_face(f);
+        m.add_face(t, 1, false);
+    }
+    const std::vector<Vec3> before = m.positions;
+    const MeshCheck notched = check_mesh(to_triangle_mesh(m));
+    ASSERT_EQ(notched.boundary_loops, 1u);
+    ASSERT_EQ(notched.boundary_edges, 32u + 8u);  // the outer square but the notch's mouth, its two sides
+
+    SeamRepairReport r;
+    const std::size_t added = join_parallel_borders(m, 1.0, r);
+    EXPECT_EQ(r.borders_joined, 1u);
+    // The notch's four edges a side and its mouth bound a 9-gon: seven faces, the last of them at the
+    // tip, across the last edge of each side.
+    EXPECT_EQ(added, 7u);
+    EXPECT_EQ(r.join_triangles, 7u);
+    const MeshCheck c = check_mesh(to_triangle_mesh(m));
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.boundary_edges, 33u);  // the outer border, now across the notch's mouth
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.non_manifold_vertices, 0u);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+    EXPECT_EQ(c.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(c.faces, 2u * 64u + 7u);
+    EXPECT_TRUE(m.positions == before);  // new faces only: no vertex moved, none made
+    // Nothing is left to join: a second pass adds nothing.
+    EXPECT_EQ(join_parallel_borders(m, 1.0, r), 0u);
+}
+
+TEST(RepairJoin, NotchWiderThanTheGapIsLeftOpen) {
+    TriangleMesh right = rectangle(4, 8);
+    for (Vec3& p : right.positions) p.x += 5.5;  // 1.5 away from left, nothing zipped
+    ZipMesh m = build_zip_mesh({scan_of(rectangle(4, 8), "left"), scan_of(right, "right")});
+    SeamRepairReport r;
+    EXPECT_EQ(join_parallel_borders(m, 1.0, r), 0u);
+    EXPECT_EQ(check_mesh(to_triangle_mesh(m)).connected_components, 2u);
 }
 
 TEST(Untangle, SeamFanPushedThroughTheOtherSheetIsRemadeWithoutANewHole) {
