@@ -335,14 +335,25 @@ struct BorderMatch {
     double gap = 0;
 };
 
-/// The directed border edges of the alive faces.
+/// The directed border edges of the alive faces, by their first vertex: edge v -> w of a face of v's
+/// fan is a border edge when w is a corner of no other face of that fan (each fan is read once, not
+/// once per edge).
 std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
     std::vector<BorderEdge> edges;
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f)) continue;
-        const Triangle& t = mesh.triangles[f];
-        for (int j = 0; j < 3; ++j)
-            if (mesh.is_border_edge(t[j], t[(j + 1) % 3])) edges.push_back({t[j], t[(j + 1) % 3], f});
+    std::vector<Index> fan;
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        fan.clear();
+        mesh.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
+        for (Index f : fan) {
+            const Triangle& t = mesh.triangles[f];
+            const int j = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+            const Index w = t[(j + 1) % 3];
+            const auto has_w = [&](Index g) {
+                const Triangle& u = mesh.triangles[g];
+                return u[0] == w || u[1] == w || u[2] == w;
+            };
+            if (std::count_if(fan.begin(), fan.end(), has_w) == 1) edges.push_back({v, w, f});
+        }
     }
     return edges;
 }
