@@ -584,9 +584,9 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
                 return false;
             const Place pe = place.at(e->from), pf = place.at(f->from);
             if (pe.loop != pf.loop) return false;
+            if (!cyclic[pe.loop] && pe.at < pf.at) return false;
             const std::size_t m = loops[pe.loop].size();
-            const std::size_t back = cyclic[pe.loop] ? (pe.at + m - pf.at) % m : pe.at - pf.at;
-            return pe.at >= pf.at || cyclic[pe.loop] ? back <= kMaxMatchStep : false;
+            return (pe.at + m - pf.at) % m <= kMaxMatchStep;
         };
         // Start where a run cannot come from the vertex before, so that no run is cut by the loop's start.
         std::size_t begin = 0;
