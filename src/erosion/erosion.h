@@ -103,17 +103,25 @@ public:
     } scratch;
 
 private:
-    struct Twin {
-        Index face = kInvalidIndex;
-        int edge = 0;
-        bool forward = true;
-    };
     Index new_record();
-    Twin twin(Index f, std::size_t n, Index u, Index v) const;
-    Index twin_record(const Twin& twin, std::size_t n, std::size_t steps_from_u) const;
+    Index edge_run(Index u, Index v, std::size_t n);
 
     const ZipMesh& mesh_;
-    std::vector<Index> vertex_record_;          ///< per vertex, the record of the corner sample
+    /// Per vertex, the record of the corner sample and the first of the runs of edge points listed
+    /// there (see edge_run); side by side, as records() reads both for every corner.
+    struct VertexRecords {
+        Index corner = kInvalidIndex;
+        Index runs = kInvalidIndex;
+    };
+    /// The records of the points inside an edge (u < v) for one number of pieces n.
+    struct EdgeRun {
+        Index other;             ///< v
+        std::uint32_t segments;  ///< n
+        Index first;             ///< the record of the point next to u; the rest follow
+        Index next;              ///< the next run listed at u
+    };
+    std::vector<VertexRecords> vertices_;
+    std::vector<EdgeRun> runs_;
     std::vector<Index> face_block_;             ///< per face, where its records start in block_records_
     std::vector<std::uint32_t> face_segments_;  ///< per face, the n its block was made for
     std::vector<Index> block_records_;

@@ -72,7 +72,7 @@ static_assert(sizeof(ClosestFaceMemo::Slot) == 12, "a slot per sample and scan: 
 
 ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
     : mesh_(mesh),
-      vertex_record_(mesh.vertex_count(), kInvalidIndex),
+      vertices_(mesh.vertex_count()),
       face_block_(mesh.face_count(), kInvalidIndex),
       face_segments_(mesh.face_count(), 0) {}
 
@@ -82,35 +82,19 @@ Index ClosestFaceMemo::new_record() {
     return static_cast<Index>(slots_.size() - 1);
 }
 
-// Another face g of edge (u, v) (alive or not: its records stay valid) that cut the edge in n pieces
-// too, with the number of g's edge that is (u, v) and whether g holds it as u -> v; or kInvalidIndex.
-ClosestFaceMemo::Twin ClosestFaceMemo::twin(Index f, std::size_t n, Index u, Index v) const {
-    // The corners first: they are read anyway, and only one or two faces of the fan hold v.
-    for (Index g : mesh_.vertex_faces[u]) {
-        if (g == f) continue;
-        const Triangle& t = mesh_.triangles[g];
-        if (t[0] != v && t[1] != v && t[2] != v) continue;
-        if (face_block_[g] == kInvalidIndex || face_segments_[g] != n) continue;
-        for (int e = 0; e < 3; ++e) {
-            const Index p = t[e], q = t[(e + 1) % 3];
-            if ((p == u && q == v) || (p == v && q == u)) return {g, e, p == u};
-        }
-    }
-    return {};
-}
-
-// The record of twin's face for the point `steps` of n pieces from u along (u, v).
-Index ClosestFaceMemo::twin_record(const Twin& tw, std::size_t n, std::size_t steps_from_u) const {
-    const std::size_t steps = tw.forward ? steps_from_u : n - steps_from_u;  // from the edge's first end in g
-    // Edge e of (t0, t1, t2) holds the points with weights (n - steps, steps) on (t[e], t[e+1]).
-    std::size_t i = 0, j = 0;
-    if (tw.edge == 0)
-        i = n - steps, j = steps;
-    else if (tw.edge == 1)
-        i = 0, j = n - steps;
-    else
-        i = steps, j = 0;
-    return block_records_[face_block_[tw.face] + sample_number(n, i, j)];
+// The records of the n - 1 points inside edge (u, v) cut in n pieces, consecutive from the edge's
+// lower-numbered end; made if new. The runs of an edge are listed at its lower end, next to the
+// vertex's corner record, so that finding the run a neighbouring face made costs a look at a few
+// entries, not a walk over the faces around the edge.
+Index ClosestFaceMemo::edge_run(Index u, Index v, std::size_t n) {
+    const Index lo = std::min(u, v), hi = std::max(u, v);
+    for (Index r = vertices_[lo].runs; r != kInvalidIndex; r = runs_[r].next)
+        if (runs_[r].other == hi && runs_[r].segments == n) return runs_[r].first;
+    const auto first = static_cast<Index>(slots_.size());
+    slots_.resize(slots_.size() + (n - 1));
+    runs_.push_back({hi, static_cast<std::uint32_t>(n), first, vertices_[lo].runs});
+    vertices_[lo].runs = static_cast<Index>(runs_.size() - 1);
+    return first;
 }
 
 const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
@@ -121,25 +105,34 @@ const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     block_records_.resize(start + count, kInvalidIndex);
     Index* block = &block_records_[start];
     for (int c = 0; c < 3; ++c) {
-        if (vertex_record_[t[c]] == kInvalidIndex) vertex_record_[t[c]] = new_record();
-        block[c] = vertex_record_[t[c]];
+        if (vertices_[t[c]].corner == kInvalidIndex) vertices_[t[c]].corner = new_record();
+        block[c] = vertices_[t[c]].corner;
     }
-    // The twins of edge 0 (t0 t1), 1 (t1 t2), 2 (t2 t0), looked up before f's block is registered.
-    const Twin twins[3] = {twin(f, n, t[0], t[1]), twin(f, n, t[1], t[2]), twin(f, n, t[2], t[0])};
+    // Edge e runs from t[e] to t[e + 1]; its runs count from the lower-numbered end.
+    Index run[3];
+    bool from_first[3];
+    if (n > 1)
+        for (int e = 0; e < 3; ++e) {
+            run[e] = edge_run(t[e], t[(e + 1) % 3], n);
+            from_first[e] = t[e] < t[(e + 1) % 3];
+        }
+    const auto on_edge = [&](int e, std::size_t steps) {  // steps from t[e]
+        return run[e] + static_cast<Index>((from_first[e] ? steps : n - steps) - 1);
+    };
+    // The points inside the face are f's own, one consecutive run.
+    auto inside = static_cast<Index>(slots_.size());
+    if (n > 2) slots_.resize(slots_.size() + (n - 1) * (n - 2) / 2);
     for (std::size_t i = 0; i <= n; ++i)
         for (std::size_t j = 0; i + j <= n; ++j) {
             const std::size_t k = n - i - j;
             if (i == n || j == n || k == n) continue;
-            // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0, i == 0 edge 1, j == 0 edge 2; the
-            // steps count from the edge's first end.
-            Index shared = kInvalidIndex;
-            if (k == 0 && twins[0].face != kInvalidIndex)
-                shared = twin_record(twins[0], n, j);
-            else if (i == 0 && twins[1].face != kInvalidIndex)
-                shared = twin_record(twins[1], n, k);
-            else if (j == 0 && twins[2].face != kInvalidIndex)
-                shared = twin_record(twins[2], n, i);
-            block[sample_number(n, i, j)] = shared != kInvalidIndex ? shared : new_record();
+            // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0 (j steps from t0), i == 0 edge 1
+            // (k steps from t1), j == 0 edge 2 (i steps from t2).
+            const Index r = k == 0   ? on_edge(0, j)
+                            : i == 0 ? on_edge(1, k)
+                            : j == 0 ? on_edge(2, i)
+                                     : inside++;
+            block[sample_number(n, i, j)] = r;
         }
     face_block_[f] = start;
     face_segments_[f] = static_cast<std::uint32_t>(n);
@@ -187,6 +180,26 @@ constexpr double kWalkReach = 4;
             sum += above * above;
     }
     return sum;
+}
+
+// Starts each scan's hint at a face the memo holds for one of f's corners, if it is alive. The hint
+// is the last face seen on the scan, which after a jump of the queue lies far from f, so that the
+// first proofs of f would fail (too far to walk) and query the BVH instead; the corners of f
+// mostly were samples of a face removed just before, whose proofs left a face near them. The hint
+// only changes what the test costs, never its answer.
+template <class Memo>
+void seed_hints(const ZipMesh& mesh, const std::vector<Index>& others, Index own, const Index* records,
+                Memo& memo) {
+    for (const Index s : others) {
+        if (s == own) continue;
+        for (int c = 0; c < 3; ++c) {
+            const ClosestFaceMemo::Slot e = memo.get(records[c], s);
+            if (e.face != kInvalidIndex && mesh.alive(e.face)) {
+                memo.hint(s) = e.face;
+                break;
+            }
+        }
+    }
 }
 
 // The redundancy test of one face with what `memo` knows (a policy: get(record, scan) gives a copy of
@@ -362,6 +375,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         }
         return false;
     };
+    seed_hints(mesh, others, own, records, memo);
     return visit_samples(a, b, c, segments(a, b, c, max_gap), sample);
 }
 
