@@ -85,8 +85,8 @@ void BorderFaces::for_each_list_of(const Entry& e, bool make, Fn&& fn) {
             }
 }
 
-void BorderFaces::add(Index f) {
-    if (added_[f] || mesh_.face_scan[f] >= grids_.size()) return;
+void BorderFaces::add_new(Index f) {
+    if (mesh_.face_scan[f] >= grids_.size()) return;
     added_[f] = 1;
     const Entry e{f, face_box(mesh_, f)};
     for_each_list_of(e, true, [&](std::vector<Entry>& list) { list.push_back(e); });

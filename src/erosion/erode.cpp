@@ -20,7 +20,6 @@
 #include <limits>
 #include <memory>
 #include <queue>
-#include <tuple>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -30,8 +29,20 @@ namespace meshzipper::zip {
 namespace {
 
 // Ties in quality go to the lower scan id, then the lower face id, so the result is deterministic.
-using Entry = std::tuple<double, Index, Index>;  // quality, scan, face
-using MinQueue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+struct Entry {
+    double quality;
+    Index scan, face;
+};
+// The order of (quality, scan, face) as a tuple's, spelled out: std::tuple's comparison went through
+// three-way compares that the heap's sift loops did not inline.
+struct LaterInQueue {
+    bool operator()(const Entry& x, const Entry& y) const {
+        if (x.quality != y.quality) return x.quality > y.quality;
+        if (x.scan != y.scan) return x.scan > y.scan;
+        return x.face > y.face;
+    }
+};
+using MinQueue = std::priority_queue<Entry, std::vector<Entry>, LaterInQueue>;
 
 /// Fewer faces than this waiting are tested in turn: a parallel look-ahead costs more than it saves.
 constexpr std::size_t kMinLookAhead = 64;
@@ -46,13 +57,21 @@ double max_gap_for(const ZipMesh& mesh, const std::vector<Index>& others, double
     return params.sample_spacing_factor * finest;
 }
 
+std::vector<Entry> queue_entries(const ZipMesh& mesh, const std::vector<double>& quality) {
+    std::vector<Entry> entries(mesh.face_count());
+    for (Index f = 0; f < mesh.face_count(); ++f) entries[f] = {quality[f], mesh.face_scan[f], f};
+    return entries;
+}
+
 struct Eroder {
     ZipMesh& mesh;
     const std::vector<spatial::FaceIndex>& indices;
     const std::vector<std::vector<Index>>& overlaps;
     double eps;
-    std::vector<double> quality;
-    std::vector<double> max_gap;       ///< per scan
+    std::vector<double> max_gap;  ///< per scan
+    /// Per face, its queue entry, made once: the fields a push reads side by side, since the faces
+    /// pushed are mostly new to the cache.
+    std::vector<Entry> entries;
     std::vector<std::uint8_t> queued;  ///< per face: pushed once, so tested at most once
     MinQueue queue;
     ClosestFaceMemo memo;  ///< closest faces found so far, per sample point and other scan
@@ -63,7 +82,7 @@ struct Eroder {
     void push(Index f) {
         if (queued[f]) return;
         queued[f] = 1;
-        queue.emplace(quality[f], mesh.face_scan[f], f);
+        queue.push(entries[f]);
         if (parallel) pending.push_back(f);
     }
 
@@ -155,7 +174,7 @@ struct Eroder {
 
     void drain() {
         while (!queue.empty()) {
-            const Index f = std::get<2>(queue.top());
+            const Index f = queue.top().face;
             if (parallel && !looked[f] && pending.size() >= kMinLookAhead) look_ahead();
             queue.pop();
             if (!mesh.alive(f)) continue;
@@ -197,8 +216,8 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
              indices,
              overlaps,
              eps,
-             std::move(quality),
              std::move(max_gap),
+             queue_entries(mesh, quality),
              {},
              {},
              ClosestFaceMemo(mesh),

@@ -137,8 +137,11 @@ private:
 class BorderFaces {
 public:
     BorderFaces(const ZipMesh& mesh, const std::vector<std::int8_t>& flags, double cell);
-    /// Adds face f (again: nothing).
-    void add(Index f);
+    /// Adds face f (again: nothing). Inline: erosion asks this for every face around every removed
+    /// face, and mostly the face is in already.
+    void add(Index f) {
+        if (!added_[f]) add_new(f);
+    }
     /// Takes f out (a face that died: it holds no closest point any more).
     void remove(Index f);
     /// Whether f has a corner that may be a border vertex now.
@@ -190,6 +193,7 @@ private:
     };
     static constexpr std::uint32_t kNoList = 0xffffffffu;
     static constexpr double kMaxCellsPerFace = 64;
+    void add_new(Index f);
     template <class Fn>
     void for_each_list_of(const Entry& e, bool make, Fn&& fn);
 
