@@ -63,6 +63,15 @@ std::vector<Entry> queue_entries(const ZipMesh& mesh, const std::vector<double>&
     return entries;
 }
 
+// Whether every face's corners belong to the face's scan (as build_zip_mesh makes them): then each
+// vertex's fan is of one scan.
+bool corners_of_own_scan(const ZipMesh& mesh) {
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        for (Index v : mesh.triangles[f])
+            if (mesh.vertex_scan[v] != mesh.face_scan[f]) return false;
+    return true;
+}
+
 struct Eroder {
     ZipMesh& mesh;
     const std::vector<spatial::FaceIndex>& indices;
@@ -210,8 +219,9 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
     // A scan wholly inside another has no border to be eroded from; see seed_holes.cpp.
+    const bool own_vertices = corners_of_own_scan(mesh);
     const std::size_t seed_holes =
-        open_seed_holes(mesh, indices, overlaps, eps, params, quality, border, max_gap);
+        open_seed_holes(mesh, indices, overlaps, eps, params, quality, border, max_gap, own_vertices);
     Eroder e{mesh,
              indices,
              overlaps,
@@ -235,9 +245,7 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).
     e.parallel = params.look_ahead && e.use_memo;
     e.looked.assign(mesh.face_count(), 0);
-    for (Index f = 0; f < mesh.face_count() && e.own_vertices; ++f)
-        for (Index v : mesh.triangles[f])
-            e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
+    e.own_vertices = own_vertices;
     if (e.own_vertices && e.use_memo) {
         // Cells of 2ε: a test's look-up (a face and the small radius around it) mostly falls in one
         // or two per axis, and a face in one or two. (On bun000+bun045 erosion takes 2.5 % more

@@ -244,11 +244,14 @@ std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::Fac
 /// erosion finds a border of j there and works on the pair as on any overlap. Then `border` is
 /// made again (border_vertices) and, when the criterion depends on the border, the qualities of
 /// the scans that got a hole are computed again. Returns the number of holes opened (0: the mesh,
-/// `quality` and `border` are unchanged). See src/erosion/seed_holes.cpp.
+/// `quality` and `border` are unchanged). `border` is border_vertices(mesh) on entry; when every
+/// face's corners are of its own scan (`own_vertices`), a scan's border faces are its faces with a
+/// flagged corner, read off it without walking the fans again. See src/erosion/seed_holes.cpp.
 std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params, std::vector<double>& quality,
-                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap);
+                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap,
+                            bool own_vertices = false);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.

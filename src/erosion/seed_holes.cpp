@@ -48,13 +48,25 @@ double median_quality(const std::vector<double>& quality, const std::vector<Inde
     return *mid;
 }
 
+// ZipMesh::border_faces(scan), read off the border flags of the mesh as it is (see open_seed_holes).
+std::vector<Index> border_faces_by_flags(const ZipMesh& mesh, Index scan,
+                                         const std::vector<std::int8_t>& flags) {
+    std::vector<Index> out;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || mesh.face_scan[f] != scan) continue;
+        const Triangle& t = mesh.triangles[f];
+        if (flags[t[0]] || flags[t[1]] || flags[t[2]]) out.push_back(f);
+    }
+    return out;
+}
+
 // Whether scan i lies wholly inside scan j: it has a border, and every border face of it is
 // redundant on j alone (every sample within ε of j, its closest point not on j's border).
 bool lies_inside(const ZipMesh& mesh, Index i, Index j, const std::vector<spatial::FaceIndex>& indices,
-                 double eps, double max_gap) {
+                 double eps, double max_gap, const std::vector<std::int8_t>* flags) {
     if (!box_inside(mesh.scans[i].bbox, mesh.scans[j].bbox, eps))
         return false;  // cheap: most pairs stop here
-    const std::vector<Index> border = mesh.border_faces(i);
+    const std::vector<Index> border = flags ? border_faces_by_flags(mesh, i, *flags) : mesh.border_faces(i);
     if (border.empty()) return false;
     const std::vector<Index> only_j{j};
     // Spread out first: a scan that is not inside j usually has a long stretch of border off j, but
@@ -87,12 +99,16 @@ double quality_under(const ZipMesh& mesh, Index f, const spatial::FaceIndex& ind
 std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params, std::vector<double>& quality,
-                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap) {
+                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap,
+                            bool own_vertices) {
+    // The flags say where the border is until the first hole is cut.
+    bool flags_current = own_vertices;
     std::size_t holes = 0;
     std::vector<std::uint8_t> holed(mesh.scans.size(), 0);
     for (Index i = 0; i < mesh.scans.size() && i < overlaps.size(); ++i)
         for (Index j : overlaps[i]) {
-            if (!lies_inside(mesh, i, j, indices, eps, max_gap[i])) continue;
+            if (!lies_inside(mesh, i, j, indices, eps, max_gap[i], flags_current ? &border : nullptr))
+                continue;
             // j's faces over i: those redundant on i alone (near i's box first, to test few).
             Box3 around = mesh.scans[i].bbox;
             around.min -= Vec3{eps, eps, eps};
@@ -118,6 +134,7 @@ std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
                     ++removed;
                 }
             if (removed == 0) continue;
+            flags_current = false;
             holed[j] = 1;
             ++holes;
         }
