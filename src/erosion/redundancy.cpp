@@ -74,7 +74,14 @@ ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
     : mesh_(mesh),
       vertices_(mesh.vertex_count()),
       face_block_(mesh.face_count(), kInvalidIndex),
-      face_segments_(mesh.face_count(), 0) {}
+      face_segments_(mesh.face_count(), 0) {
+    // Room for what erosion mostly makes (bun000+bun045: 5 block entries, 3 slots and 0.8 edge runs
+    // per face of the mesh), so that the memo grows without copying itself over and over; pages
+    // not written to cost nothing.
+    block_records_.reserve(6 * mesh.face_count());
+    slots_.reserve(4 * mesh.face_count());
+    runs_.reserve(mesh.face_count());
+}
 
 // A record is the number of its first slot, so that the slot of the first scan asked costs one look.
 Index ClosestFaceMemo::new_record() {
