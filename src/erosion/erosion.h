@@ -149,6 +149,20 @@ public:
         const Triangle& t = mesh_.triangles[f];
         return flags_[t[0]] != 0 || flags_[t[1]] != 0 || flags_[t[2]] != 0;
     }
+    /// spatial::is_on_border(mesh, f, feature), skipping the fan walks where the flags settle it:
+    /// a corner whose flag is 0 is no border vertex, and a border edge has border vertices at both
+    /// ends.
+    bool on_border(Index f, spatial::Feature feature) const {
+        if (feature == spatial::Feature::Interior) return false;
+        const Triangle& t = mesh_.triangles[f];
+        if (spatial::is_vertex(feature)) {
+            const Index v = t[spatial::vertex_index(feature)];
+            return flags_[v] != 0 && mesh_.is_border_vertex(v);
+        }
+        const int j = spatial::edge_index(feature);
+        const Index u = t[j], w = t[(j + 1) % 3];
+        return flags_[u] != 0 && flags_[w] != 0 && mesh_.is_border_edge(u, w);
+    }
     struct Entry {
         Index face;
         Box3 box;

@@ -309,6 +309,10 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             if (box_squared_distance(gb, p) <= d * d && measure(g).squared_distance <= d * d) return false;
         return true;
     };
+    // Whether a closest point on `feature` of g is on the border of g's scan now.
+    const auto on_border = [&](Index g, spatial::Feature feature) {
+        return border ? border->on_border(g, feature) : spatial::is_on_border(mesh, g, feature);
+    };
     const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
         std::size_t open_count = 0;
@@ -323,7 +327,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             }
             if (e.face != kInvalidIndex && mesh.alive(e.face)) {
                 memo.hint(s) = e.face;
-                if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
+                if (!on_border(e.face, e.feature)) return true;
                 continue;  // s's closest point is on its border: p does not project on s
             }
             if (e.empty >= 2) continue;  // nothing of s within ε
@@ -376,7 +380,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                 e.feature = cp.where.feature;
                 memo.put(records[m], s, e);
                 memo.hint(s) = cp.face;
-                if (!spatial::is_on_border(mesh, e.face, e.feature)) return true;
+                if (!on_border(e.face, e.feature)) return true;
                 k = kInvalidIndex;  // the closest face of s is known and p does not project on it
             }
         }
