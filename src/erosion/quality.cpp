@@ -53,10 +53,15 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
             dist[v] = 0;
             queue.emplace(0.0, v);
         }
+    // A vertex at or past every scan's cap lets no neighbour closer (the test in the loop below):
+    // its fan need not be walked.
+    double largest_cap = 0;
+    for (Index s = 0; s < mesh.scans.size(); ++s)
+        largest_cap = std::max(largest_cap, saturation_length(mesh, s, params));
     while (!queue.empty()) {
         const auto [d, v] = queue.top();
         queue.pop();
-        if (d > dist[v]) continue;
+        if (d > dist[v] || !(d < largest_cap)) continue;
         mesh.for_each_face_of_vertex(v, [&](Index f) {
             const double cap = saturation_length(mesh, mesh.face_scan[f], params);
             for (Index w : mesh.triangles[f]) {
