@@ -87,6 +87,8 @@ public:
     };
     /// The slot of (record, scan) if there is one. Safe on several threads while nobody writes.
     const Slot* find(Index record, Index scan) const;
+    /// Asks the cache for the first slot of a record that a test is about to read.
+    void prefetch(Index record) const { __builtin_prefetch(&slots_[record]); }
     /// Keeps what a look-ahead found (see look_ahead_redundant).
     void store(const Answer& answer);
 

@@ -386,8 +386,12 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         }
         return false;
     };
+    // The slots of f's samples lie all over the memo: asking for them all at once lets the memory
+    // fetch them side by side instead of one miss per sample in turn.
+    const std::size_t n = segments(a, b, c, max_gap);
+    for (std::size_t m = 0; m < (n + 1) * (n + 2) / 2; ++m) memo.prefetch(records[m]);
     seed_hints(mesh, others, own, records, memo);
-    return visit_samples(a, b, c, segments(a, b, c, max_gap), sample);
+    return visit_samples(a, b, c, n, sample);
 }
 
 // The memo itself: what the queries find is kept at once.
@@ -406,6 +410,7 @@ struct WritingMemo {
         into.empty = e.empty;
     }
     Index& hint(Index scan) { return memo.last[scan]; }
+    void prefetch(Index record) const { memo.prefetch(record); }
     // A face of the scan within the small radius of the sample, which a proof found: the next
     // test of the sample starts from it. Only where nothing better is known.
     void put_near(Index record, Index scan, Index face, std::uint8_t bound) {
@@ -431,6 +436,7 @@ struct ReadingMemo {
     }
     void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) { found.push_back({record, scan, e}); }
     Index& hint(Index scan) { return hints[scan]; }
+    void prefetch(Index record) const { memo.prefetch(record); }
     void put_near(Index, Index, Index, std::uint8_t) {}  // a hint only: not worth a place in `found`
 };
 
