@@ -92,15 +92,18 @@ void BorderFaces::add_new(Index f) {
     for_each_list_of(e, true, [&](std::vector<Entry>& list) { list.push_back(e); });
 }
 
+// A face that died is only forgotten here; the look-ups skip dead faces anyway. Taking each one out
+// of its lists at once cost a search of every list it was in (3 % of erosion's instructions on
+// bun000+bun045); sweeping the dead out of all lists every few thousand deaths keeps the lists as
+// short at a fraction of that.
 void BorderFaces::remove(Index f) {
     if (!added_[f]) return;
     added_[f] = 0;
-    for_each_list_of({f, face_box(mesh_, f)}, false, [&](std::vector<Entry>& list) {
-        const auto it = std::find_if(list.begin(), list.end(), [&](const Entry& e) { return e.face == f; });
-        if (it == list.end()) return;
-        *it = list.back();
-        list.pop_back();
-    });
+    if (++dead_ < kSweepEvery) return;
+    dead_ = 0;
+    const auto dead = [&](const Entry& e) { return !mesh_.alive(e.face); };
+    for (std::vector<Entry>& list : lists_) std::erase_if(list, dead);
+    for (Grid& g : grids_) std::erase_if(g.big, dead);
 }
 
 }  // namespace meshzipper::zip

@@ -144,7 +144,8 @@ public:
     void add(Index f) {
         if (!added_[f]) add_new(f);
     }
-    /// Takes f out (a face that died: it holds no closest point any more).
+    /// Takes f out (a face that died: it holds no closest point any more). Its entries stay in the
+    /// lists, skipped by the look-ups, until a sweep.
     void remove(Index f);
     /// Whether f has a corner that may be a border vertex now.
     bool touches(Index f) const {
@@ -209,6 +210,9 @@ private:
     };
     static constexpr std::uint32_t kNoList = 0xffffffffu;
     static constexpr double kMaxCellsPerFace = 64;
+    /// remove() sweeps the dead out of the lists after this many deaths.
+    static constexpr std::size_t kSweepEvery = 4096;
+    std::size_t dead_ = 0;  ///< deaths since the last sweep
     void add_new(Index f);
     template <class Fn>
     void for_each_list_of(const Entry& e, bool make, Fn&& fn);
