@@ -64,8 +64,11 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
         if (d > dist[v] || !(d < largest_cap)) continue;
         mesh.for_each_face_of_vertex(v, [&](Index f) {
             const double cap = saturation_length(mesh, mesh.face_scan[f], params);
+            if (!(d < cap)) return;
             for (Index w : mesh.triangles[f]) {
-                if (w == v) continue;
+                // A neighbour already as close as v (one popped before it, mostly) cannot get closer
+                // through v: its edge is not measured.
+                if (w == v || dist[w] <= d) continue;
                 const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
                 // Past the cap every vertex is saturated: no need to explore further.
                 if (dw < dist[w] && d < cap) {
