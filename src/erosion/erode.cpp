@@ -156,15 +156,15 @@ struct Eroder {
                     for (Index f : mesh.border_faces(s)) push(f);
             return;
         }
-        for (Index f = 0; f < mesh.face_count(); ++f) {
-            if (!mesh.alive(f) || !erodible(mesh.face_scan[f])) continue;
-            for (Index v : mesh.triangles[f]) {
-                if (border[v] < 0) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
-                if (border[v]) {
-                    push(f);
-                    break;
-                }
-            }
+        // By vertex: most vertices are flagged 0 and cost one look, and only the border vertices'
+        // fans are walked (a look at every corner of every face before).
+        for (Index v = 0; v < mesh.vertex_count(); ++v) {
+            if (border[v] == 0) continue;
+            if (border[v] < 0) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
+            if (border[v])
+                mesh.for_each_face_of_vertex(v, [&](Index f) {
+                    if (erodible(mesh.face_scan[f])) push(f);
+                });
         }
     }
 
