@@ -87,6 +87,8 @@ public:
     };
     /// The slot of (record, scan) if there is one. Safe on several threads while nobody writes.
     const Slot* find(Index record, Index scan) const;
+    /// Asks the cache for the first slot of a record that a test is about to read.
+    void prefetch(Index record) const { __builtin_prefetch(&slots_[record]); }
     /// Keeps what a look-ahead found (see look_ahead_redundant).
     void store(const Answer& answer);
 
@@ -103,17 +105,25 @@ public:
     } scratch;
 
 private:
-    struct Twin {
-        Index face = kInvalidIndex;
-        int edge = 0;
-        bool forward = true;
-    };
     Index new_record();
-    Twin twin(Index f, std::size_t n, Index u, Index v) const;
-    Index twin_record(const Twin& twin, std::size_t n, std::size_t steps_from_u) const;
+    Index edge_run(Index u, Index v, std::size_t n);
 
     const ZipMesh& mesh_;
-    std::vector<Index> vertex_record_;          ///< per vertex, the record of the corner sample
+    /// Per vertex, the record of the corner sample and the first of the runs of edge points listed
+    /// there (see edge_run); side by side, as records() reads both for every corner.
+    struct VertexRecords {
+        Index corner = kInvalidIndex;
+        Index runs = kInvalidIndex;
+    };
+    /// The records of the points inside an edge (u < v) for one number of pieces n.
+    struct EdgeRun {
+        Index other;             ///< v
+        std::uint32_t segments;  ///< n
+        Index first;             ///< the record of the point next to u; the rest follow
+        Index next;              ///< the next run listed at u
+    };
+    std::vector<VertexRecords> vertices_;
+    std::vector<EdgeRun> runs_;
     std::vector<Index> face_block_;             ///< per face, where its records start in block_records_
     std::vector<std::uint32_t> face_segments_;  ///< per face, the n its block was made for
     std::vector<Index> block_records_;
@@ -129,14 +139,32 @@ private:
 class BorderFaces {
 public:
     BorderFaces(const ZipMesh& mesh, const std::vector<std::int8_t>& flags, double cell);
-    /// Adds face f (again: nothing).
-    void add(Index f);
-    /// Takes f out (a face that died: it holds no closest point any more).
+    /// Adds face f (again: nothing). Inline: erosion asks this for every face around every removed
+    /// face, and mostly the face is in already.
+    void add(Index f) {
+        if (!added_[f]) add_new(f);
+    }
+    /// Takes f out (a face that died: it holds no closest point any more). Its entries stay in the
+    /// lists, skipped by the look-ups, until a sweep.
     void remove(Index f);
     /// Whether f has a corner that may be a border vertex now.
     bool touches(Index f) const {
         const Triangle& t = mesh_.triangles[f];
         return flags_[t[0]] != 0 || flags_[t[1]] != 0 || flags_[t[2]] != 0;
+    }
+    /// spatial::is_on_border(mesh, f, feature), skipping the fan walks where the flags settle it:
+    /// a corner whose flag is 0 is no border vertex, and a border edge has border vertices at both
+    /// ends.
+    bool on_border(Index f, spatial::Feature feature) const {
+        if (feature == spatial::Feature::Interior) return false;
+        const Triangle& t = mesh_.triangles[f];
+        if (spatial::is_vertex(feature)) {
+            const Index v = t[spatial::vertex_index(feature)];
+            return flags_[v] != 0 && mesh_.is_border_vertex(v);
+        }
+        const int j = spatial::edge_index(feature);
+        const Index u = t[j], w = t[(j + 1) % 3];
+        return flags_[u] != 0 && flags_[w] != 0 && mesh_.is_border_edge(u, w);
     }
     struct Entry {
         Index face;
@@ -182,6 +210,10 @@ private:
     };
     static constexpr std::uint32_t kNoList = 0xffffffffu;
     static constexpr double kMaxCellsPerFace = 64;
+    /// remove() sweeps the dead out of the lists after this many deaths.
+    static constexpr std::size_t kSweepEvery = 4096;
+    std::size_t dead_ = 0;  ///< deaths since the last sweep
+    void add_new(Index f);
     template <class Fn>
     void for_each_list_of(const Entry& e, bool make, Fn&& fn);
 
@@ -232,11 +264,14 @@ std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::Fac
 /// erosion finds a border of j there and works on the pair as on any overlap. Then `border` is
 /// made again (border_vertices) and, when the criterion depends on the border, the qualities of
 /// the scans that got a hole are computed again. Returns the number of holes opened (0: the mesh,
-/// `quality` and `border` are unchanged). See src/erosion/seed_holes.cpp.
+/// `quality` and `border` are unchanged). `border` is border_vertices(mesh) on entry; when every
+/// face's corners are of its own scan (`own_vertices`), a scan's border faces are its faces with a
+/// flagged corner, read off it without walking the fans again. See src/erosion/seed_holes.cpp.
 std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params, std::vector<double>& quality,
-                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap);
+                            std::vector<std::int8_t>& border, const std::vector<double>& max_gap,
+                            bool own_vertices = false);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
 /// Ties in quality are broken by scan id then face id, so the result is deterministic.
