@@ -556,6 +556,67 @@ TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     EXPECT_EQ(z.report().repair.holes_filled, 0u);
 }
 
+// ---- nearly coincident samples ---------------------------------------------------------------------
+
+// The coincident grids of ZipperCoincidentSamples with scan 1 (and scan 2 of the three-way case) moved
+// by a hair: 1e-5 to 1e-2 of the spacing, in the plane or along the normal (well below ε = 3 spacings).
+// Far closer than two independent samples of a scanner ever are: a rescan from the same pose,
+// resampled data. Met: every check of the realistic pair, one sheet with one loop, 100 % of the seam
+// triangles above 10° for every shift (min angle 43.9°), nothing left unclipped, no hole filled:
+// clipping zips the border edges of A that lie a hair from an edge of B by identity, as it does the
+// exactly coincident ones (src/clipping/refine.cpp, kCoincidentFraction). (Before, with the identity
+// tolerance at 1e-6 of the spacing: 95.2-98.3 % on the pair, 91.8-99.3 % on the three-way, but for
+// 1e-2 in the plane; slivers from midpoint splits towards a corner where the outer borders run a hair
+// apart, and faces joining A's sample to B's twin of it.) Shifts up to 3.5e-2 pass too. Beyond the
+// tolerance (7e-2 to 0.2 of the spacing) refinement is back to §2.2.1: repair fills 1-29 holes, and
+// 95.9 % / 98.7 % of the pair's seam triangles are above 10° with a normal shift of 7e-2 / 0.1.
+struct NearShift {
+    double fraction;  ///< of the spacing
+    bool along_normal;
+};
+
+std::string near_shift_name(const ::testing::TestParamInfo<NearShift>& info) {
+    const double f = info.param.fraction;
+    const int exponent = int(std::lround(std::log10(f)));
+    return std::string(info.param.along_normal ? "Normal" : "InPlane") + "1em" + std::to_string(-exponent);
+}
+
+Vec3 near_shift(const NearShift& s, double spacing, Vec3 in_plane_direction) {
+    return s.along_normal ? Vec3{0, 0, s.fraction * spacing} : s.fraction * spacing * in_plane_direction;
+}
+
+class ZipperNearlyCoincidentSamples : public ::testing::TestWithParam<NearShift> {};
+
+TEST_P(ZipperNearlyCoincidentSamples, PairGivesValidMesh) {
+    const test::OverlapParams op;
+    std::vector<Scan> scans = test::overlapping_grids(op);
+    translate(scans[1], near_shift(GetParam(), op.spacing, {0.6, 0.8, 0}));
+    const Zipped z = zip_and_check(std::move(scans), ZipperParams{});
+    expect_zipper_output(z, one_sheet());
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
+    record("seam_fraction_above_10deg", z.checks.angles.fraction_above);
+}
+
+TEST_P(ZipperNearlyCoincidentSamples, ThreeWayGivesValidMesh) {
+    const test::ThreeWayParams tp;
+    std::vector<Scan> scans = test::three_way_overlap(tp);
+    translate(scans[1], near_shift(GetParam(), tp.spacing, {0.6, 0.8, 0}));
+    translate(scans[2], near_shift(GetParam(), tp.spacing, {-0.8, 0.6, 0}));
+    const Zipped z = zip_and_check(std::move(scans), ZipperParams{});
+    expect_zipper_output(z, one_sheet());
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
+    record("seam_fraction_above_10deg", z.checks.angles.fraction_above);
+}
+
+INSTANTIATE_TEST_SUITE_P(ZipperNearlyCoincident, ZipperNearlyCoincidentSamples,
+                         ::testing::Values(NearShift{1e-5, false}, NearShift{1e-4, false},
+                                           NearShift{1e-3, false}, NearShift{1e-2, false},
+                                           NearShift{1e-5, true}, NearShift{1e-4, true},
+                                           NearShift{1e-3, true}, NearShift{1e-2, true}),
+                         near_shift_name);
+
 // ---- three-way overlap ---------------------------------------------------------------------------------
 
 // Three 1 x 1 patches (5,000 faces each) whose union is simply connected, with [0.6, 1]^2 covered by

@@ -37,9 +37,14 @@ constexpr double kSnapFraction = 0.1;
 // A border edge of A longer than this many spacings of B is a chord of a coarser scan.
 constexpr double kChordSpacings = 4.0;
 // A border vertex of A within this fraction of B's spacing of a vertex of B is that vertex: the two
-// scans hold the same sample (a duplicated or resampled scan, grids on one lattice), to rounding.
-// No scanner puts two independent samples that close.
-constexpr double kCoincidentFraction = 1e-6;
+// scans hold the same sample (a duplicated or resampled scan, grids on one lattice, a rescan from the
+// same pose), to rounding or to a hair of the spacing. Half the snap distance: §2.2.1 would make the
+// border pass through that vertex anyway (anchor_on, snap_to_vertex), but by way of slivers where the
+// border runs along B's edges a hair away (fans of midpoint splits towards a corner, faces joining
+// the two samples). Only border edges whose two ends are both twins, joined by an edge of B, are
+// zipped so; independent samples of two scanners rarely come that close at both ends of an edge
+// (none on the ten bunny scans).
+constexpr double kCoincidentFraction = 0.05;
 
 Vec3 pull_inside(Vec3 w) {
     for (int i = 0; i < 3; ++i) w[i] = std::max(w[i], kInsideWeight);
@@ -263,6 +268,18 @@ std::vector<std::pair<Index, Index>> zip_coincident_border(ZipMesh& mesh,
                 });
             twin.emplace(x, b);
         }
+    // Two of A's border vertices a hair apart near one vertex of B are not both that sample: merging
+    // both would fold A's faces between them. (The two copies of a split bowtie vertex of A share one
+    // point and may both go.)
+    std::unordered_map<Index, Index> claimed_by;  // B's vertex -> the first A vertex twinned to it
+    std::vector<Index> refused;
+    for (const auto& [x, b] : twin) {
+        if (b == kInvalidIndex) continue;
+        const auto [it, first] = claimed_by.emplace(b, x);
+        if (!first && mesh.positions[it->second] != mesh.positions[x]) refused.push_back(b);
+    }
+    for (auto& [x, b] : twin)
+        if (std::find(refused.begin(), refused.end(), b) != refused.end()) b = kInvalidIndex;
     const auto joined_in_b = [&](Index p, Index q) {
         bool joined = false;
         mesh.for_each_face_of_vertex(p, [&](Index g) {
