@@ -273,5 +273,56 @@ TEST(RetriangulateCase, CoincidentGridsShareTheirSamples) {
     EXPECT_EQ(c.vertices - c.unreferenced_vertices, points);
 }
 
+TEST(RetriangulateCase, NearlyCoincidentGridsShareTheirSamples) {
+    // The grids of CoincidentGridsShareTheirSamples with B moved by 1 % of the spacing, in the plane
+    // and off it: each border vertex of A is still B's sample at its point (within kCoincidentFraction
+    // of the spacing), so the cut is still made by identity, without a vertex made or a sliver.
+    const auto a_keeps = [](double x, double y) { return x + y < 1.5; };
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.1, 0.0, a_keeps);
+    for (const Vec3 shift : {Vec3{6e-4, 8e-4, 0}, Vec3{0, 0, 1e-3}}) {
+        Scan b = grid_scan("B", 0.5, 0, 10, 10, 0.1, 0.0);
+        for (Vec3& x : b.mesh.positions) x = x + shift;
+        Pair p = make_pair(a, b);
+        const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
+        EXPECT_GT(r.coincident_edges, 10u);
+        EXPECT_EQ(r.vertices_inserted + r.midpoint_splits + r.vertex_snaps, 0u);
+        ClipReport report;
+        const TriangleMesh out = clip_and_export(a, b, kEps, report);
+        const MeshCheck c = check_mesh(out);
+        EXPECT_TRUE(c.is_clean()) << "degenerate " << c.degenerate_faces << ", non-manifold edges "
+                                  << c.non_manifold_edges;
+        EXPECT_EQ(c.connected_components, 1u);
+        EXPECT_EQ(report.faces_left_unclipped, 0u);
+    }
+}
+
+TEST(RetriangulateCase, TwoBorderVerticesNearOneSampleAreNotBothMergedIntoIt) {
+    // A's border runs along B's grid line y = 0.3 through B's samples, but for a short edge x1 x2
+    // (0.002, 2 % of B's spacing) near B's sample (0.6, 0.3): both ends lie within the coincidence
+    // tolerance of that one sample, and merging both into it would collapse A's face x1 x2 t1 (refine
+    // threw on that). The nearest, x1 at the sample's very point, is merged; x2 is left to §2.2.1.
+    Scan a;
+    a.name = "A";
+    a.view_direction = Vec3{0, 0, -1};
+    a.transform_applied = true;
+    a.mesh.positions = {{0.5, 0.3, 0}, {0.6, 0.3, 0}, {0.602, 0.3, 0}, {0.7, 0.3, 0},
+                        {0.5, 0.4, 0}, {0.6, 0.4, 0}, {0.7, 0.4, 0}};
+    a.mesh.triangles = {{0, 1, 4}, {1, 5, 4}, {1, 2, 5}, {2, 3, 5}, {3, 6, 5}};
+    const Scan b = grid_scan("B", 0.4, 0.2, 4, 3, 0.1, 0.0);
+    Pair p = make_pair(a, b);
+    Refinement r;
+    ASSERT_NO_THROW(r = refine_border(p.mesh, {1, 0}, p.target, kEps, {}));
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(a, b, kEps, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.duplicate_faces, 0u);
+    // x2 is kept, at its exact coordinates.
+    bool x2_kept = false;
+    for (const Vec3& x : out.positions) x2_kept |= x == Vec3{0.602, 0.3, 0};
+    EXPECT_TRUE(x2_kept);
+}
+
 }  // namespace
 }  // namespace meshzipper::zip

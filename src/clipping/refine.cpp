@@ -269,17 +269,22 @@ std::vector<std::pair<Index, Index>> zip_coincident_border(ZipMesh& mesh,
             twin.emplace(x, b);
         }
     // Two of A's border vertices a hair apart near one vertex of B are not both that sample: merging
-    // both would fold A's faces between them. (The two copies of a split bowtie vertex of A share one
-    // point and may both go.)
-    std::unordered_map<Index, Index> claimed_by;  // B's vertex -> the first A vertex twinned to it
-    std::vector<Index> refused;
-    for (const auto& [x, b] : twin) {
-        if (b == kInvalidIndex) continue;
-        const auto [it, first] = claimed_by.emplace(b, x);
-        if (!first && mesh.positions[it->second] != mesh.positions[x]) refused.push_back(b);
-    }
+    // both would collapse A's faces between them. The nearest is (with any other at its very point:
+    // the two copies of a split bowtie vertex of A); the others are left to the cases of §2.2.1.
+    std::unordered_map<Index, Index> nearest;  // B's vertex -> the nearest A vertex twinned to it
+    // x is nearer b than y (ties: the lower index, so that the choice does not depend on hashing).
+    const auto closer = [&](Index x, Index y, Index b) {
+        const double dx = distance(mesh.positions[x], mesh.positions[b]),
+                     dy = distance(mesh.positions[y], mesh.positions[b]);
+        return dx < dy || (dx == dy && x < y);
+    };
+    for (const auto& [x, b] : twin)
+        if (b != kInvalidIndex) {
+            const auto [it, first] = nearest.emplace(b, x);
+            if (!first && closer(x, it->second, b)) it->second = x;
+        }
     for (auto& [x, b] : twin)
-        if (std::find(refused.begin(), refused.end(), b) != refused.end()) b = kInvalidIndex;
+        if (b != kInvalidIndex && mesh.positions[x] != mesh.positions[nearest.at(b)]) b = kInvalidIndex;
     const auto joined_in_b = [&](Index p, Index q) {
         bool joined = false;
         mesh.for_each_face_of_vertex(p, [&](Index g) {
