@@ -37,9 +37,14 @@ constexpr double kSnapFraction = 0.1;
 // A border edge of A longer than this many spacings of B is a chord of a coarser scan.
 constexpr double kChordSpacings = 4.0;
 // A border vertex of A within this fraction of B's spacing of a vertex of B is that vertex: the two
-// scans hold the same sample (a duplicated or resampled scan, grids on one lattice), to rounding.
-// No scanner puts two independent samples that close.
-constexpr double kCoincidentFraction = 1e-6;
+// scans hold the same sample (a duplicated or resampled scan, grids on one lattice, a rescan from the
+// same pose), to rounding or to a hair of the spacing. Half the snap distance: §2.2.1 would make the
+// border pass through that vertex anyway (anchor_on, snap_to_vertex), but by way of slivers where the
+// border runs along B's edges a hair away (fans of midpoint splits towards a corner, faces joining
+// the two samples). Only border edges whose two ends are both twins, joined by an edge of B, are
+// zipped so; independent samples of two scanners rarely come that close at both ends of an edge
+// (none on the ten bunny scans).
+constexpr double kCoincidentFraction = 0.05;
 
 Vec3 pull_inside(Vec3 w) {
     for (int i = 0; i < 3; ++i) w[i] = std::max(w[i], kInsideWeight);
@@ -263,6 +268,23 @@ std::vector<std::pair<Index, Index>> zip_coincident_border(ZipMesh& mesh,
                 });
             twin.emplace(x, b);
         }
+    // Two of A's border vertices a hair apart near one vertex of B are not both that sample: merging
+    // both would collapse A's faces between them. The nearest is (with any other at its very point:
+    // the two copies of a split bowtie vertex of A); the others are left to the cases of §2.2.1.
+    std::unordered_map<Index, Index> nearest;  // B's vertex -> the nearest A vertex twinned to it
+    // x is nearer b than y (ties: the lower index, so that the choice does not depend on hashing).
+    const auto closer = [&](Index x, Index y, Index b) {
+        const double dx = distance(mesh.positions[x], mesh.positions[b]),
+                     dy = distance(mesh.positions[y], mesh.positions[b]);
+        return dx < dy || (dx == dy && x < y);
+    };
+    for (const auto& [x, b] : twin)
+        if (b != kInvalidIndex) {
+            const auto [it, first] = nearest.emplace(b, x);
+            if (!first && closer(x, it->second, b)) it->second = x;
+        }
+    for (auto& [x, b] : twin)
+        if (b != kInvalidIndex && mesh.positions[x] != mesh.positions[nearest.at(b)]) b = kInvalidIndex;
     const auto joined_in_b = [&](Index p, Index q) {
         bool joined = false;
         mesh.for_each_face_of_vertex(p, [&](Index g) {
