@@ -380,6 +380,44 @@ namespace {
 /// cut or discarded, every seam face of B that shares a corner with one and is covered by A goes too,
 /// and so on from those. Input faces are left to the flood: erosion decided what of them lies in the
 /// overlap.
+/// Whether edge (p, q) of a face of A is a border of A itself: no face off B lies across it. Where
+/// coincident samples were zipped by identity (refine.cpp), B's faces close the mesh around A's
+/// border, so the mesh's own border test no longer sees it.
+bool is_own_border_edge_of_a(const ZipMesh& mesh, const ClipTarget& target, Index p, Index q) {
+    std::size_t a_faces = 0;
+    for (Index g : mesh.edge_faces(p, q))
+        if (mesh.alive(g) && !target.contains_face(mesh, g)) ++a_faces;
+    return a_faces < 2;
+}
+
+/// covered_by, with A's own border counted as border too: the corner flood below reaches faces that
+/// no cut bounds, so a face beyond A's border must not pass for covered because B's faces hide that
+/// border from the mesh.
+bool covered_by_inside_a(const ZipMesh& mesh, const ClipTarget& target, Index g,
+                         const spatial::FaceIndex& a_index, double eps) {
+    if (!covered_by(mesh, g, a_index, eps)) return false;
+    const Triangle& t = mesh.triangles[g];
+    const Vec3 centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    const spatial::Projection pr = spatial::project(mesh, a_index, centroid, eps);
+    const Triangle& f = mesh.triangles[pr.closest.face];
+    const spatial::Feature feature = pr.closest.where.feature;
+    if (spatial::is_edge(feature)) {
+        const int j = spatial::edge_index(feature);
+        return !is_own_border_edge_of_a(mesh, target, f[j], f[(j + 1) % 3]);
+    }
+    if (spatial::is_vertex(feature)) {
+        const Index v = f[spatial::vertex_index(feature)];
+        bool on_border = false;
+        mesh.for_each_face_of_vertex(v, [&](Index h) {
+            if (target.contains_face(mesh, h)) return;
+            for (Index x : mesh.triangles[h])
+                if (x != v) on_border |= is_own_border_edge_of_a(mesh, target, v, x);
+        });
+        return !on_border;
+    }
+    return true;
+}
+
 void discard_seam_faces_at_corners(const ZipMesh& mesh, const ClipTarget& target,
                                    const std::unordered_map<Index, FacePlan>& plans,
                                    const spatial::FaceIndex& a_index, double eps,
@@ -394,7 +432,7 @@ void discard_seam_faces_at_corners(const ZipMesh& mesh, const ClipTarget& target
         for (Index v : mesh.triangles[f])
             mesh.for_each_face_of_vertex(v, [&](Index g) {
                 if (!mesh.face_seam[g] || !target.contains_face(mesh, g) || !seen.insert(g).second) return;
-                if (!covered_by(mesh, g, a_index, eps)) return;
+                if (!covered_by_inside_a(mesh, target, g, a_index, eps)) return;
                 discarded.insert(g);
                 todo.push_back(g);
             });
