@@ -177,6 +177,37 @@ TEST(RetriangulateCase, PolylineAcrossFaces) {
     EXPECT_GT(report.faces_discarded + report.faces_clipped, 0u);
 }
 
+TEST(RetriangulateCase, SeamFaceJoinedAtACornerUnderA) {
+    // Where three or four scans meet, an earlier clipping step can leave a seam face of the group B
+    // joined to the rest of B only at a corner (all ten: faces of bun180, chin and ear_back, then
+    // covered by bun270). A later scan A that covers it must discard it like the faces under A that
+    // share edges, or it stays under A's seam as a second layer. B covers x > 0.9, A x < 1.02; the
+    // seam face hangs off B's corner (0.9, 0.5), under A.
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.102, 0.002);
+    const Scan b = grid_scan("B", 0.9, 0, 10, 10, 0.1, 0.0);
+    ZipMesh mesh = build_zip_mesh({a, b});
+    Index corner = kInvalidIndex;
+    for (Index v = 0; v < mesh.vertex_count(); ++v)
+        if (mesh.vertex_scan[v] == 1 && distance(mesh.positions[v], Vec3{0.9, 0.5, 0}) < 1e-12) corner = v;
+    ASSERT_NE(corner, kInvalidIndex);
+    const std::pair<Index, double> blend[1] = {{corner, 1.0}};
+    const Index p = mesh.add_vertex({0.8, 0.55, 0}, 1, blend), q = mesh.add_vertex({0.8, 0.45, 0}, 1, blend);
+    const Index hanging = mesh.add_face({corner, p, q}, 1, true);
+    ClipReport report;
+    clip_group_into(mesh, {1, 0}, {0, 1}, 0.05, {}, report);
+    EXPECT_FALSE(mesh.alive(hanging)) << "the seam face joined at a corner was kept under A";
+    // Nothing of B is left under A away from A's border (x < 1.02).
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || mesh.face_scan[f] != 1) continue;
+        const Triangle& t = mesh.triangles[f];
+        const double cx = (mesh.positions[t[0]].x + mesh.positions[t[1]].x + mesh.positions[t[2]].x) / 3;
+        EXPECT_GT(cx, 0.95) << "face " << f << " of B kept under A";
+    }
+    const MeshCheck c = check_mesh(to_triangle_mesh(mesh));
+    EXPECT_TRUE(c.is_clean());
+    EXPECT_EQ(c.connected_components, 1u);
+}
+
 TEST(RetriangulateCase, TwoRemainingPolygons) {
     // Figure 7c: a narrow strip of A crosses one big face of B; the face keeps two polygons, one on
     // each side of the strip.
@@ -226,6 +257,102 @@ TEST(RetriangulateCase, HoleCoveredByQuad) {
         for (std::size_t i = 0; i < loop.size(); ++i)
             boundary_length += distance(out.positions[loop[i]], out.positions[loop[(i + 1) % loop.size()]]);
     EXPECT_NEAR(boundary_length, 4.0, 1e-9);  // the dense grid is 20 x 0.05 = 1 wide
+}
+
+TEST(RetriangulateCase, CoincidentGridsShareTheirSamples) {
+    // A and B are grids on one lattice, split along the same diagonals: every border edge of A over B
+    // is an edge of B, inside B (x = 1 and the staircase) or along B's own border (y = 0). The cut
+    // is made by identity: A's border vertices are B's, B's faces under A (which repeat A's) are
+    // discarded whole, the others kept whole; no vertex is made, no face fails.
+    const auto a_keeps = [](double x, double y) { return x + y < 1.5; };
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.1, 0.0, a_keeps);
+    const Scan b = grid_scan("B", 0.5, 0, 10, 10, 0.1, 0.0);
+    {
+        Pair p = make_pair(a, b);
+        const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
+        EXPECT_GT(r.coincident_edges, 10u);
+        EXPECT_EQ(r.vertices_inserted, 0u);
+        EXPECT_EQ(r.midpoint_splits, 0u);
+        EXPECT_EQ(r.vertex_snaps, 0u);
+    }
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(a, b, kEps, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
+                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces
+                              << ", duplicate " << c.duplicate_faces;
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    EXPECT_EQ(report.vertices_inserted + report.edges_split_midpoint, 0u);
+    // The output is the union of the two grids' cells, each once, on the union's lattice points.
+    std::size_t cells = 0, points = 0;
+    for (int j = 0; j < 10; ++j)
+        for (int i = 0; i < 15; ++i) cells += (i >= 5 || a_keeps((i + 0.5) * 0.1, (j + 0.5) * 0.1)) ? 1 : 0;
+    for (int j = 0; j <= 10; ++j)
+        for (int i = 0; i <= 15; ++i) {
+            bool used = false;  // a corner of a cell of the union
+            for (int dj = -1; dj <= 0; ++dj)
+                for (int di = -1; di <= 0; ++di) {
+                    const int ci = i + di, cj = j + dj;
+                    if (ci < 0 || cj < 0 || ci >= 15 || cj >= 10) continue;
+                    used |= ci >= 5 || a_keeps((ci + 0.5) * 0.1, (cj + 0.5) * 0.1);
+                }
+            points += used ? 1 : 0;
+        }
+    EXPECT_EQ(out.triangles.size(), 2 * cells);
+    EXPECT_EQ(c.vertices - c.unreferenced_vertices, points);
+}
+
+TEST(RetriangulateCase, NearlyCoincidentGridsShareTheirSamples) {
+    // The grids of CoincidentGridsShareTheirSamples with B moved by 1 % of the spacing, in the plane
+    // and off it: each border vertex of A is still B's sample at its point (within kCoincidentFraction
+    // of the spacing), so the cut is still made by identity, without a vertex made or a sliver.
+    const auto a_keeps = [](double x, double y) { return x + y < 1.5; };
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.1, 0.0, a_keeps);
+    for (const Vec3 shift : {Vec3{6e-4, 8e-4, 0}, Vec3{0, 0, 1e-3}}) {
+        Scan b = grid_scan("B", 0.5, 0, 10, 10, 0.1, 0.0);
+        for (Vec3& x : b.mesh.positions) x = x + shift;
+        Pair p = make_pair(a, b);
+        const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
+        EXPECT_GT(r.coincident_edges, 10u);
+        EXPECT_EQ(r.vertices_inserted + r.midpoint_splits + r.vertex_snaps, 0u);
+        ClipReport report;
+        const TriangleMesh out = clip_and_export(a, b, kEps, report);
+        const MeshCheck c = check_mesh(out);
+        EXPECT_TRUE(c.is_clean()) << "degenerate " << c.degenerate_faces << ", non-manifold edges "
+                                  << c.non_manifold_edges;
+        EXPECT_EQ(c.connected_components, 1u);
+        EXPECT_EQ(report.faces_left_unclipped, 0u);
+    }
+}
+
+TEST(RetriangulateCase, TwoBorderVerticesNearOneSampleAreNotBothMergedIntoIt) {
+    // A's border runs along B's grid line y = 0.3 through B's samples, but for a short edge x1 x2
+    // (0.002, 2 % of B's spacing) near B's sample (0.6, 0.3): both ends lie within the coincidence
+    // tolerance of that one sample, and merging both into it would collapse A's face x1 x2 t1 (refine
+    // threw on that). The nearest, x1 at the sample's very point, is merged; x2 is left to §2.2.1.
+    Scan a;
+    a.name = "A";
+    a.view_direction = Vec3{0, 0, -1};
+    a.transform_applied = true;
+    a.mesh.positions = {{0.5, 0.3, 0}, {0.6, 0.3, 0}, {0.602, 0.3, 0}, {0.7, 0.3, 0},
+                        {0.5, 0.4, 0}, {0.6, 0.4, 0}, {0.7, 0.4, 0}};
+    a.mesh.triangles = {{0, 1, 4}, {1, 5, 4}, {1, 2, 5}, {2, 3, 5}, {3, 6, 5}};
+    const Scan b = grid_scan("B", 0.4, 0.2, 4, 3, 0.1, 0.0);
+    Pair p = make_pair(a, b);
+    Refinement r;
+    ASSERT_NO_THROW(r = refine_border(p.mesh, {1, 0}, p.target, kEps, {}));
+    ClipReport report;
+    const TriangleMesh out = clip_and_export(a, b, kEps, report);
+    const MeshCheck c = check_mesh(out);
+    EXPECT_EQ(c.degenerate_faces, 0u);
+    EXPECT_EQ(c.non_manifold_edges, 0u);
+    EXPECT_EQ(c.duplicate_faces, 0u);
+    // x2 is kept, at its exact coordinates.
+    bool x2_kept = false;
+    for (const Vec3& x : out.positions) x2_kept |= x == Vec3{0.602, 0.3, 0};
+    EXPECT_TRUE(x2_kept);
 }
 
 }  // namespace

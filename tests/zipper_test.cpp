@@ -256,17 +256,20 @@ void expect_one_sheet_bounded_by_outer_square(const Zipped& z, double size) {
     EXPECT_GT(boundary_vertices, 0u);
     EXPECT_EQ(off_square, 0u) << "boundary vertices not on the outer square, of " << boundary_vertices;
     // The patch covers the hole and nothing is covered twice: the area is that of the flat square,
-    // up to the tilt of the seam band where the mesh climbs 0.1 spacing to the quad (far below 1e-5).
-    // TARGET (issue 3): |area - 1| < 1e-5; measured today: 2.3e-5 (1.3e-4 on each branch before the
-    // five were merged; not a double layer: the check finds none).
+    // up to the tilt of the seam band where the mesh climbs 0.1 spacing to the quad.
+    // Met: |area - 1| < 1e-5; measured today: 6e-14 (2.3e-5 before cleaning removed the two made
+    // vertices where the quad's corners were cut into the grid's border cells, 0.1 spacing above
+    // them, which tilted their three faces each; 1.3e-4 on each branch before the five were merged;
+    // not a double layer: the check finds none).
     record("figure8_area_excess", surface_area(z.mesh()) - size * size);
-    EXPECT_NEAR(surface_area(z.mesh()), size * size, 2.5e-5 * size * size);
+    EXPECT_NEAR(surface_area(z.mesh()), size * size, 1e-5 * size * size);
     // Both scans contribute: the dense grid around the hole, the quad inside it. The quad keeps at
     // least the hole's area (0.09) less a seam band of a few spacings, at most its own area (0.1296).
     ASSERT_EQ(z.report().scans.size(), 2u);
     EXPECT_GT(z.report().scans[1].area_kept, 0.09 - 4 * 0.3 * 4 * 0.02);
     // (The quad, retriangulated through the dense border's samples 0.1 spacing below it, may grow by a
-    // hair: 6e-6 today.)
+    // hair: by 6e-6 before cleaning removed the two made vertices at its corners; today it keeps 0.3 %
+    // less than its input.)
     EXPECT_LE(z.report().scans[1].area_kept, z.report().scans[1].input_area * (1 + 1e-3));
     EXPECT_GT(z.report().scans[0].area_kept, 1.0 - 0.1296 - 1e-9);
 }
@@ -334,11 +337,12 @@ void expect_one_sheet_one_loop(const Zipped& z) {
 
 TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     const Zipped z = zip_fine_coarse(true);
-    // TARGET (issue 3): >= 99 % seam angles above 10°; measured today: 94.5 % of 109 (94.8 % of 77 with
-    // the slit at the corners, 93.6 % of 78 before the last cleaning after untangling, 10.8 % before
-    // cleaning removed redundant samples). Met: no double layer (19 of 3621 faces before the slit was
-    // zipped), no self-intersection (5-18 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.94));
+    // Met: >= 99 % seam angles above 10°; measured today: 99.0 % of 104 (94.5 % of 109 before cleaning
+    // removed the clusters of made vertices where the fine border crosses the coarse edge it runs
+    // along, 94.8 % of 77 with the slit at the corners, 10.8 % before cleaning removed redundant
+    // samples). Met: no double layer (19 of 3621 faces before the slit was zipped), no
+    // self-intersection (5-18 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.99));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -356,10 +360,11 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
 
 TEST(ZipperGranularity, TenTimesCoarserScanKeptAndFineZippedToIt) {
     const Zipped z = zip_fine_coarse(false);
-    // TARGET (issue 3): >= 99 % seam angles above 10°; measured today: 94.9 % of 78 (92.0 % of 50 with
-    // the slit at the corners, 17.4 % before cleaning removed redundant samples). Met: no double layer
-    // (6 of 3037 faces before the slit was zipped), no self-intersection (4-5 pairs on single branches).
-    expect_zipper_output(z, fine_coarse_targets(0.94));
+    // Met: >= 99 % seam angles above 10°; measured today: 100 % of 74 (94.9 % of 78 before cleaning
+    // removed the clusters of made vertices, 92.0 % of 50 with the slit at the corners, 17.4 % before
+    // cleaning removed redundant samples). Met: no double layer (6 of 3037 faces before the slit was
+    // zipped), no self-intersection (4-5 pairs on single branches).
+    expect_zipper_output(z, fine_coarse_targets(0.99));
     expect_one_sheet_one_loop(z);
     const ScanSummary& fine = z.report().scans[index_of(z, "fine")];
     const ScanSummary& coarse = z.report().scans[index_of(z, "coarse")];
@@ -538,21 +543,79 @@ TEST(ZipperOrderIndependence, PairSwappedGivesDifferentMeshForOrderCriterion) {
 // edge runs along an edge of the other scan).
 TEST(ZipperCoincidentSamples, ExactlyAlignedGridsGiveValidMesh) {
     const Zipped z = zip_and_check(test::overlapping_grids(), ZipperParams{});
-    // TARGET (issue 3): every check of the realistic pair (ZipperFrontiers passes all of them);
-    // measured today: 7 degenerate faces, 71 seam gaps of 358 boundary edges, double layers 54 of
-    // 8556 faces (0.63 %), 14 self-intersecting pairs, 92.0 % of seam triangles above 10°, 1 component,
-    // 2 loops (repair welds and fills only where nothing passes through the surface around). On the
-    // double-layers branch before the merge: 57, 94, 1.32 %, 134 pairs, 56.8 %, 3 loops.
+    // Met: every check of the realistic pair, one sheet with one loop, 100 % of the seam triangles
+    // above 10°. Clipping zips the border edges that are edges of the other scan by identity
+    // (src/clipping/refine.cpp, zip_coincident_border): no sliver, no crossing, nothing for repair.
+    // (Before: 7 degenerate faces in a flat fan where the two scans' outer borders coincide, 14
+    // self-intersecting pairs, 96.2 % seam angles, after 875 midpoint splits and 6 failed cuts.)
     Targets t;
-    t.max_degenerate_faces = 9;
-    t.max_seam_gaps = 76;
-    t.max_double_layer_fraction = 0.0068;
-    t.max_self_intersections = 16;
-    t.min_seam_fraction_above_10deg = 0.91;
+    t.components = 1;
+    t.boundary_loops = 1;
     expect_zipper_output(z, t);
-    EXPECT_EQ(z.checks.mesh.connected_components, 1u);
-    EXPECT_LE(z.checks.boundary.loops, 2u);
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
 }
+
+// ---- nearly coincident samples ---------------------------------------------------------------------
+
+// The coincident grids of ZipperCoincidentSamples with scan 1 (and scan 2 of the three-way case) moved
+// by a hair: 1e-5 to 1e-2 of the spacing, in the plane or along the normal (well below ε = 3 spacings).
+// Far closer than two independent samples of a scanner ever are: a rescan from the same pose,
+// resampled data. Met: every check of the realistic pair, one sheet with one loop, 100 % of the seam
+// triangles above 10° for every shift (min angle 43.9°), nothing left unclipped, no hole filled:
+// clipping zips the border edges of A that lie a hair from an edge of B by identity, as it does the
+// exactly coincident ones (src/clipping/refine.cpp, kCoincidentFraction). (Before, with the identity
+// tolerance at 1e-6 of the spacing: 95.2-98.3 % on the pair, 91.8-99.3 % on the three-way, but for
+// 1e-2 in the plane; slivers from midpoint splits towards a corner where the outer borders run a hair
+// apart, and faces joining A's sample to B's twin of it.) Shifts up to 3.5e-2 pass too. Beyond the
+// tolerance (7e-2 to 0.2 of the spacing) refinement is back to §2.2.1: repair fills 1-29 holes, and
+// 95.9 % / 98.7 % of the pair's seam triangles are above 10° with a normal shift of 7e-2 / 0.1.
+struct NearShift {
+    double fraction;  ///< of the spacing
+    bool along_normal;
+};
+
+std::string near_shift_name(const ::testing::TestParamInfo<NearShift>& info) {
+    const double f = info.param.fraction;
+    const int exponent = int(std::lround(std::log10(f)));
+    return std::string(info.param.along_normal ? "Normal" : "InPlane") + "1em" + std::to_string(-exponent);
+}
+
+Vec3 near_shift(const NearShift& s, double spacing, Vec3 in_plane_direction) {
+    return s.along_normal ? Vec3{0, 0, s.fraction * spacing} : s.fraction * spacing * in_plane_direction;
+}
+
+class ZipperNearlyCoincidentSamples : public ::testing::TestWithParam<NearShift> {};
+
+TEST_P(ZipperNearlyCoincidentSamples, PairGivesValidMesh) {
+    const test::OverlapParams op;
+    std::vector<Scan> scans = test::overlapping_grids(op);
+    translate(scans[1], near_shift(GetParam(), op.spacing, {0.6, 0.8, 0}));
+    const Zipped z = zip_and_check(std::move(scans), ZipperParams{});
+    expect_zipper_output(z, one_sheet());
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
+    record("seam_fraction_above_10deg", z.checks.angles.fraction_above);
+}
+
+TEST_P(ZipperNearlyCoincidentSamples, ThreeWayGivesValidMesh) {
+    const test::ThreeWayParams tp;
+    std::vector<Scan> scans = test::three_way_overlap(tp);
+    translate(scans[1], near_shift(GetParam(), tp.spacing, {0.6, 0.8, 0}));
+    translate(scans[2], near_shift(GetParam(), tp.spacing, {-0.8, 0.6, 0}));
+    const Zipped z = zip_and_check(std::move(scans), ZipperParams{});
+    expect_zipper_output(z, one_sheet());
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
+    record("seam_fraction_above_10deg", z.checks.angles.fraction_above);
+}
+
+INSTANTIATE_TEST_SUITE_P(ZipperNearlyCoincident, ZipperNearlyCoincidentSamples,
+                         ::testing::Values(NearShift{1e-5, false}, NearShift{1e-4, false},
+                                           NearShift{1e-3, false}, NearShift{1e-2, false},
+                                           NearShift{1e-5, true}, NearShift{1e-4, true},
+                                           NearShift{1e-3, true}, NearShift{1e-2, true}),
+                         near_shift_name);
 
 // ---- three-way overlap ---------------------------------------------------------------------------------
 
@@ -562,22 +625,16 @@ TEST(ZipperThreeWay, ThreeScansOverlappingInOneSquareGiveOneSheet) {
     // The generator's grids start at multiples of the spacing: samples coincide as in
     // ZipperCoincidentSamples.
     const Zipped z = zip_and_check(test::three_way_overlap(), ZipperParams{});
-    // TARGET (issue 3): all checks, one sheet, one loop; measured today: 8 degenerate faces, 30 seam
-    // gaps of 370 boundary edges, double layers 22 of 11266 faces (0.20 %), 23 self-intersecting
-    // pairs, 97.5 % seam angles above 10° (93.5 % before the last cleaning after untangling), 1
-    // component, 2 loops (85, 133, 0.33 %, 335, 60.5 % and 20 loops on the double-layers branch before
-    // the merge).
-    // (The coplanar sheets cross at the coincident samples: closing those cracks with a patch, as
-    // repair did before it checked patches for crossings, gave 0 gaps but 739 intersecting pairs.)
+    // Met: all checks, one sheet with one loop, 100 % seam angles above 10°: the border edges that
+    // are edges of the other scans are zipped by identity, as in ZipperCoincidentSamples. (Before: 7
+    // degenerate faces, 23 self-intersecting pairs, 98.3 % seam angles; the coplanar sheets crossed at
+    // the coincident samples.)
     Targets t;
     t.components = 1;
-    t.max_degenerate_faces = 10;
-    t.max_seam_gaps = 33;
-    t.max_double_layer_fraction = 0.0021;
-    t.max_self_intersections = 26;
-    t.min_seam_fraction_above_10deg = 0.97;
+    t.boundary_loops = 1;
     expect_zipper_output(z, t);
-    EXPECT_LE(z.checks.boundary.loops, 2u);
+    EXPECT_EQ(z.report().clip.faces_left_unclipped, 0u);
+    EXPECT_EQ(z.report().repair.holes_filled, 0u);
     for (const ScanSummary& s : z.report().scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 
@@ -607,9 +664,10 @@ TEST(ZipperThreeWay, ThreeScansOfDifferentResolutionGiveOneSheet) {
 // number of boundary loops is not fixed.
 class ZipperRandomCase : public ::testing::TestWithParam<std::uint64_t> {};
 
-/// Today's figures per seed where a target is not met. TARGET (issue 3) for every seed: 1 component,
-/// 0 inconsistent edges, 0 seam gaps, 0 double layers, 0 self-intersections, >= 99 % seam angles
-/// above 10°. The bounds sit just above the figures measured today, in the comment of each row.
+/// The bounds per seed. TARGET (issue 3) for every seed: 1 component, 0 inconsistent edges, 0 seam
+/// gaps, 0 double layers, 0 self-intersections, >= 99 % seam angles above 10°. Met today by every
+/// seed (the figures measured today in the comment of each row); a seed that regresses gets a row
+/// with today's figure and a comment that says why.
 struct SeedBounds {
     std::uint64_t seed;
     std::size_t components, inconsistent_edges, seam_gaps;
@@ -619,22 +677,26 @@ struct SeedBounds {
 };
 constexpr SeedBounds kSeedBounds[] = {
     // Seam angles before cleaning removed redundant samples: 67.2, 86.2, 97.4, 96.5, 94.8, 87.0, 95.7,
-    // 87.7, 90.8, 96.0, 95.5, 86.1 %. On each branch before the five were merged, seeds 3, 6 and 10
-    // had 3 seam gaps each and seed 6 had 6 intersecting pairs.
-    {1, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
-    {2, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.1 % (97.9 % before the last cleaning after untangling)
-    {3, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.7 %
-    {4, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.2 %
-    {5, 2, 0, 0, 0.0055, 0, 0.99},  // 2 components, double layers 11 of 2250 faces (0.49 %); seam 100 %
-    {6, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 99.4 %
-    {7, 1, 0, 0, 0.0, 0, 0.99},     // met: seam 100 %
-    {8, 1, 0, 0, 0.0, 0, 0.98},     // seam 98.6 %
-    {9, 1, 0, 0, 0.0, 0, 0.985},    // seam 98.9 % (97.9 % before the last cleaning after untangling)
-    {10, 1, 0, 0, 0.0, 0, 0.99},    // met: seam 99.5 %
+    // 87.7, 90.8, 96.0, 95.5, 86.1 %; before it removed the clusters of made vertices where two
+    // sheets cross and the border vertices a hair outside the other scan's border (the needles along
+    // the grids' outer edges, y = 0 and y = 0.8): 100, 98.1, 99.7, 99.2, 100, 99.4, 100, 98.6, 98.9,
+    // 99.5, 98.6, 97.7 %. On each branch before the five were merged, seeds 3, 6 and 10 had 3 seam
+    // gaps each and seed 6 had 6 intersecting pairs; seed 5 had 2 components and 11 of 2250 faces
+    // (0.49 %) in double layers, seed 11 5 seam gaps (both met on ec47c79).
+    {1, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %
+    {2, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.2 %
+    {3, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.7 %
+    {4, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.2 %
+    {5, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %, 1 component, no double layer
+    {6, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %
+    {7, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 100 %
+    {8, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.6 %
+    {9, 1, 0, 0, 0.0, 0, 0.99},   // met: seam 99.6 %
+    {10, 1, 0, 0, 0.0, 0, 0.99},  // met: seam 99.8 %
     // Seed 11: 3 components, double layers 0.59 % and 12 intersecting pairs before erosion dropped its
     // covered islands; 5-8 gaps on the single branches before the merge.
-    {11, 1, 0, 6, 0.0, 0, 0.98},  // 5 gaps, seam 98.6 % (1 inconsistent edge before orient_seam_faces)
-    {12, 1, 0, 0, 0.0, 0, 0.97},  // seam 97.7 %
+    {11, 1, 0, 0, 0.0, 0, 0.99},  // met: seam 100 %, no seam gap
+    {12, 1, 0, 0, 0.0, 0, 0.99},  // met: seam 99.3 %
 };
 
 TEST_P(ZipperRandomCase, PassesAllChecks) {
@@ -756,6 +818,47 @@ TEST_F(ZipperAttributes, OriginalSamplesKeepExactCoordinates) {
     EXPECT_LT(z.checks.seam.size(), z.mesh().triangles.size() / 10) << "seam faces";
 }
 
+// ---- borders side by side ------------------------------------------------------------------------------
+
+// Two 0.5 x 1 patches of the default surface (0.02 spacing; ε 0.06, 3 spacings) side by side along x with a
+// gap of `gap` between scan 0's right border and scan 1's left one; scan 1's grid is shifted by a
+// third of a cell along y, so that no two border samples face each other exactly. The sheets do not
+// overlap: erosion removes nothing and clipping has nothing to cut, as at the bunny's open bottom,
+// where the chin and ear_back scans end side by side.
+constexpr double kSideBySideEps = 0.06;
+
+std::vector<Scan> patches_side_by_side(double gap) {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("left", 0, 0.0, 0.0, 0.5, 1.0, 0.02));
+    scans.push_back(surface_patch("right", 1, 0.5 + gap, 0.02 / 3, 0.5, 1.0, 0.02));
+    return scans;
+}
+
+TEST(ZipperBordersSideBySide, GapOfHalfEpsilonIsJoinedIntoOneSheet) {
+    ZipperParams p;
+    p.epsilon = Length::absolute(kSideBySideEps);
+    const Zipped z = zip_and_check(patches_side_by_side(0.5 * kSideBySideEps), p);
+    Targets t;
+    t.components = 1;
+    t.boundary_loops = 1;
+    expect_zipper_output(z, t);
+    EXPECT_GE(z.report().repair.borders_joined, 1u);
+    // The strip is new faces between the two borders (about one per border edge of each): every
+    // sample of both scans is kept where it was.
+    EXPECT_GE(z.report().repair.join_triangles, 2 * 50u);
+    EXPECT_EQ(z.checks.samples.input_found, z.checks.samples.input_vertices) << z.checks.samples.to_string();
+    EXPECT_EQ(z.checks.samples.output_new, 0u) << z.checks.samples.to_string();
+}
+
+TEST(ZipperBordersSideBySide, GapWiderThanEpsilonIsLeftOpen) {
+    ZipperParams p;
+    p.epsilon = Length::absolute(kSideBySideEps);
+    const Zipped z = zip_and_check(patches_side_by_side(1.5 * kSideBySideEps), p);
+    EXPECT_EQ(z.report().repair.borders_joined, 0u);
+    EXPECT_EQ(z.checks.mesh.connected_components, 2u);
+    EXPECT_EQ(z.checks.boundary.loops, 2u);
+}
+
 // ---- awkward input -------------------------------------------------------------------------------------
 
 TEST(ZipperAwkwardInput, ScansThatDoNotOverlapArePassedThroughUntouched) {
@@ -835,6 +938,75 @@ TEST(ZipperAwkwardInput, FinerScanInsideAnotherIsZippedInByResolution) {
     p.erosion.criterion = QualityCriterion::Resolution;
     const Zipped z = zip_and_check(std::move(scans), p);
     expect_inner_zipped_in(z);
+}
+
+// A coarse scan (spacing 0.02, 0.76 wide) wholly inside a fine one (0.01), by border distance: a face
+// deeper inside its own scan wins, and each scan's distance saturates at 10 of its spacings (0.1 for
+// the outer scan, 0.2 for the inner one). Over the inner scan the outer one is saturated, so the inner
+// one wins where it is more than 0.1 from its border, and the seed hole opens there. The hole's rim
+// is then a border of the outer scan (distance 0), so the two borders, 0.1 apart, are eroded at the
+// same pace and meet half-way: the inner scan loses a band of about 0.05 along its border. (With
+// the rim's quality left saturated the inner scan was eaten back to the rim: a band of 0.084.)
+TEST(ZipperAwkwardInput, CoarseScanInsideAnotherMeetsItHalfWayByBorderDistance) {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("outer", 0, 0.0, 0.0, 1.0, 1.0, 0.01));
+    scans.push_back(surface_patch("inner", 1, 0.125, 0.125, 0.76, 0.76, 0.02));
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::BorderDistance;
+    p.erosion.border_distance_saturation = 10;
+    const Zipped z = zip_and_check(std::move(scans), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 1u);
+    const ScanSummary& inner = z.report().scans[1];
+    // The band the inner (nearly square) scan lost along its border, from the sides of its input
+    // and of what is kept.
+    const double band = 0.5 * (std::sqrt(inner.input_area) - std::sqrt(inner.area_kept));
+    record("inner_band_lost", band);  // measured today 0.044
+    EXPECT_GT(band, 0.03);
+    EXPECT_LT(band, 0.07);
+    EXPECT_NEAR(z.report().scans[0].area_kept + inner.area_kept, z.report().scans[0].input_area, 0.01);
+}
+
+// A 0.4 x 0.4 patch of spacing 0.01 over the overlap of two coarser patches (spacing 0.02; the left
+// one covers x in [0, 0.6], the right one [0.4, 1.0]): it lies inside their union, and neither alone
+// covers it. The outer grids are shifted by a quarter and a third of a cell so that no samples coincide.
+std::vector<Scan> scan_inside_two_others() {
+    std::vector<Scan> scans;
+    scans.push_back(surface_patch("left", 0, 0.0, 0.0, 0.6, 1.0, 0.02));
+    scans.push_back(surface_patch("right", 1, 0.4067, 0.0067, 0.6, 1.0, 0.02));
+    scans.push_back(surface_patch("inner", 2, 0.3025, 0.3025, 0.4, 0.4, 0.01));
+    return scans;
+}
+
+// The finer scan wins by Resolution: it is zipped in, both outer scans cut around it (each has a
+// border over it, but no border of the union does; src/erosion/seed_holes.cpp).
+TEST(ZipperAwkwardInput, FinerScanInsideTwoOthersIsZippedInByResolution) {
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::Resolution;
+    const Zipped z = zip_and_check(scan_inside_two_others(), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    const ScanSummary& inner = z.report().scans[2];
+    record("inner_area_kept", inner.area_kept);
+    record("inner_input_area", inner.input_area);
+    // Measured today 0.144 of 0.162 (89 %): a band of about one fine spacing along its border goes.
+    EXPECT_GE(inner.area_kept, 0.85 * inner.input_area) << inner.area_kept << " of " << inner.input_area;
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 0u);  // each outer scan has a border over it
+}
+
+// With Order and the inner scan last, both outer scans win over it: it is eroded away.
+TEST(ZipperAwkwardInput, ScanInsideTwoOthersIsRemovedWhenTheyWin) {
+    ZipperParams p;
+    p.erosion.criterion = QualityCriterion::Order;
+    const Zipped z = zip_and_check(scan_inside_two_others(), p);
+    Targets t = one_sheet();
+    t.attributes = false;
+    expect_zipper_output(z, t);
+    EXPECT_EQ(z.report().erosion.seed_holes_opened, 0u);
+    EXPECT_EQ(z.report().scans[2].area_kept, 0.0);
 }
 
 TEST(ZipperAwkwardInput, EpsilonBelowNoiseGivesWarningNotCrash) {

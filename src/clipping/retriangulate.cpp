@@ -371,6 +371,76 @@ std::string_view cut_failure_name(CutFailure f) {
     return "?";
 }
 
+namespace {
+
+/// The seam faces of B under A that the flood over shared edges cannot reach: an earlier step's seam
+/// where three or four scans meet leaves faces of B joined to the rest only at a corner (a sliver cut
+/// away beside them, a fan split apart). Kept, each stays under A's new seam as a second layer (all
+/// ten: the faces of bun180, chin and ear_back under bun270, the last scan zipped). So from the faces
+/// cut or discarded, every seam face of B that shares a corner with one and is covered by A goes too,
+/// and so on from those. Input faces are left to the flood: erosion decided what of them lies in the
+/// overlap.
+/// Whether edge (p, q) of a face of A is a border of A itself: no face off B lies across it. Where
+/// coincident samples were zipped by identity (refine.cpp), B's faces close the mesh around A's
+/// border, so the mesh's own border test no longer sees it.
+bool is_own_border_edge_of_a(const ZipMesh& mesh, const ClipTarget& target, Index p, Index q) {
+    std::size_t a_faces = 0;
+    for (Index g : mesh.edge_faces(p, q))
+        if (mesh.alive(g) && !target.contains_face(mesh, g)) ++a_faces;
+    return a_faces < 2;
+}
+
+/// covered_by, with A's own border counted as border too: the corner flood below reaches faces that
+/// no cut bounds, so a face beyond A's border must not pass for covered because B's faces hide that
+/// border from the mesh.
+bool covered_by_inside_a(const ZipMesh& mesh, const ClipTarget& target, Index g,
+                         const spatial::FaceIndex& a_index, double eps) {
+    if (!covered_by(mesh, g, a_index, eps)) return false;
+    const Triangle& t = mesh.triangles[g];
+    const Vec3 centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    const spatial::Projection pr = spatial::project(mesh, a_index, centroid, eps);
+    const Triangle& f = mesh.triangles[pr.closest.face];
+    const spatial::Feature feature = pr.closest.where.feature;
+    if (spatial::is_edge(feature)) {
+        const int j = spatial::edge_index(feature);
+        return !is_own_border_edge_of_a(mesh, target, f[j], f[(j + 1) % 3]);
+    }
+    if (spatial::is_vertex(feature)) {
+        const Index v = f[spatial::vertex_index(feature)];
+        bool on_border = false;
+        mesh.for_each_face_of_vertex(v, [&](Index h) {
+            if (target.contains_face(mesh, h)) return;
+            for (Index x : mesh.triangles[h])
+                if (x != v) on_border |= is_own_border_edge_of_a(mesh, target, v, x);
+        });
+        return !on_border;
+    }
+    return true;
+}
+
+void discard_seam_faces_at_corners(const ZipMesh& mesh, const ClipTarget& target,
+                                   const std::unordered_map<Index, FacePlan>& plans,
+                                   const spatial::FaceIndex& a_index, double eps,
+                                   std::unordered_set<Index>& discarded) {
+    std::vector<Index> todo;
+    for (const auto& [f, plan] : plans) todo.push_back(f);
+    todo.insert(todo.end(), discarded.begin(), discarded.end());
+    std::unordered_set<Index> seen(todo.begin(), todo.end());
+    while (!todo.empty()) {
+        const Index f = todo.back();
+        todo.pop_back();
+        for (Index v : mesh.triangles[f])
+            mesh.for_each_face_of_vertex(v, [&](Index g) {
+                if (!mesh.face_seam[g] || !target.contains_face(mesh, g) || !seen.insert(g).second) return;
+                if (!covered_by_inside_a(mesh, target, g, a_index, eps)) return;
+                discarded.insert(g);
+                todo.push_back(g);
+            });
+    }
+}
+
+}  // namespace
+
 RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement,
                                     const spatial::FaceIndex& a_index, double eps) {
     RetriangulationResult result;
@@ -421,6 +491,7 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
         discarded.insert(g);
         push_neighbours(g, nullptr);
     }
+    discard_seam_faces_at_corners(mesh, target, plans, a_index, eps, discarded);
 
     std::vector<Index> created;
     for (const auto& [f, plan] : plans) {

@@ -20,7 +20,6 @@
 #include <limits>
 #include <memory>
 #include <queue>
-#include <tuple>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -30,8 +29,20 @@ namespace meshzipper::zip {
 namespace {
 
 // Ties in quality go to the lower scan id, then the lower face id, so the result is deterministic.
-using Entry = std::tuple<double, Index, Index>;  // quality, scan, face
-using MinQueue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+struct Entry {
+    double quality;
+    Index scan, face;
+};
+// The order of (quality, scan, face) as a tuple's, spelled out: std::tuple's comparison went through
+// three-way compares that the heap's sift loops did not inline.
+struct LaterInQueue {
+    bool operator()(const Entry& x, const Entry& y) const {
+        if (x.quality != y.quality) return x.quality > y.quality;
+        if (x.scan != y.scan) return x.scan > y.scan;
+        return x.face > y.face;
+    }
+};
+using MinQueue = std::priority_queue<Entry, std::vector<Entry>, LaterInQueue>;
 
 /// Fewer faces than this waiting are tested in turn: a parallel look-ahead costs more than it saves.
 constexpr std::size_t kMinLookAhead = 64;
@@ -46,13 +57,30 @@ double max_gap_for(const ZipMesh& mesh, const std::vector<Index>& others, double
     return params.sample_spacing_factor * finest;
 }
 
+std::vector<Entry> queue_entries(const ZipMesh& mesh, const std::vector<double>& quality) {
+    std::vector<Entry> entries(mesh.face_count());
+    for (Index f = 0; f < mesh.face_count(); ++f) entries[f] = {quality[f], mesh.face_scan[f], f};
+    return entries;
+}
+
+// Whether every face's corners belong to the face's scan (as build_zip_mesh makes them): then each
+// vertex's fan is of one scan.
+bool corners_of_own_scan(const ZipMesh& mesh) {
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        for (Index v : mesh.triangles[f])
+            if (mesh.vertex_scan[v] != mesh.face_scan[f]) return false;
+    return true;
+}
+
 struct Eroder {
     ZipMesh& mesh;
     const std::vector<spatial::FaceIndex>& indices;
     const std::vector<std::vector<Index>>& overlaps;
     double eps;
-    std::vector<double> quality;
-    std::vector<double> max_gap;       ///< per scan
+    std::vector<double> max_gap;  ///< per scan
+    /// Per face, its queue entry, made once: the fields a push reads side by side, since the faces
+    /// pushed are mostly new to the cache.
+    std::vector<Entry> entries;
     std::vector<std::uint8_t> queued;  ///< per face: pushed once, so tested at most once
     MinQueue queue;
     ClosestFaceMemo memo;  ///< closest faces found so far, per sample point and other scan
@@ -63,7 +91,7 @@ struct Eroder {
     void push(Index f) {
         if (queued[f]) return;
         queued[f] = 1;
-        queue.emplace(quality[f], mesh.face_scan[f], f);
+        queue.push(entries[f]);
         if (parallel) pending.push_back(f);
     }
 
@@ -128,15 +156,15 @@ struct Eroder {
                     for (Index f : mesh.border_faces(s)) push(f);
             return;
         }
-        for (Index f = 0; f < mesh.face_count(); ++f) {
-            if (!mesh.alive(f) || !erodible(mesh.face_scan[f])) continue;
-            for (Index v : mesh.triangles[f]) {
-                if (border[v] < 0) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
-                if (border[v]) {
-                    push(f);
-                    break;
-                }
-            }
+        // By vertex: most vertices are flagged 0 and cost one look, and only the border vertices'
+        // fans are walked (a look at every corner of every face before).
+        for (Index v = 0; v < mesh.vertex_count(); ++v) {
+            if (border[v] == 0) continue;
+            if (border[v] < 0) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
+            if (border[v])
+                mesh.for_each_face_of_vertex(v, [&](Index f) {
+                    if (erodible(mesh.face_scan[f])) push(f);
+                });
         }
     }
 
@@ -155,7 +183,7 @@ struct Eroder {
 
     void drain() {
         while (!queue.empty()) {
-            const Index f = std::get<2>(queue.top());
+            const Index f = queue.top().face;
             if (parallel && !looked[f] && pending.size() >= kMinLookAhead) look_ahead();
             queue.pop();
             if (!mesh.alive(f)) continue;
@@ -191,14 +219,15 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     for (Index s = 0; s < mesh.scans.size() && s < overlaps.size(); ++s)
         max_gap[s] = max_gap_for(mesh, overlaps[s], eps, params);
     // A scan wholly inside another has no border to be eroded from; see seed_holes.cpp.
-    const std::size_t seed_holes = open_seed_holes(mesh, indices, overlaps, eps, quality, max_gap);
-    if (seed_holes > 0) border = border_vertices(mesh);
+    const bool own_vertices = corners_of_own_scan(mesh);
+    const std::size_t seed_holes =
+        open_seed_holes(mesh, indices, overlaps, eps, params, quality, border, max_gap, own_vertices);
     Eroder e{mesh,
              indices,
              overlaps,
              eps,
-             std::move(quality),
              std::move(max_gap),
+             queue_entries(mesh, quality),
              {},
              {},
              ClosestFaceMemo(mesh),
@@ -216,9 +245,7 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).
     e.parallel = params.look_ahead && e.use_memo;
     e.looked.assign(mesh.face_count(), 0);
-    for (Index f = 0; f < mesh.face_count() && e.own_vertices; ++f)
-        for (Index v : mesh.triangles[f])
-            e.own_vertices = e.own_vertices && mesh.vertex_scan[v] == mesh.face_scan[f];
+    e.own_vertices = own_vertices;
     if (e.own_vertices && e.use_memo) {
         // Cells of 2ε: a test's look-up (a face and the small radius around it) mostly falls in one
         // or two per axis, and a face in one or two. (On bun000+bun045 erosion takes 2.5 % more
