@@ -306,7 +306,9 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
     // repair).
     EXPECT_EQ(c.gaps.count, 0u) << all;
-    // TARGET (issue 3): no double layer; measured today: 142 of 327488 faces, 0.043 % (148, 0.045 %, before
+    // TARGET (issue 3): no double layer; measured today: 65 of 326680 faces, 0.020 % (142, 0.043 %, before
+    // the second untangling remade the regions around seam faces lying over another sheet without crossing
+    // it, the flap and patch under bun270 and part of the top2 flap over ear_back; 148, 0.045 %, before
     // clipping discarded the seam faces of the group under a scan that are joined to the faces it cuts only
     // at a corner, where three or four scans meet; 228, 0.070 %, before
     // erosion dropped lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %,
@@ -314,7 +316,7 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it, 0.171 % before it remade the tangles left as one region and removed touching fans
     // with the faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the
     // check saw one sheet through long faces).
-    EXPECT_LE(c.layers.face_fraction, 0.00044) << all;
+    EXPECT_LE(c.layers.face_fraction, 0.00021) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;

@@ -6,8 +6,11 @@
 #include "cleaning/patches.h"
 #include "cleaning/repair.h"
 
+#include "spatial/closest_point.h"
+
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -497,9 +500,154 @@ std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Ind
     return remade;
 }
 
+/// Fold pairs: a seam face whose centroid lies within ε/2 of another face facing the same way (unit
+/// normals' dot above 1/2) that is not within 3 ε of it over the mesh, by any of the ways the
+/// double-layer check of the tests walks (tests/support/mesh_checks.cpp): between edge-adjacent faces
+/// centroid to centroid, along the mesh's edges from the face's corners, or through edge-adjacent
+/// faces that all pass within 1.5 ε of the centroid. Such a face is a second sheet over the first:
+/// a flap clipping left where three or four scans meet, or a patch over one. One pair per seam face.
+std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps, NearFaces& near) {
+    std::vector<std::pair<Index, Index>> pairs;
+    const FaceGrid& grid = near.grid();
+    const double reach = 0.5 * eps, geodesic = 3 * eps;
+    std::vector<Index> cand;
+    std::unordered_map<Index, double> dist;
+    using Item = std::pair<double, Index>;
+    auto centroid = [&](Index f) {
+        const Triangle& t = mesh.triangles[f];
+        return (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    };
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || !mesh.face_seam[f]) continue;
+        const Vec3 n = mesh.face_normal(f);
+        if (squared_norm(n) == 0) continue;
+        const Triangle& t = mesh.triangles[f];
+        const Vec3 p = centroid(f), r{reach, reach, reach};
+        grid.near(p - r, p + r, p, cand);
+        std::vector<Index> targets;
+        for (Index g : cand) {
+            if (g == f || !mesh.alive(g)) continue;
+            const Triangle& u = mesh.triangles[g];
+            bool shares = false;
+            for (Index v : u) shares |= std::find(t.begin(), t.end(), v) != t.end();
+            if (shares || dot(n, mesh.face_normal(g)) <= 0.5) continue;
+            if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
+                                                   mesh.positions[u[2]])
+                    .squared_distance > reach * reach)
+                continue;
+            targets.push_back(g);
+        }
+        if (targets.empty()) continue;
+        std::unordered_set<Index> left(targets.begin(), targets.end());
+        const auto reach_face = [&](Index x) { left.erase(x); };
+        dist.clear();
+        std::vector<Item> heap{{0.0, f}};
+        dist[f] = 0;
+        while (!heap.empty() && !left.empty()) {
+            std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
+            const auto [d, x] = heap.back();
+            heap.pop_back();
+            if (d > dist[x]) continue;
+            reach_face(x);
+            const Triangle& tx = mesh.triangles[x];
+            for (int k = 0; k < 3; ++k) {
+                const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+                if (y == kInvalidIndex) continue;
+                const double dy = d + distance(centroid(x), centroid(y));
+                if (dy > geodesic) continue;
+                auto it = dist.find(y);
+                if (it == dist.end() || dy < it->second) {
+                    dist[y] = dy;
+                    heap.push_back({dy, y});
+                    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
+                }
+            }
+        }
+        // Along the mesh's edges from f's corners: every face at a vertex reached is reached.
+        std::unordered_map<Index, double> vdist;
+        std::vector<Item> vheap;
+        for (Index v : t) {
+            vdist[v] = distance(p, mesh.positions[v]);
+            vheap.push_back({vdist[v], v});
+        }
+        std::make_heap(vheap.begin(), vheap.end(), std::greater<>{});
+        while (!vheap.empty() && !left.empty()) {
+            std::pop_heap(vheap.begin(), vheap.end(), std::greater<>{});
+            const auto [d, v] = vheap.back();
+            vheap.pop_back();
+            if (d > vdist[v]) continue;
+            mesh.for_each_face_of_vertex(v, [&](Index g) {
+                reach_face(g);
+                for (Index w : mesh.triangles[g]) {
+                    const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
+                    if (dw > geodesic) continue;
+                    auto it = vdist.find(w);
+                    if (it == vdist.end() || dw < it->second) {
+                        vdist[w] = dw;
+                        vheap.push_back({dw, w});
+                        std::push_heap(vheap.begin(), vheap.end(), std::greater<>{});
+                    }
+                }
+            });
+        }
+        // Edge-adjacent faces that all pass within half the bound of p: one sheet around p.
+        {
+            const double within = 0.5 * geodesic;
+            std::vector<Index> stack{f};
+            std::unordered_set<Index> in_ball{f};
+            while (!stack.empty() && !left.empty()) {
+                const Index x = stack.back();
+                stack.pop_back();
+                reach_face(x);
+                const Triangle& tx = mesh.triangles[x];
+                for (int k = 0; k < 3; ++k) {
+                    const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+                    if (y == kInvalidIndex || !in_ball.insert(y).second) continue;
+                    if (squared_norm(mesh.face_normal(y)) == 0) continue;
+                    const Triangle& u = mesh.triangles[y];
+                    if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
+                                                           mesh.positions[u[2]])
+                            .squared_distance <= within * within)
+                        stack.push_back(y);
+                }
+            }
+        }
+        for (Index g : targets)
+            if (left.count(g)) {
+                pairs.emplace_back(f, g);
+                break;
+            }
+    }
+    return pairs;
+}
+
+/// The regions around the fold pairs, remade as around a crossing pair. Returns the regions remade.
+std::size_t remake_seam_folds(ZipMesh& mesh, double eps, std::size_t max_hole_edges, NearFaces& near,
+                              SeamRepairReport& report) {
+    std::size_t remade = 0;
+    for (const auto& [f, g] : fold_pairs(mesh, eps, near)) {
+        if (!mesh.alive(f) || !mesh.alive(g)) continue;  // remade with an earlier pair
+        // As for a crossing pair: the seam faces one vertex ring around, then two and three rings
+        // with the input faces, and the patch checked against everything near it.
+        for (int rings = 1; rings <= kMaxUntangleRings; ++rings) {
+            std::vector<Index> seeds;
+            for (Index x : {f, g})
+                if (mesh.face_seam[x] || rings >= 2) seeds.push_back(x);
+            const RemakeRules rules{.may_end_at_border = rings == 1, .check_everything_near = true};
+            if (remake_region(mesh, region_around(mesh, seeds, rings, rings >= 2), max_hole_edges, rules,
+                              near, report)) {
+                ++remade;
+                break;
+            }
+        }
+    }
+    return remade;
+}
+
 }  // namespace
 
-std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report) {
+std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
+                          double fold_eps) {
     std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
         lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
@@ -554,6 +702,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
         remade += remake_tangles(mesh, pairs, max_hole_edges, near, report);
         if (remade == 0) break;
     }
+    if (fold_eps > 0) remake_seam_folds(mesh, fold_eps, max_hole_edges, near, report);
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
     report.faces_untangled += remove_faces_left_alone(mesh, lone_before);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);

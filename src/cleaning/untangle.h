@@ -30,7 +30,12 @@ std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index f
 /// corner, one region). Then removes all but one of the fans at one
 /// point. Holes of at most `max_hole_edges` edges. Returns the crossing pairs found at the start; the report
 /// counts the faces remade and the samples dropped.
-std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report);
+///
+/// With `fold_eps` > 0, before the fans: the regions around seam faces lying within fold_eps / 2 over
+/// another face facing the same way, not within 3 fold_eps of it over the mesh (a sheet folded over
+/// another without crossing it: the double layers of the tests), are remade as around a crossing pair.
+std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
+                          double fold_eps = 0);
 
 /// Where two used vertices sit at one position, the faces of all fans but one are remade away, smallest
 /// first, with the faces around a fan that cannot be remade alone (as untangle_seam does last). Returns

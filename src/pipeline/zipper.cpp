@@ -431,7 +431,12 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         // pass remade changed the loops around them (all ten: 2 -> 1 seam holes left, 644 -> 603
         // boundary edges, 228 -> 227 double-layer faces; on c51d1e0 82 -> 64 seam-gap edges). The pair
         // has none left, so it pays nothing.
-        zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair);
+        // Oriented by now, the seam can still lie over itself without crossing: a flap clipping left
+        // where three or four scans meet, or a patch over one. This pass remakes those regions too
+        // (all ten: 142 -> 65 double-layer faces, the flap of bun180 and ear_back seam faces under
+        // bun270 gone). In the first pass the same remakes break seams that the passes after would
+        // mend (all ten: 3 seam-gap edges by bun315 and bun270).
+        zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair, eps);
         report.repair.faces_reoriented += zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     }
     if (params.cleaning.enabled) {
