@@ -506,31 +506,78 @@ std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Ind
 /// centroid to centroid, along the mesh's edges from the face's corners, or through edge-adjacent
 /// faces that all pass within 1.5 ε of the centroid. Such a face is a second sheet over the first:
 /// a flap clipping left where three or four scans meet, or a patch over one. One pair per seam face.
-std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps, NearFaces& near) {
+std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps) {
     std::vector<std::pair<Index, Index>> pairs;
-    const FaceGrid& grid = near.grid();
     const double reach = 0.5 * eps, geodesic = 3 * eps;
-    std::vector<Index> cand;
-    std::unordered_map<Index, double> dist;
+    const std::size_t nf = mesh.face_count(), nv = mesh.vertex_count();
+    // The alive faces by the cells of side 2 reach their boxes overlap: a query of reach around a
+    // point reads at most 8 cells (FaceGrid's blocks, made for patches, hold hundreds of faces).
+    const double cell = 2 * reach;
+    const auto cell_of = [&](double x) { return static_cast<long long>(std::floor(x / cell)); };
+    const auto key = [](long long x, long long y, long long z) {
+        return (static_cast<std::uint64_t>(x & 0x1FFFFF) << 42) |
+               (static_cast<std::uint64_t>(y & 0x1FFFFF) << 21) | static_cast<std::uint64_t>(z & 0x1FFFFF);
+    };
+    std::unordered_map<std::uint64_t, std::vector<Index>> cells;
+    const auto for_each_cell = [&](const FaceBox& b, auto&& fn) {
+        for (long long z = cell_of(b.min.z); z <= cell_of(b.max.z); ++z)
+            for (long long y = cell_of(b.min.y); y <= cell_of(b.max.y); ++y)
+                for (long long x = cell_of(b.min.x); x <= cell_of(b.max.x); ++x) fn(key(x, y, z));
+    };
+    for (Index g = 0; g < nf; ++g)
+        if (mesh.alive(g))
+            for_each_cell(face_box(mesh, mesh.triangles[g]), [&](std::uint64_t k) { cells[k].push_back(g); });
+    std::vector<std::uint32_t> listed(nf, 0);
+    // Stamps instead of clearing per face: a value equal to `stamp` means "set for this face".
+    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), in_ball(nf, 0), vertex_seen(nv, 0), ring(nv, 0);
+    std::vector<double> dist(nf, 0), vertex_dist(nv, 0);
+    std::uint32_t stamp = 0;
+    std::vector<Index> cand, targets, stack;
     using Item = std::pair<double, Index>;
-    auto centroid = [&](Index f) {
+    std::vector<Item> heap;
+    const auto centroid = [&](Index f) {
         const Triangle& t = mesh.triangles[f];
         return (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
     };
-    for (Index f = 0; f < mesh.face_count(); ++f) {
+    for (Index f = 0; f < nf; ++f) {
         if (!mesh.alive(f) || !mesh.face_seam[f]) continue;
         const Vec3 n = mesh.face_normal(f);
         if (squared_norm(n) == 0) continue;
         const Triangle& t = mesh.triangles[f];
         const Vec3 p = centroid(f), r{reach, reach, reach};
-        grid.near(p - r, p + r, p, cand);
-        std::vector<Index> targets;
+        ++stamp;
+        cand.clear();
+        for_each_cell(FaceBox{p - r, p + r}, [&](std::uint64_t k) {
+            const auto it = cells.find(k);
+            if (it == cells.end()) return;
+            for (Index g : it->second)
+                if (listed[g] != stamp) {
+                    listed[g] = stamp;
+                    cand.push_back(g);
+                }
+        });
+        // Faces touching the faces around f's corners are two rings from f: the same sheet, as in the
+        // check, when those faces are small against the bound (which saves most walks).
+        double size = 0;
+        for (Index v : t)
+            mesh.for_each_face_of_vertex(v, [&](Index g) {
+                const Triangle& u = mesh.triangles[g];
+                for (int k = 0; k < 3; ++k) {
+                    size = std::max(size, distance(mesh.positions[u[k]], mesh.positions[u[(k + 1) % 3]]));
+                    ring[u[k]] = stamp;
+                }
+            });
+        const bool ring_small = 4 * size <= geodesic;
+        targets.clear();
         for (Index g : cand) {
             if (g == f || !mesh.alive(g)) continue;
             const Triangle& u = mesh.triangles[g];
-            bool shares = false;
-            for (Index v : u) shares |= std::find(t.begin(), t.end(), v) != t.end();
-            if (shares || dot(n, mesh.face_normal(g)) <= 0.5) continue;
+            if (std::find(t.begin(), t.end(), u[0]) != t.end() ||
+                std::find(t.begin(), t.end(), u[1]) != t.end() ||
+                std::find(t.begin(), t.end(), u[2]) != t.end())
+                continue;
+            if (dot(n, mesh.face_normal(g)) <= 0.5) continue;
+            if (ring_small && (ring[u[0]] == stamp || ring[u[1]] == stamp || ring[u[2]] == stamp)) continue;
             if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
                                                    mesh.positions[u[2]])
                     .squared_distance > reach * reach)
@@ -538,13 +585,25 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps,
             targets.push_back(g);
         }
         if (targets.empty()) continue;
-        std::unordered_set<Index> left(targets.begin(), targets.end());
-        const auto reach_face = [&](Index x) { left.erase(x); };
-        dist.clear();
-        std::vector<Item> heap{{0.0, f}};
+        std::size_t left = 0;
+        for (Index g : targets)
+            if (target[g] != stamp) {
+                target[g] = stamp;
+                ++left;
+            }
+        const auto reach_face = [&](Index x) {
+            if (target[x] == stamp) {
+                target[x] = 0;
+                --left;
+            }
+        };
+        const auto later = [](const Item& x, const Item& y) { return x.first > y.first; };
+        // Between edge-adjacent faces, centroid to centroid.
+        heap.assign(1, {0.0, f});
+        seen[f] = stamp;
         dist[f] = 0;
-        while (!heap.empty() && !left.empty()) {
-            std::pop_heap(heap.begin(), heap.end(), std::greater<>{});
+        while (!heap.empty() && left > 0) {
+            std::pop_heap(heap.begin(), heap.end(), later);
             const auto [d, x] = heap.back();
             heap.pop_back();
             if (d > dist[x]) continue;
@@ -555,65 +614,64 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps,
                 if (y == kInvalidIndex) continue;
                 const double dy = d + distance(centroid(x), centroid(y));
                 if (dy > geodesic) continue;
-                auto it = dist.find(y);
-                if (it == dist.end() || dy < it->second) {
+                if (seen[y] != stamp || dy < dist[y]) {
+                    seen[y] = stamp;
                     dist[y] = dy;
                     heap.push_back({dy, y});
-                    std::push_heap(heap.begin(), heap.end(), std::greater<>{});
+                    std::push_heap(heap.begin(), heap.end(), later);
                 }
             }
         }
         // Along the mesh's edges from f's corners: every face at a vertex reached is reached.
-        std::unordered_map<Index, double> vdist;
-        std::vector<Item> vheap;
+        heap.clear();
         for (Index v : t) {
-            vdist[v] = distance(p, mesh.positions[v]);
-            vheap.push_back({vdist[v], v});
+            vertex_seen[v] = stamp;
+            vertex_dist[v] = distance(p, mesh.positions[v]);
+            heap.push_back({vertex_dist[v], v});
         }
-        std::make_heap(vheap.begin(), vheap.end(), std::greater<>{});
-        while (!vheap.empty() && !left.empty()) {
-            std::pop_heap(vheap.begin(), vheap.end(), std::greater<>{});
-            const auto [d, v] = vheap.back();
-            vheap.pop_back();
-            if (d > vdist[v]) continue;
+        std::make_heap(heap.begin(), heap.end(), later);
+        while (!heap.empty() && left > 0) {
+            std::pop_heap(heap.begin(), heap.end(), later);
+            const auto [d, v] = heap.back();
+            heap.pop_back();
+            if (d > vertex_dist[v]) continue;
             mesh.for_each_face_of_vertex(v, [&](Index g) {
                 reach_face(g);
                 for (Index w : mesh.triangles[g]) {
                     const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
                     if (dw > geodesic) continue;
-                    auto it = vdist.find(w);
-                    if (it == vdist.end() || dw < it->second) {
-                        vdist[w] = dw;
-                        vheap.push_back({dw, w});
-                        std::push_heap(vheap.begin(), vheap.end(), std::greater<>{});
+                    if (vertex_seen[w] != stamp || dw < vertex_dist[w]) {
+                        vertex_seen[w] = stamp;
+                        vertex_dist[w] = dw;
+                        heap.push_back({dw, w});
+                        std::push_heap(heap.begin(), heap.end(), later);
                     }
                 }
             });
         }
         // Edge-adjacent faces that all pass within half the bound of p: one sheet around p.
-        {
-            const double within = 0.5 * geodesic;
-            std::vector<Index> stack{f};
-            std::unordered_set<Index> in_ball{f};
-            while (!stack.empty() && !left.empty()) {
-                const Index x = stack.back();
-                stack.pop_back();
-                reach_face(x);
-                const Triangle& tx = mesh.triangles[x];
-                for (int k = 0; k < 3; ++k) {
-                    const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
-                    if (y == kInvalidIndex || !in_ball.insert(y).second) continue;
-                    if (squared_norm(mesh.face_normal(y)) == 0) continue;
-                    const Triangle& u = mesh.triangles[y];
-                    if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
-                                                           mesh.positions[u[2]])
-                            .squared_distance <= within * within)
-                        stack.push_back(y);
-                }
+        const double within = 0.5 * geodesic;
+        stack.assign(1, f);
+        in_ball[f] = stamp;
+        while (!stack.empty() && left > 0) {
+            const Index x = stack.back();
+            stack.pop_back();
+            reach_face(x);
+            const Triangle& tx = mesh.triangles[x];
+            for (int k = 0; k < 3; ++k) {
+                const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+                if (y == kInvalidIndex || in_ball[y] == stamp) continue;
+                in_ball[y] = stamp;
+                if (squared_norm(mesh.face_normal(y)) == 0) continue;
+                const Triangle& u = mesh.triangles[y];
+                if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
+                                                       mesh.positions[u[2]])
+                        .squared_distance <= within * within)
+                    stack.push_back(y);
             }
         }
         for (Index g : targets)
-            if (left.count(g)) {
+            if (target[g] == stamp) {
                 pairs.emplace_back(f, g);
                 break;
             }
@@ -625,7 +683,7 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps,
 std::size_t remake_seam_folds(ZipMesh& mesh, double eps, std::size_t max_hole_edges, NearFaces& near,
                               SeamRepairReport& report) {
     std::size_t remade = 0;
-    for (const auto& [f, g] : fold_pairs(mesh, eps, near)) {
+    for (const auto& [f, g] : fold_pairs(mesh, eps)) {
         if (!mesh.alive(f) || !mesh.alive(g)) continue;  // remade with an earlier pair
         // As for a crossing pair: the seam faces one vertex ring around, then two and three rings
         // with the input faces, and the patch checked against everything near it.
