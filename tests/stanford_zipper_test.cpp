@@ -307,19 +307,19 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // everything near it; 252 before untangling closed the seam holes repair had left; 2002 of 4754 before
     // repair).
     EXPECT_EQ(c.gaps.count, 0u) << all;
-    // TARGET (issue 3): no double layer; measured today: 102 of 326597 faces, 0.031 %, all at the seam
-    // folds where three or four scans meet, near (-0.071, 0.070, -0.006) and (-0.009, 0.035, -0.025)
-    // (142 of 327488, 0.043 %, on the join branch's base before repair joined the borders that run side
-    // by side within ε: 40 of them were the chin and ear_back border strips at the open bottom; on the
-    // folds branch's base, before the second untangling remade the regions around seam faces lying over
-    // another sheet, 65, 0.020 %: with the join no seam hole is left, so that pass does not run; 148,
-    // 0.045 %, before clipping discarded the seam faces of the group under a scan that are joined to the
-    // faces it cuts only at a corner; 228, 0.070 %, before erosion dropped lone faces within ε of another
-    // scan and untangling lone seam faces; 307, 0.093 %, before clipping read the covered side as above;
-    // 0.156 % before untangling checked every patch against everything near it, 0.171 % before it remade
-    // the tangles left as one region and removed touching fans with the faces around; 675, 0.204 %, on the
-    // double-layers branch before the merge; 0.218 % before the check saw one sheet through long faces).
-    EXPECT_LE(c.layers.face_fraction, 0.00033) << all;
+    // Met: no double layer (102 of 326597 faces, 0.031 %, before the second untangling, which remakes the
+    // regions around seam faces lying over another sheet, ran whenever a scan was clipped into a group
+    // with a seam: those were folds where three or four scans meet, near (-0.071, 0.070, -0.006) and
+    // (-0.009, 0.035, -0.025); 142 of 327488, 0.043 %, before repair joined the borders that run side by
+    // side within ε: 40 of them were the chin and ear_back border strips at the open bottom, 0.3-0.9 ε
+    // apart and never zipped; 148, 0.045 %, before clipping discarded the seam faces of the group under
+    // a scan that are joined to the faces it cuts only at a corner; 228, 0.070 %, before erosion dropped
+    // lone faces within ε of another scan and untangling lone seam faces; 307, 0.093 %, before clipping
+    // read the covered side as above; 0.156 % before untangling checked every patch against everything
+    // near it, 0.171 % before it remade the tangles left as one region and removed touching fans with the
+    // faces around; 675, 0.204 %, on the double-layers branch before the merge; 0.218 % before the check
+    // saw one sheet through long faces).
+    EXPECT_EQ(c.layers.affected_faces, 0u) << all;
     // Met: every output vertex within ε of an input.
     EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
     EXPECT_LE(c.input_distance.max, z->eps()) << all;

@@ -432,16 +432,19 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // B's pieces on the right of A's directed border (clipping/retriangulate.cpp), so on the Stanford
     // scans it turns none.
     report.repair.faces_reoriented = zip::orient_seam_faces(mesh, kMaxReorientedFaces);
-    if (report.repair.holes_left > 0) {
+    // Folds come from clipping a scan into a group that already has a seam: where three or four
+    // scans meet, the new scan's border can land on one layer of a seam that is already folded, and
+    // leave a flap, or a patch over one, that crosses nothing (all ten: 102 -> 0 double-layer faces).
+    // With one clipping step there is no such seam, so the pair pays nothing.
+    const bool clipped_into_a_seam = report.clip.order.size() >= 2;
+    if (report.repair.holes_left > 0 || clipped_into_a_seam) {
         // Untangling once more closes some of the seam holes it had to leave: the regions the first
         // pass remade changed the loops around them (all ten: 2 -> 1 seam holes left, 644 -> 603
-        // boundary edges, 228 -> 227 double-layer faces; on c51d1e0 82 -> 64 seam-gap edges). The pair
-        // has none left, so it pays nothing.
-        // Oriented by now, the seam can still lie over itself without crossing: a flap clipping left
-        // where three or four scans meet, or a patch over one. This pass remakes those regions too
-        // (all ten: 142 -> 65 double-layer faces, the flap of bun180 and ear_back seam faces under
-        // bun270 gone). In the first pass the same remakes break seams that the passes after would
-        // mend (all ten: 3 seam-gap edges by bun315 and bun270).
+        // boundary edges, 228 -> 227 double-layer faces; on c51d1e0 82 -> 64 seam-gap edges).
+        // Oriented by now, the seam can still lie over itself without crossing: this pass also remakes
+        // the regions around seam faces lying over another sheet. In the first pass the same remakes
+        // break seams that the passes after would mend (all ten: 3 seam-gap edges by bun315 and
+        // bun270).
         zip::untangle_seam(mesh, kMaxRepairHoleEdges, report.repair, &near_faces, eps);
         report.repair.faces_reoriented += zip::orient_seam_faces(mesh, kMaxReorientedFaces);
     }
