@@ -190,8 +190,44 @@ Qualities confidence_quality(const ZipMesh& mesh, const ErosionParams& params,
 
 }  // namespace
 
+namespace {
+
+// border_vertices by edges: edge (v, w) is a border edge when one alive face holds it, and such
+// an edge makes both ends border vertices. Each edge is counted once, at its lower end v, as the
+// number of times w is one of the other corners of v's fan: add_face lists a face (three distinct
+// corners) once in each corner's fan, so w's fan holds the same faces of the edge. Half the
+// corners per fan of ZipMesh::is_border_vertex, which looks at every edge from both ends. False
+// (and `border` unfinished) where a fan does not hold its vertex or a face repeats a corner (the
+// caller then asks is_border_vertex).
+bool border_vertices_by_edges(const ZipMesh& mesh, std::vector<std::int8_t>& border) {
+    constexpr std::size_t kLocal = 64;
+    Index higher[kLocal];
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        std::size_t n = 0;
+        for (Index f : mesh.vertex_faces[v]) {
+            if (!mesh.alive(f)) continue;
+            const Triangle& t = mesh.triangles[f];
+            const int j = t[0] == v ? 0 : (t[1] == v ? 1 : (t[2] == v ? 2 : -1));
+            if (j < 0 || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || n + 2 > kLocal) return false;
+            for (const Index w : {t[(j + 1) % 3], t[(j + 2) % 3]})
+                if (w > v) higher[n++] = w;
+        }
+        std::sort(higher, higher + n);
+        for (std::size_t i = 0; i < n;) {
+            std::size_t k = i + 1;
+            while (k < n && higher[k] == higher[i]) ++k;
+            if (k - i == 1) border[v] = border[higher[i]] = 1;
+            i = k;
+        }
+    }
+    return true;
+}
+
+}  // namespace
+
 std::vector<std::int8_t> border_vertices(const ZipMesh& mesh) {
     std::vector<std::int8_t> border(mesh.vertex_count(), 0);
+    if (border_vertices_by_edges(mesh, border)) return border;
     for (Index v = 0; v < mesh.vertex_count(); ++v) border[v] = mesh.is_border_vertex(v) ? 1 : 0;
     return border;
 }
