@@ -189,6 +189,10 @@ struct Eroder {
             if (!mesh.alive(f)) continue;
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
+            // Most tested faces go (bun000+bun045: 58 603 of 86 258), and then the fans of their
+            // corners are walked at once: asking the memory for the fans now lets them arrive while
+            // the test runs, where the walks below mostly waited for them.
+            for (Index v : mesh.triangles[f]) __builtin_prefetch(mesh.vertex_faces[v].data());
             if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested,
                               use_memo ? &memo : nullptr, proof_border()))
                 continue;
