@@ -40,6 +40,54 @@ bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const s
 
 namespace {
 
+/// The plane of a face, to show cheaply that most faces near it cannot cross it: a triangle whose
+/// corners that are not corners of the face all lie strictly on one side of the face's plane meets
+/// the face at their common corners only, and triangles_cross says no (sharing no corner or one, one
+/// side of a plane; sharing an edge, not coplanar). The side is the sign of the orientation
+/// determinant in floating point, trusted only where it exceeds an error bound far above the
+/// rounding of its evaluation (Shewchuk's bound for orient3d is 7.8e-16 times the permanent; 1e-13
+/// here): then it is the exact sign, and the pair is left to the exact test otherwise.
+struct FacePlane {
+    Vec3 origin, normal, permanent_terms;
+    Index corners[3];
+
+    FacePlane(const ZipMesh& mesh, const Triangle& t) : corners{t[0], t[1], t[2]} {
+        origin = mesh.positions[t[0]];
+        const Vec3 a = mesh.positions[t[1]] - origin, b = mesh.positions[t[2]] - origin;
+        normal = cross(a, b);
+        permanent_terms = {std::abs(a.y * b.z) + std::abs(a.z * b.y),
+                           std::abs(a.z * b.x) + std::abs(a.x * b.z),
+                           std::abs(a.x * b.y) + std::abs(a.y * b.x)};
+    }
+
+    /// +1 or -1 when p lies strictly on that side of the plane for certain, 0 when unsure.
+    int side(Vec3 p) const {
+        constexpr double kErrorBound = 1e-13;
+        const Vec3 c = p - origin;
+        const double det = c.x * normal.x + c.y * normal.y + c.z * normal.z;
+        const double bound =
+            kErrorBound * (std::abs(c.x) * permanent_terms.x + std::abs(c.y) * permanent_terms.y +
+                           std::abs(c.z) * permanent_terms.z);
+        return det > bound ? 1 : (det < -bound ? -1 : 0);
+    }
+
+    /// True when triangles_cross(mesh, face, g) is false for certain: g's corners that are not the
+    /// face's (by index or position, as triangles_cross matches them) lie strictly on one side.
+    bool rules_out(const ZipMesh& mesh, const Triangle& g) const {
+        int first = 0;
+        for (Index v : g) {
+            const Vec3 p = mesh.positions[v];
+            bool shared = false;
+            for (Index w : corners) shared |= v == w || p == mesh.positions[w];
+            if (shared) continue;
+            const int s = side(p);
+            if (s == 0 || (first != 0 && s != first)) return false;
+            first = s;
+        }
+        return first != 0;  // all three shared: the same triangle, left to the exact test
+    }
+};
+
 /// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it,
 /// with their boxes, in one array (cell by cell), found through an open-addressing table of the
 /// cells in use (the band around a seam fills a small part of its box). The cell is twice the
@@ -51,6 +99,7 @@ public:
     struct Entry {
         FaceBox box;
         Index face;
+        Index at;  ///< the face's place among the given faces
     };
 
     QueryGrid(const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
@@ -102,7 +151,7 @@ public:
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
             fine_.for_each_cell(bounds_, boxes[q], [&](std::uint64_t c) {
-                entries_[slot(c).end++] = {boxes[q], faces[q]};
+                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q)};
             });
     }
 
@@ -213,24 +262,32 @@ private:
 }  // namespace
 
 std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces,
-                                                  bool input_pairs_of_two_scans) {
+                                                  bool input_pairs_of_two_scans, const FaceGrid* near) {
     // The given faces against every face near them: pairs of two input faces of one scan are its
     // own folds, kept as they came, and are not looked for; of two scans, only when asked. The given
     // faces' boxes go into a grid, and every alive face looks up the cells its box spans. (CGAL's
     // box_intersection_d over the band cost more than the exact tests it led to.)
     std::vector<Index> query;
     std::vector<FaceBox> query_box;
+    std::vector<FacePlane> query_plane;
     std::vector<std::uint8_t> is_query(mesh.face_count(), 0);
     for (Index f : faces) {
         if (!mesh.alive(f) || is_query[f]) continue;
         is_query[f] = 1;
         query.push_back(f);
         query_box.push_back(face_box(mesh, mesh.triangles[f]));
+        query_plane.emplace_back(mesh, mesh.triangles[f]);
     }
     std::vector<std::pair<Index, Index>> out;
     if (query.empty()) return out;
     const QueryGrid grid(query, query_box);
-    for (Index g = 0; g < mesh.face_count(); ++g) {
+    // The faces to look up: every face, or those in the blocks of the mesh's grid around the given
+    // faces (a small part of the mesh: the band around a seam).
+    std::vector<Index> nearby;
+    if (near) nearby = near->listed_in_blocks_of(query_box);
+    const std::size_t looked_up = near ? nearby.size() : mesh.face_count();
+    for (std::size_t i = 0; i < looked_up; ++i) {
+        const Index g = near ? nearby[i] : static_cast<Index>(i);
         if (!mesh.alive(g)) continue;
         const FaceBox gb = face_box(mesh, mesh.triangles[g]);
         const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
@@ -247,6 +304,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),
                             std::max(e.box.min.z, gb.min.z)};
             if (grid.cell_of(meet) != cell) return;
+            if (query_plane[e.at].rules_out(mesh, mesh.triangles[g])) return;
             if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
                 out.emplace_back(std::min(f, g), std::max(f, g));
         });
@@ -327,6 +385,25 @@ void FaceGrid::near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
     });
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+std::vector<Index> FaceGrid::listed_in_blocks_of(const std::vector<FaceBox>& boxes) const {
+    std::vector<std::uint8_t> block_taken(added_.size(), 0), face_taken(mesh_.face_count(), 0);
+    std::vector<Index> out;
+    const auto take = [&](Index f) {
+        if (!face_taken[f]) {
+            face_taken[f] = 1;
+            out.push_back(f);
+        }
+    };
+    for (const FaceBox& box : boxes)
+        for_each_block(box, [&](std::size_t k) {
+            if (block_taken[k]) return;
+            block_taken[k] = 1;
+            for (Index e = first_[k]; e < first_[k + 1]; ++e) take(entries_[e]);
+            for (Index g : added_[k]) take(g);
+        });
+    return out;
 }
 
 const FaceGrid& MeshFaceGrid::grid() {

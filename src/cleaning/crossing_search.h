@@ -29,11 +29,15 @@ FaceBox face_box(const ZipMesh& mesh, const Triangle& t);
 /// Whether one of `tris` crosses one of the mesh's `faces` (triangles_cross, where the boxes overlap).
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces);
 
+class FaceGrid;
+
 /// Pairs of faces (f < g) that cross, f or g one of `faces`, at least one of them a seam face (or, with
 /// `input_pairs_of_two_scans`, two input faces of different scans). Every alive face whose box overlaps
-/// the box of one of `faces` is tested with triangles_cross.
+/// the box of one of `faces` is tested with triangles_cross. With a grid that lists every alive face
+/// where it is now, only the faces in the grid's blocks around `faces` are looked at, not the whole mesh.
 std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std::vector<Index>& faces,
-                                                  bool input_pairs_of_two_scans = false);
+                                                  bool input_pairs_of_two_scans = false,
+                                                  const FaceGrid* grid = nullptr);
 
 /// The faces of a mesh by the blocks of a uniform grid their boxes overlap, kept while a stage adds
 /// and removes faces (vertices must not move): what a face that a stage would make may cross. Dead
@@ -61,6 +65,10 @@ public:
     /// The listed faces whose boxes overlap the box of (a, b, c), sorted, unique: every listed face
     /// that a triangle (a, b, c) could cross.
     void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const;
+
+    /// The listed faces in the blocks that one of `boxes` spans, each once, in no particular order:
+    /// every listed face whose box overlaps one of them.
+    std::vector<Index> listed_in_blocks_of(const std::vector<FaceBox>& boxes) const;
 
 private:
     /// The block of p on an axis, clamped to the grid (so a box outside it gets the border blocks).

@@ -102,9 +102,17 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
         out.erase(std::unique(out.begin(), out.end()), out.end());
         return out;
     };
+    // The search looks only at the faces that `near` lists around the faces it is asked about, so
+    // the faces of every vertex that moved, and of every vertex put back, are listed again where
+    // they are now before it runs (which also leaves `near` right for the stages after).
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (near && !(mesh.positions[candidates[i]] == start[i])) near->relist_faces_of(candidates[i]);
+    const auto search = [&](const std::vector<Index>& asked) {
+        return crossings_of(mesh, asked, false, near ? &near->grid() : nullptr);
+    };
     std::vector<Index> moved = moved_faces();
     std::vector<std::pair<Index, Index>> crossings;
-    if (!moved.empty()) crossings = crossings_of(mesh, moved);
+    if (!moved.empty()) crossings = search(moved);
     for (int pass = 0; pass < 4; ++pass) {
         if (moved.empty()) break;
         std::unordered_set<Index> undo;
@@ -115,6 +123,7 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
         for (std::size_t i = 0; i < candidates.size(); ++i)
             if (undo.count(candidates[i]) && !(mesh.positions[candidates[i]] == start[i])) {
                 mesh.positions[candidates[i]] = start[i];
+                if (near) near->relist_faces_of(candidates[i]);
                 --moves;
                 mesh.for_each_face_of_vertex(candidates[i], [&](Index f) { changed.push_back(f); });
             }
@@ -131,14 +140,11 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
             return in(changed, p.first) || in(changed, p.second) ||
                    (!in(moved, p.first) && !in(moved, p.second));
         });
-        for (const auto& p : crossings_of(mesh, changed))
+        for (const auto& p : search(changed))
             if (in(moved, p.first) || in(moved, p.second)) crossings.push_back(p);
         std::sort(crossings.begin(), crossings.end());
         crossings.erase(std::unique(crossings.begin(), crossings.end()), crossings.end());
     }
-    if (near)
-        for (std::size_t i = 0; i < candidates.size(); ++i)
-            if (!(mesh.positions[candidates[i]] == start[i])) near->relist_faces_of(candidates[i]);
     return moves;
 }
 

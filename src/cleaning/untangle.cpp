@@ -17,11 +17,12 @@
 
 namespace meshzipper::zip {
 
-std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face) {
+std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face,
+                                                    MeshFaceGrid* near) {
     std::vector<Index> seam;
     for (Index f = first_face; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && mesh.face_seam[f]) seam.push_back(f);
-    return crossings_of(mesh, seam);
+    return crossings_of(mesh, seam, false, near ? &near->grid() : nullptr);
 }
 
 namespace {
@@ -31,7 +32,7 @@ namespace {
 /// over the other, and two input faces of different scans then cross beside the seam (all ten: the last
 /// crossing pair, and 3 of the 5 on main c51d1e0). Remade with the input faces around (the second ring on),
 /// the seam there clears both.
-std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
+std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh, MeshFaceGrid& near) {
     std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && mesh.face_seam[f])
@@ -42,7 +43,7 @@ std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
         const Triangle& t = mesh.triangles[f];
         if (mesh.face_seam[f] || on_seam[t[0]] || on_seam[t[1]] || on_seam[t[2]]) faces.push_back(f);
     }
-    return crossings_of(mesh, faces, true);
+    return crossings_of(mesh, faces, true, &near.grid());
 }
 
 /// The faces of the whole mesh in a grid, built the first time a patch must be checked against
@@ -530,7 +531,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
     Index first_face = 0;
     for (int round = 0; round < 3; ++round) {
         const std::vector<std::pair<Index, Index>> pairs =
-            round == 0 ? crossings_at_seam(mesh) : seam_crossings(mesh, first_face);
+            round == 0 ? crossings_at_seam(mesh, near) : seam_crossings(mesh, first_face, &near);
         first_face = static_cast<Index>(mesh.face_count());
         if (round == 0) crossings = pairs.size();
         if (pairs.empty()) break;

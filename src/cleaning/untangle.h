@@ -22,8 +22,9 @@ namespace meshzipper::zip {
 class MeshFaceGrid;
 
 /// Pairs of faces (f < g) that cross (exact predicates), one of them a seam face with an index of at
-/// least `first_face`.
-std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0);
+/// least `first_face`. `near`, when given, must list every alive face where it is now.
+std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face = 0,
+                                                    MeshFaceGrid* near = nullptr);
 
 /// Remakes the regions around crossing seam faces, and around input faces of two scans crossing beside
 /// the seam (one vertex ring of seam faces around the pair, then two and three rings with the input faces
