@@ -189,9 +189,11 @@ private:
         std::uint64_t cell = kNoCell;
         Index begin = 0, end = 0;
     };
-    static std::size_t hash(std::uint64_t c) {
-        return static_cast<std::size_t>(c * 0x9E3779B97F4A7C15ull >> 17);
-    }
+    /// The cell number itself: the cells of a row get neighbouring slots, so the lookups of faces
+    /// that come block by block (FaceGrid::listed_in_blocks_of) mostly hit cache lines just read,
+    /// where a multiplicative hash scattered them (the pair: 7 % of the search). The cells in use
+    /// are at most half the slots, so the runs that linear probing walks stay short.
+    static std::size_t hash(std::uint64_t c) { return static_cast<std::size_t>(c); }
     /// The slot of cell c, taken when c had none.
     Slot& slot(std::uint64_t c) {
         for (std::size_t i = hash(c) & (capacity_ - 1);; i = (i + 1) & (capacity_ - 1)) {
