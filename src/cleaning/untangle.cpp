@@ -433,11 +433,24 @@ bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
 // surface; the input faces that were lone before (lone_before) stay, but not a seam face, which
 // clipping made and repair's hole filling left alone (all ten: one bun000 seam face over the
 // bun045/top3 seam, the last seam-gap edge and 8 double-layer faces).
-std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before) {
+//
+// Only a face that lost a neighbour can have become lone: one with a corner of a face removed since
+// (alive_before), or one made since. The others keep the edge neighbours they had, and are not asked.
+std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before,
+                                    const std::vector<std::uint8_t>& alive_before) {
+    std::vector<std::uint8_t> lost_a_face(mesh.vertex_count(), 0);
+    for (Index f = 0; f < alive_before.size(); ++f)
+        if (alive_before[f] && !mesh.alive(f))
+            for (Index v : mesh.triangles[f]) lost_a_face[v] = 1;
+    const auto may_be_lone = [&](Index f) {
+        if (f >= lone_before.size() || !alive_before[f] || lone_before[f]) return true;
+        const Triangle& t = mesh.triangles[f];
+        return lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
+    };
     std::size_t removed = 0;
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f] || mesh.face_seam[f]) &&
-            has_no_edge_neighbour(mesh, f)) {
+            may_be_lone(f) && has_no_edge_neighbour(mesh, f)) {
             mesh.remove_face(f);
             ++removed;
         }
@@ -518,6 +531,7 @@ std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Ind
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
                           MeshFaceGrid* shared_near) {
     std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
+    const std::vector<std::uint8_t> alive_before = mesh.face_alive;
     for (Index f = 0; f < mesh.face_count(); ++f)
         lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
@@ -573,7 +587,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
         if (remade == 0) break;
     }
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
-    report.faces_untangled += remove_faces_left_alone(mesh, lone_before);
+    report.faces_untangled += remove_faces_left_alone(mesh, lone_before, alive_before);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
     report.holes_left = static_cast<std::size_t>(std::count_if(
         left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
