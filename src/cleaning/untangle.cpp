@@ -20,11 +20,12 @@
 
 namespace meshzipper::zip {
 
-std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face) {
+std::vector<std::pair<Index, Index>> seam_crossings(const ZipMesh& mesh, Index first_face,
+                                                    MeshFaceGrid* near) {
     std::vector<Index> seam;
     for (Index f = first_face; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && mesh.face_seam[f]) seam.push_back(f);
-    return crossings_of(mesh, seam);
+    return crossings_of(mesh, seam, false, near ? &near->grid() : nullptr);
 }
 
 namespace {
@@ -34,7 +35,7 @@ namespace {
 /// over the other, and two input faces of different scans then cross beside the seam (all ten: the last
 /// crossing pair, and 3 of the 5 on main c51d1e0). Remade with the input faces around (the second ring on),
 /// the seam there clears both.
-std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
+std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh, MeshFaceGrid& near) {
     std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && mesh.face_seam[f])
@@ -45,7 +46,7 @@ std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh) {
         const Triangle& t = mesh.triangles[f];
         if (mesh.face_seam[f] || on_seam[t[0]] || on_seam[t[1]] || on_seam[t[2]]) faces.push_back(f);
     }
-    return crossings_of(mesh, faces, true);
+    return crossings_of(mesh, faces, true, &near.grid());
 }
 
 /// The faces of the whole mesh in a grid, built the first time a patch must be checked against
@@ -435,11 +436,24 @@ bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
 // surface; the input faces that were lone before (lone_before) stay, but not a seam face, which
 // clipping made and repair's hole filling left alone (all ten: one bun000 seam face over the
 // bun045/top3 seam, the last seam-gap edge and 8 double-layer faces).
-std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before) {
+//
+// Only a face that lost a neighbour can have become lone: one with a corner of a face removed since
+// (alive_before), or one made since. The others keep the edge neighbours they had, and are not asked.
+std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before,
+                                    const std::vector<std::uint8_t>& alive_before) {
+    std::vector<std::uint8_t> lost_a_face(mesh.vertex_count(), 0);
+    for (Index f = 0; f < alive_before.size(); ++f)
+        if (alive_before[f] && !mesh.alive(f))
+            for (Index v : mesh.triangles[f]) lost_a_face[v] = 1;
+    const auto may_be_lone = [&](Index f) {
+        if (f >= lone_before.size() || !alive_before[f] || lone_before[f]) return true;
+        const Triangle& t = mesh.triangles[f];
+        return lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
+    };
     std::size_t removed = 0;
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f] || mesh.face_seam[f]) &&
-            has_no_edge_neighbour(mesh, f)) {
+            may_be_lone(f) && has_no_edge_neighbour(mesh, f)) {
             mesh.remove_face(f);
             ++removed;
         }
@@ -722,6 +736,7 @@ std::size_t remake_seam_folds(ZipMesh& mesh, double eps, std::size_t max_hole_ed
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
                           MeshFaceGrid* shared_near, double fold_eps) {
     std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
+    const std::vector<std::uint8_t> alive_before = mesh.face_alive;
     for (Index f = 0; f < mesh.face_count(); ++f)
         lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
@@ -735,7 +750,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
     Index first_face = 0;
     for (int round = 0; round < 3; ++round) {
         const std::vector<std::pair<Index, Index>> pairs =
-            round == 0 ? crossings_at_seam(mesh) : seam_crossings(mesh, first_face);
+            round == 0 ? crossings_at_seam(mesh, near) : seam_crossings(mesh, first_face, &near);
         first_face = static_cast<Index>(mesh.face_count());
         if (round == 0) crossings = pairs.size();
         if (pairs.empty()) break;
@@ -778,7 +793,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
     }
     if (fold_eps > 0) remake_seam_folds(mesh, fold_eps, max_hole_edges, near, report);
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
-    report.faces_untangled += remove_faces_left_alone(mesh, lone_before);
+    report.faces_untangled += remove_faces_left_alone(mesh, lone_before, alive_before);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
     report.holes_left = static_cast<std::size_t>(std::count_if(
         left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
