@@ -114,16 +114,47 @@ struct RetriangulationResult {
     std::size_t triangles_created = 0;
 };
 
+/// A's faces after refinement as retriangulation queries them: in `built` (erosion's index of A's
+/// scan, or an index of them all), plus those in `made` (if any; the faces refinement made). The
+/// closest point over both is the one a single index of them all gives: the closest alive face, ties
+/// to the lowest face id.
+struct IndexOfA {
+    const spatial::FaceIndex* built = nullptr;
+    const spatial::FaceIndex* made = nullptr;
+    spatial::ClosestPoint closest(Vec3 p, double max_distance) const {
+        const spatial::ClosestPoint in_built = built->closest(p, max_distance);
+        return made ? made->closest(p, max_distance, in_built) : in_built;
+    }
+    /// spatial::project on the faces of both.
+    spatial::Projection project(const ZipMesh& mesh, Vec3 p, double eps) const {
+        spatial::Projection out;
+        out.closest = closest(p, eps);
+        if (out.closest.found())
+            out.on_border = spatial::is_on_border(mesh, out.closest.face, out.closest.where.feature);
+        return out;
+    }
+};
+
 /// §2.2.2: cuts B's faces along A's refined border, discards what lies under A, retriangulates the
 /// rest (CGAL constrained Delaunay triangulation with exact predicates). `a_index` indexes A's faces
 /// after refinement; it bounds the discarded region to what A really covers.
 RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement,
-                                    const spatial::FaceIndex& a_index, double eps);
+                                    const IndexOfA& a_index, double eps);
+
+/// The index of every scan's faces that erosion used, built when the mesh had `face_count` faces.
+/// Erosion and clipping remove faces but move no vertex, and a query skips removed faces and answers
+/// the exact closest alive face (ties to the lowest id) whatever else is indexed: while no face of a
+/// scan was made after it, the scan's index answers as a new index of its alive faces would.
+struct ScanIndices {
+    const std::vector<spatial::FaceIndex>* of_scan = nullptr;
+    Index face_count = 0;
+};
 
 /// Both steps for one pair: the border of group A zipped into group B (flags per scan id). Fills the
-/// clip part of the report.
+/// clip part of the report. `built` (optional) saves building B's index when B is one scan whose
+/// faces are all in it, and most of A's when A is one scan.
 void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a,
                      const std::vector<std::uint8_t>& group_b, double eps, const ClipParams& params,
-                     ClipReport& report);
+                     ClipReport& report, const ScanIndices& built = {});
 
 }  // namespace meshzipper::zip

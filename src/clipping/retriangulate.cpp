@@ -232,10 +232,10 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
 
 /// True when face g of B lies under A: its centroid projects on A (not on A's border) and its
 /// corners are within eps of A. This bounds the flood that discards B's faces under A.
-bool covered_by(const ZipMesh& mesh, Index g, const spatial::FaceIndex& a_index, double eps) {
+bool covered_by(const ZipMesh& mesh, Index g, const IndexOfA& a_index, double eps) {
     const Triangle& t = mesh.triangles[g];
     const Vec3 centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    if (!spatial::project(mesh, a_index, centroid, eps).projects()) return false;
+    if (!a_index.project(mesh, centroid, eps).projects()) return false;
     for (Index v : t)
         if (!a_index.closest(mesh.positions[v], eps).found()) return false;
     return true;
@@ -393,12 +393,12 @@ bool is_own_border_edge_of_a(const ZipMesh& mesh, const ClipTarget& target, Inde
 /// covered_by, with A's own border counted as border too: the corner flood below reaches faces that
 /// no cut bounds, so a face beyond A's border must not pass for covered because B's faces hide that
 /// border from the mesh.
-bool covered_by_inside_a(const ZipMesh& mesh, const ClipTarget& target, Index g,
-                         const spatial::FaceIndex& a_index, double eps) {
+bool covered_by_inside_a(const ZipMesh& mesh, const ClipTarget& target, Index g, const IndexOfA& a_index,
+                         double eps) {
     if (!covered_by(mesh, g, a_index, eps)) return false;
     const Triangle& t = mesh.triangles[g];
     const Vec3 centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    const spatial::Projection pr = spatial::project(mesh, a_index, centroid, eps);
+    const spatial::Projection pr = a_index.project(mesh, centroid, eps);
     const Triangle& f = mesh.triangles[pr.closest.face];
     const spatial::Feature feature = pr.closest.where.feature;
     if (spatial::is_edge(feature)) {
@@ -419,9 +419,8 @@ bool covered_by_inside_a(const ZipMesh& mesh, const ClipTarget& target, Index g,
 }
 
 void discard_seam_faces_at_corners(const ZipMesh& mesh, const ClipTarget& target,
-                                   const std::unordered_map<Index, FacePlan>& plans,
-                                   const spatial::FaceIndex& a_index, double eps,
-                                   std::unordered_set<Index>& discarded) {
+                                   const std::unordered_map<Index, FacePlan>& plans, const IndexOfA& a_index,
+                                   double eps, std::unordered_set<Index>& discarded) {
     std::vector<Index> todo;
     for (const auto& [f, plan] : plans) todo.push_back(f);
     todo.insert(todo.end(), discarded.begin(), discarded.end());
@@ -442,7 +441,7 @@ void discard_seam_faces_at_corners(const ZipMesh& mesh, const ClipTarget& target
 }  // namespace
 
 RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, const Refinement& refinement,
-                                    const spatial::FaceIndex& a_index, double eps) {
+                                    const IndexOfA& a_index, double eps) {
     RetriangulationResult result;
     // The faces to cut: those with segments, and those with a vertex on one of their edges (they must
     // be split too, or the mesh would have a T-junction there).

@@ -329,6 +329,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         for (Index f = 0; f < mesh.face_count(); ++f) faces_of[mesh.face_scan[f]].push_back(f);
         for (std::size_t s = 0; s < n; ++s) indices.emplace_back(mesh, std::move(faces_of[s]));
     }
+    const auto indexed_faces = static_cast<Index>(mesh.face_count());
     std::vector<std::vector<Index>> overlaps(n);
     for (Index a = 0; a < n; ++a)
         for (Index b = a + 1; b < n; ++b)
@@ -351,7 +352,6 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     report.erosion = zip::erode_borders(mesh, indices, overlaps, eps, params.erosion);
     mesh.compact_adjacency();
     clock.stop();
-    indices.clear();
 
     clock.start("clipping");
     const std::vector<Index> order = zipping_order(mesh, eps);
@@ -367,10 +367,12 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
             report.clip.order.push_back(mesh.scans[s].name + " -> " + into);
             std::vector<std::uint8_t> single(n, 0);
             single[s] = 1;
-            zip::clip_group_into(mesh, single, group, eps, params.clip, report.clip);
+            zip::clip_group_into(mesh, single, group, eps, params.clip, report.clip,
+                                 {&indices, indexed_faces});
         }
         group[s] = 1;
     }
+    indices.clear();
     // Clipping remade the seam band's faces, some several times: the fans there list more dead faces
     // than alive ones, and repair walks them ring by ring.
     mesh.compact_adjacency();
