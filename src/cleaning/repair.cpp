@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -272,15 +273,39 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
 /// here (not an input sample) is ever merged away; two input samples are left alone.
 std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     if (!(tolerance > 0)) return 0;
-    std::vector<Index> border;
-    for (Index v = 0; v < mesh.vertex_count(); ++v)
-        if (!mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v)) border.push_back(v);
-    // A hash grid of cell `tolerance`: neighbours are in the 27 cells around.
+    const auto is_border = [&](Index v) { return !mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v); };
+    // A hash grid of cell `tolerance`: neighbours are in the 27 cells around. Only made vertices are
+    // merged away, so only the border vertices in the cells around a made border vertex are listed:
+    // a cell per vertex is cheap, the border test of every vertex's fan is not.
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
+    std::vector<Index> made;
+    std::unordered_set<GridCell, GridCellHash> around_made;
+    GridCell lo{std::numeric_limits<long long>::max(), std::numeric_limits<long long>::max(),
+                std::numeric_limits<long long>::max()},
+        hi{std::numeric_limits<long long>::min(), std::numeric_limits<long long>::min(),
+           std::numeric_limits<long long>::min()};
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        if (mesh.vertex_original[v] || !is_border(v)) continue;
+        made.push_back(v);
+        const GridCell c = cell_of(mesh.positions[v]);
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz)
+                    around_made.insert(GridCell{c.x + dx, c.y + dy, c.z + dz});
+        lo = {std::min(lo.x, c.x - 1), std::min(lo.y, c.y - 1), std::min(lo.z, c.z - 1)};
+        hi = {std::max(hi.x, c.x + 1), std::max(hi.y, c.y + 1), std::max(hi.z, c.z + 1)};
+    }
+    if (made.empty()) return 0;
     std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
-    for (Index v : border) grid[cell_of(mesh.positions[v])].push_back(v);
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        const GridCell c = cell_of(mesh.positions[v]);
+        if (c.x < lo.x || c.x > hi.x || c.y < lo.y || c.y > hi.y || c.z < lo.z || c.z > hi.z ||
+            !around_made.count(c) || !is_border(v))
+            continue;
+        grid[c].push_back(v);
+    }
     std::size_t welded = 0;
-    for (Index v : border) {
+    for (Index v : made) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
         const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
@@ -407,8 +432,8 @@ bool crosses_near(const ZipMesh& mesh, const FaceGrid& grid, const Triangle& t,
 /// be slivers, face against the sheet they join, or cross the surface are left out; the pieces of the
 /// strip between them are added where they keep the mesh manifold (a piece left out leaves a hole,
 /// which the repair's hole filling may close). Returns the faces added.
-std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vector<Index>& c, FaceGrid& grid,
-                      SeamRepairReport& report) {
+std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vector<Index>& c,
+                      const FaceGrid& grid, SeamRepairReport& report) {
     struct StripTriangle {
         Triangle t;
         Index beside = kInvalidIndex;  ///< the face across the chain edge the triangle closes
@@ -461,7 +486,8 @@ std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vec
 
 }  // namespace
 
-std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report) {
+std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report,
+                                  MeshFaceGrid* near) {
     if (!(max_gap > 0)) return 0;
     const std::vector<BorderEdge> edges = directed_border_edges(mesh);
     // Each border vertex with one border edge in and one out (pinches are left to the repair).
@@ -564,7 +590,10 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     }
     // A match on an edge out of a pinch has no place on a loop to run along.
     std::erase_if(match, [&](const auto& m) { return !place.count(edges[m.second.edge].from); });
-    std::optional<FaceGrid> faces_near;
+    // The strips are checked against the faces whose boxes overlap theirs (FaceGrid::near lists all of
+    // them, whatever the grid's cells): the shared grid when given, else one made when first needed.
+    std::optional<MeshFaceGrid> own_grid;
+    if (!near) near = &own_grid.emplace(mesh, 0);
     std::size_t joined = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         const std::vector<Index>& loop = loops[l];
@@ -618,21 +647,19 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
             if (std::any_of(c.begin(), c.end(),
                             [&](Index x) { return std::find(a.begin(), a.end(), x) != a.end(); }))
                 continue;
-            if (!faces_near) faces_near.emplace(mesh, 2 * median_face_extent(mesh));
-            faces_near->index_new_faces();
-            joined += add_strip(mesh, a, c, *faces_near, report);
+            joined += add_strip(mesh, a, c, near->grid(), report);
         }
     }
     return joined;
 }
 
 SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance,
-                             double join_gap) {
+                             double join_gap, MeshFaceGrid* near) {
     SeamRepairReport report;
     report.vertices_welded = weld_border_vertices(mesh, weld_tolerance);
     // Borders that run side by side are joined before the holes are filled: the strips' ends leave
     // small holes of the seam that the filling closes.
-    join_parallel_borders(mesh, join_gap, report);
+    join_parallel_borders(mesh, join_gap, report, near);
     // Holes first, pinches included (a patch in the gap between two fans joins them), then the
     // vertices still pinched are fixed, then the holes that left.
     const auto fill_all = [&](bool count_left) {

@@ -6,6 +6,7 @@
 // mesh; its report counts what it did.
 #pragma once
 
+#include "cleaning/crossing_search.h"
 #include "core/zip_mesh.h"
 
 #include <meshzipper/zipper.h>
@@ -20,16 +21,18 @@ namespace meshzipper::zip {
 /// touch the seam (pinched ones included), makes every vertex manifold (small seam fans removed,
 /// other extra fans given a vertex of their own) and fills the holes that leaves. Borders of two
 /// scans that run side by side at most `join_gap` apart are joined first (join_parallel_borders).
-/// Input samples are never moved.
+/// Input samples are never moved. `near` (optional): the grid of the mesh's faces the stages after
+/// share (the join checks its strips against it; without it, the join makes a grid of its own).
 SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance,
-                             double join_gap = 0);
+                             double join_gap = 0, MeshFaceGrid* near = nullptr);
 
 /// Turk & Levoy's join of two borders: where the borders of two scans run side by side, facing each
 /// other across a gap of at most `max_gap` with no surface between them (erosion left both, and
 /// neither overlaps the other, so clipping had nothing to cut), a strip of new triangles between
 /// the two border polylines joins them. Nothing is moved. Returns the faces added; the report counts
 /// the strips (borders_joined) and their faces (join_triangles).
-std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report);
+std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report,
+                                  MeshFaceGrid* near = nullptr);
 
 /// Faces made here that repeat the corners of another face: a pair that only has each other as
 /// neighbours (a closed two-face pillow, what a fully collapsed pocket leaves) goes, otherwise the

@@ -381,13 +381,15 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.start("repair");
     // Where a cut could not be made exactly, close the small holes it left and separate fans; join
     // the borders that erosion left side by side within ε.
-    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing, eps);
+    // The join of repair, the cleanings and untangling check the faces they would make against the
+    // faces near them: one grid of the mesh's faces serves them all (made when first needed, kept up
+    // to date by each).
+    zip::MeshFaceGrid near_faces(mesh, 2 * report.spacing);
+    report.repair =
+        zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing, eps, &near_faces);
     clock.stop();
 
     clock.start("cleaning");
-    // The cleanings and untangling check the faces they would make against the faces near them: one
-    // grid of the mesh's faces serves them all (made when first needed, kept up to date by each).
-    zip::MeshFaceGrid near_faces(mesh, 2 * report.spacing);
     // The seam as clipping and repair left it is the "before" of the cleanings; the seam as written
     // out their "after" (measured below). The cleanings in between measure nothing themselves.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
