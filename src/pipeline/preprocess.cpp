@@ -259,8 +259,9 @@ Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
 // the two fans leave a wedge that one triangle closes, well shaped and continuing both fans' surface,
 // that triangle is added instead (new faces only; no sample moves): the vertex becomes one fan.
 // Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
-// Returns the number of faces added.
-std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
+// Returns the number of faces added; `bowties` is set to the vertices that may be bowties afterwards
+// (those that were, and the corners of the faces added: no other vertex's faces changed).
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
     const std::size_t nv = mesh.positions.size();
     std::vector<Index> start, corners;
     corners_by_vertex(mesh, start, corners);
@@ -375,6 +376,9 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
         for (Index u : best) touched[u] = true;
         ++added;
     }
+    bowties = std::move(pinched);
+    for (std::size_t v = 0; v < nv; ++v)
+        if (touched[v]) bowties[v] = true;
     return added;
 }
 
@@ -389,8 +393,10 @@ Index duplicate_vertex(TriangleMesh& mesh, Index v) {
 
 // A vertex whose faces form several fans (edge-connected around it) is a bowtie: its border is not a
 // simple loop, so "the border vertex" of erosion and clipping is ambiguous. Each fan after the first
-// gets its own copy of the vertex. Returns the number of vertices split.
-std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
+// gets its own copy of the vertex. Returns the number of vertices split. `bowties` (optional): the
+// only vertices that may be bowties. Splitting one keeps the other vertices' fans (two faces that
+// share an edge at another vertex u share it at v too, so they keep one copy of v).
+std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr) {
     const std::size_t nv = mesh.positions.size();
     std::vector<Index> start, corners;
     corners_by_vertex(mesh, start, corners);
@@ -400,7 +406,7 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
     std::vector<Index> parent;
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
-        if (n < 2) continue;
+        if (n < 2 || (bowties && !(*bowties)[v])) continue;
         fans_at(mesh, start, corners, v, parent, neighbour);
         // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
         std::vector<Index> copy_of_root(n, kInvalidIndex);
@@ -446,8 +452,9 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {
-        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh);
-        report.split_vertices += split_bowtie_vertices(mesh);
+        std::vector<bool> bowties;
+        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties);
+        report.split_vertices += split_bowtie_vertices(mesh, params.fill_bowtie_wedges ? &bowties : nullptr);
     }
     // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
     // and left out of the output by the caller.
