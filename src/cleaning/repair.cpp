@@ -280,10 +280,6 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
     std::vector<Index> made;
     std::unordered_set<GridCell, GridCellHash> around_made;
-    GridCell lo{std::numeric_limits<long long>::max(), std::numeric_limits<long long>::max(),
-                std::numeric_limits<long long>::max()},
-        hi{std::numeric_limits<long long>::min(), std::numeric_limits<long long>::min(),
-           std::numeric_limits<long long>::min()};
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         if (mesh.vertex_original[v] || !is_border(v)) continue;
         made.push_back(v);
@@ -292,16 +288,45 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
             for (long long dy = -1; dy <= 1; ++dy)
                 for (long long dz = -1; dz <= 1; ++dz)
                     around_made.insert(GridCell{c.x + dx, c.y + dy, c.z + dz});
-        lo = {std::min(lo.x, c.x - 1), std::min(lo.y, c.y - 1), std::min(lo.z, c.z - 1)};
-        hi = {std::max(hi.x, c.x + 1), std::max(hi.y, c.y + 1), std::max(hi.z, c.z + 1)};
     }
     if (made.empty()) return 0;
+    // Before the hash lookup, a vertex must lie in a slab of cells, on each axis, that one of those
+    // cells spans: most vertices are told apart by three bits.
+    std::array<long long, 3> lo{}, hi{};
+    for (int axis = 0; axis < 3; ++axis) {
+        lo[axis] = std::numeric_limits<long long>::max();
+        hi[axis] = std::numeric_limits<long long>::min();
+    }
+    const auto coordinate = [](const GridCell& c, int axis) {
+        return axis == 0 ? c.x : (axis == 1 ? c.y : c.z);
+    };
+    for (const GridCell& c : around_made)
+        for (int axis = 0; axis < 3; ++axis) {
+            lo[axis] = std::min(lo[axis], coordinate(c, axis));
+            hi[axis] = std::max(hi[axis], coordinate(c, axis));
+        }
+    constexpr long long kMaxSlabs = 1 << 24;
+    std::array<std::vector<bool>, 3> in_slab;
+    for (int axis = 0; axis < 3; ++axis)
+        if (hi[axis] - lo[axis] < kMaxSlabs)
+            in_slab[axis].assign(static_cast<std::size_t>(hi[axis] - lo[axis] + 1), false);
+    for (const GridCell& c : around_made)
+        for (int axis = 0; axis < 3; ++axis)
+            if (!in_slab[axis].empty())
+                in_slab[axis][static_cast<std::size_t>(coordinate(c, axis) - lo[axis])] = true;
+    const auto may_be_around_made = [&](const GridCell& c) {
+        for (int axis = 0; axis < 3; ++axis) {
+            const long long k = coordinate(c, axis);
+            if (k < lo[axis] || k > hi[axis]) return false;
+            if (!in_slab[axis].empty() && !in_slab[axis][static_cast<std::size_t>(k - lo[axis])])
+                return false;
+        }
+        return true;
+    };
     std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const GridCell c = cell_of(mesh.positions[v]);
-        if (c.x < lo.x || c.x > hi.x || c.y < lo.y || c.y > hi.y || c.z < lo.z || c.z > hi.z ||
-            !around_made.count(c) || !is_border(v))
-            continue;
+        if (!may_be_around_made(c) || !around_made.count(c) || !is_border(v)) continue;
         grid[c].push_back(v);
     }
     std::size_t welded = 0;
