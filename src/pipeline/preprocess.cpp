@@ -203,6 +203,45 @@ std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
     return fans;
 }
 
+// Whether fans_at(v) would count more than one fan, on small local arrays with a linear search for
+// each neighbour (a vertex has a handful of faces) instead of a sort; fans_at itself beyond
+// kLocalFaces faces.
+bool has_several_fans(const TriangleMesh& mesh, const std::vector<Index>& start,
+                      const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+                      std::vector<std::pair<Index, Index>>& neighbour) {
+    constexpr Index kLocalFaces = 32;
+    const Index n = start[v + 1] - start[v];
+    if (n > kLocalFaces) return fans_at(mesh, start, corners, v, parent, neighbour) > 1;
+    std::array<Index, kLocalFaces> root;
+    std::array<std::pair<Index, Index>, 2 * kLocalFaces> first_with;  // (other vertex, local face)
+    std::size_t seen = 0;
+    const auto find = [&](Index x) {
+        while (root[x] != x) x = root[x] = root[root[x]];
+        return x;
+    };
+    Index fans = n;
+    for (Index i = 0; i < n; ++i) root[i] = i;
+    for (Index i = 0; i < n; ++i) {
+        const Index c = corners[start[v] + i];
+        const Triangle& t = mesh.triangles[c / 3];
+        const int j = static_cast<int>(c % 3);
+        for (const Index x : {t[(j + 1) % 3], t[(j + 2) % 3]}) {
+            std::size_t k = 0;
+            while (k < seen && first_with[k].first != x) ++k;
+            if (k == seen) {
+                first_with[seen++] = {x, i};
+                continue;
+            }
+            const Index a = find(i), b = find(first_with[k].second);
+            if (a != b) {
+                root[std::max(a, b)] = std::min(a, b);
+                --fans;
+            }
+        }
+    }
+    return fans > 1;
+}
+
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
 // scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
 // at some earlier point (sorted_half_edges); the faces dropped since are skipped.
@@ -298,7 +337,9 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
     // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
     // the split leaves it to erosion as before.
     std::vector<bool> pinched(nv, false);
-    for (std::size_t v = 0; v < nv; ++v) pinched[v] = start[v + 1] - start[v] >= 2 && group_fans(v) > 1;
+    for (std::size_t v = 0; v < nv; ++v)
+        pinched[v] =
+            start[v + 1] - start[v] >= 2 && has_several_fans(mesh, start, corners, v, parent, neighbour);
     std::size_t added = 0;
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
