@@ -389,21 +389,25 @@ struct BorderMatch {
 /// fan is a border edge when w is a corner of no other face of that fan (each fan is read once, not
 /// once per edge).
 std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
+    // A face of the fan holds w once, as one of its two corners other than v: the faces with w are
+    // counted among those corners, each face's triangle read once.
     std::vector<BorderEdge> edges;
-    std::vector<Index> fan;
+    std::vector<Index> fan, next, others;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         fan.clear();
-        mesh.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
-        for (Index f : fan) {
+        next.clear();
+        others.clear();
+        mesh.for_each_face_of_vertex(v, [&](Index f) {
             const Triangle& t = mesh.triangles[f];
             const int j = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-            const Index w = t[(j + 1) % 3];
-            const auto has_w = [&](Index g) {
-                const Triangle& u = mesh.triangles[g];
-                return u[0] == w || u[1] == w || u[2] == w;
-            };
-            if (std::count_if(fan.begin(), fan.end(), has_w) == 1) edges.push_back({v, w, f});
-        }
+            fan.push_back(f);
+            next.push_back(t[(j + 1) % 3]);
+            if (t[j] != v) others.push_back(t[j]);  // (a face listed at v without it: all three)
+            others.push_back(t[(j + 1) % 3]);
+            others.push_back(t[(j + 2) % 3]);
+        });
+        for (std::size_t i = 0; i < fan.size(); ++i)
+            if (std::count(others.begin(), others.end(), next[i]) == 1) edges.push_back({v, next[i], fan[i]});
     }
     return edges;
 }
