@@ -355,5 +355,32 @@ TEST(RetriangulateCase, TwoBorderVerticesNearOneSampleAreNotBothMergedIntoIt) {
     EXPECT_TRUE(x2_kept);
 }
 
+TEST(ClipStep, ErosionIndicesGiveTheSameClip) {
+    // The pipeline hands clipping the per-scan indices erosion used (built before faces were removed;
+    // B's scan whole, A's faces made by refinement in an index of their own): the clip must be the
+    // one made with fresh indices of the alive faces. Faces are removed from both scans first, as
+    // erosion does, among them faces near the seam.
+    const Scan a = grid_scan("A", 0, 0, 10, 10, 0.102, 0.002);
+    const Scan b = grid_scan("B", 0.9, 0, 10, 10, 0.1, 0.0);
+    const auto clipped = [&](bool reuse) {
+        ZipMesh mesh = build_zip_mesh({a, b});
+        std::vector<std::vector<Index>> faces_of(2);
+        for (Index f = 0; f < mesh.face_count(); ++f) faces_of[mesh.face_scan[f]].push_back(f);
+        std::vector<spatial::FaceIndex> indices;
+        for (auto& faces : faces_of) indices.emplace_back(mesh, std::move(faces));
+        const auto indexed = static_cast<Index>(mesh.face_count());
+        for (Index f = 0; f < mesh.face_count(); f += 7) mesh.remove_face(f);
+        ClipReport report;
+        clip_group_into(mesh, {1, 0}, {0, 1}, 0.05, {}, report,
+                        reuse ? ScanIndices{&indices, indexed} : ScanIndices{});
+        EXPECT_GT(report.faces_clipped, 0u);
+        EXPECT_GT(report.vertices_inserted, 0u);
+        return to_triangle_mesh(mesh);
+    };
+    const TriangleMesh fresh = clipped(false), reused = clipped(true);
+    EXPECT_EQ(reused.triangles, fresh.triangles);
+    EXPECT_EQ(reused.positions, fresh.positions);
+}
+
 }  // namespace
 }  // namespace meshzipper::zip
