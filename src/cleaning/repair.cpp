@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -272,15 +273,64 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
 /// here (not an input sample) is ever merged away; two input samples are left alone.
 std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     if (!(tolerance > 0)) return 0;
-    std::vector<Index> border;
-    for (Index v = 0; v < mesh.vertex_count(); ++v)
-        if (!mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v)) border.push_back(v);
-    // A hash grid of cell `tolerance`: neighbours are in the 27 cells around.
+    const auto is_border = [&](Index v) { return !mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v); };
+    // A hash grid of cell `tolerance`: neighbours are in the 27 cells around. Only made vertices are
+    // merged away, so only the border vertices in the cells around a made border vertex are listed:
+    // a cell per vertex is cheap, the border test of every vertex's fan is not.
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
+    std::vector<Index> made;
+    std::unordered_set<GridCell, GridCellHash> around_made;
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        if (mesh.vertex_original[v] || !is_border(v)) continue;
+        made.push_back(v);
+        const GridCell c = cell_of(mesh.positions[v]);
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz)
+                    around_made.insert(GridCell{c.x + dx, c.y + dy, c.z + dz});
+    }
+    if (made.empty()) return 0;
+    // Before the hash lookup, a vertex must lie in a slab of cells, on each axis, that one of those
+    // cells spans: most vertices are told apart by three bits.
+    std::array<long long, 3> lo{}, hi{};
+    for (int axis = 0; axis < 3; ++axis) {
+        lo[axis] = std::numeric_limits<long long>::max();
+        hi[axis] = std::numeric_limits<long long>::min();
+    }
+    const auto coordinate = [](const GridCell& c, int axis) {
+        return axis == 0 ? c.x : (axis == 1 ? c.y : c.z);
+    };
+    for (const GridCell& c : around_made)
+        for (int axis = 0; axis < 3; ++axis) {
+            lo[axis] = std::min(lo[axis], coordinate(c, axis));
+            hi[axis] = std::max(hi[axis], coordinate(c, axis));
+        }
+    constexpr long long kMaxSlabs = 1 << 24;
+    std::array<std::vector<bool>, 3> in_slab;
+    for (int axis = 0; axis < 3; ++axis)
+        if (hi[axis] - lo[axis] < kMaxSlabs)
+            in_slab[axis].assign(static_cast<std::size_t>(hi[axis] - lo[axis] + 1), false);
+    for (const GridCell& c : around_made)
+        for (int axis = 0; axis < 3; ++axis)
+            if (!in_slab[axis].empty())
+                in_slab[axis][static_cast<std::size_t>(coordinate(c, axis) - lo[axis])] = true;
+    const auto may_be_around_made = [&](const GridCell& c) {
+        for (int axis = 0; axis < 3; ++axis) {
+            const long long k = coordinate(c, axis);
+            if (k < lo[axis] || k > hi[axis]) return false;
+            if (!in_slab[axis].empty() && !in_slab[axis][static_cast<std::size_t>(k - lo[axis])])
+                return false;
+        }
+        return true;
+    };
     std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
-    for (Index v : border) grid[cell_of(mesh.positions[v])].push_back(v);
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        const GridCell c = cell_of(mesh.positions[v]);
+        if (!may_be_around_made(c) || !around_made.count(c) || !is_border(v)) continue;
+        grid[c].push_back(v);
+    }
     std::size_t welded = 0;
-    for (Index v : border) {
+    for (Index v : made) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
         const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
@@ -339,21 +389,25 @@ struct BorderMatch {
 /// fan is a border edge when w is a corner of no other face of that fan (each fan is read once, not
 /// once per edge).
 std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
+    // A face of the fan holds w once, as one of its two corners other than v: the faces with w are
+    // counted among those corners, each face's triangle read once.
     std::vector<BorderEdge> edges;
-    std::vector<Index> fan;
+    std::vector<Index> fan, next, others;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         fan.clear();
-        mesh.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
-        for (Index f : fan) {
+        next.clear();
+        others.clear();
+        mesh.for_each_face_of_vertex(v, [&](Index f) {
             const Triangle& t = mesh.triangles[f];
             const int j = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-            const Index w = t[(j + 1) % 3];
-            const auto has_w = [&](Index g) {
-                const Triangle& u = mesh.triangles[g];
-                return u[0] == w || u[1] == w || u[2] == w;
-            };
-            if (std::count_if(fan.begin(), fan.end(), has_w) == 1) edges.push_back({v, w, f});
-        }
+            fan.push_back(f);
+            next.push_back(t[(j + 1) % 3]);
+            if (t[j] != v) others.push_back(t[j]);  // (a face listed at v without it: all three)
+            others.push_back(t[(j + 1) % 3]);
+            others.push_back(t[(j + 2) % 3]);
+        });
+        for (std::size_t i = 0; i < fan.size(); ++i)
+            if (std::count(others.begin(), others.end(), next[i]) == 1) edges.push_back({v, next[i], fan[i]});
     }
     return edges;
 }
@@ -407,8 +461,8 @@ bool crosses_near(const ZipMesh& mesh, const FaceGrid& grid, const Triangle& t,
 /// be slivers, face against the sheet they join, or cross the surface are left out; the pieces of the
 /// strip between them are added where they keep the mesh manifold (a piece left out leaves a hole,
 /// which the repair's hole filling may close). Returns the faces added.
-std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vector<Index>& c, FaceGrid& grid,
-                      SeamRepairReport& report) {
+std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vector<Index>& c,
+                      const FaceGrid& grid, SeamRepairReport& report) {
     struct StripTriangle {
         Triangle t;
         Index beside = kInvalidIndex;  ///< the face across the chain edge the triangle closes
@@ -461,7 +515,8 @@ std::size_t add_strip(ZipMesh& mesh, const std::vector<Index>& a, const std::vec
 
 }  // namespace
 
-std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report) {
+std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairReport& report,
+                                  MeshFaceGrid* near) {
     if (!(max_gap > 0)) return 0;
     const std::vector<BorderEdge> edges = directed_border_edges(mesh);
     // Each border vertex with one border edge in and one out (pinches are left to the repair).
@@ -564,7 +619,10 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     }
     // A match on an edge out of a pinch has no place on a loop to run along.
     std::erase_if(match, [&](const auto& m) { return !place.count(edges[m.second.edge].from); });
-    std::optional<FaceGrid> faces_near;
+    // The strips are checked against the faces whose boxes overlap theirs (FaceGrid::near lists all of
+    // them, whatever the grid's cells): the shared grid when given, else one made when first needed.
+    std::optional<MeshFaceGrid> own_grid;
+    if (!near) near = &own_grid.emplace(mesh, 0);
     std::size_t joined = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         const std::vector<Index>& loop = loops[l];
@@ -618,21 +676,19 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
             if (std::any_of(c.begin(), c.end(),
                             [&](Index x) { return std::find(a.begin(), a.end(), x) != a.end(); }))
                 continue;
-            if (!faces_near) faces_near.emplace(mesh, 2 * median_face_extent(mesh));
-            faces_near->index_new_faces();
-            joined += add_strip(mesh, a, c, *faces_near, report);
+            joined += add_strip(mesh, a, c, near->grid(), report);
         }
     }
     return joined;
 }
 
 SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double weld_tolerance,
-                             double join_gap) {
+                             double join_gap, MeshFaceGrid* near) {
     SeamRepairReport report;
     report.vertices_welded = weld_border_vertices(mesh, weld_tolerance);
     // Borders that run side by side are joined before the holes are filled: the strips' ends leave
     // small holes of the seam that the filling closes.
-    join_parallel_borders(mesh, join_gap, report);
+    join_parallel_borders(mesh, join_gap, report, near);
     // Holes first, pinches included (a patch in the gap between two fans joins them), then the
     // vertices still pinched are fixed, then the holes that left.
     const auto fill_all = [&](bool count_left) {

@@ -203,6 +203,45 @@ std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
     return fans;
 }
 
+// Whether fans_at(v) would count more than one fan, on small local arrays with a linear search for
+// each neighbour (a vertex has a handful of faces) instead of a sort; fans_at itself beyond
+// kLocalFaces faces.
+bool has_several_fans(const TriangleMesh& mesh, const std::vector<Index>& start,
+                      const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+                      std::vector<std::pair<Index, Index>>& neighbour) {
+    constexpr Index kLocalFaces = 32;
+    const Index n = start[v + 1] - start[v];
+    if (n > kLocalFaces) return fans_at(mesh, start, corners, v, parent, neighbour) > 1;
+    std::array<Index, kLocalFaces> root;
+    std::array<std::pair<Index, Index>, 2 * kLocalFaces> first_with;  // (other vertex, local face)
+    std::size_t seen = 0;
+    const auto find = [&](Index x) {
+        while (root[x] != x) x = root[x] = root[root[x]];
+        return x;
+    };
+    Index fans = n;
+    for (Index i = 0; i < n; ++i) root[i] = i;
+    for (Index i = 0; i < n; ++i) {
+        const Index c = corners[start[v] + i];
+        const Triangle& t = mesh.triangles[c / 3];
+        const int j = static_cast<int>(c % 3);
+        for (const Index x : {t[(j + 1) % 3], t[(j + 2) % 3]}) {
+            std::size_t k = 0;
+            while (k < seen && first_with[k].first != x) ++k;
+            if (k == seen) {
+                first_with[seen++] = {x, i};
+                continue;
+            }
+            const Index a = find(i), b = find(first_with[k].second);
+            if (a != b) {
+                root[std::max(a, b)] = std::min(a, b);
+                --fans;
+            }
+        }
+    }
+    return fans > 1;
+}
+
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
 // scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
 // at some earlier point (sorted_half_edges); the faces dropped since are skipped.
@@ -259,8 +298,9 @@ Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
 // the two fans leave a wedge that one triangle closes, well shaped and continuing both fans' surface,
 // that triangle is added instead (new faces only; no sample moves): the vertex becomes one fan.
 // Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
-// Returns the number of faces added.
-std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
+// Returns the number of faces added; `bowties` is set to the vertices that may be bowties afterwards
+// (those that were, and the corners of the faces added: no other vertex's faces changed).
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
     const std::size_t nv = mesh.positions.size();
     std::vector<Index> start, corners;
     corners_by_vertex(mesh, start, corners);
@@ -297,7 +337,9 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
     // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
     // the split leaves it to erosion as before.
     std::vector<bool> pinched(nv, false);
-    for (std::size_t v = 0; v < nv; ++v) pinched[v] = start[v + 1] - start[v] >= 2 && group_fans(v) > 1;
+    for (std::size_t v = 0; v < nv; ++v)
+        pinched[v] =
+            start[v + 1] - start[v] >= 2 && has_several_fans(mesh, start, corners, v, parent, neighbour);
     std::size_t added = 0;
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
@@ -375,6 +417,9 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh) {
         for (Index u : best) touched[u] = true;
         ++added;
     }
+    bowties = std::move(pinched);
+    for (std::size_t v = 0; v < nv; ++v)
+        if (touched[v]) bowties[v] = true;
     return added;
 }
 
@@ -389,8 +434,10 @@ Index duplicate_vertex(TriangleMesh& mesh, Index v) {
 
 // A vertex whose faces form several fans (edge-connected around it) is a bowtie: its border is not a
 // simple loop, so "the border vertex" of erosion and clipping is ambiguous. Each fan after the first
-// gets its own copy of the vertex. Returns the number of vertices split.
-std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
+// gets its own copy of the vertex. Returns the number of vertices split. `bowties` (optional): the
+// only vertices that may be bowties. Splitting one keeps the other vertices' fans (two faces that
+// share an edge at another vertex u share it at v too, so they keep one copy of v).
+std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr) {
     const std::size_t nv = mesh.positions.size();
     std::vector<Index> start, corners;
     corners_by_vertex(mesh, start, corners);
@@ -400,7 +447,7 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh) {
     std::vector<Index> parent;
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
-        if (n < 2) continue;
+        if (n < 2 || (bowties && !(*bowties)[v])) continue;
         fans_at(mesh, start, corners, v, parent, neighbour);
         // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
         std::vector<Index> copy_of_root(n, kInvalidIndex);
@@ -446,8 +493,9 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {
-        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh);
-        report.split_vertices += split_bowtie_vertices(mesh);
+        std::vector<bool> bowties;
+        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties);
+        report.split_vertices += split_bowtie_vertices(mesh, params.fill_bowtie_wedges ? &bowties : nullptr);
     }
     // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
     // and left out of the output by the caller.

@@ -329,6 +329,7 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         for (Index f = 0; f < mesh.face_count(); ++f) faces_of[mesh.face_scan[f]].push_back(f);
         for (std::size_t s = 0; s < n; ++s) indices.emplace_back(mesh, std::move(faces_of[s]));
     }
+    const auto indexed_faces = static_cast<Index>(mesh.face_count());
     std::vector<std::vector<Index>> overlaps(n);
     for (Index a = 0; a < n; ++a)
         for (Index b = a + 1; b < n; ++b)
@@ -351,7 +352,6 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     report.erosion = zip::erode_borders(mesh, indices, overlaps, eps, params.erosion);
     mesh.compact_adjacency();
     clock.stop();
-    indices.clear();
 
     clock.start("clipping");
     const std::vector<Index> order = zipping_order(mesh, eps);
@@ -367,10 +367,12 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
             report.clip.order.push_back(mesh.scans[s].name + " -> " + into);
             std::vector<std::uint8_t> single(n, 0);
             single[s] = 1;
-            zip::clip_group_into(mesh, single, group, eps, params.clip, report.clip);
+            zip::clip_group_into(mesh, single, group, eps, params.clip, report.clip,
+                                 {&indices, indexed_faces});
         }
         group[s] = 1;
     }
+    indices.clear();
     // Clipping remade the seam band's faces, some several times: the fans there list more dead faces
     // than alive ones, and repair walks them ring by ring.
     mesh.compact_adjacency();
@@ -379,13 +381,15 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     clock.start("repair");
     // Where a cut could not be made exactly, close the small holes it left and separate fans; join
     // the borders that erosion left side by side within ε.
-    report.repair = zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing, eps);
+    // The join of repair, the cleanings and untangling check the faces they would make against the
+    // faces near them: one grid of the mesh's faces serves them all (made when first needed, kept up
+    // to date by each).
+    zip::MeshFaceGrid near_faces(mesh, 2 * report.spacing);
+    report.repair =
+        zip::repair_seam(mesh, kMaxRepairHoleEdges, kWeldFraction * report.spacing, eps, &near_faces);
     clock.stop();
 
     clock.start("cleaning");
-    // The cleanings and untangling check the faces they would make against the faces near them: one
-    // grid of the mesh's faces serves them all (made when first needed, kept up to date by each).
-    zip::MeshFaceGrid near_faces(mesh, 2 * report.spacing);
     // The seam as clipping and repair left it is the "before" of the cleanings; the seam as written
     // out their "after" (measured below). The cleanings in between measure nothing themselves.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_before,
