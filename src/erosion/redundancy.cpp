@@ -46,13 +46,6 @@ bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
     return true;
 }
 
-/// The number visit_samples gives the grid point (i, j, n - i - j), which is not a corner.
-std::size_t sample_number(std::size_t n, std::size_t i, std::size_t j) {
-    if (i == 0) return 3 + (j - 1);  // row 0 lacks its two corners (0, 0, n) and (0, n, 0)
-    // Row 0 has n - 1 points, row r (0 < r < n) has n - r + 1.
-    return 3 + (n - 1) + (i - 1) * (n + 1) - (i - 1) * i / 2 + j;
-}
-
 }  // namespace
 
 std::vector<Vec3> face_samples(const ZipMesh& mesh, Index f, double max_gap) {
@@ -126,21 +119,19 @@ const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     const auto on_edge = [&](int e, std::size_t steps) {  // steps from t[e]
         return run[e] + static_cast<Index>((from_first[e] ? steps : n - steps) - 1);
     };
-    // The points inside the face are f's own, one consecutive run.
+    // The points inside the face are f's own, one consecutive run. The entries follow
+    // visit_samples' order row by row (weights (i, j, k) on (t0, t1, t2)), written in turn: row 0 is edge 1
+    // (k steps from t1); every further row starts on edge 2 (i steps from t2), crosses the inside and ends on
+    // edge 0 (j = n - i steps from t0).
     auto inside = static_cast<Index>(slots_.size());
     if (n > 2) slots_.resize(slots_.size() + (n - 1) * (n - 2) / 2);
-    for (std::size_t i = 0; i <= n; ++i)
-        for (std::size_t j = 0; i + j <= n; ++j) {
-            const std::size_t k = n - i - j;
-            if (i == n || j == n || k == n) continue;
-            // Weights (i, j, k) on (t0, t1, t2): k == 0 is edge 0 (j steps from t0), i == 0 edge 1
-            // (k steps from t1), j == 0 edge 2 (i steps from t2).
-            const Index r = k == 0   ? on_edge(0, j)
-                            : i == 0 ? on_edge(1, k)
-                            : j == 0 ? on_edge(2, i)
-                                     : inside++;
-            block[sample_number(n, i, j)] = r;
-        }
+    Index* out = block + 3;
+    for (std::size_t j = 1; j < n; ++j) *out++ = on_edge(1, n - j);
+    for (std::size_t i = 1; i < n; ++i) {
+        *out++ = on_edge(2, i);
+        for (std::size_t j = 1; j + i < n; ++j) *out++ = inside++;
+        *out++ = on_edge(0, n - i);
+    }
     face_block_[f] = start;
     face_segments_[f] = static_cast<std::uint32_t>(n);
     return block;
