@@ -166,9 +166,12 @@ constexpr int kNearSteps = 256;
 /// A proof walks its hint only from within this many small radii.
 constexpr double kWalkReach = 4;
 
-// The squared distance from p to the box (0 inside): a lower bound of the distance to what it holds.
-// Inlined into the proofs' loop over the faces near the border (GCC left it a call there).
-[[gnu::always_inline]] inline double box_squared_distance(const Box3& box, Vec3 p) {
+// Whether the squared distance from p to the box (0 inside), a lower bound of the distance to what it
+// holds, is at most d2. Inlined into the proofs' loop over the faces near the border (GCC left it a call
+// there).
+[[gnu::always_inline]] inline bool box_within(const Box3& box, Vec3 p, double d2) {
+    // Stops at the first axis that takes the sum past d2: the terms are not negative, so the
+    // rounded sum only grows, and the answer is that of the whole sum.
     double sum = 0;
     for (int i = 0; i < 3; ++i) {
         const double below = box.min[i] - p[i], above = p[i] - box.max[i];
@@ -176,8 +179,11 @@ constexpr double kWalkReach = 4;
             sum += below * below;
         else if (above > 0)
             sum += above * above;
+        else
+            continue;
+        if (!(sum <= d2)) return false;
     }
-    return sum;
+    return true;
 }
 
 // Starts each scan's hint at a face the memo holds for one of f's corners, if it is alive. The hint
@@ -297,7 +303,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             });
         }
         for (const auto& [g, gb] : around.faces)
-            if (box_squared_distance(gb, p) <= d * d && measure(g).squared_distance <= d * d) return false;
+            if (box_within(gb, p, d * d) && measure(g).squared_distance <= d * d) return false;
         return true;
     };
     // Whether a closest point on `feature` of g is on the border of g's scan now.
