@@ -275,8 +275,12 @@ private:
         return f;
     }
 
+    /// Removes f and drops it from its corners' fans at once (the alive faces keep their order):
+    /// every plan walks the fans around a face, and each flip or collapse would leave dead faces in
+    /// them until the next compact_band_fans. Nothing here restores a removed face.
     void remove_face(Index f) {
         mesh_.remove_face(f);
+        for (Index v : mesh_.triangles[f]) std::erase(mesh_.vertex_faces[v], f);
         touch(mesh_.triangles[f]);
     }
 
