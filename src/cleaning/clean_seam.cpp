@@ -131,6 +131,28 @@ bool traverses(const Triangle& t, Index u, Index v) {
 }
 
 /// The cleaner's working state: the band of faces it may touch and the counts for the report.
+/// Chains directed edges (a, b, face) into one closed cycle from the first edge's start: `cycle`
+/// gets the vertices in order, `faces_on` the face of each edge (cycle[i], cycle[i+1]). False when
+/// the chain breaks (a border, or an inconsistently oriented face), does not close after every edge,
+/// or passes a vertex twice (two discs touching, not one).
+bool simple_cycle_of(const std::vector<std::array<Index, 3>>& edges, std::vector<Index>& cycle,
+                     std::vector<Index>& faces_on) {
+    cycle.clear();
+    faces_on.clear();
+    Index at = edges.front()[0];
+    for (std::size_t step = 0; step < edges.size(); ++step) {
+        const auto it = std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e[0] == at; });
+        if (it == edges.end()) return false;
+        cycle.push_back(at);
+        faces_on.push_back((*it)[2]);
+        at = (*it)[1];
+    }
+    if (at != cycle.front()) return false;
+    std::vector<Index> sorted = cycle;
+    std::sort(sorted.begin(), sorted.end());
+    return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+}
+
 class SeamCleaner {
 public:
     SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
@@ -710,21 +732,7 @@ private:
             while (t[k] != v) ++k;
             edges.push_back({t[(k + 1) % 3], t[(k + 2) % 3], f});
         }
-        cycle.clear();
-        faces_on.clear();
-        Index at = edges.front()[0];
-        for (std::size_t step = 0; step < edges.size(); ++step) {
-            const auto it =
-                std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e[0] == at; });
-            if (it == edges.end()) return false;  // a border, or an inconsistently oriented face
-            cycle.push_back(at);
-            faces_on.push_back((*it)[2]);
-            at = (*it)[1];
-        }
-        if (at != cycle.front()) return false;
-        std::vector<Index> sorted = cycle;
-        std::sort(sorted.begin(), sorted.end());
-        return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();  // one disc, not two
+        return simple_cycle_of(edges, cycle, faces_on);
     }
 
     /// Removing v and triangulating its star polygon anew, if that is allowed and raises the minimum
@@ -895,19 +903,7 @@ private:
         }
         if (edges.empty() || old_faces.size() + 2 != edges.size() + 2 * cluster.size()) return false;
         std::vector<Index> cycle, faces_on;
-        Index at = edges.front()[0];
-        for (std::size_t step = 0; step < edges.size(); ++step) {
-            const auto it =
-                std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e[0] == at; });
-            if (it == edges.end()) return false;
-            cycle.push_back(at);
-            faces_on.push_back((*it)[2]);
-            at = (*it)[1];
-        }
-        if (at != cycle.front()) return false;
-        std::vector<Index> sorted = cycle;
-        std::sort(sorted.begin(), sorted.end());
-        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+        if (!simple_cycle_of(edges, cycle, faces_on)) return false;
         plan.also_removed.assign(cluster.begin() + 1, cluster.end());
         return plan_polygon(v, cycle, faces_on, old_faces, plan);
     }
