@@ -44,6 +44,16 @@ std::string invalid_input_message(F f) {
     return {};
 }
 
+/// Writes `content` to a file `name`, reads it, and expects InvalidInput whose message names the file
+/// followed by `where` (":line" or ": byte offset N") and contains `what`.
+void expect_rejected(const std::string& name, const std::string& content, const std::string& where,
+                     const std::string& what) {
+    const std::string path = write_text(name, content);
+    const std::string msg = invalid_input_message([&] { read_mesh(path); });
+    EXPECT_THAT(msg, HasSubstr(path + where)) << name;
+    EXPECT_THAT(msg, HasSubstr(what)) << name;
+}
+
 /// A closed tetrahedron with coordinates that are awkward in decimal (1/3, 0.1, tiny, huge).
 TriangleMesh awkward_tetrahedron() {
     TriangleMesh m;
@@ -189,25 +199,19 @@ TEST(Obj, FloatDataStaysFloat) {
 }
 
 TEST(Obj, RejectsBadInput) {
-    const auto check = [](const std::string& name, const std::string& content, const std::string& where,
-                          const std::string& what) {
-        const std::string path = write_text(name, content);
-        const std::string msg = invalid_input_message([&] { read_mesh(path); });
-        EXPECT_THAT(msg, HasSubstr(path + where)) << name;
-        EXPECT_THAT(msg, HasSubstr(what)) << name;
-    };
-    check("empty.obj", "", "", "no vertices");
-    check("truncated.obj", "v 0 0 0\nv 1 0 0\nv 0 1", ":3", "at least 3");
-    check("short_face.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", ":4", "at least 3 corners");
-    check("out_of_range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ":4", "out of range");
-    check("zero_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", ":4", "index 0");
-    check("negative_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", ":4", "out of range");
-    check("forward_index.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n", ":3", "out of range");
-    check("bad_normal_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//2 3//1\n", ":5", "normal");
-    check("non_numeric.obj", "v 0 0 0\nv 1 zero 0\n", ":2", "'zero'");
-    check("non_numeric_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", ":4", "'x'");
-    check("trailing_garbage.obj", "v 0 0 0.5x\n", ":1", "'0.5x'");
-    check("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", ":2", "non-finite");
+    expect_rejected("empty.obj", "", "", "no vertices");
+    expect_rejected("truncated.obj", "v 0 0 0\nv 1 0 0\nv 0 1", ":3", "at least 3");
+    expect_rejected("short_face.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", ":4", "at least 3 corners");
+    expect_rejected("out_of_range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ":4", "out of range");
+    expect_rejected("zero_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", ":4", "index 0");
+    expect_rejected("negative_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", ":4", "out of range");
+    expect_rejected("forward_index.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n", ":3", "out of range");
+    expect_rejected("bad_normal_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//2 3//1\n", ":5",
+                    "normal");
+    expect_rejected("non_numeric.obj", "v 0 0 0\nv 1 zero 0\n", ":2", "'zero'");
+    expect_rejected("non_numeric_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", ":4", "'x'");
+    expect_rejected("trailing_garbage.obj", "v 0 0 0.5x\n", ":1", "'0.5x'");
+    expect_rejected("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", ":2", "non-finite");
 }
 
 TEST(Obj, DropPolicyRemovesNonFiniteVertices) {
@@ -277,26 +281,21 @@ TEST(Off, RoundTripIsBitExact) {
 }
 
 TEST(Off, RejectsBadInput) {
-    const auto check = [](const std::string& name, const std::string& content, const std::string& where,
-                          const std::string& what) {
-        const std::string path = write_text(name, content);
-        const std::string msg = invalid_input_message([&] { read_mesh(path); });
-        EXPECT_THAT(msg, HasSubstr(path + where)) << name;
-        EXPECT_THAT(msg, HasSubstr(what)) << name;
-    };
-    check("empty.off", "", "", "empty");
-    check("not_off.off", "PLY\n3 1 0\n", ":1", "not an OFF");
-    check("truncated.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1", ":6", "face 0");
-    check("missing_face.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 # and nothing else, padded to size\n",
-          ":6", "ends at face 1");
-    check("out_of_range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", ":6", "out of range");
-    check("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", ":6", "out of range");
-    check("two_corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1 # padding\n", ":6", ">= 3");
-    check("non_numeric.off", "OFF\n3 1 0\n0 0 0\n1 a 0\n0 1 0\n3 0 1 2\n", ":4", "'a'");
-    check("bad_count.off", "OFF\nthree 1 0\n", ":2", "'three'");
-    check("nan.off", "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n", ":4", "non-finite");
+    expect_rejected("empty.off", "", "", "empty");
+    expect_rejected("not_off.off", "PLY\n3 1 0\n", ":1", "not an OFF");
+    expect_rejected("truncated.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1", ":6",
+                    "face 0");
+    expect_rejected("missing_face.off",
+                    "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 # and nothing else, padded to size\n", ":6",
+                    "ends at face 1");
+    expect_rejected("out_of_range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", ":6", "out of range");
+    expect_rejected("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", ":6", "out of range");
+    expect_rejected("two_corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1 # padding\n", ":6", ">= 3");
+    expect_rejected("non_numeric.off", "OFF\n3 1 0\n0 0 0\n1 a 0\n0 1 0\n3 0 1 2\n", ":4", "'a'");
+    expect_rejected("bad_count.off", "OFF\nthree 1 0\n", ":2", "'three'");
+    expect_rejected("nan.off", "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n", ":4", "non-finite");
     // A header announcing more than the file can hold is refused before anything is reserved.
-    check("huge.off", "OFF\n4000000000 4000000000 0\n0 0 0\n", ":2", "more than");
+    expect_rejected("huge.off", "OFF\n4000000000 4000000000 0\n0 0 0\n", ":2", "more than");
 }
 
 TEST(Off, DropPolicyRemovesNonFiniteVertices) {
@@ -377,40 +376,35 @@ TEST(Stl, BinaryWhoseHeaderSaysSolidIsReadAsBinary) {
 }
 
 TEST(Stl, RejectsBadInput) {
-    const auto check = [](const std::string& name, const std::string& content, const std::string& where,
-                          const std::string& what) {
-        const std::string path = write_text(name, content);
-        const std::string msg = invalid_input_message([&] { read_mesh(path); });
-        EXPECT_THAT(msg, HasSubstr(path + where)) << name;
-        EXPECT_THAT(msg, HasSubstr(what)) << name;
-    };
     const std::string facet =
         "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
-    check("empty.stl", "", "", "empty");
-    check("short.stl", "not an stl", ": byte offset 0", "too short");
+    expect_rejected("empty.stl", "", "", "empty");
+    expect_rejected("short.stl", "not an stl", ": byte offset 0", "too short");
     // Binary, cut in the middle of the second facet: the size rule fails and there is no "solid".
     std::string cut =
         binary_stl("meshzipper test", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}});
     cut.resize(cut.size() - 20);
-    check("truncated_binary.stl", cut, ": byte offset 80", "announces 2 triangles");
+    expect_rejected("truncated_binary.stl", cut, ": byte offset 80", "announces 2 triangles");
     // A count far larger than the file: refused from the size, nothing reserved.
     std::string huge = binary_stl("meshzipper test", {{0, 0, 0, 1, 0, 0, 0, 1, 0}});
     huge[80] = huge[81] = huge[82] = huge[83] = '\xff';
-    check("huge_count.stl", huge, ": byte offset 80", "announces 4294967295 triangles");
-    check("truncated_ascii.stl", "solid t\n" + facet + "facet normal 0 0 1\nouter loop\nvertex 0 0 0\n",
-          ":11", "ends inside");
-    check("two_vertices.stl",
-          "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", ":6",
-          "2 vertices");
-    check("non_numeric.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 O 0\n", ":5",
-          "'O'");
-    check("garbage.stl", "solid t\n" + facet + "hello\n", ":9", "'hello'");
-    check("nan_ascii.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n", ":5",
-          "non-finite");
-    check("nan_binary.stl",
-          binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0},
-                           {1, 0, 0, std::numeric_limits<float>::quiet_NaN(), 1, 0, 0, 1, 0}}),
-          ": byte offset 158", "triangle 1");
+    expect_rejected("huge_count.stl", huge, ": byte offset 80", "announces 4294967295 triangles");
+    expect_rejected("truncated_ascii.stl",
+                    "solid t\n" + facet + "facet normal 0 0 1\nouter loop\nvertex 0 0 0\n", ":11",
+                    "ends inside");
+    expect_rejected("two_vertices.stl",
+                    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", ":6",
+                    "2 vertices");
+    expect_rejected("non_numeric.stl",
+                    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 O 0\n", ":5", "'O'");
+    expect_rejected("garbage.stl", "solid t\n" + facet + "hello\n", ":9", "'hello'");
+    expect_rejected("nan_ascii.stl",
+                    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n", ":5",
+                    "non-finite");
+    expect_rejected("nan_binary.stl",
+                    binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0},
+                                     {1, 0, 0, std::numeric_limits<float>::quiet_NaN(), 1, 0, 0, 1, 0}}),
+                    ": byte offset 158", "triangle 1");
 }
 
 TEST(Stl, DropPolicyRemovesNonFiniteCorners) {
