@@ -33,9 +33,10 @@ Scan grid_scan(const std::string& name, double x0, double y0, int nx, int ny, do
             s.mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
             s.mesh.triangles.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
         }
-    PropertyArray& conf = add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32,
-                                       s.mesh.positions.size());
-    for (std::size_t v = 0; v < conf.values.size(); ++v) conf.values[v] = static_cast<float>(s.mesh.positions[v].x);
+    PropertyArray& conf =
+        add_property(s.mesh.vertex_properties, "confidence", ScalarType::Float32, s.mesh.positions.size());
+    for (std::size_t v = 0; v < conf.values.size(); ++v)
+        conf.values[v] = static_cast<float>(s.mesh.positions[v].x);
     return s;
 }
 
@@ -80,7 +81,8 @@ constexpr double kEps = 0.05;
 
 TEST(RefineCase, SameFace) {
     // Both ends of A's edge lie above the lower-left triangle of B.
-    Pair p = make_pair(triangle_scan("A", {0.1, 0.1, 0.01}, {0.3, 0.1, 0.01}, {0.1, 0.3, 0.01}), coarse_quad());
+    Pair p =
+        make_pair(triangle_scan("A", {0.1, 0.1, 0.01}, {0.3, 0.1, 0.01}, {0.1, 0.3, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::SameFace);
     const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_EQ(r.vertices_inserted, 0u);
@@ -91,7 +93,8 @@ TEST(RefineCase, SameFace) {
 
 TEST(RefineCase, AdjacentFaces) {
     // The edge from (0.2,0.2) to (0.8,0.8) crosses B's diagonal once: a vertex is made on it.
-    Pair p = make_pair(triangle_scan("A", {0.2, 0.2, 0.01}, {0.8, 0.8, 0.01}, {0.2, 0.7, 0.01}), coarse_quad());
+    Pair p =
+        make_pair(triangle_scan("A", {0.2, 0.2, 0.01}, {0.8, 0.8, 0.01}, {0.2, 0.7, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::AdjacentFaces);
     const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     EXPECT_GE(r.vertices_inserted, 1u);
@@ -110,8 +113,7 @@ TEST(RefineCase, AdjacentFaces) {
     EXPECT_TRUE(found);
     // Every border edge is now associated with one face of B: the edge was split, not left.
     for (const auto& [f, segs] : r.segments_by_face)
-        for (const auto& [u, v] : segs)
-            EXPECT_EQ(case_of_edge(p, u, v, kEps), ProjectionCase::SameFace);
+        for (const auto& [u, v] : segs) EXPECT_EQ(case_of_edge(p, u, v, kEps), ProjectionCase::SameFace);
 }
 
 TEST(RefineCase, NonAdjacentFaces) {
@@ -131,7 +133,8 @@ TEST(RefineCase, NonAdjacentFaces) {
 TEST(RefineCase, OneEndProjects) {
     // A's edge runs from above B to beyond B's border at x = 1: it is cut where it crosses that border,
     // and the piece beyond stays a border edge of A.
-    Pair p = make_pair(triangle_scan("A", {0.6, 0.3, 0.01}, {1.4, 0.35, 0.01}, {0.6, 0.7, 0.01}), coarse_quad());
+    Pair p =
+        make_pair(triangle_scan("A", {0.6, 0.3, 0.01}, {1.4, 0.35, 0.01}, {0.6, 0.7, 0.01}), coarse_quad());
     EXPECT_EQ(case_of_edge(p, 0, 1, kEps), ProjectionCase::OneEndProjects);
     const Refinement r = refine_border(p.mesh, {1, 0}, p.target, kEps, {});
     bool on_border = false;
@@ -156,9 +159,22 @@ TEST(RefineCase, NoEndProjects) {
 TriangleMesh clip_and_export(const Scan& a, const Scan& b, double eps, ClipReport& report) {
     ZipMesh mesh = build_zip_mesh({a, b});
     clip_group_into(mesh, {1, 0}, {0, 1}, eps, {}, report);
-    for (const auto& [why, n] : report.cut_failures) std::cerr << "  cut failure " << why << ": " << n << "\n";
+    for (const auto& [why, n] : report.cut_failures)
+        std::cerr << "  cut failure " << why << ": " << n << "\n";
     for (const auto& [c, n] : report.refinement_cases) std::cerr << "  case " << c << ": " << n << "\n";
     return to_triangle_mesh(mesh);
+}
+
+/// What every clipped pair below must be: one conforming manifold sheet with one boundary loop, and
+/// no face of A left unclipped.
+void expect_one_clean_sheet(const TriangleMesh& out, const ClipReport& report) {
+    const MeshCheck c = check_mesh(out);
+    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
+                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces
+                              << ", duplicate " << c.duplicate_faces;
+    EXPECT_EQ(c.boundary_loops, 1u);
+    EXPECT_EQ(c.connected_components, 1u);
+    EXPECT_EQ(report.faces_left_unclipped, 0u);
 }
 
 TEST(RetriangulateCase, PolylineAcrossFaces) {
@@ -167,12 +183,7 @@ TEST(RetriangulateCase, PolylineAcrossFaces) {
     const Scan b = grid_scan("B", 0.9, 0, 10, 10, 0.1, 0.0);
     ClipReport report;
     const TriangleMesh out = clip_and_export(a, b, 0.05, report);
-    const MeshCheck c = check_mesh(out);
-    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
-                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces;
-    EXPECT_EQ(c.boundary_loops, 1u);
-    EXPECT_EQ(c.connected_components, 1u);
-    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    expect_one_clean_sheet(out, report);
     EXPECT_GT(report.faces_clipped, 0u);
     EXPECT_GT(report.faces_discarded + report.faces_clipped, 0u);
 }
@@ -244,13 +255,7 @@ TEST(RetriangulateCase, HoleCoveredByQuad) {
     // The quad is A (its border is clipped into the dense scan around the hole).
     ClipReport report;
     const TriangleMesh out = clip_and_export(quad, dense, 0.02, report);
-    const MeshCheck c = check_mesh(out);
-    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
-                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces
-                              << ", duplicate " << c.duplicate_faces;
-    EXPECT_EQ(c.boundary_loops, 1u);
-    EXPECT_EQ(c.connected_components, 1u);
-    EXPECT_EQ(report.faces_left_unclipped, 0u);
+    expect_one_clean_sheet(out, report);
     // The outer boundary is the square of side 1: its length is 4.
     double boundary_length = 0;
     for (const auto& loop : boundary_loops(out))
@@ -277,13 +282,8 @@ TEST(RetriangulateCase, CoincidentGridsShareTheirSamples) {
     }
     ClipReport report;
     const TriangleMesh out = clip_and_export(a, b, kEps, report);
+    expect_one_clean_sheet(out, report);
     const MeshCheck c = check_mesh(out);
-    EXPECT_TRUE(c.is_clean()) << "non-manifold edges " << c.non_manifold_edges << ", vertices "
-                              << c.non_manifold_vertices << ", degenerate " << c.degenerate_faces
-                              << ", duplicate " << c.duplicate_faces;
-    EXPECT_EQ(c.boundary_loops, 1u);
-    EXPECT_EQ(c.connected_components, 1u);
-    EXPECT_EQ(report.faces_left_unclipped, 0u);
     EXPECT_EQ(report.vertices_inserted + report.edges_split_midpoint, 0u);
     // The output is the union of the two grids' cells, each once, on the union's lattice points.
     std::size_t cells = 0, points = 0;
