@@ -78,14 +78,22 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     std::array<std::array<double, 2>, 3> corner2d;
     for (int j = 0; j < 3; ++j) corner2d[j] = frame.to_2d(mesh.positions[tri[j]]);
 
-    std::unordered_map<Index, Cdt::Vertex_handle> handle;
+    // A face holds a handful of points and segments: the lookups below search small flat lists
+    // (hashing them cost more than the triangulation; this runs for every face the cut touches).
+    std::vector<std::pair<Index, Cdt::Vertex_handle>> handles;
+    const auto handle_of = [&](Index id) {
+        const auto it =
+            std::find_if(handles.begin(), handles.end(), [id](const auto& h) { return h.first == id; });
+        return it == handles.end() ? Cdt::Vertex_handle() : it->second;
+    };
+    const auto has_point = [&](Index id) { return handle_of(id) != Cdt::Vertex_handle(); };
     bool clash = false;
     const auto add_point = [&](Index id, std::array<double, 2> xy, std::uint8_t sides) {
-        if (handle.count(id)) return;
+        if (has_point(id)) return;
         const Cdt::Vertex_handle vh = cdt.insert(Cdt::Point(xy[0], xy[1]));
         if (vh->info().id != kInvalidIndex && vh->info().id != id) clash = true;  // two ids at one point
         vh->info() = {id, sides};
-        handle[id] = vh;
+        handles.emplace_back(id, vh);
     };
     for (int j = 0; j < 3; ++j)
         add_point(tri[j], corner2d[j], static_cast<std::uint8_t>((1u << j) | (1u << ((j + 2) % 3))));
@@ -108,7 +116,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     }
     for (const auto& [u, v] : segments)
         for (Index x : {u, v}) {
-            if (handle.count(x)) continue;
+            if (has_point(x)) continue;
             const Anchor& an = refinement.anchors.at(x);
             if (an.kind != Anchor::Kind::InFace || an.face != f) return fail(CutFailure::AnchorOutsideFace);
             const Vec3& w = an.barycentric;
@@ -122,7 +130,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
         std::sort(pts.begin(), pts.end());
         for (std::size_t k = 0; k + 1 < pts.size(); ++k)
             if (pts[k].second != pts[k + 1].second)
-                cdt.insert_constraint(handle[pts[k].second], handle[pts[k + 1].second]);
+                cdt.insert_constraint(handle_of(pts[k].second), handle_of(pts[k + 1].second));
     }
 
     // The covered side of each segment is its left, in this face's frame as in A's (A facing B's way,
@@ -132,12 +140,15 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // to A the same way round, wherever the two disagreed: at a crease of B, or where a border face of A is
     // tilted by noise.)
     const Label left_label = a_faces_b ? kDiscard : kKeep, right_label = a_faces_b ? kKeep : kDiscard;
-    std::unordered_set<std::uint64_t> a_on_left;
+    std::vector<std::uint64_t> a_on_left;  // directed edges (a << 32 | b) with A on their left
     const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
+    const auto is_a_on_left = [&](std::uint64_t k) {
+        return std::find(a_on_left.begin(), a_on_left.end(), k) != a_on_left.end();
+    };
     for (const auto& [u, v] : segments) {
         if (u == v) return fail(CutFailure::CoincidentPoints);
-        a_on_left.insert(key(u, v));
-        cdt.insert_constraint(handle[u], handle[v]);
+        a_on_left.push_back(key(u, v));
+        cdt.insert_constraint(handle_of(u), handle_of(v));
     }
     // Where A's projected border runs along a side of the face (it crosses a crease of B there: the
     // crease's edge is the point of B closest to a whole wedge of space), its segments lie on the
@@ -147,17 +158,20 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // lies on.
     for (int j = 0; j < 3; ++j) {
         const std::vector<std::pair<double, Index>>& pts = side_points[j];
-        std::unordered_map<Index, std::size_t> at;
-        for (std::size_t k = 0; k < pts.size(); ++k) at.emplace(pts[k].second, k);
+        // The first place of each point on the side (a point listed twice keeps its first).
+        const auto at = [&](Index x) {
+            std::size_t k = 0;
+            while (k < pts.size() && pts[k].second != x) ++k;
+            return k;
+        };
         const auto add_pieces = [&](const std::vector<std::pair<Index, Index>>& list) {
             for (const auto& [u, v] : list) {
-                const auto iu = at.find(u), iv = at.find(v);
-                if (iu == at.end() || iv == at.end() || u == v) continue;
-                const std::size_t lo = std::min(iu->second, iv->second),
-                                  hi = std::max(iu->second, iv->second);
+                const std::size_t iu = at(u), iv = at(v);
+                if (iu == pts.size() || iv == pts.size() || u == v) continue;
+                const std::size_t lo = std::min(iu, iv), hi = std::max(iu, iv);
                 for (std::size_t k = lo; k < hi; ++k) {
                     const Index a = pts[k].second, b = pts[k + 1].second;
-                    a_on_left.insert(iu->second < iv->second ? key(a, b) : key(b, a));
+                    a_on_left.push_back(iu < iv ? key(a, b) : key(b, a));
                 }
             }
         };
@@ -168,7 +182,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             add_pieces(it->second);
     }
     // A constraint crossing another makes a point of its own: the border folds over itself here.
-    if (cdt.number_of_vertices() != handle.size()) return fail(CutFailure::CrossingSegments);
+    if (cdt.number_of_vertices() != handles.size()) return fail(CutFailure::CrossingSegments);
 
     std::deque<Cdt::Face_handle> queue;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) fh->info() = kUnset;
@@ -180,9 +194,9 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             // fh lies on the left of the directed edge vertex(ccw(i)) -> vertex(cw(i)).
             const Index a = pa.id, b = pb.id;
             Label label;
-            if (a_on_left.count(key(a, b)))
+            if (is_a_on_left(key(a, b)))
                 label = left_label;
-            else if (a_on_left.count(key(b, a)))
+            else if (is_a_on_left(key(b, a)))
                 label = right_label;
             else if (pa.sides & pb.sides)
                 continue;  // a piece of a side of the face, not of A's border
