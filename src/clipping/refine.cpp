@@ -361,6 +361,9 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
     for (std::size_t s = 0; s < mesh.scans.size(); ++s)
         if (target.in_group[s]) b_spacing = std::max(b_spacing, mesh.scans[s].spacing);
     border = zip_coincident_border(mesh, group_a, target, border, kCoincidentFraction * b_spacing, out);
+    // Every border vertex gets an anchor, and so does each vertex the splits make: room for them up
+    // front saves the rehashes (anchors is only looked up, never walked, so its order is no matter).
+    out.anchors.reserve(4 * border.size());
     std::deque<std::pair<Index, Index>> work(border.begin(), border.end());
     const double min_length = std::max(params.min_split_fraction, 1e-6) * std::max(b_spacing, eps * 1e-3);
     // Every split halves an edge or moves a vertex onto B; this bound only protects against a bug.

@@ -81,6 +81,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // A face holds a handful of points and segments: the lookups below search small flat lists
     // (hashing them cost more than the triangulation; this runs for every face the cut touches).
     std::vector<std::pair<Index, Cdt::Vertex_handle>> handles;
+    handles.reserve(16);
     const auto handle_of = [&](Index id) {
         const auto it =
             std::find_if(handles.begin(), handles.end(), [id](const auto& h) { return h.first == id; });
@@ -184,7 +185,10 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // A constraint crossing another makes a point of its own: the border folds over itself here.
     if (cdt.number_of_vertices() != handles.size()) return fail(CutFailure::CrossingSegments);
 
-    std::deque<Cdt::Face_handle> queue;
+    // First in, first out: a vector read from `next` (a face has a dozen triangles; a deque would
+    // allocate more than they take).
+    std::vector<Cdt::Face_handle> queue;
+    std::size_t next = 0;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) fh->info() = kUnset;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
         for (int i = 0; i < 3; ++i) {
@@ -209,9 +213,8 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
             }
         }
     }
-    while (!queue.empty()) {
-        const Cdt::Face_handle fh = queue.front();
-        queue.pop_front();
+    while (next < queue.size()) {
+        const Cdt::Face_handle fh = queue[next++];
         for (int i = 0; i < 3; ++i) {
             if (fh->is_constrained(i)) continue;
             const Cdt::Face_handle nb = fh->neighbor(i);
