@@ -230,19 +230,28 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
         made.push_back(t);
         made_from.push_back(f);
     }
-    // Every edge at `to` afterwards: at most two faces, traversing it in opposite directions.
-    std::unordered_map<Index, std::pair<int, int>>
-        at_to;  // other end -> (faces leaving to, faces entering to)
+    // Every edge at `to` afterwards: at most two faces, traversing it in opposite directions. A fan
+    // has a handful of edges: a flat list, searched.
+    struct EdgeAtTo {
+        Index other;
+        int leaving = 0, entering = 0;  ///< faces traversing to -> other, other -> to
+    };
+    std::vector<EdgeAtTo> at_to;
+    const auto edge_to = [&](Index other) -> EdgeAtTo& {
+        for (EdgeAtTo& e : at_to)
+            if (e.other == other) return e;
+        return at_to.emplace_back(EdgeAtTo{other});
+    };
     const auto count = [&](const Triangle& t) {
         for (int j = 0; j < 3; ++j) {
-            if (t[j] == to) ++at_to[t[(j + 1) % 3]].first;
-            if (t[(j + 1) % 3] == to) ++at_to[t[j]].second;
+            if (t[j] == to) ++edge_to(t[(j + 1) % 3]).leaving;
+            if (t[(j + 1) % 3] == to) ++edge_to(t[j]).entering;
         }
     };
     for (Index f : kept) count(mesh.triangles[f]);
     for (const Triangle& t : made) count(t);
-    for (const auto& [other, dirs] : at_to)
-        if (dirs.first > 1 || dirs.second > 1) return false;
+    for (const EdgeAtTo& e : at_to)
+        if (e.leaving > 1 || e.entering > 1) return false;
     // No face twice.
     const auto same = [](Triangle x, Triangle y) {
         std::sort(x.begin(), x.end());
@@ -279,10 +288,11 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     // a cell per vertex is cheap, the border test of every vertex's fan is not.
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
     std::vector<Index> made;
+    for (Index v = 0; v < mesh.vertex_count(); ++v)
+        if (!mesh.vertex_original[v] && is_border(v)) made.push_back(v);
     std::unordered_set<GridCell, GridCellHash> around_made;
-    for (Index v = 0; v < mesh.vertex_count(); ++v) {
-        if (mesh.vertex_original[v] || !is_border(v)) continue;
-        made.push_back(v);
+    around_made.reserve(27 * made.size());  // only counted and spanned below: its order is no matter
+    for (Index v : made) {
         const GridCell c = cell_of(mesh.positions[v]);
         for (long long dx = -1; dx <= 1; ++dx)
             for (long long dy = -1; dy <= 1; ++dy)
@@ -536,6 +546,20 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
                 for (long long z = std::min(a.z, b.z); z <= std::max(a.z, b.z); ++z)
                     grid[GridCell{x, y, z}].push_back(e);
     }
+    // The edges of the 27 cells around a cell, in the order the search below visits them: border
+    // vertices along a border share cells, so each neighbourhood is gathered once, not once per vertex.
+    std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> around;
+    const auto edges_around = [&](GridCell c) -> const std::vector<std::size_t>& {
+        const auto [at, fresh] = around.try_emplace(c);
+        if (fresh)
+            for (long long dx = -1; dx <= 1; ++dx)
+                for (long long dy = -1; dy <= 1; ++dy)
+                    for (long long dz = -1; dz <= 1; ++dz)
+                        if (const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
+                            it != grid.end())
+                            at->second.insert(at->second.end(), it->second.begin(), it->second.end());
+        return at->second;
+    };
     // Every border vertex's closest border edge of another scan across the gap: within max_gap, running
     // the other way (two sheets that face the same way traverse facing borders in opposite directions),
     // facing like it, and each on the open side of the other. A border beside its own scan's is left
@@ -550,32 +574,24 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
         const Vec3 normal = normalized(mesh.face_normal(in.face) + mesh.face_normal(out.face));
         const Vec3 outward = normalized(cross(along, normal));
         const Index scan_in = mesh.face_scan[in.face], scan_out = mesh.face_scan[out.face];
-        const GridCell c = grid_cell(p, max_gap);
         BorderMatch best{0, max_gap};
         bool found = false;
-        for (long long dx = -1; dx <= 1; ++dx)
-            for (long long dy = -1; dy <= 1; ++dy)
-                for (long long dz = -1; dz <= 1; ++dz) {
-                    const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
-                    if (it == grid.end()) continue;
-                    for (std::size_t e : it->second) {
-                        const BorderEdge& o = edges[e];
-                        const Index scan = mesh.face_scan[o.face];
-                        if (o.from == v || o.to == v || scan == scan_in || scan == scan_out) continue;
-                        const Vec3 a = mesh.positions[o.from], b = mesh.positions[o.to];
-                        const Vec3 q = closest_on_segment(p, a, b);
-                        const double gap = distance(p, q);
-                        if (!(gap < best.gap)) continue;
-                        const Vec3 o_along = normalized(b - a), o_normal = mesh.face_normal(o.face);
-                        const Vec3 o_outward = cross(o_along, o_normal);
-                        if (dot(o_along, along) > -kMinOpposite || dot(o_normal, normal) < kMinFacing ||
-                            dot(q - p, outward) < kMinSideways * gap ||
-                            dot(p - q, o_outward) < kMinSideways * gap)
-                            continue;
-                        best = {e, gap};
-                        found = true;
-                    }
-                }
+        for (std::size_t e : edges_around(grid_cell(p, max_gap))) {
+            const BorderEdge& o = edges[e];
+            const Index scan = mesh.face_scan[o.face];
+            if (o.from == v || o.to == v || scan == scan_in || scan == scan_out) continue;
+            const Vec3 a = mesh.positions[o.from], b = mesh.positions[o.to];
+            const Vec3 q = closest_on_segment(p, a, b);
+            const double gap = distance(p, q);
+            if (!(gap < best.gap)) continue;
+            const Vec3 o_along = normalized(b - a), o_normal = mesh.face_normal(o.face);
+            const Vec3 o_outward = cross(o_along, o_normal);
+            if (dot(o_along, along) > -kMinOpposite || dot(o_normal, normal) < kMinFacing ||
+                dot(q - p, outward) < kMinSideways * gap || dot(p - q, o_outward) < kMinSideways * gap)
+                continue;
+            best = {e, gap};
+            found = true;
+        }
         if (found) match.emplace(v, best);
     }
     if (match.empty()) return 0;

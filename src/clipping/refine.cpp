@@ -77,18 +77,6 @@ int shared_vertex_count(const Triangle& a, const Triangle& b, std::pair<Index, I
     return n;
 }
 
-/// The alive face of scan A that traverses u -> v, or kInvalidIndex.
-Index face_with_directed_edge(const ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, Index u, Index v) {
-    Index found = kInvalidIndex;
-    mesh.for_each_face_of_vertex(u, [&](Index f) {
-        if (!group_a[mesh.face_scan[f]]) return;
-        const Triangle& t = mesh.triangles[f];
-        for (int j = 0; j < 3; ++j)
-            if (t[j] == u && t[(j + 1) % 3] == v) found = f;
-    });
-    return found;
-}
-
 /// Replaces A's face (u, v, o), whose edge u -> v is a border edge, by (u, w, o) and (w, v, o).
 void split_border_face(ZipMesh& mesh, Index f, Index u, Index v, Index w) {
     const Triangle t = mesh.triangles[f];
@@ -480,8 +468,19 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
         }
         const auto [u, v] = work.front();
         work.pop_front();
-        const Index f = face_with_directed_edge(mesh, group_a, u, v);
-        if (f == kInvalidIndex || !mesh.is_border_edge(u, v)) continue;
+        // The face of A that traverses u -> v, and whether the edge is still a border edge (one alive
+        // face has both ends), from one read of u's fan.
+        Index f = kInvalidIndex;
+        std::size_t faces_on_edge = 0;
+        mesh.for_each_face_of_vertex(u, [&](Index g) {
+            const Triangle& t = mesh.triangles[g];
+            if (t[0] != v && t[1] != v && t[2] != v) return;
+            ++faces_on_edge;
+            if (group_a[mesh.face_scan[g]])
+                for (int j = 0; j < 3; ++j)
+                    if (t[j] == u && t[(j + 1) % 3] == v) f = g;
+        });
+        if (f == kInvalidIndex || faces_on_edge != 1) continue;
         {
             const Anchor& au0 = anchor_of(u);
             if (au0.kind == Anchor::Kind::AtVertex && au0.p != u) {
