@@ -247,6 +247,14 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     return plan;
 }
 
+/// mesh.edge_face_count(a, b), read from the end with the shorter list of faces: the faces that hold
+/// both ends are the same from either, and the seam's vertices list many dead faces until clipping
+/// compacts the adjacency at its end.
+std::size_t faces_on_edge(const ZipMesh& mesh, Index a, Index b) {
+    return mesh.vertex_faces[a].size() <= mesh.vertex_faces[b].size() ? mesh.edge_face_count(a, b)
+                                                                      : mesh.edge_face_count(b, a);
+}
+
 /// True when face g of B lies under A: its centroid projects on A (not on A's border) and its
 /// corners are within eps of A. This bounds the flood that discards B's faces under A.
 bool covered_by(const ZipMesh& mesh, Index g, const IndexOfA& a_index, double eps) {
@@ -531,7 +539,7 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
         if (!mesh.alive(f)) continue;
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j)
-            if (mesh.edge_face_count(t[j], t[(j + 1) % 3]) > 2) {
+            if (faces_on_edge(mesh, t[j], t[(j + 1) % 3]) > 2) {
                 mesh.remove_face(f);
                 ++dropped;
                 ++result.failures[static_cast<std::size_t>(CutFailure::NonManifoldEdge)];
