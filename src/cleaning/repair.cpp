@@ -182,14 +182,15 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     }
     const auto key = [](Index a, Index b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
     std::unordered_set<std::uint64_t> walked;
+    walked.reserve(8 * starts.size());  // only asked whether it holds an edge: its order is no matter
     std::vector<std::vector<Index>> loops;
     for (const auto& [a, b] : starts) {
         if (!walked.insert(key(a, b)).second) continue;
         std::vector<Index> loop{a};
-        std::unordered_set<Index> seen{a};
         bool ok = true;
         for (Index prev = a, v = b; v != a;) {
-            if (loop.size() > max_edges || !seen.insert(v).second) {
+            // The loop holds at most max_edges + 1 vertices: a vertex met again is searched for in it.
+            if (loop.size() > max_edges || std::find(loop.begin(), loop.end(), v) != loop.end()) {
                 ok = false;
                 break;
             }
