@@ -136,9 +136,14 @@ bool is_border_vertex_of_b(const ZipMesh& mesh, const ClipTarget& target, Index 
 /// of the whole mesh (spatial::project) or on B's own: where A's border vertices were merged into
 /// B's (zip_coincident_border), A's faces close the mesh around a vertex or edge of B's border,
 /// which is no less a border of B for that.
-spatial::Projection project_on_b(const ZipMesh& mesh, const ClipTarget& target, Vec3 p, double eps) {
-    spatial::Projection out = spatial::project(mesh, *target.index, p, eps);
-    if (!out.closest.found() || out.on_border) return out;
+/// `closest`: B's closest point to p within ε (the query of spatial::project).
+spatial::Projection projection_on_b(const ZipMesh& mesh, const ClipTarget& target,
+                                    const spatial::ClosestPoint& closest) {
+    spatial::Projection out;
+    out.closest = closest;
+    if (!out.closest.found()) return out;
+    out.on_border = spatial::is_on_border(mesh, out.closest.face, out.closest.where.feature);
+    if (out.on_border) return out;
     const Triangle& t = mesh.triangles[out.closest.face];
     const spatial::Feature feature = out.closest.where.feature;
     if (spatial::is_edge(feature)) {
@@ -150,6 +155,10 @@ spatial::Projection project_on_b(const ZipMesh& mesh, const ClipTarget& target, 
     return out;
 }
 
+spatial::Projection project_on_b(const ZipMesh& mesh, const ClipTarget& target, Vec3 p, double eps) {
+    return projection_on_b(mesh, target, target.index->closest(p, eps));
+}
+
 Anchor on_edge_anchor(Index a, Index b, double t_from_a) {
     Anchor an;
     an.kind = Anchor::Kind::OnEdge;
@@ -159,10 +168,10 @@ Anchor on_edge_anchor(Index a, Index b, double t_from_a) {
     return an;
 }
 
-}  // namespace
-
-Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
-    const spatial::Projection pr = project_on_b(mesh, target, mesh.positions[v], eps);
+/// anchor_on, given B's closest point to v within ε.
+Anchor anchor_of_closest(const ZipMesh& mesh, const ClipTarget& target, Index v,
+                         const spatial::ClosestPoint& closest) {
+    const spatial::Projection pr = projection_on_b(mesh, target, closest);
     Anchor an;
     if (!pr.projects()) return an;
     const Triangle& t = mesh.triangles[pr.closest.face];
@@ -192,6 +201,12 @@ Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double 
     return an;
 }
 
+}  // namespace
+
+Anchor anchor_on(const ZipMesh& mesh, const ClipTarget& target, Index v, double eps) {
+    return anchor_of_closest(mesh, target, v, target.index->closest(mesh.positions[v], eps));
+}
+
 namespace {
 
 /// The anchor of a point that refinement put on a border edge of A, a coarser scan's chord that runs
@@ -217,9 +232,13 @@ Anchor anchor_of_chord_point(const ZipMesh& mesh, const ClipTarget& target, Inde
     return at;
 }
 
-/// The vertex of B at the very point of vertex x (within `tolerance`), or kInvalidIndex.
-Index coincident_vertex(const ZipMesh& mesh, const ClipTarget& target, Index x, double tolerance) {
-    const spatial::ClosestPoint c = target.index->closest(mesh.positions[x], tolerance);
+/// The vertex of B at the very point of vertex x (within `tolerance`), or kInvalidIndex. `near`: B's
+/// closest point to x within some distance >= tolerance (refinement's query for x's anchor); it is the
+/// closest within tolerance when it lies that close, and then none is.
+Index coincident_vertex(const ZipMesh& mesh, Index x, const spatial::ClosestPoint& near, double tolerance) {
+    // As the index accepts a face within a distance (spatial/face_index.cpp).
+    const bool within = near.found() && near.where.squared_distance <= tolerance * tolerance;
+    const spatial::ClosestPoint c = within ? near : spatial::ClosestPoint{};
     if (!c.found()) return kInvalidIndex;
     Index best = kInvalidIndex;
     double best_distance = tolerance;
@@ -239,16 +258,15 @@ Index coincident_vertex(const ZipMesh& mesh, const ClipTarget& target, Index x, 
 /// whole and discards the one under it (A's own face repeats it), without a new vertex. Only the
 /// ends of such edges are merged: a lone coincident vertex (a coarse scan's sample on a fine grid)
 /// is left to the cases of §2.2.1. Returns the border edges left for those, with merged ends renamed.
-std::vector<std::pair<Index, Index>> zip_coincident_border(ZipMesh& mesh,
-                                                           const std::vector<std::uint8_t>& group_a,
-                                                           const ClipTarget& target,
-                                                           const std::vector<std::pair<Index, Index>>& border,
-                                                           double tolerance, Refinement& out) {
+std::vector<std::pair<Index, Index>> zip_coincident_border(
+    ZipMesh& mesh, const std::vector<std::uint8_t>& group_a, const ClipTarget& target,
+    const std::vector<std::pair<Index, Index>>& border, double tolerance,
+    const std::unordered_map<Index, spatial::ClosestPoint>& near, Refinement& out) {
     std::unordered_map<Index, Index> twin;  // A's border vertex -> B's vertex at its point
     for (const auto& [u, v] : border)
         for (Index x : {u, v}) {
             if (twin.count(x)) continue;
-            Index b = coincident_vertex(mesh, target, x, tolerance);
+            Index b = coincident_vertex(mesh, x, near.at(x), tolerance);
             // b is a vertex of A already (both copies of a split bowtie vertex of A lie there): x stays.
             if (b != kInvalidIndex)
                 mesh.for_each_face_of_vertex(b, [&](Index g) {
@@ -348,7 +366,17 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
     double b_spacing = 0;
     for (std::size_t s = 0; s < mesh.scans.size(); ++s)
         if (target.in_group[s]) b_spacing = std::max(b_spacing, mesh.scans[s].spacing);
-    border = zip_coincident_border(mesh, group_a, target, border, kCoincidentFraction * b_spacing, out);
+    // B's closest point to each border vertex within ε: the query of its anchor, and (within the
+    // coincidence tolerance, far smaller) of its coincident vertex. B's faces do not change during
+    // refinement, nor does a vertex move, so the answer is asked for once.
+    const double coincident_tolerance = kCoincidentFraction * b_spacing;
+    const double near_distance = std::max(eps, coincident_tolerance);
+    std::unordered_map<Index, spatial::ClosestPoint> near;
+    near.reserve(2 * border.size());
+    for (const auto& [u, v] : border)
+        for (Index x : {u, v})
+            if (!near.count(x)) near.emplace(x, target.index->closest(mesh.positions[x], near_distance));
+    border = zip_coincident_border(mesh, group_a, target, border, coincident_tolerance, near, out);
     // Every border vertex gets an anchor, and so does each vertex the splits make: room for them up
     // front saves the rehashes (anchors is only looked up, never walked, so its order is no matter).
     out.anchors.reserve(4 * border.size());
@@ -359,7 +387,13 @@ Refinement refine_border(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a
 
     const auto anchor_of = [&](Index v) -> const Anchor& {
         auto it = out.anchors.find(v);
-        if (it == out.anchors.end()) it = out.anchors.emplace(v, anchor_on(mesh, target, v, eps)).first;
+        if (it == out.anchors.end()) {
+            const auto known = near_distance == eps ? near.find(v) : near.end();
+            it = out.anchors
+                     .emplace(v, known != near.end() ? anchor_of_closest(mesh, target, v, known->second)
+                                                     : anchor_on(mesh, target, v, eps))
+                     .first;
+        }
         return it->second;
     };
     const auto insert_on_edge = [&](Index f, Index u, Index v, double s, Index p, Index q, double t) {
