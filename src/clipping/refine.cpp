@@ -52,19 +52,29 @@ Vec3 pull_inside(Vec3 w) {
 }
 
 /// The faces of B an anchor belongs to: one for a point inside a face, the faces of the edge for a
-/// point on an edge.
-std::vector<Index> candidate_faces(const ZipMesh& mesh, const ClipTarget& target, const Anchor& a) {
-    std::vector<Index> out;
+/// point on an edge. Into `out` (cleared first), so that the classification of every border edge
+/// reuses its buffers.
+void gather_candidate_faces(const ZipMesh& mesh, const ClipTarget& target, const Anchor& a,
+                            std::vector<Index>& out) {
+    out.clear();
     if (a.kind == Anchor::Kind::InFace) {
         out.push_back(a.face);
     } else if (a.kind == Anchor::Kind::OnEdge) {
-        for (Index f : mesh.edge_faces(a.p, a.q))
-            if (target.contains_face(mesh, f)) out.push_back(f);
+        mesh.for_each_face_of_vertex(a.p, [&](Index f) {  // mesh.edge_faces(a.p, a.q), in its order
+            const Triangle& t = mesh.triangles[f];
+            if ((t[0] == a.q || t[1] == a.q || t[2] == a.q) && target.contains_face(mesh, f))
+                out.push_back(f);
+        });
     } else if (a.kind == Anchor::Kind::AtVertex) {
         mesh.for_each_face_of_vertex(a.p, [&](Index f) {
             if (target.contains_face(mesh, f)) out.push_back(f);
         });
     }
+}
+
+std::vector<Index> candidate_faces(const ZipMesh& mesh, const ClipTarget& target, const Anchor& a) {
+    std::vector<Index> out;
+    gather_candidate_faces(mesh, target, a, out);
     return out;
 }
 
@@ -338,7 +348,9 @@ ProjectionCase classify_edge(const ZipMesh& mesh, const ClipTarget& target, cons
     const bool pu = au.kind != Anchor::Kind::None, pv = av.kind != Anchor::Kind::None;
     if (!pu && !pv) return ProjectionCase::NoEndProjects;
     if (!pu || !pv) return ProjectionCase::OneEndProjects;
-    const std::vector<Index> cu = candidate_faces(mesh, target, au), cv = candidate_faces(mesh, target, av);
+    thread_local std::vector<Index> cu, cv;
+    gather_candidate_faces(mesh, target, au, cu);
+    gather_candidate_faces(mesh, target, av, cv);
     for (Index f : cu)
         if (std::find(cv.begin(), cv.end(), f) != cv.end()) {
             if (common_face) *common_face = f;
