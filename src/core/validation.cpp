@@ -7,6 +7,7 @@
 // when their vertex set repeats) but take no part in the edge analysis (boundary, manifoldness,
 // orientation, fans); each forms a component of its own. Zero-area faces with three distinct
 // vertices are degenerate too but are ordinary faces for the topology.
+#include "core/fans.h"
 #include "core/median.h"
 
 #include <meshzipper/errors.h>
@@ -154,42 +155,6 @@ double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
     return median_of(lengths);
 }
 
-/// The faces a vertex has at most for has_several_fans_local.
-constexpr Index kLocalFaces = 32;
-
-/// Whether the n <= kLocalFaces faces at a vertex (its corners c[0..n)) fall into more than one fan,
-/// joined across the edge groups at the vertex they share: count_bowtie_vertices' grouping on small
-/// local arrays, each edge matched with a linear search (a vertex has a handful of faces) instead of
-/// a sort.
-bool has_several_fans_local(const EdgeGroups& g, const Index* c, Index n) {
-    std::array<Index, kLocalFaces> parent;
-    std::array<std::pair<Index, Index>, 2 * kLocalFaces> first_with;  // (edge group, local face)
-    std::size_t edges = 0;
-    const auto find = [&](Index x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    };
-    Index fans = n;
-    for (Index i = 0; i < n; ++i) parent[i] = i;
-    for (Index i = 0; i < n; ++i) {
-        const Index f = c[i] / 3, j = c[i] % 3;
-        for (const Index e : {g.edge_of[3 * f + j], g.edge_of[3 * f + (j + 2) % 3]}) {
-            std::size_t k = 0;
-            while (k < edges && first_with[k].first != e) ++k;
-            if (k == edges) {
-                first_with[edges++] = {e, i};
-                continue;
-            }
-            const Index a = find(i), b = find(first_with[k].second);
-            if (a != b) {
-                parent[std::max(a, b)] = std::min(a, b);
-                --fans;
-            }
-        }
-    }
-    return fans > 1;
-}
-
 /// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across
 /// every edge at that vertex that they share (including non-manifold edges, which are counted on
 /// their own), and a vertex with more than one resulting group is a bowtie.
@@ -212,8 +177,14 @@ std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g)
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
         if (n < 2) continue;
-        if (n <= kLocalFaces) {
-            if (has_several_fans_local(g, corners.data() + start[v], n)) ++bowties;
+        if (n <= kSmallFanFaces) {
+            // The faces joined across the edge groups at v they share.
+            const Index* c = corners.data() + start[v];
+            const bool several = has_several_fans_small(n, [&](Index i) {
+                const Index f = c[i] / 3, j = c[i] % 3;
+                return std::pair{g.edge_of[3 * f + j], g.edge_of[3 * f + (j + 2) % 3]};
+            });
+            if (several) ++bowties;
             continue;
         }
         edge_face.clear();

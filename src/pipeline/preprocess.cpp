@@ -9,6 +9,8 @@
 // create a non-manifold edge.
 #include "pipeline/preprocess.h"
 
+#include "core/fans.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -163,30 +165,40 @@ void unite(std::vector<Index>& parent, Index a, Index b) {
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
 }
 
-// Corners (3 * f + j) grouped by vertex: vertex v's are corners[start[v]] .. corners[start[v + 1] - 1],
-// in face order.
-void corners_by_vertex(const TriangleMesh& mesh, std::vector<Index>& start, std::vector<Index>& corners) {
+// The corners (3 * f + j) of the faces [0, faces) grouped by vertex: vertex v's are
+// corners[start[v]] .. corners[start[v + 1] - 1], in face order.
+struct VertexCorners {
+    std::vector<Index> start, corners;
+    std::size_t faces = 0;
+
+    const Index* of(std::size_t v) const { return corners.data() + start[v]; }
+    Index count(std::size_t v) const { return start[v + 1] - start[v]; }
+};
+
+VertexCorners corners_by_vertex(const TriangleMesh& mesh) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    start.assign(nv + 1, 0);
+    VertexCorners vc;
+    vc.faces = nf;
+    vc.start.assign(nv + 1, 0);
     for (const Triangle& t : mesh.triangles)
-        for (Index v : t) ++start[v + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    corners.resize(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
+        for (Index v : t) ++vc.start[v + 1];
+    std::partial_sum(vc.start.begin(), vc.start.end(), vc.start.begin());
+    vc.corners.resize(vc.start[nv]);
+    std::vector<Index> fill(vc.start.begin(), vc.start.end() - 1);
     for (std::size_t f = 0; f < nf; ++f)
-        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+        for (int j = 0; j < 3; ++j) vc.corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+    return vc;
 }
 
-// Groups the faces at v (its corners, by corners_by_vertex) into fans, edge-connected around v.
-// Afterwards find_root(parent, i) is the fan of v's local face i, named by its lowest local face.
-// Returns the number of fans. `neighbour` is scratch space: (other vertex of an edge at v, local face).
-std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
-                    const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+// Groups the n faces at a vertex (its corners c[0..n), in face order) into fans, edge-connected
+// around it. Afterwards find_root(parent, i) is the fan of local face i, named by its lowest local
+// face. Returns the number of fans. `neighbour` is scratch space: (other vertex of an edge at the
+// vertex, local face).
+std::size_t fans_at(const TriangleMesh& mesh, const Index* corners, Index n, std::vector<Index>& parent,
                     std::vector<std::pair<Index, Index>>& neighbour) {
-    const Index n = start[v + 1] - start[v];
     neighbour.clear();
     for (Index i = 0; i < n; ++i) {
-        const Index c = corners[start[v] + i];
+        const Index c = corners[i];
         const Triangle& t = mesh.triangles[c / 3];
         const int j = static_cast<int>(c % 3);
         neighbour.emplace_back(t[(j + 1) % 3], i);
@@ -203,43 +215,18 @@ std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
     return fans;
 }
 
-// Whether fans_at(v) would count more than one fan, on small local arrays with a linear search for
-// each neighbour (a vertex has a handful of faces) instead of a sort; fans_at itself beyond
-// kLocalFaces faces.
-bool has_several_fans(const TriangleMesh& mesh, const std::vector<Index>& start,
-                      const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+// Whether fans_at would count more than one fan: on small local arrays (core/fans.h), and by
+// fans_at itself beyond kSmallFanFaces faces.
+bool has_several_fans(const TriangleMesh& mesh, const Index* c, Index n, std::vector<Index>& parent,
                       std::vector<std::pair<Index, Index>>& neighbour) {
-    constexpr Index kLocalFaces = 32;
-    const Index n = start[v + 1] - start[v];
-    if (n > kLocalFaces) return fans_at(mesh, start, corners, v, parent, neighbour) > 1;
-    std::array<Index, kLocalFaces> root;
-    std::array<std::pair<Index, Index>, 2 * kLocalFaces> first_with;  // (other vertex, local face)
-    std::size_t seen = 0;
-    const auto find = [&](Index x) {
-        while (root[x] != x) x = root[x] = root[root[x]];
-        return x;
-    };
-    Index fans = n;
-    for (Index i = 0; i < n; ++i) root[i] = i;
-    for (Index i = 0; i < n; ++i) {
-        const Index c = corners[start[v] + i];
-        const Triangle& t = mesh.triangles[c / 3];
-        const int j = static_cast<int>(c % 3);
-        for (const Index x : {t[(j + 1) % 3], t[(j + 2) % 3]}) {
-            std::size_t k = 0;
-            while (k < seen && first_with[k].first != x) ++k;
-            if (k == seen) {
-                first_with[seen++] = {x, i};
-                continue;
-            }
-            const Index a = find(i), b = find(first_with[k].second);
-            if (a != b) {
-                root[std::max(a, b)] = std::min(a, b);
-                --fans;
-            }
-        }
-    }
-    return fans > 1;
+    if (n > kSmallFanFaces) return fans_at(mesh, c, n, parent, neighbour) > 1;
+    return has_several_fans_small(n, [&](Index i) {
+        // The corner's face's two other vertices: the edges it has at v.
+        static constexpr int kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
+        const Triangle& t = mesh.triangles[c[i] / 3];
+        const Index j = c[i] % 3;
+        return std::pair{t[kNext[j]], t[kPrev[j]]};
+    });
 }
 
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
@@ -299,11 +286,12 @@ Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
 // that triangle is added instead (new faces only; no sample moves): the vertex becomes one fan.
 // Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
 // Returns the number of faces added; `bowties` is set to the vertices that may be bowties afterwards
-// (those that were, and the corners of the faces added: no other vertex's faces changed).
-std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
+// (those that were, and the corners of the faces added: no other vertex's faces changed), `vc` to the
+// corners of the faces there were before (split_bowtie_vertices reads them again).
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties, VertexCorners& vc) {
     const std::size_t nv = mesh.positions.size();
-    std::vector<Index> start, corners;
-    corners_by_vertex(mesh, start, corners);
+    vc = corners_by_vertex(mesh);
+    const std::vector<Index>&start = vc.start, &corners = vc.corners;
     // The faces at a on edge (a, b), and how many of them traverse it a -> b: read off a's corners,
     // which stay current for every vertex no added face touches.
     struct EdgeUse {
@@ -331,15 +319,14 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
     std::vector<Index> parent;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face)
     const auto group_fans = [&](std::size_t v) {
-        return fans_at(mesh, start, corners, v, parent, neighbour);
+        return fans_at(mesh, vc.of(v), vc.count(v), parent, neighbour);
     };
     // A wedge whose far corners are bowties too lies in a run of cells that touch only at corners
     // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
     // the split leaves it to erosion as before.
     std::vector<bool> pinched(nv, false);
     for (std::size_t v = 0; v < nv; ++v)
-        pinched[v] =
-            start[v + 1] - start[v] >= 2 && has_several_fans(mesh, start, corners, v, parent, neighbour);
+        pinched[v] = vc.count(v) >= 2 && has_several_fans(mesh, vc.of(v), vc.count(v), parent, neighbour);
     std::size_t added = 0;
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
@@ -436,19 +423,42 @@ Index duplicate_vertex(TriangleMesh& mesh, Index v) {
 // simple loop, so "the border vertex" of erosion and clipping is ambiguous. Each fan after the first
 // gets its own copy of the vertex. Returns the number of vertices split. `bowties` (optional): the
 // only vertices that may be bowties. Splitting one keeps the other vertices' fans (two faces that
-// share an edge at another vertex u share it at v too, so they keep one copy of v).
-std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr) {
-    const std::size_t nv = mesh.positions.size();
-    std::vector<Index> start, corners;
-    corners_by_vertex(mesh, start, corners);
+// share an edge at another vertex u share it at v too, so they keep one copy of v). `known`
+// (optional, with `bowties`): the corners of the faces before the last few were added
+// (fill_bowtie_wedges'), so that only the added faces' corners are grouped again.
+std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr,
+                                  const VertexCorners* known = nullptr) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    VertexCorners all;
+    if (!known || !bowties) {
+        all = corners_by_vertex(mesh);
+        known = &all;
+    }
+    // The corners of the faces added since `known` was made, as (vertex, corner) in order: appended
+    // to a vertex's known ones, they keep its corners in face order.
+    std::vector<std::pair<Index, Index>> added;
+    for (std::size_t f = known->faces; f < nf; ++f)
+        for (Index j = 0; j < 3; ++j) added.emplace_back(mesh.triangles[f][j], static_cast<Index>(3 * f + j));
+    std::sort(added.begin(), added.end());
 
     std::size_t split = 0;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face), per vertex
-    std::vector<Index> parent;
+    std::vector<Index> parent, local;
     for (std::size_t v = 0; v < nv; ++v) {
-        const Index n = start[v + 1] - start[v];
-        if (n < 2 || (bowties && !(*bowties)[v])) continue;
-        fans_at(mesh, start, corners, v, parent, neighbour);
+        if (bowties && !(*bowties)[v]) continue;
+        const Index* corners = known->of(v);
+        Index n = known->count(v);
+        const auto first_added =
+            std::lower_bound(added.begin(), added.end(), std::pair{static_cast<Index>(v), Index{0}});
+        if (first_added != added.end() && first_added->first == v) {
+            local.assign(corners, corners + n);
+            for (auto it = first_added; it != added.end() && it->first == v; ++it)
+                local.push_back(it->second);
+            corners = local.data();
+            n = static_cast<Index>(local.size());
+        }
+        if (n < 2) continue;
+        fans_at(mesh, corners, n, parent, neighbour);
         // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
         std::vector<Index> copy_of_root(n, kInvalidIndex);
         bool was_split = false;
@@ -459,7 +469,7 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* b
                 copy_of_root[r] = duplicate_vertex(mesh, static_cast<Index>(v));
                 was_split = true;
             }
-            const Index c = corners[start[v] + i];
+            const Index c = corners[i];
             mesh.triangles[c / 3][c % 3] = copy_of_root[r];
         }
         if (was_split) ++split;
@@ -494,8 +504,13 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {
         std::vector<bool> bowties;
-        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties);
-        report.split_vertices += split_bowtie_vertices(mesh, params.fill_bowtie_wedges ? &bowties : nullptr);
+        VertexCorners corners;
+        if (params.fill_bowtie_wedges) {
+            report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties, corners);
+            report.split_vertices += split_bowtie_vertices(mesh, &bowties, &corners);
+        } else {
+            report.split_vertices += split_bowtie_vertices(mesh);
+        }
     }
     // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
     // and left out of the output by the caller.
