@@ -211,6 +211,34 @@ TEST(Preprocess, RemovesDegenerateAndDuplicateFaces) {
     EXPECT_TRUE(check_mesh(m).is_clean());
 }
 
+TEST(Preprocess, RemovesDuplicatesWithDegenerateFacesKept) {
+    // With degenerate faces kept, faces with a repeated index are duplicates of each other by their
+    // vertex sets too (found apart from the others, which have no edges in common with them); of
+    // each set the lowest face stays.
+    TriangleMesh m;
+    add_grid(m, 3, 3);  // 18 faces
+    m.face_scan.assign(m.triangles.size(), 0);
+    const std::vector<Triangle> extra = {{0, 0, 1},
+                                         {m.triangles[7][1], m.triangles[7][0], m.triangles[7][2]},
+                                         {1, 0, 0},
+                                         {0, 1, 1},
+                                         m.triangles[7]};
+    for (std::size_t i = 0; i < extra.size(); ++i) {
+        m.triangles.push_back(extra[i]);
+        m.face_scan.push_back(static_cast<Index>(i + 1));
+    }
+    PreprocessParams p = keep_small();
+    p.remove_degenerate_faces = false;
+    PreprocessReport r;
+    zip::preprocess_mesh(m, p, r);
+    EXPECT_EQ(r.removed_degenerate_faces, 0u);
+    EXPECT_EQ(r.removed_duplicate_faces, 3u);  // {1, 0, 0}, and the two copies of face 7
+    ASSERT_EQ(m.triangles.size(), 20u);
+    EXPECT_EQ(m.face_scan[7], 0u);  // face 7 itself stays
+    EXPECT_EQ(m.triangles[18], (Triangle{0, 0, 1}));
+    EXPECT_EQ(m.triangles[19], (Triangle{0, 1, 1}));
+}
+
 TEST(Preprocess, KeepsFacePropertiesAligned) {
     TriangleMesh m;
     add_grid(m, 2, 2);  // 8 faces

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -42,46 +43,12 @@ std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
     return n;
 }
 
-// A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
-// the same three samples make every one of their edges non-manifold or doubled.
-std::size_t drop_duplicates(const TriangleMesh& mesh, std::vector<bool>& keep) {
-    // The faces' sorted vertex triples in order (triple, face): a counting sort by the lowest vertex,
-    // then each vertex's few triples sorted (the order of one comparison sort of all of them, at a
-    // fraction of its cost). Equal triples are neighbours; the lowest face of each is kept.
-    const std::size_t nv = mesh.positions.size();
-    std::vector<Index> start(nv + 1, 0);
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-        if (keep[f]) {
-            const Triangle& t = mesh.triangles[f];
-            ++start[std::min({t[0], t[1], t[2]}) + 1];
-        }
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<std::pair<Triangle, Index>> keys(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-        if (!keep[f]) continue;
-        Triangle t = mesh.triangles[f];
-        std::sort(t.begin(), t.end());
-        keys[fill[t[0]]++] = {t, static_cast<Index>(f)};
-    }
-    std::size_t n = 0;
-    for (std::size_t v = 0; v < nv; ++v) {
-        const auto first = keys.begin() + start[v], last = keys.begin() + start[v + 1];
-        std::sort(first, last);
-        for (auto it = first; it != last; ++it)
-            if (it != first && it->first == (it - 1)->first) {
-                keep[it->second] = false;
-                ++n;
-            }
-    }
-    return n;
-}
-
 // One half-edge: edge j of a face, keyed by its undirected vertex pair.
 struct HalfEdge {
     Index lo, hi;
     Index face;
-    bool forward;  ///< the face traverses it lo -> hi
+    bool forward;       ///< the face traverses it lo -> hi
+    std::uint8_t edge;  ///< j
 };
 
 std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
@@ -105,7 +72,8 @@ std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vec
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j) {
             const Index u = t[j], v = t[(j + 1) % 3];
-            he[fill[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v};
+            he[fill[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v,
+                                          static_cast<std::uint8_t>(j)};
         }
     }
     for (std::size_t v = 0; v < nv; ++v)
@@ -124,6 +92,46 @@ void for_each_edge(const std::vector<HalfEdge>& he, Fn&& fn) {
         fn(i, j);
         i = j;
     }
+}
+
+// A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
+// the same three samples make every one of their edges non-manifold or doubled. Two such faces share
+// all three edges, so each face is compared only with the earlier faces on its first edge (`he`:
+// sorted_half_edges of the faces kept so far), by the vertex opposite that edge. Faces with a
+// repeated index have no half-edges (they are left only when degenerate faces are kept): their
+// vertex triples are sorted apart. The lowest face of each set is kept.
+std::size_t drop_duplicates(const TriangleMesh& mesh, const std::vector<HalfEdge>& he,
+                            std::vector<bool>& keep) {
+    std::size_t n = 0;
+    const auto opposite = [&](const HalfEdge& h) {
+        const Triangle& t = mesh.triangles[h.face];
+        return t[0] + t[1] + t[2] - h.lo - h.hi;  // exact in unsigned arithmetic
+    };
+    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+        for (std::size_t b = first + 1; b < last; ++b) {
+            if (he[b].edge != 0 || !keep[he[b].face]) continue;
+            for (std::size_t a = first; a < b; ++a)
+                if (keep[he[a].face] && opposite(he[a]) == opposite(he[b])) {
+                    keep[he[b].face] = false;
+                    ++n;
+                    break;
+                }
+        }
+    });
+    std::vector<std::pair<Triangle, Index>> repeated;
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        if (keep[f] && has_repeated_index(mesh.triangles[f])) {
+            Triangle t = mesh.triangles[f];
+            std::sort(t.begin(), t.end());
+            repeated.emplace_back(t, static_cast<Index>(f));
+        }
+    std::sort(repeated.begin(), repeated.end());
+    for (std::size_t i = 1; i < repeated.size(); ++i)
+        if (repeated[i].first == repeated[i - 1].first) {
+            keep[repeated[i].second] = false;
+            ++n;
+        }
+    return n;
 }
 
 // An edge with more than two faces keeps two: the lowest face, and with it the first face that
@@ -490,12 +498,13 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     validate_layout(mesh);
     std::vector<bool> keep(mesh.triangles.size(), true);
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
-    if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, keep);
-    // One sort of the half-edges for both (the components skip the faces dropped in between: each
-    // root is its component's lowest face whatever the order of the unions).
-    const std::vector<HalfEdge> he = params.remove_nonmanifold_edges || params.min_component_faces > 1
-                                         ? sorted_half_edges(mesh, keep)
-                                         : std::vector<HalfEdge>{};
+    // One sort of the half-edges for the three steps after (each skips the faces dropped since; the
+    // components' roots are their lowest faces whatever the order of the unions).
+    const std::vector<HalfEdge> he =
+        params.remove_duplicate_faces || params.remove_nonmanifold_edges || params.min_component_faces > 1
+            ? sorted_half_edges(mesh, keep)
+            : std::vector<HalfEdge>{};
+    if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, he, keep);
     if (params.remove_nonmanifold_edges)
         report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
