@@ -51,10 +51,18 @@ struct HalfEdge {
     std::uint8_t edge;  ///< j
 };
 
-std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
-    // Sorted by (lo, hi, face): a counting sort by lo puts each vertex's half-edges together in face
-    // order, and then only those few are sorted by (hi, face). A comparison sort of all of them was
-    // most of the preprocessing.
+// The half-edges sorted by (lo, hi, face), and where each undirected edge's run of them begins.
+struct SortedHalfEdges {
+    std::vector<HalfEdge> he;
+    std::vector<Index> begin;  ///< edge e's half-edges are he[begin[e]] .. he[begin[e + 1] - 1]
+};
+
+SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
+    // A counting sort by lo puts each vertex's half-edges together in face order, and then only those
+    // few are sorted by (hi, face): by an insertion sort on hi, which keeps the face order of equal
+    // ones (a comparison sort of all of them was most of the preprocessing; std::sort's call on each
+    // vertex's three or four, most of what was left).
+    constexpr Index kInsertionSortMax = 16;
     const std::size_t nv = mesh.positions.size();
     const auto kept = [&](std::size_t f) { return keep[f] && !has_repeated_index(mesh.triangles[f]); };
     std::vector<Index> start(nv + 1, 0);
@@ -65,7 +73,9 @@ std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vec
                 ++start[std::min(t[j], t[(j + 1) % 3]) + 1];
             }
     std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<HalfEdge> he(start[nv]);
+    SortedHalfEdges out;
+    std::vector<HalfEdge>& he = out.he;
+    he.resize(start[nv]);
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
         if (!kept(f)) continue;
@@ -76,22 +86,32 @@ std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vec
                                           static_cast<std::uint8_t>(j)};
         }
     }
-    for (std::size_t v = 0; v < nv; ++v)
-        std::sort(he.begin() + start[v], he.begin() + start[v + 1], [](const HalfEdge& a, const HalfEdge& b) {
-            return std::tie(a.hi, a.face) < std::tie(b.hi, b.face);
-        });
-    return he;
+    out.begin.reserve(he.size() / 2 + 1);
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index first = start[v], last = start[v + 1];
+        if (last - first <= kInsertionSortMax) {
+            for (Index i = first + 1; i < last; ++i) {
+                const HalfEdge h = he[i];
+                Index k = i;
+                for (; k > first && he[k - 1].hi > h.hi; --k) he[k] = he[k - 1];
+                he[k] = h;
+            }
+        } else {
+            std::sort(he.begin() + first, he.begin() + last, [](const HalfEdge& a, const HalfEdge& b) {
+                return std::tie(a.hi, a.face) < std::tie(b.hi, b.face);
+            });
+        }
+        for (Index i = first; i < last; ++i)
+            if (i == first || he[i].hi != he[i - 1].hi) out.begin.push_back(i);
+    }
+    out.begin.push_back(static_cast<Index>(he.size()));
+    return out;
 }
 
 // Calls fn(first, last) for each run of half-edges on one undirected edge.
 template <class Fn>
-void for_each_edge(const std::vector<HalfEdge>& he, Fn&& fn) {
-    for (std::size_t i = 0; i < he.size();) {
-        std::size_t j = i + 1;
-        while (j < he.size() && he[j].lo == he[i].lo && he[j].hi == he[i].hi) ++j;
-        fn(i, j);
-        i = j;
-    }
+void for_each_edge(const SortedHalfEdges& edges, Fn&& fn) {
+    for (std::size_t e = 0; e + 1 < edges.begin.size(); ++e) fn(edges.begin[e], edges.begin[e + 1]);
 }
 
 // A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
@@ -100,14 +120,14 @@ void for_each_edge(const std::vector<HalfEdge>& he, Fn&& fn) {
 // sorted_half_edges of the faces kept so far), by the vertex opposite that edge. Faces with a
 // repeated index have no half-edges (they are left only when degenerate faces are kept): their
 // vertex triples are sorted apart. The lowest face of each set is kept.
-std::size_t drop_duplicates(const TriangleMesh& mesh, const std::vector<HalfEdge>& he,
-                            std::vector<bool>& keep) {
+std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep) {
+    const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
     const auto opposite = [&](const HalfEdge& h) {
         const Triangle& t = mesh.triangles[h.face];
         return t[0] + t[1] + t[2] - h.lo - h.hi;  // exact in unsigned arithmetic
     };
-    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+    for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         for (std::size_t b = first + 1; b < last; ++b) {
             if (he[b].edge != 0 || !keep[he[b].face]) continue;
             for (std::size_t a = first; a < b; ++a)
@@ -137,10 +157,11 @@ std::size_t drop_duplicates(const TriangleMesh& mesh, const std::vector<HalfEdge
 // An edge with more than two faces keeps two: the lowest face, and with it the first face that
 // traverses the edge the other way (the pair that can be consistently oriented), else the next face.
 // Dropping faces only lowers other edges' counts, so one pass leaves no non-manifold edge.
-std::size_t drop_nonmanifold_edge_faces(const std::vector<HalfEdge>& he, std::vector<bool>& keep) {
+std::size_t drop_nonmanifold_edge_faces(const SortedHalfEdges& edges, std::vector<bool>& keep) {
+    const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
     std::vector<std::size_t> alive;
-    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+    for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         if (last - first <= 2) return;
         alive.clear();
         for (std::size_t i = first; i < last; ++i)
@@ -240,13 +261,14 @@ bool has_several_fans(const TriangleMesh& mesh, const Index* c, Index n, std::ve
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
 // scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
 // at some earlier point (sorted_half_edges); the faces dropped since are skipped.
-void drop_small_components(const TriangleMesh& mesh, const std::vector<HalfEdge>& he, std::vector<bool>& keep,
+void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep,
                            std::size_t min_faces, PreprocessReport& report) {
+    const std::vector<HalfEdge>& he = edges.he;
     if (min_faces <= 1) return;
     const std::size_t nf = mesh.triangles.size();
     std::vector<Index> parent(nf);
     std::iota(parent.begin(), parent.end(), Index{0});
-    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+    for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         Index joined = kInvalidIndex;  // the edge's first kept face
         for (std::size_t i = first; i < last; ++i) {
             if (!keep[he[i].face]) continue;
@@ -500,10 +522,10 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
     // One sort of the half-edges for the three steps after (each skips the faces dropped since; the
     // components' roots are their lowest faces whatever the order of the unions).
-    const std::vector<HalfEdge> he =
+    const SortedHalfEdges he =
         params.remove_duplicate_faces || params.remove_nonmanifold_edges || params.min_component_faces > 1
             ? sorted_half_edges(mesh, keep)
-            : std::vector<HalfEdge>{};
+            : SortedHalfEdges{};
     if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, he, keep);
     if (params.remove_nonmanifold_edges)
         report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(he, keep);
