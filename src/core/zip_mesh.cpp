@@ -214,6 +214,9 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
     }
     zm.positions.reserve(nv);
     zm.triangles.reserve(nf);
+    zm.face_scan.reserve(nf);
+    zm.face_alive.reserve(nf);
+    zm.face_seam.reserve(nf);
     // United property list: every name any scan has, with the widest type seen first.
     for (const Scan& s : scans)
         for (const PropertyArray& p : s.mesh.vertex_properties)
@@ -240,9 +243,20 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         for (const Triangle& t : s.mesh.triangles)
             for (Index v : t) ++corners[v];
         for (std::size_t v = 0; v < corners.size(); ++v) zm.vertex_faces[offset + v].reserve(corners[v]);
+        // add_face for the whole scan at once: the per-face arrays filled in one go each.
         const auto first_face = static_cast<Index>(zm.triangles.size());
-        for (const Triangle& t : s.mesh.triangles)
-            zm.add_face({t[0] + offset, t[1] + offset, t[2] + offset}, scan_id, false);
+        for (const Triangle& t : s.mesh.triangles) {
+            MZ_CHECK(t[0] != t[1] && t[1] != t[2] && t[0] != t[2], "add_face: repeated vertex");
+            const Triangle shifted{t[0] + offset, t[1] + offset, t[2] + offset};
+            const auto f = static_cast<Index>(zm.triangles.size());
+            zm.triangles.push_back(shifted);
+            for (Index v : shifted) zm.vertex_faces[v].push_back(f);
+        }
+        const std::size_t added = s.mesh.triangles.size();
+        zm.face_scan.insert(zm.face_scan.end(), added, scan_id);
+        zm.face_alive.insert(zm.face_alive.end(), added, 1);
+        zm.face_seam.insert(zm.face_seam.end(), added, 0);
+        zm.alive_faces += added;
 
         ScanInfo info;
         info.name = s.name;
@@ -250,7 +264,13 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         info.viewpoint = s.viewpoint;
         info.spacing = median_edge_of_faces(zm, first_face);  // = median_edge_length(s.mesh)
         info.input_order = si;
-        for (const Vec3& p : s.mesh.positions) info.bbox.add(p);
+        // Box3::add's fmin and fmax are libm calls; for the finite coordinates zipper() admits, these
+        // comparisons pick the same values (on ties the new one, as fmin and fmax do here).
+        for (const Vec3& p : s.mesh.positions)
+            for (int i = 0; i < 3; ++i) {
+                info.bbox.min[i] = info.bbox.min[i] < p[i] ? info.bbox.min[i] : p[i];
+                info.bbox.max[i] = info.bbox.max[i] > p[i] ? info.bbox.max[i] : p[i];
+            }
         zm.scans.push_back(std::move(info));
     }
     return zm;
