@@ -92,14 +92,25 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
 
     // Within one lower vertex (a handful of half-edges), order by the higher vertex, then cut groups.
     // The higher vertex is read once per half-edge into (higher, half-edge) pairs, not once per
-    // comparison.
+    // comparison. The pairs come in half-edge order, so an insertion sort on the higher vertex alone
+    // (stable) orders them as a sort of the pairs does, without std::sort's call for three or four.
+    constexpr std::size_t kInsertionSortMax = 16;
     const auto higher = [&](Index h) { return std::max(he_from(mesh, h), he_to(mesh, h)); };
     g.begin.reserve(g.sorted.size() / 2 + 1);
     std::vector<std::pair<Index, Index>> keyed;
     for (std::size_t v = 0; v < nv; ++v) {
         keyed.clear();
         for (Index i = start[v]; i < start[v + 1]; ++i) keyed.emplace_back(higher(g.sorted[i]), g.sorted[i]);
-        std::sort(keyed.begin(), keyed.end());
+        if (keyed.size() <= kInsertionSortMax) {
+            for (std::size_t i = 1; i < keyed.size(); ++i) {
+                const std::pair<Index, Index> x = keyed[i];
+                std::size_t k = i;
+                for (; k > 0 && keyed[k - 1].first > x.first; --k) keyed[k] = keyed[k - 1];
+                keyed[k] = x;
+            }
+        } else {
+            std::sort(keyed.begin(), keyed.end());
+        }
         for (std::size_t k = 0; k < keyed.size(); ++k) {
             const Index at = start[v] + static_cast<Index>(k);
             g.sorted[at] = keyed[k].second;
@@ -128,12 +139,25 @@ struct DisjointSets {
     }
 };
 
-std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& g, std::size_t* count) {
-    const std::size_t nf = mesh.triangles.size();
-    DisjointSets sets(nf);
+/// The faces' edge-connected components.
+DisjointSets join_components(const TriangleMesh& mesh, const EdgeGroups& g) {
+    DisjointSets sets(mesh.triangles.size());
     for (std::size_t e = 0; e < g.count(); ++e)
         for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i)
             sets.unite(g.sorted[g.begin[e]] / 3, g.sorted[i] / 3);
+    return sets;
+}
+
+std::size_t count_components(const TriangleMesh& mesh, const EdgeGroups& g) {
+    DisjointSets sets = join_components(mesh, g);
+    std::size_t roots = 0;
+    for (std::size_t f = 0; f < sets.parent.size(); ++f) roots += sets.parent[f] == f;
+    return roots;
+}
+
+std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& g, std::size_t* count) {
+    const std::size_t nf = mesh.triangles.size();
+    DisjointSets sets = join_components(mesh, g);
     // Relabel 0..n-1 in order of first face.
     std::vector<Index> label(nf, kInvalidIndex), root_label(nf, kInvalidIndex);
     Index next = 0;
@@ -288,24 +312,26 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
 
     // Duplicates: the same vertex set, whatever the order or orientation; each face that an earlier
     // face repeats counts. Two such faces (without a repeated index) share every edge, so a face is
-    // only compared with the few others on its first edge, instead of sorting all the faces.
-    const auto sorted_key = [](Triangle t) {
-        std::sort(t.begin(), t.end());
-        return t;
-    };
+    // only compared with the few others on its first edge, by the vertex opposite that edge, instead
+    // of sorting all the faces.
     std::vector<Triangle> repeated_keys;  // faces with a repeated index have no edges: sorted apart
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-        const Triangle key = sorted_key(mesh.triangles[f]);
-        if (has_repeated_index(key)) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) {
+            Triangle key = t;
+            std::sort(key.begin(), key.end());
             repeated_keys.push_back(key);
             continue;
         }
         const Index e = g.edge_of[3 * f];
-        for (Index i = g.begin[e]; i < g.begin[e + 1]; ++i)
-            if (g.sorted[i] / 3 < f && sorted_key(mesh.triangles[g.sorted[i] / 3]) == key) {
+        for (Index i = g.begin[e]; i < g.begin[e + 1]; ++i) {
+            const Triangle& o = mesh.triangles[g.sorted[i] / 3];
+            // The vertex of o off the edge (t[0], t[1]); exact in unsigned arithmetic.
+            if (g.sorted[i] / 3 < f && o[0] + o[1] + o[2] - t[0] - t[1] == t[2]) {
                 ++c.duplicate_faces;
                 break;
             }
+        }
     }
     std::sort(repeated_keys.begin(), repeated_keys.end());
     for (std::size_t i = 1; i < repeated_keys.size(); ++i)
@@ -324,7 +350,7 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
         }
     }
     c.median_edge = median_edge(mesh, g);
-    label_components(mesh, g, &c.connected_components);
+    c.connected_components = count_components(mesh, g);
     c.non_manifold_vertices = count_bowtie_vertices(mesh, g);
     c.boundary_loops = loops_of(mesh, g).size();
     return c;
