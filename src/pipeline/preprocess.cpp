@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -43,13 +42,22 @@ std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
     return n;
 }
 
-// One half-edge: edge j of a face, keyed by its undirected vertex pair.
+// One half-edge: edge j of face f, from its corner j to corner j + 1, with the higher vertex of the
+// undirected edge (the lower one is the vertex whose run of half-edges holds it). Eight bytes: the
+// sort moves them about, and the pair's preprocessing writes half a million.
 struct HalfEdge {
-    Index lo, hi;
-    Index face;
-    bool forward;       ///< the face traverses it lo -> hi
-    std::uint8_t edge;  ///< j
+    Index hi;
+    Index corner;  ///< 3 * f + j
+
+    Index face() const { return corner / 3; }
+    Index edge() const { return corner % 3; }
 };
+
+// Whether the half-edge's face traverses it from the lower vertex to the higher.
+bool is_forward(const TriangleMesh& mesh, const HalfEdge& h) {
+    const Triangle& t = mesh.triangles[h.face()];
+    return t[h.edge()] < t[(h.edge() + 1) % 3];
+}
 
 // The half-edges sorted by (lo, hi, face), and where each undirected edge's run of them begins.
 struct SortedHalfEdges {
@@ -82,8 +90,7 @@ SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bo
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j) {
             const Index u = t[j], v = t[(j + 1) % 3];
-            he[fill[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v,
-                                          static_cast<std::uint8_t>(j)};
+            he[fill[std::min(u, v)]++] = {std::max(u, v), static_cast<Index>(3 * f + j)};
         }
     }
     out.begin.reserve(he.size() / 2 + 1);
@@ -98,7 +105,7 @@ SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bo
             }
         } else {
             std::sort(he.begin() + first, he.begin() + last, [](const HalfEdge& a, const HalfEdge& b) {
-                return std::tie(a.hi, a.face) < std::tie(b.hi, b.face);
+                return std::tie(a.hi, a.corner) < std::tie(b.hi, b.corner);
             });
         }
         for (Index i = first; i < last; ++i)
@@ -123,16 +130,13 @@ void for_each_edge(const SortedHalfEdges& edges, Fn&& fn) {
 std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep) {
     const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
-    const auto opposite = [&](const HalfEdge& h) {
-        const Triangle& t = mesh.triangles[h.face];
-        return t[0] + t[1] + t[2] - h.lo - h.hi;  // exact in unsigned arithmetic
-    };
+    const auto opposite = [&](const HalfEdge& h) { return mesh.triangles[h.face()][(h.edge() + 2) % 3]; };
     for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         for (std::size_t b = first + 1; b < last; ++b) {
-            if (he[b].edge != 0 || !keep[he[b].face]) continue;
+            if (he[b].edge() != 0 || !keep[he[b].face()]) continue;
             for (std::size_t a = first; a < b; ++a)
-                if (keep[he[a].face] && opposite(he[a]) == opposite(he[b])) {
-                    keep[he[b].face] = false;
+                if (keep[he[a].face()] && opposite(he[a]) == opposite(he[b])) {
+                    keep[he[b].face()] = false;
                     ++n;
                     break;
                 }
@@ -157,7 +161,8 @@ std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edg
 // An edge with more than two faces keeps two: the lowest face, and with it the first face that
 // traverses the edge the other way (the pair that can be consistently oriented), else the next face.
 // Dropping faces only lowers other edges' counts, so one pass leaves no non-manifold edge.
-std::size_t drop_nonmanifold_edge_faces(const SortedHalfEdges& edges, std::vector<bool>& keep) {
+std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, const SortedHalfEdges& edges,
+                                        std::vector<bool>& keep) {
     const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
     std::vector<std::size_t> alive;
@@ -165,18 +170,18 @@ std::size_t drop_nonmanifold_edge_faces(const SortedHalfEdges& edges, std::vecto
         if (last - first <= 2) return;
         alive.clear();
         for (std::size_t i = first; i < last; ++i)
-            if (keep[he[i].face]) alive.push_back(i);
+            if (keep[he[i].face()]) alive.push_back(i);
         if (alive.size() <= 2) return;
         const std::size_t a = alive[0];
         std::size_t b = alive[1];
         for (std::size_t k = 1; k < alive.size(); ++k)
-            if (he[alive[k]].forward != he[a].forward) {
+            if (is_forward(mesh, he[alive[k]]) != is_forward(mesh, he[a])) {
                 b = alive[k];
                 break;
             }
         for (std::size_t i : alive)
             if (i != a && i != b) {
-                keep[he[i].face] = false;
+                keep[he[i].face()] = false;
                 ++n;
             }
     });
@@ -271,11 +276,11 @@ void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edge
     for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         Index joined = kInvalidIndex;  // the edge's first kept face
         for (std::size_t i = first; i < last; ++i) {
-            if (!keep[he[i].face]) continue;
+            if (!keep[he[i].face()]) continue;
             if (joined == kInvalidIndex)
-                joined = he[i].face;
+                joined = he[i].face();
             else
-                unite(parent, joined, he[i].face);
+                unite(parent, joined, he[i].face());
         }
     });
     std::vector<std::size_t> size(nf, 0);
@@ -528,7 +533,7 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
             : SortedHalfEdges{};
     if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, he, keep);
     if (params.remove_nonmanifold_edges)
-        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(he, keep);
+        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
     if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
