@@ -72,13 +72,16 @@ struct FloatBox {
     float lower[3], upper[3];
 };
 
-FloatBox float_box(Vec3 p, Vec3 q, Vec3 r) {
+/// A face's box rounded outwards to float; `extent` grows to the face's max |coordinate|.
+FloatBox float_box(Vec3 p, Vec3 q, Vec3 r, double& extent) {
     // std::min/max, not Box3::add: fmin and fmax are libm calls (half the build's time went to them),
     // and they differ only for NaN coordinates, which zipper() rejects before any index is built.
-    return {{round_down(std::min({p.x, q.x, r.x})), round_down(std::min({p.y, q.y, r.y})),
-             round_down(std::min({p.z, q.z, r.z}))},
-            {round_up(std::max({p.x, q.x, r.x})), round_up(std::max({p.y, q.y, r.y})),
-             round_up(std::max({p.z, q.z, r.z}))}};
+    const Vec3 lo{std::min({p.x, q.x, r.x}), std::min({p.y, q.y, r.y}), std::min({p.z, q.z, r.z})};
+    const Vec3 hi{std::max({p.x, q.x, r.x}), std::max({p.y, q.y, r.y}), std::max({p.z, q.z, r.z})};
+    // The largest |coordinate| of the corners is that of the box's lowest or highest one.
+    extent = std::max({extent, max_abs(lo), max_abs(hi)});
+    return {{round_down(lo.x), round_down(lo.y), round_down(lo.z)},
+            {round_up(hi.x), round_up(hi.y), round_up(hi.z)}};
 }
 
 struct IndexData {
@@ -154,13 +157,15 @@ struct FaceIndex::Impl : IndexData {};
 FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_(std::make_unique<Impl>()) {
     impl_->mesh = &mesh;
     impl_->faces = std::move(faces);
-    impl_->boxes.reserve(impl_->faces.size());
-    for (Index f : impl_->faces) {
+    impl_->boxes.resize(impl_->faces.size());
+    double extent = 0;
+    for (std::size_t i = 0; i < impl_->faces.size(); ++i) {
+        const Index f = impl_->faces[i];
         MZ_CHECK(f < mesh.triangles.size(), "FaceIndex: face index out of range");
         const Triangle& t = mesh.triangles[f];
-        for (Index v : t) impl_->extent = std::max(impl_->extent, max_abs(mesh.positions[v]));
-        impl_->boxes.push_back(float_box(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]));
+        impl_->boxes[i] = float_box(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], extent);
     }
+    impl_->extent = extent;
     if (impl_->faces.empty()) return;
     MZ_CHECK(impl_->faces.size() <= std::numeric_limits<unsigned>::max(), "FaceIndex: too many faces");
 
