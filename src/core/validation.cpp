@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -73,7 +74,7 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     EdgeGroups g;
     g.edge_of.assign(3 * nf, kInvalidIndex);
 
-    // Counting sort by the lower vertex of each half-edge.
+    // Counting sort by the lower vertex of each half-edge, with its higher vertex alongside.
     std::vector<Index> start(nv + 1, 0);
     for (std::size_t f = 0; f < nf; ++f) {
         const Triangle& t = mesh.triangles[f];
@@ -82,40 +83,46 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     }
     std::partial_sum(start.begin(), start.end(), start.begin());
     g.sorted.resize(start[nv]);
+    std::vector<Index> higher(start[nv]);  // of g.sorted[i]
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < nf; ++f) {
         const Triangle& t = mesh.triangles[f];
         if (has_repeated_index(t)) continue;
-        for (int j = 0; j < 3; ++j)
-            g.sorted[fill[std::min(t[j], t[(j + 1) % 3])]++] = static_cast<Index>(3 * f + j);
+        for (int j = 0; j < 3; ++j) {
+            const Index at = fill[std::min(t[j], t[(j + 1) % 3])]++;
+            g.sorted[at] = static_cast<Index>(3 * f + j);
+            higher[at] = std::max(t[j], t[(j + 1) % 3]);
+        }
     }
 
     // Within one lower vertex (a handful of half-edges), order by the higher vertex, then cut groups.
-    // The higher vertex is read once per half-edge into (higher, half-edge) pairs, not once per
-    // comparison. The pairs come in half-edge order, so an insertion sort on the higher vertex alone
-    // (stable) orders them as a sort of the pairs does, without std::sort's call for three or four.
-    constexpr std::size_t kInsertionSortMax = 16;
-    const auto higher = [&](Index h) { return std::max(he_from(mesh, h), he_to(mesh, h)); };
+    // They come in half-edge order, so an insertion sort on the higher vertex alone (stable) orders
+    // them as a sort of (higher, half-edge) pairs does, without std::sort's call for three or four.
+    constexpr Index kInsertionSortMax = 16;
     g.begin.reserve(g.sorted.size() / 2 + 1);
-    std::vector<std::pair<Index, Index>> keyed;
+    std::vector<std::pair<Index, Index>> keyed;  // (higher, half-edge), for the rare vertex with many
     for (std::size_t v = 0; v < nv; ++v) {
-        keyed.clear();
-        for (Index i = start[v]; i < start[v + 1]; ++i) keyed.emplace_back(higher(g.sorted[i]), g.sorted[i]);
-        if (keyed.size() <= kInsertionSortMax) {
-            for (std::size_t i = 1; i < keyed.size(); ++i) {
-                const std::pair<Index, Index> x = keyed[i];
-                std::size_t k = i;
-                for (; k > 0 && keyed[k - 1].first > x.first; --k) keyed[k] = keyed[k - 1];
-                keyed[k] = x;
+        const Index first = start[v], last = start[v + 1];
+        if (last - first <= kInsertionSortMax) {
+            for (Index i = first + 1; i < last; ++i) {
+                const Index h = g.sorted[i], w = higher[i];
+                Index k = i;
+                for (; k > first && higher[k - 1] > w; --k) {
+                    g.sorted[k] = g.sorted[k - 1];
+                    higher[k] = higher[k - 1];
+                }
+                g.sorted[k] = h;
+                higher[k] = w;
             }
         } else {
+            keyed.clear();
+            for (Index i = first; i < last; ++i) keyed.emplace_back(higher[i], g.sorted[i]);
             std::sort(keyed.begin(), keyed.end());
+            for (Index i = first; i < last; ++i) std::tie(higher[i], g.sorted[i]) = keyed[i - first];
         }
-        for (std::size_t k = 0; k < keyed.size(); ++k) {
-            const Index at = start[v] + static_cast<Index>(k);
-            g.sorted[at] = keyed[k].second;
-            if (k == 0 || keyed[k].first != keyed[k - 1].first) g.begin.push_back(at);
-            g.edge_of[keyed[k].second] = static_cast<Index>(g.begin.size() - 1);
+        for (Index i = first; i < last; ++i) {
+            if (i == first || higher[i] != higher[i - 1]) g.begin.push_back(i);
+            g.edge_of[g.sorted[i]] = static_cast<Index>(g.begin.size() - 1);
         }
     }
     g.begin.push_back(static_cast<Index>(g.sorted.size()));

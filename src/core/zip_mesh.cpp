@@ -284,6 +284,12 @@ TriangleMesh to_triangle_mesh(const ZipMesh& zm, bool keep_unused_samples) {
     for (Index f = 0; f < zm.triangles.size(); ++f)
         if (zm.face_alive[f])
             for (Index v : zm.triangles[f]) used[v] = true;
+    std::size_t kept = 0;
+    for (std::size_t v = 0; v < nv; ++v) kept += used[v] || (keep_unused_samples && zm.vertex_original[v]);
+    out.positions.reserve(kept);
+    out.vertex_scan.reserve(kept);
+    out.triangles.reserve(zm.alive_faces);
+    out.face_scan.reserve(zm.alive_faces);
     for (std::size_t v = 0; v < nv; ++v) {
         if (!used[v] && !(keep_unused_samples && zm.vertex_original[v])) continue;
         remap[v] = static_cast<Index>(out.positions.size());
