@@ -59,7 +59,8 @@ bool is_forward(const TriangleMesh& mesh, const HalfEdge& h) {
     return t[h.edge()] < t[(h.edge() + 1) % 3];
 }
 
-// The half-edges sorted by (lo, hi, face), and where each undirected edge's run of them begins.
+// The half-edges sorted by undirected edge (lower vertex, then higher) and then face, and where each
+// edge's run of them begins.
 struct SortedHalfEdges {
     std::vector<HalfEdge> he;
     std::vector<Index> begin;  ///< edge e's half-edges are he[begin[e]] .. he[begin[e + 1] - 1]
@@ -283,16 +284,19 @@ void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edge
                 unite(parent, joined, he[i].face());
         }
     });
-    std::vector<std::size_t> size(nf, 0);
+    std::vector<Index> size(nf, 0);
     for (std::size_t f = 0; f < nf; ++f)
         if (keep[f]) ++size[find_root(parent, static_cast<Index>(f))];
     // A scan's largest component is never dropped, however small: a patch of two faces that covers a
     // hole (the paper's Figure 8) is a whole scan, not a fragment of one.
-    std::size_t largest_root = nf;
-    for (std::size_t r = 0; r < nf; ++r)
-        if (size[r] > 0 && (largest_root == nf || size[r] > size[largest_root])) largest_root = r;
-    for (std::size_t r = 0; r < nf; ++r)
-        if (size[r] > 0 && size[r] < min_faces && r != largest_root) ++report.removed_small_components;
+    std::size_t largest_root = nf, small = 0;
+    for (std::size_t r = 0; r < nf; ++r) {
+        if (size[r] == 0) continue;
+        if (largest_root == nf || size[r] > size[largest_root]) largest_root = r;
+        small += size[r] < min_faces;
+    }
+    if (largest_root != nf && size[largest_root] < min_faces) --small;
+    report.removed_small_components += small;
     for (std::size_t f = 0; f < nf; ++f) {
         if (!keep[f]) continue;
         const Index root = find_root(parent, static_cast<Index>(f));
