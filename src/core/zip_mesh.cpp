@@ -213,6 +213,9 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         nf += s.mesh.triangles.size();
     }
     zm.positions.reserve(nv);
+    zm.vertex_scan.reserve(nv);
+    zm.vertex_original.reserve(nv);
+    zm.vertex_faces.reserve(nv);
     zm.triangles.reserve(nf);
     zm.face_scan.reserve(nf);
     zm.face_alive.reserve(nf);
