@@ -526,7 +526,8 @@ std::size_t count_unreferenced(const TriangleMesh& mesh) {
 }  // namespace
 
 void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, PreprocessReport& report) {
-    validate_layout(mesh);
+    // The layout is the caller's to check (zipper() runs validate_layout on every scan first): a
+    // second pass over every index here was 2 % of the preprocessing.
     std::vector<bool> keep(mesh.triangles.size(), true);
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
     // One sort of the half-edges for the three steps after (each skips the faces dropped since; the

@@ -12,9 +12,10 @@ namespace meshzipper::zip {
 
 /// Repairs one mesh in place; vertices that end up unused stay in the mesh (the caller decides).
 /// Split vertices copy all properties and provenance of the original.
+/// \pre validate_layout(mesh) passes (zipper() checks every scan before it preprocesses them).
 void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, PreprocessReport& report);
 
-/// preprocess_mesh on every scan.
+/// preprocess_mesh on every scan (the same precondition for each).
 PreprocessReport preprocess_scans(std::vector<Scan>& scans, const PreprocessParams& params);
 
 }  // namespace meshzipper::zip
