@@ -308,7 +308,15 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     MeshCheck c;
     c.vertices = mesh.positions.size();
     c.faces = mesh.triangles.size();
-    for (const Vec3& p : mesh.positions) c.bbox.add(p);
+    // Box3::add without its libm calls: fmin and fmax skip a NaN coordinate and otherwise take the
+    // new value unless the old one is strictly beyond it, as these comparisons do.
+    for (const Vec3& p : mesh.positions)
+        for (int i = 0; i < 3; ++i) {
+            const double x = p[i];
+            if (x != x) continue;
+            c.bbox.min[i] = c.bbox.min[i] < x ? c.bbox.min[i] : x;
+            c.bbox.max[i] = c.bbox.max[i] > x ? c.bbox.max[i] : x;
+        }
 
     std::vector<bool> used(mesh.positions.size(), false);
     for (const Triangle& t : mesh.triangles) {
