@@ -126,9 +126,10 @@ void for_each_edge(const SortedHalfEdges& edges, Fn&& fn) {
 // the same three samples make every one of their edges non-manifold or doubled. Two such faces share
 // all three edges, so each face is compared only with the earlier faces on its first edge (`he`:
 // sorted_half_edges of the faces kept so far), by the vertex opposite that edge. Faces with a
-// repeated index have no half-edges (they are left only when degenerate faces are kept): their
-// vertex triples are sorted apart. The lowest face of each set is kept.
-std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep) {
+// repeated index have no half-edges (they are left only when degenerate faces are kept,
+// `repeated_left`): their vertex triples are sorted apart. The lowest face of each set is kept.
+std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep,
+                            bool repeated_left) {
     const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
     const auto opposite = [&](const HalfEdge& h) { return mesh.triangles[h.face()][(h.edge() + 2) % 3]; };
@@ -143,6 +144,7 @@ std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edg
                 }
         }
     });
+    if (!repeated_left) return n;
     std::vector<std::pair<Triangle, Index>> repeated;
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
         if (keep[f] && has_repeated_index(mesh.triangles[f])) {
@@ -536,7 +538,8 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
         params.remove_duplicate_faces || params.remove_nonmanifold_edges || params.min_component_faces > 1
             ? sorted_half_edges(mesh, keep)
             : SortedHalfEdges{};
-    if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, he, keep);
+    if (params.remove_duplicate_faces)
+        report.removed_duplicate_faces += drop_duplicates(mesh, he, keep, !params.remove_degenerate_faces);
     if (params.remove_nonmanifold_edges)
         report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
