@@ -66,14 +66,18 @@ struct SortedHalfEdges {
     std::vector<Index> begin;  ///< edge e's half-edges are he[begin[e]] .. he[begin[e + 1] - 1]
 };
 
-SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
+// `repeated_left`: whether faces with a repeated index may be kept (they get no half-edges).
+SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep,
+                                  bool repeated_left) {
     // A counting sort by lo puts each vertex's half-edges together in face order, and then only those
     // few are sorted by (hi, face): by an insertion sort on hi, which keeps the face order of equal
     // ones (a comparison sort of all of them was most of the preprocessing; std::sort's call on each
     // vertex's three or four, most of what was left).
     constexpr Index kInsertionSortMax = 16;
     const std::size_t nv = mesh.positions.size();
-    const auto kept = [&](std::size_t f) { return keep[f] && !has_repeated_index(mesh.triangles[f]); };
+    const auto kept = [&](std::size_t f) {
+        return keep[f] && !(repeated_left && has_repeated_index(mesh.triangles[f]));
+    };
     std::vector<Index> start(nv + 1, 0);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
         if (kept(f))
@@ -536,7 +540,7 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     // components' roots are their lowest faces whatever the order of the unions).
     const SortedHalfEdges he =
         params.remove_duplicate_faces || params.remove_nonmanifold_edges || params.min_component_faces > 1
-            ? sorted_half_edges(mesh, keep)
+            ? sorted_half_edges(mesh, keep, !params.remove_degenerate_faces)
             : SortedHalfEdges{};
     if (params.remove_duplicate_faces)
         report.removed_duplicate_faces += drop_duplicates(mesh, he, keep, !params.remove_degenerate_faces);
