@@ -7,6 +7,7 @@
 // when their vertex set repeats) but take no part in the edge analysis (boundary, manifoldness,
 // orientation, fans); each forms a component of its own. Zero-area faces with three distinct
 // vertices are degenerate too but are ordinary faces for the topology.
+#include "core/fans.h"
 #include "core/median.h"
 
 #include <meshzipper/errors.h>
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -72,7 +74,7 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     EdgeGroups g;
     g.edge_of.assign(3 * nf, kInvalidIndex);
 
-    // Counting sort by the lower vertex of each half-edge.
+    // Counting sort by the lower vertex of each half-edge, with its higher vertex alongside.
     std::vector<Index> start(nv + 1, 0);
     for (std::size_t f = 0; f < nf; ++f) {
         const Triangle& t = mesh.triangles[f];
@@ -81,29 +83,46 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     }
     std::partial_sum(start.begin(), start.end(), start.begin());
     g.sorted.resize(start[nv]);
+    std::vector<Index> higher(start[nv]);  // of g.sorted[i]
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < nf; ++f) {
         const Triangle& t = mesh.triangles[f];
         if (has_repeated_index(t)) continue;
-        for (int j = 0; j < 3; ++j)
-            g.sorted[fill[std::min(t[j], t[(j + 1) % 3])]++] = static_cast<Index>(3 * f + j);
+        for (int j = 0; j < 3; ++j) {
+            const Index at = fill[std::min(t[j], t[(j + 1) % 3])]++;
+            g.sorted[at] = static_cast<Index>(3 * f + j);
+            higher[at] = std::max(t[j], t[(j + 1) % 3]);
+        }
     }
 
     // Within one lower vertex (a handful of half-edges), order by the higher vertex, then cut groups.
-    // The higher vertex is read once per half-edge into (higher, half-edge) pairs, not once per
-    // comparison.
-    const auto higher = [&](Index h) { return std::max(he_from(mesh, h), he_to(mesh, h)); };
+    // They come in half-edge order, so an insertion sort on the higher vertex alone (stable) orders
+    // them as a sort of (higher, half-edge) pairs does, without std::sort's call for three or four.
+    constexpr Index kInsertionSortMax = 16;
     g.begin.reserve(g.sorted.size() / 2 + 1);
-    std::vector<std::pair<Index, Index>> keyed;
+    std::vector<std::pair<Index, Index>> keyed;  // (higher, half-edge), for the rare vertex with many
     for (std::size_t v = 0; v < nv; ++v) {
-        keyed.clear();
-        for (Index i = start[v]; i < start[v + 1]; ++i) keyed.emplace_back(higher(g.sorted[i]), g.sorted[i]);
-        std::sort(keyed.begin(), keyed.end());
-        for (std::size_t k = 0; k < keyed.size(); ++k) {
-            const Index at = start[v] + static_cast<Index>(k);
-            g.sorted[at] = keyed[k].second;
-            if (k == 0 || keyed[k].first != keyed[k - 1].first) g.begin.push_back(at);
-            g.edge_of[keyed[k].second] = static_cast<Index>(g.begin.size() - 1);
+        const Index first = start[v], last = start[v + 1];
+        if (last - first <= kInsertionSortMax) {
+            for (Index i = first + 1; i < last; ++i) {
+                const Index h = g.sorted[i], w = higher[i];
+                Index k = i;
+                for (; k > first && higher[k - 1] > w; --k) {
+                    g.sorted[k] = g.sorted[k - 1];
+                    higher[k] = higher[k - 1];
+                }
+                g.sorted[k] = h;
+                higher[k] = w;
+            }
+        } else {
+            keyed.clear();
+            for (Index i = first; i < last; ++i) keyed.emplace_back(higher[i], g.sorted[i]);
+            std::sort(keyed.begin(), keyed.end());
+            for (Index i = first; i < last; ++i) std::tie(higher[i], g.sorted[i]) = keyed[i - first];
+        }
+        for (Index i = first; i < last; ++i) {
+            if (i == first || higher[i] != higher[i - 1]) g.begin.push_back(i);
+            g.edge_of[g.sorted[i]] = static_cast<Index>(g.begin.size() - 1);
         }
     }
     g.begin.push_back(static_cast<Index>(g.sorted.size()));
@@ -127,12 +146,25 @@ struct DisjointSets {
     }
 };
 
-std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& g, std::size_t* count) {
-    const std::size_t nf = mesh.triangles.size();
-    DisjointSets sets(nf);
+/// The faces' edge-connected components.
+DisjointSets join_components(const TriangleMesh& mesh, const EdgeGroups& g) {
+    DisjointSets sets(mesh.triangles.size());
     for (std::size_t e = 0; e < g.count(); ++e)
         for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i)
             sets.unite(g.sorted[g.begin[e]] / 3, g.sorted[i] / 3);
+    return sets;
+}
+
+std::size_t count_components(const TriangleMesh& mesh, const EdgeGroups& g) {
+    DisjointSets sets = join_components(mesh, g);
+    std::size_t roots = 0;
+    for (std::size_t f = 0; f < sets.parent.size(); ++f) roots += sets.parent[f] == f;
+    return roots;
+}
+
+std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& g, std::size_t* count) {
+    const std::size_t nf = mesh.triangles.size();
+    DisjointSets sets = join_components(mesh, g);
     // Relabel 0..n-1 in order of first face.
     std::vector<Index> label(nf, kInvalidIndex), root_label(nf, kInvalidIndex);
     Index next = 0;
@@ -152,42 +184,6 @@ double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
         lengths[e] = distance(mesh.positions[he_from(mesh, h)], mesh.positions[he_to(mesh, h)]);
     }
     return median_of(lengths);
-}
-
-/// The faces a vertex has at most for has_several_fans_local.
-constexpr Index kLocalFaces = 32;
-
-/// Whether the n <= kLocalFaces faces at a vertex (its corners c[0..n)) fall into more than one fan,
-/// joined across the edge groups at the vertex they share: count_bowtie_vertices' grouping on small
-/// local arrays, each edge matched with a linear search (a vertex has a handful of faces) instead of
-/// a sort.
-bool has_several_fans_local(const EdgeGroups& g, const Index* c, Index n) {
-    std::array<Index, kLocalFaces> parent;
-    std::array<std::pair<Index, Index>, 2 * kLocalFaces> first_with;  // (edge group, local face)
-    std::size_t edges = 0;
-    const auto find = [&](Index x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    };
-    Index fans = n;
-    for (Index i = 0; i < n; ++i) parent[i] = i;
-    for (Index i = 0; i < n; ++i) {
-        const Index f = c[i] / 3, j = c[i] % 3;
-        for (const Index e : {g.edge_of[3 * f + j], g.edge_of[3 * f + (j + 2) % 3]}) {
-            std::size_t k = 0;
-            while (k < edges && first_with[k].first != e) ++k;
-            if (k == edges) {
-                first_with[edges++] = {e, i};
-                continue;
-            }
-            const Index a = find(i), b = find(first_with[k].second);
-            if (a != b) {
-                parent[std::max(a, b)] = std::min(a, b);
-                --fans;
-            }
-        }
-    }
-    return fans > 1;
 }
 
 /// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across
@@ -212,8 +208,14 @@ std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g)
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
         if (n < 2) continue;
-        if (n <= kLocalFaces) {
-            if (has_several_fans_local(g, corners.data() + start[v], n)) ++bowties;
+        if (n <= kSmallFanFaces) {
+            // The faces joined across the edge groups at v they share.
+            const Index* c = corners.data() + start[v];
+            const bool several = has_several_fans_small(n, [&](Index i) {
+                const Index f = c[i] / 3, j = c[i] % 3;
+                return std::pair{g.edge_of[3 * f + j], g.edge_of[3 * f + (j + 2) % 3]};
+            });
+            if (several) ++bowties;
             continue;
         }
         edge_face.clear();
@@ -306,7 +308,15 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     MeshCheck c;
     c.vertices = mesh.positions.size();
     c.faces = mesh.triangles.size();
-    for (const Vec3& p : mesh.positions) c.bbox.add(p);
+    // Box3::add without its libm calls: fmin and fmax skip a NaN coordinate and otherwise take the
+    // new value unless the old one is strictly beyond it, as these comparisons do.
+    for (const Vec3& p : mesh.positions)
+        for (int i = 0; i < 3; ++i) {
+            const double x = p[i];
+            if (x != x) continue;
+            c.bbox.min[i] = c.bbox.min[i] < x ? c.bbox.min[i] : x;
+            c.bbox.max[i] = c.bbox.max[i] > x ? c.bbox.max[i] : x;
+        }
 
     std::vector<bool> used(mesh.positions.size(), false);
     for (const Triangle& t : mesh.triangles) {
@@ -317,24 +327,26 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
 
     // Duplicates: the same vertex set, whatever the order or orientation; each face that an earlier
     // face repeats counts. Two such faces (without a repeated index) share every edge, so a face is
-    // only compared with the few others on its first edge, instead of sorting all the faces.
-    const auto sorted_key = [](Triangle t) {
-        std::sort(t.begin(), t.end());
-        return t;
-    };
+    // only compared with the few others on its first edge, by the vertex opposite that edge, instead
+    // of sorting all the faces.
     std::vector<Triangle> repeated_keys;  // faces with a repeated index have no edges: sorted apart
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-        const Triangle key = sorted_key(mesh.triangles[f]);
-        if (has_repeated_index(key)) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) {
+            Triangle key = t;
+            std::sort(key.begin(), key.end());
             repeated_keys.push_back(key);
             continue;
         }
         const Index e = g.edge_of[3 * f];
-        for (Index i = g.begin[e]; i < g.begin[e + 1]; ++i)
-            if (g.sorted[i] / 3 < f && sorted_key(mesh.triangles[g.sorted[i] / 3]) == key) {
+        for (Index i = g.begin[e]; i < g.begin[e + 1]; ++i) {
+            const Triangle& o = mesh.triangles[g.sorted[i] / 3];
+            // The vertex of o off the edge (t[0], t[1]); exact in unsigned arithmetic.
+            if (g.sorted[i] / 3 < f && o[0] + o[1] + o[2] - t[0] - t[1] == t[2]) {
                 ++c.duplicate_faces;
                 break;
             }
+        }
     }
     std::sort(repeated_keys.begin(), repeated_keys.end());
     for (std::size_t i = 1; i < repeated_keys.size(); ++i)
@@ -353,7 +365,7 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
         }
     }
     c.median_edge = median_edge(mesh, g);
-    label_components(mesh, g, &c.connected_components);
+    c.connected_components = count_components(mesh, g);
     c.non_manifold_vertices = count_bowtie_vertices(mesh, g);
     c.boundary_loops = loops_of(mesh, g).size();
     return c;

@@ -9,6 +9,8 @@
 // create a non-manifold edge.
 #include "pipeline/preprocess.h"
 
+#include "core/fans.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -40,54 +42,42 @@ std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
     return n;
 }
 
-// A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
-// the same three samples make every one of their edges non-manifold or doubled.
-std::size_t drop_duplicates(const TriangleMesh& mesh, std::vector<bool>& keep) {
-    // The faces' sorted vertex triples in order (triple, face): a counting sort by the lowest vertex,
-    // then each vertex's few triples sorted (the order of one comparison sort of all of them, at a
-    // fraction of its cost). Equal triples are neighbours; the lowest face of each is kept.
-    const std::size_t nv = mesh.positions.size();
-    std::vector<Index> start(nv + 1, 0);
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-        if (keep[f]) {
-            const Triangle& t = mesh.triangles[f];
-            ++start[std::min({t[0], t[1], t[2]}) + 1];
-        }
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<std::pair<Triangle, Index>> keys(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-        if (!keep[f]) continue;
-        Triangle t = mesh.triangles[f];
-        std::sort(t.begin(), t.end());
-        keys[fill[t[0]]++] = {t, static_cast<Index>(f)};
-    }
-    std::size_t n = 0;
-    for (std::size_t v = 0; v < nv; ++v) {
-        const auto first = keys.begin() + start[v], last = keys.begin() + start[v + 1];
-        std::sort(first, last);
-        for (auto it = first; it != last; ++it)
-            if (it != first && it->first == (it - 1)->first) {
-                keep[it->second] = false;
-                ++n;
-            }
-    }
-    return n;
-}
-
-// One half-edge: edge j of a face, keyed by its undirected vertex pair.
+// One half-edge: edge j of face f, from its corner j to corner j + 1, with the higher vertex of the
+// undirected edge (the lower one is the vertex whose run of half-edges holds it). Eight bytes: the
+// sort moves them about, and the pair's preprocessing writes half a million.
 struct HalfEdge {
-    Index lo, hi;
-    Index face;
-    bool forward;  ///< the face traverses it lo -> hi
+    Index hi;
+    Index corner;  ///< 3 * f + j
+
+    Index face() const { return corner / 3; }
+    Index edge() const { return corner % 3; }
 };
 
-std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep) {
-    // Sorted by (lo, hi, face): a counting sort by lo puts each vertex's half-edges together in face
-    // order, and then only those few are sorted by (hi, face). A comparison sort of all of them was
-    // most of the preprocessing.
+// Whether the half-edge's face traverses it from the lower vertex to the higher.
+bool is_forward(const TriangleMesh& mesh, const HalfEdge& h) {
+    const Triangle& t = mesh.triangles[h.face()];
+    return t[h.edge()] < t[(h.edge() + 1) % 3];
+}
+
+// The half-edges sorted by undirected edge (lower vertex, then higher) and then face, and where each
+// edge's run of them begins.
+struct SortedHalfEdges {
+    std::vector<HalfEdge> he;
+    std::vector<Index> begin;  ///< edge e's half-edges are he[begin[e]] .. he[begin[e + 1] - 1]
+};
+
+// `repeated_left`: whether faces with a repeated index may be kept (they get no half-edges).
+SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep,
+                                  bool repeated_left) {
+    // A counting sort by lo puts each vertex's half-edges together in face order, and then only those
+    // few are sorted by (hi, face): by an insertion sort on hi, which keeps the face order of equal
+    // ones (a comparison sort of all of them was most of the preprocessing; std::sort's call on each
+    // vertex's three or four, most of what was left).
+    constexpr Index kInsertionSortMax = 16;
     const std::size_t nv = mesh.positions.size();
-    const auto kept = [&](std::size_t f) { return keep[f] && !has_repeated_index(mesh.triangles[f]); };
+    const auto kept = [&](std::size_t f) {
+        return keep[f] && !(repeated_left && has_repeated_index(mesh.triangles[f]));
+    };
     std::vector<Index> start(nv + 1, 0);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
         if (kept(f))
@@ -96,56 +86,109 @@ std::vector<HalfEdge> sorted_half_edges(const TriangleMesh& mesh, const std::vec
                 ++start[std::min(t[j], t[(j + 1) % 3]) + 1];
             }
     std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<HalfEdge> he(start[nv]);
+    SortedHalfEdges out;
+    std::vector<HalfEdge>& he = out.he;
+    he.resize(start[nv]);
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
         if (!kept(f)) continue;
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j) {
             const Index u = t[j], v = t[(j + 1) % 3];
-            he[fill[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), static_cast<Index>(f), u < v};
+            he[fill[std::min(u, v)]++] = {std::max(u, v), static_cast<Index>(3 * f + j)};
         }
     }
-    for (std::size_t v = 0; v < nv; ++v)
-        std::sort(he.begin() + start[v], he.begin() + start[v + 1], [](const HalfEdge& a, const HalfEdge& b) {
-            return std::tie(a.hi, a.face) < std::tie(b.hi, b.face);
-        });
-    return he;
+    out.begin.reserve(he.size() / 2 + 1);
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index first = start[v], last = start[v + 1];
+        if (last - first <= kInsertionSortMax) {
+            for (Index i = first + 1; i < last; ++i) {
+                const HalfEdge h = he[i];
+                Index k = i;
+                for (; k > first && he[k - 1].hi > h.hi; --k) he[k] = he[k - 1];
+                he[k] = h;
+            }
+        } else {
+            std::sort(he.begin() + first, he.begin() + last, [](const HalfEdge& a, const HalfEdge& b) {
+                return std::tie(a.hi, a.corner) < std::tie(b.hi, b.corner);
+            });
+        }
+        for (Index i = first; i < last; ++i)
+            if (i == first || he[i].hi != he[i - 1].hi) out.begin.push_back(i);
+    }
+    out.begin.push_back(static_cast<Index>(he.size()));
+    return out;
 }
 
 // Calls fn(first, last) for each run of half-edges on one undirected edge.
 template <class Fn>
-void for_each_edge(const std::vector<HalfEdge>& he, Fn&& fn) {
-    for (std::size_t i = 0; i < he.size();) {
-        std::size_t j = i + 1;
-        while (j < he.size() && he[j].lo == he[i].lo && he[j].hi == he[i].hi) ++j;
-        fn(i, j);
-        i = j;
-    }
+void for_each_edge(const SortedHalfEdges& edges, Fn&& fn) {
+    for (std::size_t e = 0; e + 1 < edges.begin.size(); ++e) fn(edges.begin[e], edges.begin[e + 1]);
+}
+
+// A face with the vertex set of an earlier face is dropped (whatever its orientation): two faces over
+// the same three samples make every one of their edges non-manifold or doubled. Two such faces share
+// all three edges, so each face is compared only with the earlier faces on its first edge (`he`:
+// sorted_half_edges of the faces kept so far), by the vertex opposite that edge. Faces with a
+// repeated index have no half-edges (they are left only when degenerate faces are kept,
+// `repeated_left`): their vertex triples are sorted apart. The lowest face of each set is kept.
+std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep,
+                            bool repeated_left) {
+    const std::vector<HalfEdge>& he = edges.he;
+    std::size_t n = 0;
+    const auto opposite = [&](const HalfEdge& h) { return mesh.triangles[h.face()][(h.edge() + 2) % 3]; };
+    for_each_edge(edges, [&](std::size_t first, std::size_t last) {
+        for (std::size_t b = first + 1; b < last; ++b) {
+            if (he[b].edge() != 0 || !keep[he[b].face()]) continue;
+            for (std::size_t a = first; a < b; ++a)
+                if (keep[he[a].face()] && opposite(he[a]) == opposite(he[b])) {
+                    keep[he[b].face()] = false;
+                    ++n;
+                    break;
+                }
+        }
+    });
+    if (!repeated_left) return n;
+    std::vector<std::pair<Triangle, Index>> repeated;
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        if (keep[f] && has_repeated_index(mesh.triangles[f])) {
+            Triangle t = mesh.triangles[f];
+            std::sort(t.begin(), t.end());
+            repeated.emplace_back(t, static_cast<Index>(f));
+        }
+    std::sort(repeated.begin(), repeated.end());
+    for (std::size_t i = 1; i < repeated.size(); ++i)
+        if (repeated[i].first == repeated[i - 1].first) {
+            keep[repeated[i].second] = false;
+            ++n;
+        }
+    return n;
 }
 
 // An edge with more than two faces keeps two: the lowest face, and with it the first face that
 // traverses the edge the other way (the pair that can be consistently oriented), else the next face.
 // Dropping faces only lowers other edges' counts, so one pass leaves no non-manifold edge.
-std::size_t drop_nonmanifold_edge_faces(const std::vector<HalfEdge>& he, std::vector<bool>& keep) {
+std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, const SortedHalfEdges& edges,
+                                        std::vector<bool>& keep) {
+    const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
     std::vector<std::size_t> alive;
-    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+    for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         if (last - first <= 2) return;
         alive.clear();
         for (std::size_t i = first; i < last; ++i)
-            if (keep[he[i].face]) alive.push_back(i);
+            if (keep[he[i].face()]) alive.push_back(i);
         if (alive.size() <= 2) return;
         const std::size_t a = alive[0];
         std::size_t b = alive[1];
         for (std::size_t k = 1; k < alive.size(); ++k)
-            if (he[alive[k]].forward != he[a].forward) {
+            if (is_forward(mesh, he[alive[k]]) != is_forward(mesh, he[a])) {
                 b = alive[k];
                 break;
             }
         for (std::size_t i : alive)
             if (i != a && i != b) {
-                keep[he[i].face] = false;
+                keep[he[i].face()] = false;
                 ++n;
             }
     });
@@ -163,30 +206,40 @@ void unite(std::vector<Index>& parent, Index a, Index b) {
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
 }
 
-// Corners (3 * f + j) grouped by vertex: vertex v's are corners[start[v]] .. corners[start[v + 1] - 1],
-// in face order.
-void corners_by_vertex(const TriangleMesh& mesh, std::vector<Index>& start, std::vector<Index>& corners) {
+// The corners (3 * f + j) of the faces [0, faces) grouped by vertex: vertex v's are
+// corners[start[v]] .. corners[start[v + 1] - 1], in face order.
+struct VertexCorners {
+    std::vector<Index> start, corners;
+    std::size_t faces = 0;
+
+    const Index* of(std::size_t v) const { return corners.data() + start[v]; }
+    Index count(std::size_t v) const { return start[v + 1] - start[v]; }
+};
+
+VertexCorners corners_by_vertex(const TriangleMesh& mesh) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    start.assign(nv + 1, 0);
+    VertexCorners vc;
+    vc.faces = nf;
+    vc.start.assign(nv + 1, 0);
     for (const Triangle& t : mesh.triangles)
-        for (Index v : t) ++start[v + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    corners.resize(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
+        for (Index v : t) ++vc.start[v + 1];
+    std::partial_sum(vc.start.begin(), vc.start.end(), vc.start.begin());
+    vc.corners.resize(vc.start[nv]);
+    std::vector<Index> fill(vc.start.begin(), vc.start.end() - 1);
     for (std::size_t f = 0; f < nf; ++f)
-        for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+        for (int j = 0; j < 3; ++j) vc.corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
+    return vc;
 }
 
-// Groups the faces at v (its corners, by corners_by_vertex) into fans, edge-connected around v.
-// Afterwards find_root(parent, i) is the fan of v's local face i, named by its lowest local face.
-// Returns the number of fans. `neighbour` is scratch space: (other vertex of an edge at v, local face).
-std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
-                    const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+// Groups the n faces at a vertex (its corners c[0..n), in face order) into fans, edge-connected
+// around it. Afterwards find_root(parent, i) is the fan of local face i, named by its lowest local
+// face. Returns the number of fans. `neighbour` is scratch space: (other vertex of an edge at the
+// vertex, local face).
+std::size_t fans_at(const TriangleMesh& mesh, const Index* corners, Index n, std::vector<Index>& parent,
                     std::vector<std::pair<Index, Index>>& neighbour) {
-    const Index n = start[v + 1] - start[v];
     neighbour.clear();
     for (Index i = 0; i < n; ++i) {
-        const Index c = corners[start[v] + i];
+        const Index c = corners[i];
         const Triangle& t = mesh.triangles[c / 3];
         const int j = static_cast<int>(c % 3);
         neighbour.emplace_back(t[(j + 1) % 3], i);
@@ -203,74 +256,53 @@ std::size_t fans_at(const TriangleMesh& mesh, const std::vector<Index>& start,
     return fans;
 }
 
-// Whether fans_at(v) would count more than one fan, on small local arrays with a linear search for
-// each neighbour (a vertex has a handful of faces) instead of a sort; fans_at itself beyond
-// kLocalFaces faces.
-bool has_several_fans(const TriangleMesh& mesh, const std::vector<Index>& start,
-                      const std::vector<Index>& corners, std::size_t v, std::vector<Index>& parent,
+// Whether fans_at would count more than one fan: on small local arrays (core/fans.h), and by
+// fans_at itself beyond kSmallFanFaces faces.
+bool has_several_fans(const TriangleMesh& mesh, const Index* c, Index n, std::vector<Index>& parent,
                       std::vector<std::pair<Index, Index>>& neighbour) {
-    constexpr Index kLocalFaces = 32;
-    const Index n = start[v + 1] - start[v];
-    if (n > kLocalFaces) return fans_at(mesh, start, corners, v, parent, neighbour) > 1;
-    std::array<Index, kLocalFaces> root;
-    std::array<std::pair<Index, Index>, 2 * kLocalFaces> first_with;  // (other vertex, local face)
-    std::size_t seen = 0;
-    const auto find = [&](Index x) {
-        while (root[x] != x) x = root[x] = root[root[x]];
-        return x;
-    };
-    Index fans = n;
-    for (Index i = 0; i < n; ++i) root[i] = i;
-    for (Index i = 0; i < n; ++i) {
-        const Index c = corners[start[v] + i];
-        const Triangle& t = mesh.triangles[c / 3];
-        const int j = static_cast<int>(c % 3);
-        for (const Index x : {t[(j + 1) % 3], t[(j + 2) % 3]}) {
-            std::size_t k = 0;
-            while (k < seen && first_with[k].first != x) ++k;
-            if (k == seen) {
-                first_with[seen++] = {x, i};
-                continue;
-            }
-            const Index a = find(i), b = find(first_with[k].second);
-            if (a != b) {
-                root[std::max(a, b)] = std::min(a, b);
-                --fans;
-            }
-        }
-    }
-    return fans > 1;
+    if (n > kSmallFanFaces) return fans_at(mesh, c, n, parent, neighbour) > 1;
+    return has_several_fans_small(n, [&](Index i) {
+        // The corner's face's two other vertices: the edges it has at v.
+        static constexpr int kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
+        const Triangle& t = mesh.triangles[c[i] / 3];
+        const Index j = c[i] % 3;
+        return std::pair{t[kNext[j]], t[kPrev[j]]};
+    });
 }
 
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
 // scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
 // at some earlier point (sorted_half_edges); the faces dropped since are skipped.
-void drop_small_components(const TriangleMesh& mesh, const std::vector<HalfEdge>& he, std::vector<bool>& keep,
+void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep,
                            std::size_t min_faces, PreprocessReport& report) {
+    const std::vector<HalfEdge>& he = edges.he;
     if (min_faces <= 1) return;
     const std::size_t nf = mesh.triangles.size();
     std::vector<Index> parent(nf);
     std::iota(parent.begin(), parent.end(), Index{0});
-    for_each_edge(he, [&](std::size_t first, std::size_t last) {
+    for_each_edge(edges, [&](std::size_t first, std::size_t last) {
         Index joined = kInvalidIndex;  // the edge's first kept face
         for (std::size_t i = first; i < last; ++i) {
-            if (!keep[he[i].face]) continue;
+            if (!keep[he[i].face()]) continue;
             if (joined == kInvalidIndex)
-                joined = he[i].face;
+                joined = he[i].face();
             else
-                unite(parent, joined, he[i].face);
+                unite(parent, joined, he[i].face());
         }
     });
-    std::vector<std::size_t> size(nf, 0);
+    std::vector<Index> size(nf, 0);
     for (std::size_t f = 0; f < nf; ++f)
         if (keep[f]) ++size[find_root(parent, static_cast<Index>(f))];
     // A scan's largest component is never dropped, however small: a patch of two faces that covers a
     // hole (the paper's Figure 8) is a whole scan, not a fragment of one.
-    std::size_t largest_root = nf;
-    for (std::size_t r = 0; r < nf; ++r)
-        if (size[r] > 0 && (largest_root == nf || size[r] > size[largest_root])) largest_root = r;
-    for (std::size_t r = 0; r < nf; ++r)
-        if (size[r] > 0 && size[r] < min_faces && r != largest_root) ++report.removed_small_components;
+    std::size_t largest_root = nf, small = 0;
+    for (std::size_t r = 0; r < nf; ++r) {
+        if (size[r] == 0) continue;
+        if (largest_root == nf || size[r] > size[largest_root]) largest_root = r;
+        small += size[r] < min_faces;
+    }
+    if (largest_root != nf && size[largest_root] < min_faces) --small;
+    report.removed_small_components += small;
     for (std::size_t f = 0; f < nf; ++f) {
         if (!keep[f]) continue;
         const Index root = find_root(parent, static_cast<Index>(f));
@@ -299,11 +331,12 @@ Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
 // that triangle is added instead (new faces only; no sample moves): the vertex becomes one fan.
 // Bowties with more than two fans, or whose wedges are too wide or fold, are left to the split.
 // Returns the number of faces added; `bowties` is set to the vertices that may be bowties afterwards
-// (those that were, and the corners of the faces added: no other vertex's faces changed).
-std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
+// (those that were, and the corners of the faces added: no other vertex's faces changed), `vc` to the
+// corners of the faces there were before (split_bowtie_vertices reads them again).
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties, VertexCorners& vc) {
     const std::size_t nv = mesh.positions.size();
-    std::vector<Index> start, corners;
-    corners_by_vertex(mesh, start, corners);
+    vc = corners_by_vertex(mesh);
+    const std::vector<Index>&start = vc.start, &corners = vc.corners;
     // The faces at a on edge (a, b), and how many of them traverse it a -> b: read off a's corners,
     // which stay current for every vertex no added face touches.
     struct EdgeUse {
@@ -331,15 +364,14 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties) {
     std::vector<Index> parent;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face)
     const auto group_fans = [&](std::size_t v) {
-        return fans_at(mesh, start, corners, v, parent, neighbour);
+        return fans_at(mesh, vc.of(v), vc.count(v), parent, neighbour);
     };
     // A wedge whose far corners are bowties too lies in a run of cells that touch only at corners
     // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
     // the split leaves it to erosion as before.
     std::vector<bool> pinched(nv, false);
     for (std::size_t v = 0; v < nv; ++v)
-        pinched[v] =
-            start[v + 1] - start[v] >= 2 && has_several_fans(mesh, start, corners, v, parent, neighbour);
+        pinched[v] = vc.count(v) >= 2 && has_several_fans(mesh, vc.of(v), vc.count(v), parent, neighbour);
     std::size_t added = 0;
     for (std::size_t v = 0; v < nv; ++v) {
         const Index n = start[v + 1] - start[v];
@@ -436,19 +468,42 @@ Index duplicate_vertex(TriangleMesh& mesh, Index v) {
 // simple loop, so "the border vertex" of erosion and clipping is ambiguous. Each fan after the first
 // gets its own copy of the vertex. Returns the number of vertices split. `bowties` (optional): the
 // only vertices that may be bowties. Splitting one keeps the other vertices' fans (two faces that
-// share an edge at another vertex u share it at v too, so they keep one copy of v).
-std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr) {
-    const std::size_t nv = mesh.positions.size();
-    std::vector<Index> start, corners;
-    corners_by_vertex(mesh, start, corners);
+// share an edge at another vertex u share it at v too, so they keep one copy of v). `known`
+// (optional, with `bowties`): the corners of the faces before the last few were added
+// (fill_bowtie_wedges'), so that only the added faces' corners are grouped again.
+std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr,
+                                  const VertexCorners* known = nullptr) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    VertexCorners all;
+    if (!known || !bowties) {
+        all = corners_by_vertex(mesh);
+        known = &all;
+    }
+    // The corners of the faces added since `known` was made, as (vertex, corner) in order: appended
+    // to a vertex's known ones, they keep its corners in face order.
+    std::vector<std::pair<Index, Index>> added;
+    for (std::size_t f = known->faces; f < nf; ++f)
+        for (Index j = 0; j < 3; ++j) added.emplace_back(mesh.triangles[f][j], static_cast<Index>(3 * f + j));
+    std::sort(added.begin(), added.end());
 
     std::size_t split = 0;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face), per vertex
-    std::vector<Index> parent;
+    std::vector<Index> parent, local;
     for (std::size_t v = 0; v < nv; ++v) {
-        const Index n = start[v + 1] - start[v];
-        if (n < 2 || (bowties && !(*bowties)[v])) continue;
-        fans_at(mesh, start, corners, v, parent, neighbour);
+        if (bowties && !(*bowties)[v]) continue;
+        const Index* corners = known->of(v);
+        Index n = known->count(v);
+        const auto first_added =
+            std::lower_bound(added.begin(), added.end(), std::pair{static_cast<Index>(v), Index{0}});
+        if (first_added != added.end() && first_added->first == v) {
+            local.assign(corners, corners + n);
+            for (auto it = first_added; it != added.end() && it->first == v; ++it)
+                local.push_back(it->second);
+            corners = local.data();
+            n = static_cast<Index>(local.size());
+        }
+        if (n < 2) continue;
+        fans_at(mesh, corners, n, parent, neighbour);
         // The fan of local face 0 (the lowest face) keeps v; every other fan gets a copy.
         std::vector<Index> copy_of_root(n, kInvalidIndex);
         bool was_split = false;
@@ -459,7 +514,7 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* b
                 copy_of_root[r] = duplicate_vertex(mesh, static_cast<Index>(v));
                 was_split = true;
             }
-            const Index c = corners[start[v] + i];
+            const Index c = corners[i];
             mesh.triangles[c / 3][c % 3] = copy_of_root[r];
         }
         if (was_split) ++split;
@@ -477,25 +532,33 @@ std::size_t count_unreferenced(const TriangleMesh& mesh) {
 }  // namespace
 
 void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, PreprocessReport& report) {
-    validate_layout(mesh);
+    // The layout is the caller's to check (zipper() runs validate_layout on every scan first): a
+    // second pass over every index here was 2 % of the preprocessing.
     std::vector<bool> keep(mesh.triangles.size(), true);
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
-    if (params.remove_duplicate_faces) report.removed_duplicate_faces += drop_duplicates(mesh, keep);
-    // One sort of the half-edges for both (the components skip the faces dropped in between: each
-    // root is its component's lowest face whatever the order of the unions).
-    const std::vector<HalfEdge> he = params.remove_nonmanifold_edges || params.min_component_faces > 1
-                                         ? sorted_half_edges(mesh, keep)
-                                         : std::vector<HalfEdge>{};
+    // One sort of the half-edges for the three steps after (each skips the faces dropped since; the
+    // components' roots are their lowest faces whatever the order of the unions).
+    const SortedHalfEdges he =
+        params.remove_duplicate_faces || params.remove_nonmanifold_edges || params.min_component_faces > 1
+            ? sorted_half_edges(mesh, keep, !params.remove_degenerate_faces)
+            : SortedHalfEdges{};
+    if (params.remove_duplicate_faces)
+        report.removed_duplicate_faces += drop_duplicates(mesh, he, keep, !params.remove_degenerate_faces);
     if (params.remove_nonmanifold_edges)
-        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(he, keep);
+        report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
     if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {
         std::vector<bool> bowties;
-        if (params.fill_bowtie_wedges) report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties);
-        report.split_vertices += split_bowtie_vertices(mesh, params.fill_bowtie_wedges ? &bowties : nullptr);
+        VertexCorners corners;
+        if (params.fill_bowtie_wedges) {
+            report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties, corners);
+            report.split_vertices += split_bowtie_vertices(mesh, &bowties, &corners);
+        } else {
+            report.split_vertices += split_bowtie_vertices(mesh);
+        }
     }
     // Samples no face uses stay in the mesh (Scan::grid may refer to them); they are counted here
     // and left out of the output by the caller.
