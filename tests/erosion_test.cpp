@@ -377,7 +377,10 @@ TEST(Erosion, OrderKeepsFirstScan) {
     erode_two_grids(g, QualityCriterion::Order);
     expect_sound_erosion(g);
     EXPECT_EQ(alive_of_scan(g.zm, 0), alive_of_scan(g.original, 0));
-    EXPECT_LT(alive_of_scan(g.zm, 1), alive_of_scan(g.original, 1));
+    // Scan 1 keeps the column over scan 0's border line x = 20 and nothing else of the overlap:
+    // 11 columns of 20 faces. The strips along the borders both grids share (y = 0 and y = 10)
+    // go too: a sample on both borders is covered (256 faces kept before, those strips double).
+    EXPECT_EQ(alive_of_scan(g.zm, 1), 220u);
 }
 
 TEST(Erosion, ReverseOrderKeepsSecondScan) {
@@ -385,7 +388,7 @@ TEST(Erosion, ReverseOrderKeepsSecondScan) {
     erode_two_grids(g, QualityCriterion::ReverseOrder);
     expect_sound_erosion(g);
     EXPECT_EQ(alive_of_scan(g.zm, 1), alive_of_scan(g.original, 1));
-    EXPECT_LT(alive_of_scan(g.zm, 0), alive_of_scan(g.original, 0));
+    EXPECT_EQ(alive_of_scan(g.zm, 0), 220u);  // as OrderKeepsFirstScan, mirrored
 }
 
 TEST(Erosion, BorderDistanceMeetsMidway) {
@@ -403,7 +406,16 @@ TEST(Erosion, BorderDistanceMeetsMidway) {
             right0 = std::max(right0, centroid(g.zm, f).x);
     EXPECT_GT(right0, 12.0);
     EXPECT_LT(right0, 18.0);
-    EXPECT_LT(std::max(lost0, lost1), 3 * std::min(lost0, lost1));
+    // Balanced away from the rows along the borders both grids share (y = 0 and y = 10): there
+    // both border distances are the distance to that common border, a tie that the scan id breaks
+    // (scan 0's faces are tested first), so along it scan 0 alone gives way. Measured: 85 and 35
+    // faces lost away from those rows (134 and 40 in all; 99 and 41 in all, both strips along the
+    // common borders kept double, before a sample on both borders counted as covered).
+    std::size_t away0 = 0, away1 = 0;
+    for (Index f = 0; f < g.zm.face_count(); ++f)
+        if (!g.zm.alive(f) && away_from_shared_rows(g.zm, f)) ++(g.zm.face_scan[f] == 0 ? away0 : away1);
+    EXPECT_GT(away1, 0u);
+    EXPECT_LT(std::max(away0, away1), 3 * std::min(away0, away1));
 }
 
 TEST(Erosion, Deterministic) {

@@ -349,10 +349,15 @@ TEST(ZipperGranularity, FineScanKeptAndTenTimesCoarserZippedToIt) {
     // The fine scan wins the whole overlap (Order, listed first): it keeps its area bar a seam band of
     // at most ε along the 1.0 long frontier; the coarse one keeps about the 60 % outside the overlap.
     // TARGET (issue 3): fine.area_kept >= input - 0.066 and coarse ratio 0.6 ± 0.1; measured today:
-    // fine keeps 0.743 of 1.014, the coarse one 0.878 of 1.012 (87 %; 0.738 and 0.883 with the slit at
-    // the corners): the coarse faces win part of the overlap.
-    EXPECT_GE(fine.area_kept, 0.735) << fine.area_kept << " of " << fine.input_area;
-    EXPECT_LE(coarse.area_kept / coarse.input_area, 0.89);
+    // fine keeps 0.819 of 1.014, the coarse one 0.802 of 1.012 (79 %; 0.745 and 0.877, 87 %, before
+    // a sample on the border both scans share at y = 0 and y = 1 counted as covered: the coarse
+    // cells along it stayed and the fine scan was eroded under them; 0.738 and 0.883 with the slit
+    // at the corners). What is left: the coarse column x in [0.8, 1.0] lies wholly over the fine
+    // scan, but its corners on x = 1.0 are the fine scan's border samples, so it is not redundant
+    // and must stay for clipping to have an overlap; clipping then zips the coarse scan's border
+    // into the fine one (the larger scan is zipped into first) and the fine scan gives way under it.
+    EXPECT_GE(fine.area_kept, 0.815) << fine.area_kept << " of " << fine.input_area;
+    EXPECT_LE(coarse.area_kept / coarse.input_area, 0.80);
     EXPECT_GE(coarse.area_kept / coarse.input_area, 0.5);
     record("fine_first_fine_area_kept", fine.area_kept);
     record("fine_first_coarse_area_kept", coarse.area_kept);

@@ -224,9 +224,21 @@ private:
     std::vector<std::vector<Entry>> lists_;
 };
 
+/// A sample "over the border line" of another scan lies at most this fraction of the sample gap
+/// beside the border point its closest point is, measured in that scan's tangent plane.
+inline constexpr double kOverBorderFraction = 0.05;
+
+/// Whether p, whose closest point `foot` on face g lies on the border of g's scan, lies over that
+/// border line rather than beyond it: at most `beside` from the foot in g's tangent plane.
+bool over_border_line(const ZipMesh& mesh, Index g, Vec3 foot, Vec3 p, double beside);
+
 /// True when every sample of face f projects on one of the scans in `others` (each sample may use a
 /// different scan). `indices[s]` indexes scan s. With a memo, the answer is the same and most
 /// queries are answered from it (see ClosestFaceMemo).
+///
+/// A sample whose closest point on a scan s is on s's border does not project on s (Figure 2's P1),
+/// except where both scans end along the same line: a sample on the border of f's own scan that lies
+/// over s's border line is covered by s as far as f's scan goes (see SharedBorder in redundancy.cpp).
 ///
 /// With `border` (and a memo), which holds every face of the other scans that may touch their
 /// border now, most samples are shown to project without a closest-face query (same answer).

@@ -28,10 +28,6 @@ namespace {
 /// Components of at most this many faces are islands. Preprocessing drops the scans' own
 /// components below 50 faces, so a smaller one here was mostly cut off by erosion.
 constexpr std::size_t kMaxIslandFaces = 50;
-/// A sample "over the border line" of the other scan lies at most this fraction of the sample gap
-/// beside it (measured in the other scan's tangent plane).
-constexpr double kOverBorderFraction = 0.05;
-
 /// The faces ZipMesh::opposite_face gives across g's edges (t0 t1), (t1 t2), (t2 t0), mostly with two
 /// fan walks instead of three: t0's fan holds the faces across both edges at t0. Across (t2 t0),
 /// opposite_face takes the last face of t2's fan; t0's fan lists the same faces (every fan lists the
@@ -82,10 +78,7 @@ bool covered(const ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices
         const spatial::Projection q = spatial::project(mesh, indices[s], p, eps);
         if (!q.closest.found()) continue;
         if (!q.on_border || lone) return true;
-        const Vec3 n = mesh.face_normal(q.closest.face);
-        const Vec3 d = p - q.closest.where.point;
-        const Vec3 tangential = d - dot(d, n) * n;
-        if (dot(tangential, tangential) > beside * beside) continue;
+        if (!over_border_line(mesh, q.closest.face, q.closest.where.point, p, beside)) continue;
         // Over s's border line. Where a third scan comes within ε too, the island is where the
         // borders of several scans meet, and clipping zips them through it: it stays.
         for (Index t : others)

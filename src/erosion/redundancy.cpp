@@ -156,9 +156,80 @@ ClosestFaceMemo::Slot& ClosestFaceMemo::slot(Index record, Index scan) {
     return slots_.back();
 }
 
+bool over_border_line(const ZipMesh& mesh, Index g, Vec3 foot, Vec3 p, double beside) {
+    const Vec3 n = mesh.face_normal(g);
+    const Vec3 d = p - foot;
+    const Vec3 tangential = d - dot(d, n) * n;
+    return dot(tangential, tangential) <= beside * beside;
+}
+
 namespace {
 
 using RedundancyScratch = ClosestFaceMemo::Scratch;
+
+// Where two scans A and B end along the same line (grids cut to one edge, both borders on one
+// silhouette), the samples on A's border there have their closest point on B's border, so by
+// Figure 2's rule they project on neither scan, and no face of either along the line is ever
+// redundant: the faces of the scan tested first stay over the other, which is then eroded under
+// them instead (the ten times coarser scan's cells along the fine scan's y = 0 and y = 1 borders,
+// ZipperGranularity: the fine scan, listed first, lost 0.06 of its area there). The line is no
+// frontier between them but the end of both, and B covers such a sample as far as A goes: it
+// counts as projecting on B when it lies on the border of f's scan (a border vertex, or on a
+// border edge of f) and over B's border line where that line runs straight on. A sample over B's
+// border line from inside A still does not project (there B ends and A must stay), nor one where
+// B's border turns (the corner where B's frontier meets the common line).
+class SharedBorder {
+public:
+    SharedBorder(const ZipMesh& mesh, Index f, double max_gap)
+        : mesh_(mesh), t_(mesh.triangles[f]), beside_(kOverBorderFraction * max_gap) {}
+    /// Whether p, a sample of f whose closest point on g's scan lies on a border feature of g, is
+    /// covered by that scan all the same (see above). m: the sample's number (corners 0, 1, 2).
+    bool covers(Vec3 p, std::size_t m, Index g) {
+        if (!on_own_border(p, m)) return false;
+        const Triangle& q = mesh_.triangles[g];
+        const spatial::TrianglePoint foot = spatial::closest_point_on_triangle(
+            p, mesh_.positions[q[0]], mesh_.positions[q[1]], mesh_.positions[q[2]]);
+        if (!over_border_line(mesh_, g, foot.point, p, beside_)) return false;
+        if (!spatial::is_vertex(foot.feature)) return true;  // inside a border edge: the line runs on
+        // At a vertex of B's border: its border edges there must run one way.
+        const Index v = q[spatial::vertex_index(foot.feature)];
+        Vec3 first{};
+        bool straight = true, any = false;
+        mesh_.for_each_face_of_vertex(v, [&](Index h) {
+            for (const Index w : mesh_.triangles[h]) {
+                if (w == v || !straight || !mesh_.is_border_edge(v, w)) continue;
+                const Vec3 along = mesh_.positions[w] - mesh_.positions[v];
+                if (!any) first = along, any = true;
+                // Within about 25 degrees of one line (either way along it).
+                const double c = dot(first, along);
+                straight = c * c >= 0.8 * squared_norm(first) * squared_norm(along);
+            }
+        });
+        return any && straight;
+    }
+
+private:
+    bool on_own_border(Vec3 p, std::size_t m) {
+        if (m < 3) return mesh_.is_border_vertex(t_[m]);
+        if (border_edges_ < 0) {
+            border_edges_ = 0;
+            for (int e = 0; e < 3; ++e)
+                if (mesh_.is_border_edge(t_[e], t_[(e + 1) % 3])) border_edges_ |= 1 << e;
+        }
+        for (int e = 0; e < 3; ++e) {
+            if (!(border_edges_ & (1 << e))) continue;
+            // An edge sample is a weighted sum of the edge's two ends: on the segment to rounding.
+            const Vec3 u = mesh_.positions[t_[e]], along = mesh_.positions[t_[(e + 1) % 3]] - u;
+            const Vec3 off = cross(along, p - u);
+            if (dot(off, off) <= 1e-18 * squared_norm(along) * squared_norm(along)) return true;
+        }
+        return false;
+    }
+    const ZipMesh& mesh_;
+    const Triangle& t_;
+    double beside_;
+    int border_edges_ = -1;  ///< bit e: edge (t[e], t[e + 1]) is a border edge of f's scan; -1: not looked at
+};
 
 /// The distance bounds a memo keeps with a proof's face: 0 .. kNearSteps - 1 steps of
 /// near_radius / (kNearSteps - 1).
@@ -310,6 +381,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     const auto on_border = [&](Index g, spatial::Feature feature) {
         return border ? border->on_border(g, feature) : spatial::is_on_border(mesh, g, feature);
     };
+    SharedBorder shared(mesh, f, max_gap);
     const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
         std::size_t open_count = 0;
@@ -324,7 +396,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             }
             if (e.face != kInvalidIndex && mesh.alive(e.face)) {
                 memo.hint(s) = e.face;
-                if (!on_border(e.face, e.feature)) return true;
+                if (!on_border(e.face, e.feature) || shared.covers(p, m, e.face)) return true;
                 continue;  // s's closest point is on its border: p does not project on s
             }
             if (e.empty >= 2) continue;  // nothing of s within ε
@@ -377,7 +449,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                 e.feature = cp.where.feature;
                 memo.put(records[m], s, e);
                 memo.hint(s) = cp.face;
-                if (!on_border(e.face, e.feature)) return true;
+                if (!on_border(e.face, e.feature) || shared.covers(p, m, e.face)) return true;
                 k = kInvalidIndex;  // the closest face of s is known and p does not project on it
             }
         }
@@ -500,12 +572,17 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
     const double small = std::min(eps, max_gap);
     // Each sample may project on a different scan: a face under two others is redundant when they
     // cover it together.
-    const bool redundant = visit_samples(a, b, c, segments(a, b, c, max_gap), [&](Vec3 p, std::size_t) {
+    SharedBorder shared(mesh, f, max_gap);
+    const auto projects = [&](Vec3 p, std::size_t m, Index s, double radius) {
+        const spatial::Projection q = spatial::project(mesh, indices[s], p, radius);
+        return q.projects() || (q.closest.found() && shared.covers(p, m, q.closest.face));
+    };
+    const bool redundant = visit_samples(a, b, c, segments(a, b, c, max_gap), [&](Vec3 p, std::size_t m) {
         ++tested;
         for (Index s : others)
-            if (s != own && spatial::project(mesh, indices[s], p, small).projects()) return true;
+            if (s != own && projects(p, m, s, small)) return true;
         for (Index s : others)
-            if (s != own && spatial::project(mesh, indices[s], p, eps).projects()) return true;
+            if (s != own && projects(p, m, s, eps)) return true;
         return false;
     });
     if (samples_tested) *samples_tested += tested;
