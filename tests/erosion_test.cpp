@@ -346,6 +346,32 @@ TEST(ErosionIslands, LoneFacesWithinEpsOfAnotherScanGo) {
     EXPECT_EQ(alive_of_scan(zm, 2), 8u);
 }
 
+// Both borders on one line: a cell of scan 1 whose lower edge lies on scan 0's border y = 0 is
+// covered (its samples there are on both borders), so both its faces are redundant; by Figure 2's
+// rule alone the samples on y = 0 projected on scan 0's border and neither face could go. Over
+// scan 0's border x = 10 from inside scan 2 (the edge between its two cells), or at scan 0's
+// corner (10, 0) where its border turns, a sample still does not project.
+TEST(ErosionRedundancy, SampleOnBothBordersIsCovered) {
+    const ZipMesh zm = zip::build_zip_mesh({grid(10, 10, 1, 0, 0, 0), grid(1, 1, 1, 4, 0, 0.1),
+                                            grid(2, 1, 1, 9, 4, 0.1), grid(1, 1, 1, 9, 0, 0.1)});
+    const auto indices = build_indices(zm);
+    const Index on_common_border = 200, across_border = 202, at_corner = 206;
+    for (const bool memo : {false, true}) {
+        zip::ClosestFaceMemo cache(zm);
+        const auto redundant = [&](Index f) {
+            return zip::is_redundant(zm, f, indices, {0}, 0.5, 0.25, nullptr, memo ? &cache : nullptr);
+        };
+        EXPECT_TRUE(redundant(on_common_border));      // the face with the edge on y = 0
+        EXPECT_TRUE(redundant(on_common_border + 1));  // the one with a corner on it
+        // The face with its edge x = 10 inside scan 2 stays; the other only touches x = 10 at its
+        // corner (10, 5), on scan 2's border too, and goes.
+        EXPECT_FALSE(redundant(across_border));
+        EXPECT_TRUE(redundant(across_border + 1));
+        EXPECT_FALSE(redundant(at_corner));     // (9, 0) (10, 0) (10, 1): scan 0's corner
+        EXPECT_TRUE(redundant(at_corner + 1));  // (9, 0) (10, 1) (9, 1): both on straight borders
+    }
+}
+
 TEST(ErosionRedundancy, SamplesMayProjectOnDifferentScans) {
     // Two half grids meeting at x = 5 (each with its own border there) and a face across the seam
     // whose samples avoid x = 5: together the halves cover it, neither alone does.
