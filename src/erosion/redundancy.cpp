@@ -180,8 +180,14 @@ using RedundancyScratch = ClosestFaceMemo::Scratch;
 // B's border turns (the corner where B's frontier meets the common line).
 class SharedBorder {
 public:
-    SharedBorder(const ZipMesh& mesh, Index f, double max_gap)
-        : mesh_(mesh), t_(mesh.triangles[f]), beside_(kOverBorderFraction * max_gap) {}
+    /// `border` (may be null) saves fan walks where its flags settle that a corner is no border
+    /// vertex (see BorderFaces::on_border).
+    SharedBorder(const ZipMesh& mesh, Index f, double max_gap, const BorderFaces* border)
+        : mesh_(mesh),
+          f_(f),
+          t_(mesh.triangles[f]),
+          beside_(kOverBorderFraction * max_gap),
+          border_(border) {}
     /// Whether p, a sample of f whose closest point on g's scan lies on a border feature of g, is
     /// covered by that scan all the same (see above). m: the sample's number (corners 0, 1, 2).
     bool covers(Vec3 p, std::size_t m, Index g) {
@@ -209,12 +215,19 @@ public:
     }
 
 private:
+    bool on_own(spatial::Feature feature) const {
+        return border_ ? border_->on_border(f_, feature) : spatial::is_on_border(mesh_, f_, feature);
+    }
     bool on_own_border(Vec3 p, std::size_t m) {
-        if (m < 3) return mesh_.is_border_vertex(t_[m]);
+        constexpr spatial::Feature corner[3] = {spatial::Feature::Vertex0, spatial::Feature::Vertex1,
+                                                spatial::Feature::Vertex2};
+        constexpr spatial::Feature edge[3] = {spatial::Feature::Edge0, spatial::Feature::Edge1,
+                                              spatial::Feature::Edge2};
+        if (m < 3) return on_own(corner[m]);
         if (border_edges_ < 0) {
             border_edges_ = 0;
             for (int e = 0; e < 3; ++e)
-                if (mesh_.is_border_edge(t_[e], t_[(e + 1) % 3])) border_edges_ |= 1 << e;
+                if (on_own(edge[e])) border_edges_ |= 1 << e;
         }
         for (int e = 0; e < 3; ++e) {
             if (!(border_edges_ & (1 << e))) continue;
@@ -226,8 +239,10 @@ private:
         return false;
     }
     const ZipMesh& mesh_;
+    Index f_;
     const Triangle& t_;
     double beside_;
+    const BorderFaces* border_;
     int border_edges_ = -1;  ///< bit e: edge (t[e], t[e + 1]) is a border edge of f's scan; -1: not looked at
 };
 
@@ -381,7 +396,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     const auto on_border = [&](Index g, spatial::Feature feature) {
         return border ? border->on_border(g, feature) : spatial::is_on_border(mesh, g, feature);
     };
-    SharedBorder shared(mesh, f, max_gap);
+    SharedBorder shared(mesh, f, max_gap, border);
     const auto sample = [&](Vec3 p, std::size_t m) {
         ++tested;
         std::size_t open_count = 0;
@@ -572,7 +587,7 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
     const double small = std::min(eps, max_gap);
     // Each sample may project on a different scan: a face under two others is redundant when they
     // cover it together.
-    SharedBorder shared(mesh, f, max_gap);
+    SharedBorder shared(mesh, f, max_gap, nullptr);
     const auto projects = [&](Vec3 p, std::size_t m, Index s, double radius) {
         const spatial::Projection q = spatial::project(mesh, indices[s], p, radius);
         return q.projects() || (q.closest.found() && shared.covers(p, m, q.closest.face));
