@@ -417,6 +417,26 @@ TEST(Erosion, ReverseOrderKeepsSecondScan) {
     EXPECT_EQ(alive_of_scan(g.zm, 0), 220u);  // as OrderKeepsFirstScan, mirrored
 }
 
+// A fine scan that ends inside a ten times coarser one: the coarse column over the fine border line
+// x = 20 stays (its samples there lie over that border, Figure 2's P1, and do not project), and the
+// fine faces under it would be redundant on it. A criterion that ranks whole scans lets no scan give
+// way to one it ranks lower: the fine scan (first, with Order; finer, with Resolution) keeps every
+// face (before, it lost the 720 faces under the column: 5680 of 6400 were left).
+TEST(Erosion, ScanRankedHigherNeverGivesWay) {
+    for (const QualityCriterion criterion : {QualityCriterion::Order, QualityCriterion::Resolution}) {
+        SCOPED_TRACE(std::string(criterion_name(criterion)));
+        ZipMesh zm = zip::build_zip_mesh({grid(80, 40, 0.25, 0, 0, 0), grid(8, 4, 2.5, 10, 0, 0.025)});
+        const auto indices = build_indices(zm);
+        ErosionParams p;
+        p.criterion = criterion;
+        zip::erode_borders(zm, indices, all_pairs(2), 0.75, p);
+        EXPECT_EQ(alive_of_scan(zm, 0), 6400u);
+        // The coarse scan keeps its four columns beyond x = 20 and the column x in [17.5, 20] over the
+        // fine border line: 40 of its 64 faces.
+        EXPECT_EQ(alive_of_scan(zm, 1), 40u);
+    }
+}
+
 TEST(Erosion, BorderDistanceMeetsMidway) {
     TwoGrids g;
     erode_two_grids(g, QualityCriterion::BorderDistance);

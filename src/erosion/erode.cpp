@@ -63,6 +63,25 @@ std::vector<Entry> queue_entries(const ZipMesh& mesh, const std::vector<double>&
     return entries;
 }
 
+// The scans each scan's faces may be redundant on. With a criterion that ranks whole scans, a scan
+// never gives way to one it ranks lower: only the scans it ranks at least as high are kept. The
+// queue erodes the lower scan first, but it stops where that scan's samples lie over the higher
+// scan's border (Figure 2's P1: they do not project), so where the higher scan ends inside the
+// lower one, a band of the lower one stays over the higher one's border; the higher scan's faces
+// under that band were redundant on it and were eaten away (a fine scan ending inside a ten times
+// coarser one lost the faces under a whole coarse cell: tests/erosion_test.cpp,
+// ScanRankedHigherNeverGivesWay). With a per-face criterion every scan keeps all its partners.
+std::vector<std::vector<Index>> scans_to_give_way_to(const ZipMesh& mesh,
+                                                     const std::vector<std::vector<Index>>& overlaps,
+                                                     QualityCriterion criterion) {
+    std::vector<std::vector<Index>> partners = overlaps;
+    if (!ranks_whole_scans(criterion)) return partners;
+    const std::vector<double> rank = scan_rank(mesh, criterion);
+    for (Index s = 0; s < partners.size(); ++s)
+        std::erase_if(partners[s], [&](Index t) { return rank[t] < rank[s]; });
+    return partners;
+}
+
 // Whether every face's corners belong to the face's scan (as build_zip_mesh makes them): then each
 // vertex's fan is of one scan.
 bool corners_of_own_scan(const ZipMesh& mesh) {
@@ -226,9 +245,10 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     const bool own_vertices = corners_of_own_scan(mesh);
     const std::size_t seed_holes =
         open_seed_holes(mesh, indices, overlaps, eps, params, quality, border, max_gap, own_vertices);
+    const std::vector<std::vector<Index>> partners = scans_to_give_way_to(mesh, overlaps, params.criterion);
     Eroder e{mesh,
              indices,
-             overlaps,
+             partners,
              eps,
              std::move(max_gap),
              queue_entries(mesh, quality),
@@ -259,7 +279,7 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
             if (mesh.alive(f) && e.border_faces->touches(f)) e.border_faces->add(f);
     }
     e.run();
-    e.report.island_faces_removed = remove_covered_islands(mesh, indices, overlaps, eps, e.max_gap);
+    e.report.island_faces_removed = remove_covered_islands(mesh, indices, partners, eps, e.max_gap);
     return e.report;
 }
 

@@ -25,6 +25,13 @@ std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion
 std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
                                  double eps, const std::vector<std::int8_t>& border);
 
+/// Whether the criterion gives every face of a scan one quality, its scan's (Order, ReverseOrder,
+/// Resolution): it ranks whole scans, and the scan it ranks higher wins every overlap with a lower one.
+bool ranks_whole_scans(QualityCriterion criterion);
+/// Per scan, the quality such a criterion gives all its faces (higher wins); 0 for every scan under a
+/// criterion that ranks faces, not scans.
+std::vector<double> scan_rank(const ZipMesh& mesh, QualityCriterion criterion);
+
 /// Per vertex: 1 where ZipMesh::is_border_vertex holds (an alive face and a border edge), else 0.
 /// These are exactly the ends of the alive faces' border edges, found with one look at each fan.
 std::vector<std::int8_t> border_vertices(const ZipMesh& mesh);
@@ -286,7 +293,8 @@ std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
                             bool own_vertices = false);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
-/// Ties in quality are broken by scan id then face id, so the result is deterministic.
+/// Ties in quality are broken by scan id then face id, so the result is deterministic. With a
+/// criterion that ranks whole scans, a face is not redundant on a scan ranked lower than its own.
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params);

@@ -18,16 +18,12 @@ namespace {
 
 using Qualities = std::vector<double>;
 
-Qualities by_order(const ZipMesh& mesh, double sign) {
+// The criteria that rank whole scans give each face its scan's value (see scan_rank).
+Qualities of_scans(const ZipMesh& mesh, const std::vector<double>& per_scan) {
     Qualities q(mesh.face_count());
-    for (Index f = 0; f < q.size(); ++f)
-        q[f] = sign * static_cast<double>(mesh.scans[mesh.face_scan[f]].input_order);
+    for (Index f = 0; f < q.size(); ++f) q[f] = per_scan[mesh.face_scan[f]];
     return q;
 }
-
-// Earlier scans win: the first input keeps its faces, the later ones are eroded back to it.
-Qualities order_quality(const ZipMesh& mesh) { return by_order(mesh, -1.0); }
-Qualities reverse_order_quality(const ZipMesh& mesh) { return by_order(mesh, +1.0); }
 
 // The length at which border distance saturates for scan s: deep inside a scan every face is as good
 // as any other, and saturating keeps the frontier of a wide overlap where the criteria that multiply
@@ -146,14 +142,6 @@ Qualities aspect_ratio_quality(const ZipMesh& mesh) {
     return q;
 }
 
-// The finer scan wins: minus the sample spacing, so a coarse scan is eroded under a fine one (the
-// multi-device case of §2.1).
-Qualities resolution_quality(const ZipMesh& mesh) {
-    Qualities q(mesh.face_count());
-    for (Index f = 0; f < q.size(); ++f) q[f] = -mesh.scans[mesh.face_scan[f]].spacing;
-    return q;
-}
-
 // Turk & Levoy's confidence: the view angle, ramped down to 0 towards the scan's border (where range
 // data is least reliable) over the saturation length.
 Qualities default_quality(const ZipMesh& mesh, const ErosionParams& params,
@@ -225,6 +213,36 @@ bool border_vertices_by_edges(const ZipMesh& mesh, std::vector<std::int8_t>& bor
 
 }  // namespace
 
+bool ranks_whole_scans(QualityCriterion criterion) {
+    return criterion == QualityCriterion::Order || criterion == QualityCriterion::ReverseOrder ||
+           criterion == QualityCriterion::Resolution;
+}
+
+std::vector<double> scan_rank(const ZipMesh& mesh, QualityCriterion criterion) {
+    std::vector<double> rank(mesh.scans.size(), 0.0);
+    for (Index s = 0; s < rank.size(); ++s) {
+        const ScanInfo& info = mesh.scans[s];
+        switch (criterion) {
+            // Earlier scans win: the first input keeps its faces, the later ones are eroded back to it.
+            case QualityCriterion::Order:
+                rank[s] = -static_cast<double>(info.input_order);
+                break;
+            case QualityCriterion::ReverseOrder:
+                rank[s] = static_cast<double>(info.input_order);
+                break;
+            // The finer scan wins: minus the sample spacing, so a coarse scan is eroded under a fine
+            // one (the multi-device case of §2.1).
+            case QualityCriterion::Resolution:
+                rank[s] = -info.spacing;
+                break;
+            default:  // the per-face criteria rank no scan above another
+                break;
+        }
+        if (std::isnan(rank[s])) rank[s] = -std::numeric_limits<double>::infinity();
+    }
+    return rank;
+}
+
 std::vector<std::int8_t> border_vertices(const ZipMesh& mesh) {
     std::vector<std::int8_t> border(mesh.vertex_count(), 0);
     if (border_vertices_by_edges(mesh, border)) return border;
@@ -247,10 +265,9 @@ std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion
     Qualities q;
     switch (criterion) {
         case QualityCriterion::Order:
-            q = order_quality(mesh);
-            break;
         case QualityCriterion::ReverseOrder:
-            q = reverse_order_quality(mesh);
+        case QualityCriterion::Resolution:
+            q = of_scans(mesh, scan_rank(mesh, criterion));
             break;
         case QualityCriterion::BorderDistance:
             q = border_distance_quality(mesh, params, border);
@@ -263,9 +280,6 @@ std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion
             break;
         case QualityCriterion::AspectRatio:
             q = aspect_ratio_quality(mesh);
-            break;
-        case QualityCriterion::Resolution:
-            q = resolution_quality(mesh);
             break;
         case QualityCriterion::Default:
             q = default_quality(mesh, params, border);
