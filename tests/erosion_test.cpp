@@ -346,6 +346,32 @@ TEST(ErosionIslands, LoneFacesWithinEpsOfAnotherScanGo) {
     EXPECT_EQ(alive_of_scan(zm, 2), 8u);
 }
 
+// Both borders on one line: a cell of scan 1 whose lower edge lies on scan 0's border y = 0 is
+// covered (its samples there are on both borders), so both its faces are redundant; by Figure 2's
+// rule alone the samples on y = 0 projected on scan 0's border and neither face could go. Over
+// scan 0's border x = 10 from inside scan 2 (the edge between its two cells), or at scan 0's
+// corner (10, 0) where its border turns, a sample still does not project.
+TEST(ErosionRedundancy, SampleOnBothBordersIsCovered) {
+    const ZipMesh zm = zip::build_zip_mesh({grid(10, 10, 1, 0, 0, 0), grid(1, 1, 1, 4, 0, 0.1),
+                                            grid(2, 1, 1, 9, 4, 0.1), grid(1, 1, 1, 9, 0, 0.1)});
+    const auto indices = build_indices(zm);
+    const Index on_common_border = 200, across_border = 202, at_corner = 206;
+    for (const bool memo : {false, true}) {
+        zip::ClosestFaceMemo cache(zm);
+        const auto redundant = [&](Index f) {
+            return zip::is_redundant(zm, f, indices, {0}, 0.5, 0.25, nullptr, memo ? &cache : nullptr);
+        };
+        EXPECT_TRUE(redundant(on_common_border));      // the face with the edge on y = 0
+        EXPECT_TRUE(redundant(on_common_border + 1));  // the one with a corner on it
+        // The face with its edge x = 10 inside scan 2 stays; the other only touches x = 10 at its
+        // corner (10, 5), on scan 2's border too, and goes.
+        EXPECT_FALSE(redundant(across_border));
+        EXPECT_TRUE(redundant(across_border + 1));
+        EXPECT_FALSE(redundant(at_corner));     // (9, 0) (10, 0) (10, 1): scan 0's corner
+        EXPECT_TRUE(redundant(at_corner + 1));  // (9, 0) (10, 1) (9, 1): both on straight borders
+    }
+}
+
 TEST(ErosionRedundancy, SamplesMayProjectOnDifferentScans) {
     // Two half grids meeting at x = 5 (each with its own border there) and a face across the seam
     // whose samples avoid x = 5: together the halves cover it, neither alone does.
@@ -377,7 +403,10 @@ TEST(Erosion, OrderKeepsFirstScan) {
     erode_two_grids(g, QualityCriterion::Order);
     expect_sound_erosion(g);
     EXPECT_EQ(alive_of_scan(g.zm, 0), alive_of_scan(g.original, 0));
-    EXPECT_LT(alive_of_scan(g.zm, 1), alive_of_scan(g.original, 1));
+    // Scan 1 keeps the column over scan 0's border line x = 20 and nothing else of the overlap:
+    // 11 columns of 20 faces. The strips along the borders both grids share (y = 0 and y = 10)
+    // go too: a sample on both borders is covered (256 faces kept before, those strips double).
+    EXPECT_EQ(alive_of_scan(g.zm, 1), 220u);
 }
 
 TEST(Erosion, ReverseOrderKeepsSecondScan) {
@@ -385,7 +414,27 @@ TEST(Erosion, ReverseOrderKeepsSecondScan) {
     erode_two_grids(g, QualityCriterion::ReverseOrder);
     expect_sound_erosion(g);
     EXPECT_EQ(alive_of_scan(g.zm, 1), alive_of_scan(g.original, 1));
-    EXPECT_LT(alive_of_scan(g.zm, 0), alive_of_scan(g.original, 0));
+    EXPECT_EQ(alive_of_scan(g.zm, 0), 220u);  // as OrderKeepsFirstScan, mirrored
+}
+
+// A fine scan that ends inside a ten times coarser one: the coarse column over the fine border line
+// x = 20 stays (its samples there lie over that border, Figure 2's P1, and do not project), and the
+// fine faces under it would be redundant on it. A criterion that ranks whole scans lets no scan give
+// way to one it ranks lower: the fine scan (first, with Order; finer, with Resolution) keeps every
+// face (before, it lost the 720 faces under the column: 5680 of 6400 were left).
+TEST(Erosion, ScanRankedHigherNeverGivesWay) {
+    for (const QualityCriterion criterion : {QualityCriterion::Order, QualityCriterion::Resolution}) {
+        SCOPED_TRACE(std::string(criterion_name(criterion)));
+        ZipMesh zm = zip::build_zip_mesh({grid(80, 40, 0.25, 0, 0, 0), grid(8, 4, 2.5, 10, 0, 0.025)});
+        const auto indices = build_indices(zm);
+        ErosionParams p;
+        p.criterion = criterion;
+        zip::erode_borders(zm, indices, all_pairs(2), 0.75, p);
+        EXPECT_EQ(alive_of_scan(zm, 0), 6400u);
+        // The coarse scan keeps its four columns beyond x = 20 and the column x in [17.5, 20] over the
+        // fine border line: 40 of its 64 faces.
+        EXPECT_EQ(alive_of_scan(zm, 1), 40u);
+    }
 }
 
 TEST(Erosion, BorderDistanceMeetsMidway) {
@@ -403,7 +452,16 @@ TEST(Erosion, BorderDistanceMeetsMidway) {
             right0 = std::max(right0, centroid(g.zm, f).x);
     EXPECT_GT(right0, 12.0);
     EXPECT_LT(right0, 18.0);
-    EXPECT_LT(std::max(lost0, lost1), 3 * std::min(lost0, lost1));
+    // Balanced away from the rows along the borders both grids share (y = 0 and y = 10): there
+    // both border distances are the distance to that common border, a tie that the scan id breaks
+    // (scan 0's faces are tested first), so along it scan 0 alone gives way. Measured: 85 and 35
+    // faces lost away from those rows (134 and 40 in all; 99 and 41 in all, both strips along the
+    // common borders kept double, before a sample on both borders counted as covered).
+    std::size_t away0 = 0, away1 = 0;
+    for (Index f = 0; f < g.zm.face_count(); ++f)
+        if (!g.zm.alive(f) && away_from_shared_rows(g.zm, f)) ++(g.zm.face_scan[f] == 0 ? away0 : away1);
+    EXPECT_GT(away1, 0u);
+    EXPECT_LT(std::max(away0, away1), 3 * std::min(away0, away1));
 }
 
 TEST(Erosion, Deterministic) {

@@ -25,6 +25,13 @@ std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion
 std::vector<double> face_quality(const ZipMesh& mesh, QualityCriterion criterion, const ErosionParams& params,
                                  double eps, const std::vector<std::int8_t>& border);
 
+/// Whether the criterion gives every face of a scan one quality, its scan's (Order, ReverseOrder,
+/// Resolution): it ranks whole scans, and the scan it ranks higher wins every overlap with a lower one.
+bool ranks_whole_scans(QualityCriterion criterion);
+/// Per scan, the quality such a criterion gives all its faces (higher wins); 0 for every scan under a
+/// criterion that ranks faces, not scans.
+std::vector<double> scan_rank(const ZipMesh& mesh, QualityCriterion criterion);
+
 /// Per vertex: 1 where ZipMesh::is_border_vertex holds (an alive face and a border edge), else 0.
 /// These are exactly the ends of the alive faces' border edges, found with one look at each fan.
 std::vector<std::int8_t> border_vertices(const ZipMesh& mesh);
@@ -224,9 +231,21 @@ private:
     std::vector<std::vector<Entry>> lists_;
 };
 
+/// A sample "over the border line" of another scan lies at most this fraction of the sample gap
+/// beside the border point its closest point is, measured in that scan's tangent plane.
+inline constexpr double kOverBorderFraction = 0.05;
+
+/// Whether p, whose closest point `foot` on face g lies on the border of g's scan, lies over that
+/// border line rather than beyond it: at most `beside` from the foot in g's tangent plane.
+bool over_border_line(const ZipMesh& mesh, Index g, Vec3 foot, Vec3 p, double beside);
+
 /// True when every sample of face f projects on one of the scans in `others` (each sample may use a
 /// different scan). `indices[s]` indexes scan s. With a memo, the answer is the same and most
 /// queries are answered from it (see ClosestFaceMemo).
+///
+/// A sample whose closest point on a scan s is on s's border does not project on s (Figure 2's P1),
+/// except where both scans end along the same line: a sample on the border of f's own scan that lies
+/// over s's border line is covered by s as far as f's scan goes (see SharedBorder in redundancy.cpp).
 ///
 /// With `border` (and a memo), which holds every face of the other scans that may touch their
 /// border now, most samples are shown to project without a closest-face query (same answer).
@@ -274,7 +293,8 @@ std::size_t open_seed_holes(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
                             bool own_vertices = false);
 
 /// Runs the erosion. `overlaps[s]` lists the scans whose bounding boxes (grown by ε) overlap scan s.
-/// Ties in quality are broken by scan id then face id, so the result is deterministic.
+/// Ties in quality are broken by scan id then face id, so the result is deterministic. With a
+/// criterion that ranks whole scans, a face is not redundant on a scan ranked lower than its own.
 ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                             const std::vector<std::vector<Index>>& overlaps, double eps,
                             const ErosionParams& params);
