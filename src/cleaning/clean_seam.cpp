@@ -70,12 +70,19 @@ constexpr int kMaxFlipPasses = 64;
 
 /// Whether some corner of (a, b, c) has atan2 * 180 / π below a positive threshold (0 for a zero-length
 /// edge): the smallest such value is at a corner that may be the smallest angle (corner_angles), so
-/// only those are measured.
-bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold) {
+/// only those are measured. When not, `min_deg` gets min_angle_deg(a, b, c), from the same atan2 calls
+/// (a flip that passes the test needs it next).
+bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold, double& min_deg) {
     CornerAngles k;
     if (!corner_angles(a, b, c, k)) return true;  // min_angle_deg gives 0
-    for (int j = 0; j < 3; ++j)
-        if (k.may_be_smallest[j] && std::atan2(k.sine[j], k.cosine[j]) * 180 / kPi < threshold) return true;
+    double smallest = 180;
+    for (int j = 0; j < 3; ++j) {
+        if (!k.may_be_smallest[j]) continue;
+        const double angle = std::atan2(k.sine[j], k.cosine[j]);
+        if (angle * 180 / kPi < threshold) return true;
+        smallest = std::min(smallest, angle * 57.29577951308232);  // as min_angle_deg
+    }
+    min_deg = smallest;
     return false;
 }
 
@@ -186,6 +193,8 @@ public:
             v.reserve(2 * per_face);
             v.assign(per_face, kNever);
         }
+        flip_failed_.reserve(2 * per_face);
+        flip_failed_.assign(per_face, kNoFailedFlips);
         if (final_pass_) keep_band_around_bad_faces();
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
         // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
@@ -293,6 +302,7 @@ private:
         band_.push_back(f);
         min_angle_.push_back(min_angle);
         for (auto& v : nothing_at_) v.push_back(kNever);
+        flip_failed_.push_back(kNoFailedFlips);
         touch(t);
         return f;
     }
@@ -353,6 +363,10 @@ private:
     /// The flip of edge (t[j], t[j+1]) of face f, if it is allowed and raises the pair's minimum
     /// angle. `allow_outside` lets the other face be a non-seam face (only for a bad seam face).
     bool plan_flip(Index f, int j, bool allow_outside, FlipPlan& plan) const {
+        // Known to fail while the face it failed with is alive: that face still has the edge, so
+        // it is still the other face of the edge (or the edge has more than two, and fails anyway).
+        const Index failed_with = flip_failed_[f - first_band_face_][j];
+        if (failed_with != kInvalidIndex && mesh_.face_alive[failed_with]) return false;
         const Triangle& tf = mesh_.triangles[f];
         const Index a = tf[j], b = tf[(j + 1) % 3], c = tf[(j + 2) % 3];
         // A border edge (one face) is never flipped: that would change the boundary. An edge with
@@ -382,17 +396,35 @@ private:
         // The gain test first (a flip needs both it, a new diagonal and an Ok geometry, and the tests
         // only read the mesh): most candidates fail it at their first small corner.
         const double needed = old_min + kMinGainDeg;
-        if (min_angle_below(pa, pd, pc, needed) || min_angle_below(pd, pb, pc, needed)) return false;
-        if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
-        const double min1 = min_angle_deg(pa, pd, pc), min2 = min_angle_deg(pd, pb, pc);
-        const double new_min = std::min(min1, min2);
-        if (new_min < needed) return false;
-        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok)
+        double min1 = 0, min2 = 0;
+        if (min_angle_below(pa, pd, pc, needed, min1) || min_angle_below(pd, pb, pc, needed, min2)) {
+            // The same test of the same quad from g's side (its edge b -> a) gives the same answer:
+            // the two new faces are rotations of these two, with the same corners, and old_min is
+            // symmetric.
+            flip_fails(f, j, g);
+            int k = 0;
+            while (tg[k] != b) ++k;
+            flip_fails(g, k, f);
             return false;
+        }
+        if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
+        const double new_min = std::min(min1, min2);
+        if (new_min < needed ||
+            flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) {
+            flip_fails(f, j, g);  // (the geometry is judged from f's side: its rounding is not symmetric)
+            return false;
+        }
         if (final_pass_ && new_faces_cross(std::vector<Triangle>{t1, t2}, std::vector<Index>{f, g}))
             return false;
         plan = {f, g, t1, t2, new_min - old_min, min1, min2};
         return true;
+    }
+
+    /// The flip of edge j of f with the face g across it fails by the geometry of their quad alone
+    /// (the gain, the new faces' angles, the crease and fold tests read only positions and the
+    /// faces' fixed minimum angles): plan_flip says so at once while g is alive.
+    void flip_fails(Index f, int j, Index g) const {
+        if (f >= first_band_face_) flip_failed_[f - first_band_face_][j] = g;
     }
 
     void apply_flip(const FlipPlan& p) {
@@ -1150,6 +1182,10 @@ private:
     std::vector<std::uint32_t> changed_;  ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint32_t>, kKinds>
         nothing_at_;  ///< per kind and face (from first_band_face_ on): clock of "found nothing"
+    static constexpr std::array<Index, 3> kNoFailedFlips{kInvalidIndex, kInvalidIndex, kInvalidIndex};
+    /// per face from first_band_face_ on and edge j (t[j], t[j+1]): the face across it with which
+    /// the flip of that edge fails by geometry (flip_fails), or kInvalidIndex
+    mutable std::vector<std::array<Index, 3>> flip_failed_;
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
     std::size_t samples_removed_ = 0;
