@@ -624,19 +624,12 @@ private:
             nearest = std::min(nearest, spatial::closest_point_on_triangle(p, a, b, c).squared_distance);
         }
         if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
-        const FaceGrid& grid = near_->grid();
-        std::vector<Index>& near = scratch_near_;
-        for (std::size_t i = 0; i < plan.new_faces.size(); ++i) {
-            const Triangle& nt = plan.new_faces[i].first;
-            for (std::size_t j = 0; j < i; ++j)
-                if (triangles_cross(mesh_, nt, plan.new_faces[j].first)) return false;
-            grid.near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
-            for (Index g : near) {
-                if (!mesh_.alive(g) || contains(mesh_.triangles[g], plan.removed)) continue;
-                if (triangles_cross(mesh_, nt, mesh_.triangles[g])) return false;
-            }
-        }
-        return true;
+        std::vector<Triangle>& tris = scratch_tris_;
+        tris.clear();
+        for (const auto& [t, scan] : plan.new_faces) tris.push_back(t);
+        return !crosses_near(
+            tris, [&](Index g) { return contains(mesh_.triangles[g], plan.removed); },
+            [&](const Triangle& t, const Triangle& g) { return triangles_cross(mesh_, t, g); });
     }
 
     /// The better allowed direction of edge (u, v) (the one whose new faces have the larger minimum
@@ -943,19 +936,45 @@ private:
     /// Whether one of `faces` (made to replace the alive faces `old_faces`) crosses another of them
     /// or an alive face of the mesh other than those it replaces.
     bool new_faces_cross(const std::vector<Triangle>& faces, const std::vector<Index>& old_faces) const {
+        return crosses_near(
+            faces,
+            [&](Index g) { return std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end(); },
+            [&](const Triangle& t, const Triangle& g) {
+                return triangles_cross(mesh_, t, g) || touches_at_copy(t, g);
+            });
+    }
+
+    /// Whether one of `faces` crosses another of them (triangles_cross) or `hits` an alive face of
+    /// the mesh whose box overlaps its own, other than those `replaced` names. The grid is asked
+    /// once for the box of all of them (a star's faces overlap each other's boxes, and a query walks
+    /// every listed face of its blocks); each face then takes the faces of that answer whose boxes
+    /// overlap its own: what asking for each face alone would list.
+    template <class Replaced, class Hits>
+    bool crosses_near(const std::vector<Triangle>& faces, Replaced&& replaced, Hits&& hits) const {
+        if (faces.empty()) return false;
         const FaceGrid& grid = near_->grid();
+        std::vector<FaceBox>& boxes = scratch_boxes_;
+        boxes.clear();
+        FaceBox all = face_box(mesh_, faces.front());
+        for (const Triangle& t : faces) {
+            boxes.push_back(face_box(mesh_, t));
+            for (int i = 0; i < 3; ++i) {
+                all.min[i] = std::min(all.min[i], boxes.back().min[i]);
+                all.max[i] = std::max(all.max[i], boxes.back().max[i]);
+            }
+        }
         std::vector<Index>& near = scratch_near_;
+        grid.near(all.min, all.max, all.min, near);
+        std::vector<std::pair<Index, FaceBox>>& listed = scratch_listed_;
+        listed.clear();
+        for (Index g : near)
+            if (mesh_.alive(g) && !replaced(g)) listed.emplace_back(g, face_box(mesh_, mesh_.triangles[g]));
         for (std::size_t i = 0; i < faces.size(); ++i) {
             const Triangle& nt = faces[i];
             for (std::size_t j = 0; j < i; ++j)
                 if (triangles_cross(mesh_, nt, faces[j])) return true;
-            grid.near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
-            for (Index g : near) {
-                if (!mesh_.alive(g) || std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end())
-                    continue;
-                if (triangles_cross(mesh_, nt, mesh_.triangles[g]) || touches_at_copy(nt, mesh_.triangles[g]))
-                    return true;
-            }
+            for (const auto& [g, box] : listed)
+                if (boxes[i].overlaps(box) && hits(nt, mesh_.triangles[g])) return true;
         }
         return false;
     }
@@ -1178,6 +1197,9 @@ private:
     mutable std::vector<double> min_angle_;
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
         scratch_near_;
+    mutable std::vector<Triangle> scratch_tris_;
+    mutable std::vector<FaceBox> scratch_boxes_;
+    mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
     std::uint32_t clock_ = 0;             ///< counts the faces that came or went
     std::vector<std::uint32_t> changed_;  ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint32_t>, kKinds>
