@@ -196,6 +196,7 @@ public:
         flip_failed_.reserve(2 * per_face);
         flip_failed_.assign(per_face, kNoFailedFlips);
         if (final_pass_) keep_band_around_bad_faces();
+        compact_band_fans();  // before the walks of those fans below
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
         // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
         // chain of flips could walk out into the untouched scan.
@@ -221,7 +222,6 @@ public:
         // removing the vertex is what the clipping would have done had it snapped. Then flips, which
         // handle bad diagonals and caps without touching vertices. What is still bad after that may
         // be fixed by removing one of its made vertices if the neighbourhood gets better.
-        compact_band_fans();
         for (int round = 0; round < kMaxRounds; ++round) {
             std::size_t done = collapse_tiny_edges();
             done += flip_to_fixpoint();
@@ -670,13 +670,13 @@ private:
             // Shortest edge first: that is the one making the sliver.
             const Triangle t = mesh_.triangles[f];
             std::array<int, 3> order{0, 1, 2};
-            auto len = [&](int j) {
-                return distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]);
-            };
-            std::sort(order.begin(), order.end(), [&](int x, int y) { return len(x) < len(y); });
+            std::array<double, 3> len{};
+            for (int j = 0; j < 3; ++j)
+                len[j] = distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]);
+            std::sort(order.begin(), order.end(), [&](int x, int y) { return len[x] < len[y]; });
             bool collapsed = false;
             for (int j : order) {
-                if (len(j) >= tiny_length_) break;
+                if (len[j] >= tiny_length_) break;
                 CollapsePlan plan;
                 if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, false, plan)) continue;
                 apply_collapse(plan);
