@@ -196,20 +196,38 @@ public:
         flip_failed_.reserve(2 * per_face);
         flip_failed_.assign(per_face, kNoFailedFlips);
         if (final_pass_) keep_band_around_bad_faces();
-        compact_band_fans();  // before the walks of those fans below
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
         // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
-        // chain of flips could walk out into the untouched scan.
+        // chain of flips could walk out into the untouched scan. It is found from the band's
+        // vertices, each once: a non-seam face of v is on the ring when a band face of v has one of
+        // its other corners too (the two then share that edge).
         ring_.assign(mesh_.face_count(), 0);
-        for (Index f : band_) {
-            const Triangle& t = mesh_.triangles[f];
-            for (int j = 0; j < 3; ++j) {
-                const Index b = t[(j + 1) % 3];
-                mesh_.for_each_face_of_vertex(t[j], [&](Index g) {  // mesh_.edge_faces(t[j], b)
-                    if (contains(mesh_.triangles[g], b) && !mesh_.face_seam[g]) ring_[g] = 1;
-                });
+        constexpr std::uint8_t kInBand = 2;  // while the ring is found: a face of band_ (a seam face)
+        for (Index f : band_) ring_[f] = kInBand;
+        std::vector<std::uint8_t> visited(mesh_.vertex_count(), 0);
+        for (Index f : band_)
+            for (Index v : mesh_.triangles[f]) {
+                if (visited[v]) continue;
+                visited[v] = 1;
+                // Every plan walks the fans of the band's vertices, and the stages before leave
+                // thousands of dead faces in them: they go first (the alive faces keep their order).
+                std::vector<Index>& fan = mesh_.vertex_faces[v];
+                std::erase_if(fan, [&](Index g) { return !mesh_.face_alive[g]; });
+                for (Index g : fan) {
+                    if (mesh_.face_seam[g]) continue;
+                    const Triangle& tg = mesh_.triangles[g];
+                    for (Index h : fan) {
+                        if (ring_[h] != kInBand) continue;
+                        const Triangle& th = mesh_.triangles[h];
+                        if (std::any_of(tg.begin(), tg.end(),
+                                        [&](Index w) { return w != v && contains(th, w); })) {
+                            ring_[g] = 1;
+                            break;
+                        }
+                    }
+                }
             }
-        }
+        for (Index f : band_) ring_[f] = 0;
     }
 
     std::size_t band_size() const { return band_.size(); }
@@ -265,15 +283,6 @@ private:
 
     bool in_band(Index f) const { return mesh_.face_alive[f] && mesh_.face_seam[f]; }
 
-    /// Drops the dead faces from the fans of the band's vertices: every plan walks those fans, and a
-    /// round of cleaning leaves thousands of dead faces in them. (Fans list the alive faces in the same
-    /// order after; nothing here restores a removed face.)
-    void compact_band_fans() {
-        for (Index f : band_)
-            for (Index v : mesh_.triangles[f])
-                std::erase_if(mesh_.vertex_faces[v], [&](Index g) { return !mesh_.face_alive[g]; });
-    }
-
     // A face's vertices never move here (a collapse keeps the kept end where it is), so its minimum
     // angle is computed once per face id. min_angle_deg of a rotation of the corners is the same
     // number (the same atan2 calls), so the cache also serves (b, a, d) for a face (a, d, b).
@@ -309,7 +318,7 @@ private:
 
     /// Removes f and drops it from its corners' fans at once (the alive faces keep their order):
     /// every plan walks the fans around a face, and each flip or collapse would leave dead faces in
-    /// them until the next compact_band_fans. Nothing here restores a removed face.
+    /// them. Nothing here restores a removed face.
     void remove_face(Index f) {
         mesh_.remove_face(f);
         for (Index v : mesh_.triangles[f]) std::erase(mesh_.vertex_faces[v], f);
