@@ -228,6 +228,8 @@ public:
                 }
             }
         for (Index f : band_) ring_[f] = 0;
+        for (Index f : band_)
+            if (is_bad(f)) bad_.push_back(f);
     }
 
     std::size_t band_size() const { return band_.size(); }
@@ -304,12 +306,14 @@ private:
     void compact_band() {
         band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }),
                     band_.end());
+        std::erase_if(bad_, [&](Index f) { return !in_band(f); });
     }
 
     Index replace_face(Triangle t, Index scan, double min_angle = kUnknownAngle) {
         const Index f = mesh_.add_face(t, scan, true);
         band_.push_back(f);
         min_angle_.push_back(min_angle);
+        if (is_bad(f)) bad_.push_back(f);
         for (auto& v : nothing_at_) v.push_back(kNever);
         flip_failed_.push_back(kNoFailedFlips);
         touch(t);
@@ -450,11 +454,13 @@ private:
     /// its faces is new (the criterion is symmetric), and face ids only grow. Returns the flips made.
     std::size_t flip_pass(bool allow_outside, Index first_face) {
         std::size_t done = 0;
-        const std::size_t n = band_.size();  // faces made during the pass wait for the next one
-        for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (f < first_face || !in_band(f)) continue;
-            if (allow_outside && !is_bad(f)) continue;
+        // Only bad faces flip outside the band. Both lists are in ascending face id order.
+        const std::vector<Index>& faces = allow_outside ? bad_ : band_;
+        const std::size_t n = faces.size();  // faces made during the pass wait for the next one
+        const auto first = std::lower_bound(faces.begin(), faces.end(), first_face) - faces.begin();
+        for (auto i = static_cast<std::size_t>(first); i < n; ++i) {
+            const Index f = faces[i];
+            if (!in_band(f)) continue;
             const Kind kind = allow_outside ? kFlipOutside : kFlipInside;
             if (known_nothing(kind, f)) continue;
             FlipPlan best, plan;
@@ -705,10 +711,10 @@ private:
     std::size_t collapse_for_quality(bool samples) {
         std::size_t done = 0;
         const Kind kind = samples ? kRemoveSample : kCollapseQuality;
-        const std::size_t n = band_.size();
+        const std::size_t n = bad_.size();
         for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f) || known_nothing(kind, f)) continue;
+            const Index f = bad_[i];
+            if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
             CollapsePlan best, plan;
             bool found = false;
@@ -1008,10 +1014,10 @@ private:
     std::size_t remove_vertices_for_quality(bool samples) {
         std::size_t done = 0;
         const Kind kind = samples ? kStarSample : kStarMade;
-        const std::size_t n = band_.size();
+        const std::size_t n = bad_.size();
         for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f) || known_nothing(kind, f)) continue;
+            const Index f = bad_[i];
+            if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
             StarPlan best, plan;
             for (Index v : t) {
@@ -1161,10 +1167,10 @@ private:
     std::size_t remove_border_fans_for_quality() {
         std::size_t done = 0;
         std::vector<Index> fan;
-        const std::size_t n = band_.size();
+        const std::size_t n = bad_.size();
         for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f)) continue;
+            const Index f = bad_[i];
+            if (!in_band(f)) continue;
             for (Index v : mesh_.triangles[f]) {
                 if (!plan_border_fan(v, fan)) continue;
                 for (Index g : fan) remove_face(g);
@@ -1196,6 +1202,7 @@ private:
     MeshFaceGrid* near_ = nullptr;
     double cos_max_dihedral_;
     std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
+    std::vector<Index> bad_;          ///< the faces of band_ below the angle threshold (is_bad)
     std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
     // 32 bits: the clock counts faces made and removed (tens of thousands), and the six per-face
