@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <unordered_set>
 #include <vector>
@@ -15,8 +16,10 @@ namespace meshzipper::zip {
 namespace {
 
 /// The smallest angle over v's faces with v at `at`, or -1 when a face would turn over (its normal
-/// more than 60° from where it is now) or become degenerate.
-double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Index>& faces) {
+/// more than 60° from where it is now) or become degenerate. With `at_least`, also -1 as soon as a
+/// face's angle is below it (the caller only wants a fan that good).
+double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Index>& faces,
+                   double at_least = -1) {
     double smallest = 180;
     for (Index f : faces) {
         const Triangle& t = mesh.triangles[f];
@@ -26,6 +29,7 @@ double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Inde
         if (!(squared_norm(n) > 0)) return -1;
         if (dot(normalized(n), mesh.face_normal(f)) < 0.5) return -1;
         smallest = std::min(smallest, min_angle_deg(p[0], p[1], p[2]));
+        if (smallest < at_least) return -1;
     }
     return smallest;
 }
@@ -53,9 +57,14 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
 
     std::size_t moves = 0;
     std::vector<Index> faces, ring;
+    // A vertex is looked at again only when it or a neighbour moved since it was last looked at:
+    // else the same positions give the same step and the same refusal.
+    std::vector<std::uint8_t> stirred(mesh.vertex_count(), 1);
     for (int round = 0; round < rounds; ++round) {
         std::size_t moved = 0;
         for (Index v : candidates) {
+            if (!stirred[v]) continue;
+            stirred[v] = 0;
             faces.clear();
             mesh.for_each_face_of_vertex(v, [&](Index f) { faces.push_back(f); });
             Vec3 centroid{}, normal{};
@@ -79,9 +88,11 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
             if (!(len > 0)) continue;
             if (len > max_step) d = (max_step / len) * d;
             const double before = fan_quality(mesh, v, p, faces);
-            const double after = fan_quality(mesh, v, p + d, faces);
+            const double after = fan_quality(mesh, v, p + d, faces, before + kMinGainDeg);
             if (after < 0 || after < before + kMinGainDeg) continue;
             mesh.positions[v] = p + d;
+            stirred[v] = 1;
+            for (Index x : ring) stirred[x] = 1;
             ++moved;
         }
         moves += moved;
