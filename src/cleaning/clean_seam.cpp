@@ -395,11 +395,18 @@ private:
         });
         if (count != 2) return false;
         const Index g = faces[0] == f ? faces[1] : faces[0];
-        if (!mesh_.face_seam[g] && !(allow_outside && g < ring_.size() && ring_[g])) return false;
+        if (!mesh_.face_seam[g]) {
+            const bool on_ring = g < ring_.size() && ring_[g];
+            if (!on_ring) flip_fails(f, j, g);  // in either kind of pass
+            if (!on_ring || !allow_outside) return false;
+        }
         const Triangle& tg = mesh_.triangles[g];
-        if (!traverses(tg, b, a)) return false;  // inconsistent orientation: leave it alone
         const Index d = third_vertex(tg, a, b);
-        if (d == c) return false;
+        // Inconsistent orientation: leave it alone.
+        if (!traverses(tg, b, a) || d == c) {
+            flip_fails(f, j, g);
+            return false;
+        }
 
         const Vec3 pa = mesh_.positions[a], pb = mesh_.positions[b], pc = mesh_.positions[c],
                    pd = mesh_.positions[d];
@@ -435,7 +442,8 @@ private:
 
     /// The flip of edge j of f with the face g across it fails by the geometry of their quad alone
     /// (the gain, the new faces' angles, the crease and fold tests read only positions and the
-    /// faces' fixed minimum angles): plan_flip says so at once while g is alive.
+    /// faces' fixed minimum angles) or by what g is (outside the band and its ring, or oriented the
+    /// other way): plan_flip says so at once while g is alive.
     void flip_fails(Index f, int j, Index g) const {
         if (f >= first_band_face_) flip_failed_[f - first_band_face_][j] = g;
     }
