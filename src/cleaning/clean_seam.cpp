@@ -1030,9 +1030,11 @@ private:
             StarPlan best, plan;
             for (Index v : t) {
                 if ((mesh_.vertex_original[v] != 0) != samples) continue;
-                if (plan_star(v, plan) && (best.removed == kInvalidIndex || plan.new_min > best.new_min))
+                if (plan_unless_failed(star_failed_at_, v, [&] { return plan_star(v, plan); }) &&
+                    (best.removed == kInvalidIndex || plan.new_min > best.new_min))
                     best = std::move(plan);
-                if (!samples && plan_cluster(v, plan) &&
+                if (!samples &&
+                    plan_unless_failed(cluster_failed_at_, v, [&] { return plan_cluster(v, plan); }) &&
                     (best.removed == kInvalidIndex || plan.new_min > best.new_min))
                     best = std::move(plan);
             }
@@ -1052,6 +1054,17 @@ private:
         return done;
     }
 
+    /// make() (a plan for v), unless it was false for v when the clock was where it is now: a plan
+    /// reads only the mesh, and no face came or went since.
+    template <class Plan>
+    bool plan_unless_failed(std::unordered_map<Index, std::uint32_t>& failed_at, Index v, Plan&& make) {
+        const auto it = failed_at.find(v);
+        if (it != failed_at.end() && it->second == clock_) return false;
+        if (make()) return true;
+        failed_at[v] = clock_;
+        return false;
+    }
+
     /// Removes the made vertices with three faces whose one face left is better shaped than the
     /// three (whether or not any of them is below the angle threshold) and passes within
     /// cluster_offset_ of the vertex. Such a vertex is a point where clipping cut a face of the other
@@ -1065,20 +1078,24 @@ private:
         // Over every seam face, not only the final pass's band around the bad ones: these vertices
         // are found in well-shaped faces too.
         const auto n = static_cast<Index>(mesh_.face_count());
+        const auto lone = [&](Index v) {
+            fan.clear();
+            mesh_.for_each_face_of_vertex(v, [&](Index g) { fan.push_back(g); });
+            if (fan.size() != 3 || !plan_star(v, plan)) return false;
+            const Triangle& t = plan.new_faces.front().first;
+            const double offset =
+                spatial::closest_point_on_triangle(mesh_.positions[v], mesh_.positions[t[0]],
+                                                   mesh_.positions[t[1]], mesh_.positions[t[2]])
+                    .squared_distance;
+            return offset <= cluster_offset_ * cluster_offset_;
+        };
         for (Index f = 0; f < n; ++f) {
             if (!in_band(f)) continue;
             for (Index v : mesh_.triangles[f]) {
-                if (mesh_.vertex_original[v] != 0) continue;
-                fan.clear();
-                mesh_.for_each_face_of_vertex(v, [&](Index g) { fan.push_back(g); });
-                if (fan.size() != 3 || !plan_star(v, plan)) continue;
-                const Triangle& t = plan.new_faces.front().first;
-                const Vec3 p = mesh_.positions[v];
-                const double offset =
-                    spatial::closest_point_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]],
-                                                       mesh_.positions[t[2]])
-                        .squared_distance;
-                if (!(offset <= cluster_offset_ * cluster_offset_)) continue;
+                // A vertex is met once per face: the second time, nothing changed since the first.
+                if (mesh_.vertex_original[v] != 0 ||
+                    !plan_unless_failed(lone_failed_at_, v, [&] { return lone(v); }))
+                    continue;
                 for (Index g : plan.old_faces) remove_face(g);
                 for (const auto& [nt, scan] : plan.new_faces) replace_face(nt, scan);
                 ++collapses_;
@@ -1224,7 +1241,10 @@ private:
     mutable std::vector<Triangle> scratch_tris_;
     mutable std::vector<FaceBox> scratch_boxes_;
     mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
-    std::uint32_t clock_ = 0;             ///< counts the faces that came or went
+    std::uint32_t clock_ = 0;  ///< counts the faces that came or went
+    /// by vertex, the clock when a star plan, a cluster plan or the lone vertex test last found
+    /// nothing for it (a few hundred vertices: the final pass only)
+    std::unordered_map<Index, std::uint32_t> star_failed_at_, cluster_failed_at_, lone_failed_at_;
     std::vector<std::uint32_t> changed_;  ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint32_t>, kKinds>
         nothing_at_;  ///< per kind and face (from first_band_face_ on): clock of "found nothing"
