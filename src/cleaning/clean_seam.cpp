@@ -624,13 +624,28 @@ private:
             plan.new_faces.emplace_back(nt, mesh_.face_scan[f]);
         }
         plan.old_faces = old_faces;
-        if (sample) return sample_removal_fits(plan, fan_normal);
-        return !final_pass_ || !new_faces_cross(plan.new_faces, plan.old_faces);
+        return !sample || sample_removal_fits(plan, fan_normal);
+    }
+
+    /// Whether the new faces of a collapse plan cross the mesh: for a removed sample always checked
+    /// (sample_removal_fits' last rule), for a made vertex in the final pass. plan_collapse leaves
+    /// this, the costly check, to the caller, for the plan it would pick.
+    bool collapse_crosses(const CollapsePlan& plan) const {
+        if (mesh_.vertex_original[plan.removed]) {
+            std::vector<Triangle>& tris = scratch_tris_;
+            tris.clear();
+            for (const auto& [t, scan] : plan.new_faces) tris.push_back(t);
+            return crosses_near(
+                tris, [&](Index g) { return contains(mesh_.triangles[g], plan.removed); },
+                [&](const Triangle& t, const Triangle& g) { return triangles_cross(mesh_, t, g); });
+        }
+        return final_pass_ && new_faces_cross(plan.new_faces, plan.old_faces);
     }
 
     /// The stricter rules for removing an input sample: its surface must stay where it was (the new
     /// faces pass within max_sample_offset_ of it and turn little) and the new faces must cross
-    /// nothing. Only an interior sample is removed (a border sample shapes the seam's boundary).
+    /// nothing (collapse_crosses, checked by the caller). Only an interior sample is removed (a border
+    /// sample shapes the seam's boundary).
     bool sample_removal_fits(const CollapsePlan& plan, Vec3 fan_normal) const {
         if (plan.new_faces.size() + 2 != plan.old_faces.size()) return false;  // not interior
         if (plan.new_min < plan.old_min + kMinGainDeg) return false;           // it is only done for quality
@@ -646,31 +661,39 @@ private:
             if (dot(triangle_normal(a, b, c), old_normal) < kMinSampleNormalAgreement) return false;
             nearest = std::min(nearest, spatial::closest_point_on_triangle(p, a, b, c).squared_distance);
         }
-        if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
-        std::vector<Triangle>& tris = scratch_tris_;
-        tris.clear();
-        for (const auto& [t, scan] : plan.new_faces) tris.push_back(t);
-        return !crosses_near(
-            tris, [&](Index g) { return contains(mesh_.triangles[g], plan.removed); },
-            [&](const Triangle& t, const Triangle& g) { return triangles_cross(mesh_, t, g); });
+        return nearest <= max_sample_offset_ * max_sample_offset_;
     }
 
-    /// The better allowed direction of edge (u, v) (the one whose new faces have the larger minimum
-    /// angle); with `need_gain`, only a direction that raises the minimum angle around the removed
-    /// vertex counts.
-    bool plan_edge_collapse(Index u, Index v, bool need_gain, bool allow_sample, CollapsePlan& plan) const {
-        bool found = false;
+    /// The allowed directions of edge (u, v), u -> v first, appended to `out` as plans whose
+    /// crossings are not checked yet (pick_uncrossed does); with `need_gain`, only a direction that
+    /// raises the minimum angle around the removed vertex counts.
+    void edge_collapse_candidates(Index u, Index v, bool need_gain, bool allow_sample,
+                                  std::vector<CollapsePlan>& out) const {
         for (auto [removed, kept] : {std::pair{u, v}, std::pair{v, u}}) {
             // A pass that may remove samples only looks at them (the made vertices had their turn).
             if (allow_sample && !mesh_.vertex_original[removed]) continue;
             CollapsePlan candidate;
             if (!plan_collapse(removed, kept, allow_sample, candidate)) continue;
             if (need_gain && candidate.new_min < candidate.old_min + kMinGainDeg) continue;
-            if (found && candidate.new_min <= plan.new_min) continue;
-            plan = std::move(candidate);
-            found = true;
+            out.push_back(std::move(candidate));
         }
-        return found;
+    }
+
+    /// Of `candidates` (in the order they were planned), the first of those with the largest new
+    /// minimum angle whose new faces cross nothing: the one that checking every candidate's crossings
+    /// and keeping the first best would pick, with the crossing checks made for as few as that needs.
+    bool pick_uncrossed(std::vector<CollapsePlan>& candidates, CollapsePlan& plan) const {
+        while (!candidates.empty()) {
+            std::size_t best = 0;
+            for (std::size_t i = 1; i < candidates.size(); ++i)
+                if (candidates[i].new_min > candidates[best].new_min) best = i;
+            if (!collapse_crosses(candidates[best])) {
+                plan = std::move(candidates[best]);
+                return true;
+            }
+            candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(best));
+        }
+        return false;
     }
 
     void apply_collapse(const CollapsePlan& p) {
@@ -700,8 +723,12 @@ private:
             bool collapsed = false;
             for (int j : order) {
                 if (len[j] >= tiny_length_) break;
+                // The better direction of the edge (the larger minimum angle of its new faces).
+                std::vector<CollapsePlan>& candidates = scratch_plans_;
+                candidates.clear();
+                edge_collapse_candidates(t[j], t[(j + 1) % 3], false, false, candidates);
                 CollapsePlan plan;
-                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, false, plan)) continue;
+                if (!pick_uncrossed(candidates, plan)) continue;
                 apply_collapse(plan);
                 ++done;
                 collapsed = true;
@@ -724,14 +751,13 @@ private:
             const Index f = bad_[i];
             if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
-            CollapsePlan best, plan;
-            bool found = false;
-            for (int j = 0; j < 3; ++j) {
-                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], true, samples, plan)) continue;
-                if (!found || plan.new_min > best.new_min) best = std::move(plan);
-                found = true;
-            }
-            if (!found) {
+            // The best of the directions of its three edges.
+            std::vector<CollapsePlan>& candidates = scratch_plans_;
+            candidates.clear();
+            for (int j = 0; j < 3; ++j)
+                edge_collapse_candidates(t[j], t[(j + 1) % 3], true, samples, candidates);
+            CollapsePlan best;
+            if (!pick_uncrossed(candidates, best)) {
                 found_nothing(kind, f);
                 continue;
             }
@@ -1239,6 +1265,7 @@ private:
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
         scratch_near_;
     mutable std::vector<Triangle> scratch_tris_;
+    std::vector<CollapsePlan> scratch_plans_;
     mutable std::vector<FaceBox> scratch_boxes_;
     mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
     std::uint32_t clock_ = 0;  ///< counts the faces that came or went
