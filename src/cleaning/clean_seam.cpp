@@ -162,8 +162,9 @@ bool simple_cycle_of(const std::vector<std::array<Index, 3>>& edges, std::vector
 
 class SeamCleaner {
 public:
+    /// `band`: the alive seam faces, ascending (seam_faces_of).
     SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
-                bool final_pass, MeshFaceGrid* near)
+                bool final_pass, MeshFaceGrid* near, std::vector<Index> band)
         : mesh_(mesh),
           final_pass_(final_pass),
           params_(params),
@@ -179,8 +180,7 @@ public:
         if (!near) near = &own_near_.emplace(mesh_, 2 * spacing_);
         near_ = near;
         changed_.assign(mesh_.vertex_count(), 0);
-        for (Index f = 0; f < mesh_.face_count(); ++f)
-            if (in_band(f)) band_.push_back(f);
+        band_ = std::move(band);
         // Per-face arrays from the band's first face on (the seam faces are the newest, and the
         // mesh's dead faces before them are most of its face ids). They grow with every face made
         // (thousands): room for as many faces again is reserved (untouched memory costs nothing), so
@@ -1299,11 +1299,12 @@ double median_seam_edge(const ZipMesh& mesh) {
     return *mid;
 }
 
-std::size_t alive_seam_faces(const ZipMesh& mesh) {
-    std::size_t n = 0;
+/// The alive seam faces, ascending.
+std::vector<Index> seam_faces_of(const ZipMesh& mesh) {
+    std::vector<Index> faces;
     for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.face_alive[f] && mesh.face_seam[f]) ++n;
-    return n;
+        if (mesh.face_alive[f] && mesh.face_seam[f]) faces.push_back(f);
+    return faces;
 }
 
 }  // namespace
@@ -1329,10 +1330,11 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
 SeamCleaningReport clean_seam_unmeasured(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
                                          double epsilon, bool final_pass, MeshFaceGrid* near) {
     SeamCleaningReport report;
-    report.seam_faces = alive_seam_faces(mesh);
+    std::vector<Index> band = seam_faces_of(mesh);  // the cleaner's band (one pass over the faces)
+    report.seam_faces = band.size();
     if (params.enabled && report.seam_faces > 0) {
         if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
-        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass, near);
+        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass, near, std::move(band));
         cleaner.run();
         report.flips = cleaner.flips();
         report.collapses = cleaner.collapses();
