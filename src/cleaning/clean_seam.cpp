@@ -359,10 +359,13 @@ private:
     bool known_nothing(Kind kind, Index f) const {
         const std::uint32_t at = nothing_at_[kind][f - first_band_face_];
         if (at == kNever) return false;
+        if (at == kForever) return true;
         const Triangle& t = mesh_.triangles[f];
         return changed_[t[0]] <= at && changed_[t[1]] <= at && changed_[t[2]] <= at;
     }
     void found_nothing(Kind kind, Index f) { nothing_at_[kind][f - first_band_face_] = clock_; }
+    /// A plan of this kind finds nothing for f whatever changes around it.
+    void never_anything(Kind kind, Index f) { nothing_at_[kind][f - first_band_face_] = kForever; }
 
     // --- flips ---------------------------------------------------------------------------------
 
@@ -720,6 +723,10 @@ private:
             for (int j = 0; j < 3; ++j)
                 len[j] = distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]);
             std::sort(order.begin(), order.end(), [&](int x, int y) { return len[x] < len[y]; });
+            if (len[order[0]] >= tiny_length_) {
+                never_anything(kCollapseTiny, f);  // no tiny edge (a face's edges keep their length)
+                continue;
+            }
             bool collapsed = false;
             for (int j : order) {
                 if (len[j] >= tiny_length_) break;
@@ -1259,6 +1266,7 @@ private:
     // 32 bits: the clock counts faces made and removed (tens of thousands), and the six per-face
     // and per-vertex arrays of it are most of the memory a cleaner touches.
     static constexpr std::uint32_t kNever = std::numeric_limits<std::uint32_t>::max();
+    static constexpr std::uint32_t kForever = kNever - 1;  ///< "found nothing", whatever the clock
     Index first_band_face_ = 0;  ///< the per-face arrays below start at this face (the band's first)
     /// per face from first_band_face_ on, its minimum angle (NaN: not computed yet)
     mutable std::vector<double> min_angle_;
