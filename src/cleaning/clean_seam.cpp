@@ -304,6 +304,8 @@ private:
 
     /// Drops faces that died from the band list (between passes, never during one).
     void compact_band() {
+        if (!removed_since_compact_) return;  // a pass that changed nothing leaves nothing to drop
+        removed_since_compact_ = false;
         band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }),
                     band_.end());
         std::erase_if(bad_, [&](Index f) { return !in_band(f); });
@@ -325,6 +327,7 @@ private:
     /// them. Nothing here restores a removed face.
     void remove_face(Index f) {
         mesh_.remove_face(f);
+        removed_since_compact_ = true;
         for (Index v : mesh_.triangles[f]) std::erase(mesh_.vertex_faces[v], f);
         touch(mesh_.triangles[f]);
     }
@@ -1259,9 +1262,10 @@ private:
     std::optional<MeshFaceGrid> own_near_;
     MeshFaceGrid* near_ = nullptr;
     double cos_max_dihedral_;
-    std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
-    std::vector<Index> bad_;          ///< the faces of band_ below the angle threshold (is_bad)
-    std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
+    std::vector<Index> band_;            ///< seam faces, alive ones and (until compacted) dead ones
+    std::vector<Index> bad_;             ///< the faces of band_ below the angle threshold (is_bad)
+    bool removed_since_compact_ = true;  ///< a face died since compact_band last ran
+    std::vector<std::uint8_t> ring_;     ///< per face as found: 1 for a non-seam neighbour of the band
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
     // 32 bits: the clock counts faces made and removed (tens of thousands), and the six per-face
     // and per-vertex arrays of it are most of the memory a cleaner touches.
