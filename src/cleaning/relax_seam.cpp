@@ -58,13 +58,18 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
     std::size_t moves = 0;
     std::vector<Index> faces, ring;
     // A vertex is looked at again only when it or a neighbour moved since it was last looked at:
-    // else the same positions give the same step and the same refusal.
-    std::vector<std::uint8_t> stirred(mesh.vertex_count(), 1);
+    // else the same positions give the same step and the same refusal. When only the vertex itself
+    // moved, its fan's quality where it is now is the one it moved for (`quality_here`).
+    constexpr std::uint8_t kStill = 0, kNeighbourMoved = 1, kOnlyItMoved = 2;
+    std::vector<std::uint8_t> stirred(mesh.vertex_count(), kNeighbourMoved);
+    std::vector<double> quality_here(candidates.size(), 0);
     for (int round = 0; round < rounds; ++round) {
         std::size_t moved = 0;
-        for (Index v : candidates) {
-            if (!stirred[v]) continue;
-            stirred[v] = 0;
+        for (std::size_t i = 0; i < candidates.size(); ++i) {
+            const Index v = candidates[i];
+            if (stirred[v] == kStill) continue;
+            const bool quality_known = stirred[v] == kOnlyItMoved;
+            stirred[v] = kStill;
             faces.clear();
             mesh.for_each_face_of_vertex(v, [&](Index f) { faces.push_back(f); });
             Vec3 centroid{}, normal{};
@@ -87,12 +92,15 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
             const double len = norm(d);
             if (!(len > 0)) continue;
             if (len > max_step) d = (max_step / len) * d;
-            const double before = fan_quality(mesh, v, p, faces);
+            // (The quality it moved for was measured with the same corners and the same faces, whose
+            // normals there are those of the corners: the same number.)
+            const double before = quality_known ? quality_here[i] : fan_quality(mesh, v, p, faces);
             const double after = fan_quality(mesh, v, p + d, faces, before + kMinGainDeg);
             if (after < 0 || after < before + kMinGainDeg) continue;
             mesh.positions[v] = p + d;
-            stirred[v] = 1;
-            for (Index x : ring) stirred[x] = 1;
+            for (Index x : ring) stirred[x] = kNeighbourMoved;
+            stirred[v] = kOnlyItMoved;
+            quality_here[i] = after;
             ++moved;
         }
         moves += moved;
