@@ -70,12 +70,19 @@ constexpr int kMaxFlipPasses = 64;
 
 /// Whether some corner of (a, b, c) has atan2 * 180 / π below a positive threshold (0 for a zero-length
 /// edge): the smallest such value is at a corner that may be the smallest angle (corner_angles), so
-/// only those are measured.
-bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold) {
+/// only those are measured. When not, `min_deg` gets min_angle_deg(a, b, c), from the same atan2 calls
+/// (a flip that passes the test needs it next).
+bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold, double& min_deg) {
     CornerAngles k;
     if (!corner_angles(a, b, c, k)) return true;  // min_angle_deg gives 0
-    for (int j = 0; j < 3; ++j)
-        if (k.may_be_smallest[j] && std::atan2(k.sine[j], k.cosine[j]) * 180 / kPi < threshold) return true;
+    double smallest = 180;
+    for (int j = 0; j < 3; ++j) {
+        if (!k.may_be_smallest[j]) continue;
+        const double angle = std::atan2(k.sine[j], k.cosine[j]);
+        if (angle * 180 / kPi < threshold) return true;
+        smallest = std::min(smallest, angle * 57.29577951308232);  // as min_angle_deg
+    }
+    min_deg = smallest;
     return false;
 }
 
@@ -155,8 +162,9 @@ bool simple_cycle_of(const std::vector<std::array<Index, 3>>& edges, std::vector
 
 class SeamCleaner {
 public:
+    /// `band`: the alive seam faces, ascending (seam_faces_of).
     SeamCleaner(ZipMesh& mesh, const SeamCleaningParams& params, double spacing, double epsilon,
-                bool final_pass, MeshFaceGrid* near)
+                bool final_pass, MeshFaceGrid* near, std::vector<Index> band)
         : mesh_(mesh),
           final_pass_(final_pass),
           params_(params),
@@ -172,8 +180,7 @@ public:
         if (!near) near = &own_near_.emplace(mesh_, 2 * spacing_);
         near_ = near;
         changed_.assign(mesh_.vertex_count(), 0);
-        for (Index f = 0; f < mesh_.face_count(); ++f)
-            if (in_band(f)) band_.push_back(f);
+        band_ = std::move(band);
         // Per-face arrays from the band's first face on (the seam faces are the newest, and the
         // mesh's dead faces before them are most of its face ids). They grow with every face made
         // (thousands): room for as many faces again is reserved (untouched memory costs nothing), so
@@ -186,20 +193,43 @@ public:
             v.reserve(2 * per_face);
             v.assign(per_face, kNever);
         }
+        flip_failed_.reserve(2 * per_face);
+        flip_failed_.assign(per_face, kNoFailedFlips);
         if (final_pass_) keep_band_around_bad_faces();
         // The one ring of non-seam faces around the band as found: the only faces outside it that a
         // flip may consume. Faces made by cleaning are seam faces, so without this fixed ring a
-        // chain of flips could walk out into the untouched scan.
+        // chain of flips could walk out into the untouched scan. It is found from the band's
+        // vertices, each once: a non-seam face of v is on the ring when a band face of v has one of
+        // its other corners too (the two then share that edge).
         ring_.assign(mesh_.face_count(), 0);
-        for (Index f : band_) {
-            const Triangle& t = mesh_.triangles[f];
-            for (int j = 0; j < 3; ++j) {
-                const Index b = t[(j + 1) % 3];
-                mesh_.for_each_face_of_vertex(t[j], [&](Index g) {  // mesh_.edge_faces(t[j], b)
-                    if (contains(mesh_.triangles[g], b) && !mesh_.face_seam[g]) ring_[g] = 1;
-                });
+        constexpr std::uint8_t kInBand = 2;  // while the ring is found: a face of band_ (a seam face)
+        for (Index f : band_) ring_[f] = kInBand;
+        std::vector<std::uint8_t> visited(mesh_.vertex_count(), 0);
+        for (Index f : band_)
+            for (Index v : mesh_.triangles[f]) {
+                if (visited[v]) continue;
+                visited[v] = 1;
+                // Every plan walks the fans of the band's vertices, and the stages before leave
+                // thousands of dead faces in them: they go first (the alive faces keep their order).
+                std::vector<Index>& fan = mesh_.vertex_faces[v];
+                std::erase_if(fan, [&](Index g) { return !mesh_.face_alive[g]; });
+                for (Index g : fan) {
+                    if (mesh_.face_seam[g]) continue;
+                    const Triangle& tg = mesh_.triangles[g];
+                    for (Index h : fan) {
+                        if (ring_[h] != kInBand) continue;
+                        const Triangle& th = mesh_.triangles[h];
+                        if (std::any_of(tg.begin(), tg.end(),
+                                        [&](Index w) { return w != v && contains(th, w); })) {
+                            ring_[g] = 1;
+                            break;
+                        }
+                    }
+                }
             }
-        }
+        for (Index f : band_) ring_[f] = 0;
+        for (Index f : band_)
+            if (is_bad(f)) bad_.push_back(f);
     }
 
     std::size_t band_size() const { return band_.size(); }
@@ -212,7 +242,6 @@ public:
         // removing the vertex is what the clipping would have done had it snapped. Then flips, which
         // handle bad diagonals and caps without touching vertices. What is still bad after that may
         // be fixed by removing one of its made vertices if the neighbourhood gets better.
-        compact_band_fans();
         for (int round = 0; round < kMaxRounds; ++round) {
             std::size_t done = collapse_tiny_edges();
             done += flip_to_fixpoint();
@@ -256,15 +285,6 @@ private:
 
     bool in_band(Index f) const { return mesh_.face_alive[f] && mesh_.face_seam[f]; }
 
-    /// Drops the dead faces from the fans of the band's vertices: every plan walks those fans, and a
-    /// round of cleaning leaves thousands of dead faces in them. (Fans list the alive faces in the same
-    /// order after; nothing here restores a removed face.)
-    void compact_band_fans() {
-        for (Index f : band_)
-            for (Index v : mesh_.triangles[f])
-                std::erase_if(mesh_.vertex_faces[v], [&](Index g) { return !mesh_.face_alive[g]; });
-    }
-
     // A face's vertices never move here (a collapse keeps the kept end where it is), so its minimum
     // angle is computed once per face id. min_angle_deg of a rotation of the corners is the same
     // number (the same atan2 calls), so the cache also serves (b, a, d) for a face (a, d, b).
@@ -284,24 +304,30 @@ private:
 
     /// Drops faces that died from the band list (between passes, never during one).
     void compact_band() {
+        if (!removed_since_compact_) return;  // a pass that changed nothing leaves nothing to drop
+        removed_since_compact_ = false;
         band_.erase(std::remove_if(band_.begin(), band_.end(), [&](Index f) { return !in_band(f); }),
                     band_.end());
+        std::erase_if(bad_, [&](Index f) { return !in_band(f); });
     }
 
     Index replace_face(Triangle t, Index scan, double min_angle = kUnknownAngle) {
         const Index f = mesh_.add_face(t, scan, true);
         band_.push_back(f);
         min_angle_.push_back(min_angle);
+        if (is_bad(f)) bad_.push_back(f);
         for (auto& v : nothing_at_) v.push_back(kNever);
+        flip_failed_.push_back(kNoFailedFlips);
         touch(t);
         return f;
     }
 
     /// Removes f and drops it from its corners' fans at once (the alive faces keep their order):
     /// every plan walks the fans around a face, and each flip or collapse would leave dead faces in
-    /// them until the next compact_band_fans. Nothing here restores a removed face.
+    /// them. Nothing here restores a removed face.
     void remove_face(Index f) {
         mesh_.remove_face(f);
+        removed_since_compact_ = true;
         for (Index v : mesh_.triangles[f]) std::erase(mesh_.vertex_faces[v], f);
         touch(mesh_.triangles[f]);
     }
@@ -336,10 +362,13 @@ private:
     bool known_nothing(Kind kind, Index f) const {
         const std::uint32_t at = nothing_at_[kind][f - first_band_face_];
         if (at == kNever) return false;
+        if (at == kForever) return true;
         const Triangle& t = mesh_.triangles[f];
         return changed_[t[0]] <= at && changed_[t[1]] <= at && changed_[t[2]] <= at;
     }
     void found_nothing(Kind kind, Index f) { nothing_at_[kind][f - first_band_face_] = clock_; }
+    /// A plan of this kind finds nothing for f whatever changes around it.
+    void never_anything(Kind kind, Index f) { nothing_at_[kind][f - first_band_face_] = kForever; }
 
     // --- flips ---------------------------------------------------------------------------------
 
@@ -353,6 +382,10 @@ private:
     /// The flip of edge (t[j], t[j+1]) of face f, if it is allowed and raises the pair's minimum
     /// angle. `allow_outside` lets the other face be a non-seam face (only for a bad seam face).
     bool plan_flip(Index f, int j, bool allow_outside, FlipPlan& plan) const {
+        // Known to fail while the face it failed with is alive: that face still has the edge, so
+        // it is still the other face of the edge (or the edge has more than two, and fails anyway).
+        const Index failed_with = flip_failed_[f - first_band_face_][j];
+        if (failed_with != kInvalidIndex && mesh_.face_alive[failed_with]) return false;
         const Triangle& tf = mesh_.triangles[f];
         const Index a = tf[j], b = tf[(j + 1) % 3], c = tf[(j + 2) % 3];
         // A border edge (one face) is never flipped: that would change the boundary. An edge with
@@ -368,11 +401,18 @@ private:
         });
         if (count != 2) return false;
         const Index g = faces[0] == f ? faces[1] : faces[0];
-        if (!mesh_.face_seam[g] && !(allow_outside && g < ring_.size() && ring_[g])) return false;
+        if (!mesh_.face_seam[g]) {
+            const bool on_ring = g < ring_.size() && ring_[g];
+            if (!on_ring) flip_fails(f, j, g);  // in either kind of pass
+            if (!on_ring || !allow_outside) return false;
+        }
         const Triangle& tg = mesh_.triangles[g];
-        if (!traverses(tg, b, a)) return false;  // inconsistent orientation: leave it alone
         const Index d = third_vertex(tg, a, b);
-        if (d == c) return false;
+        // Inconsistent orientation: leave it alone.
+        if (!traverses(tg, b, a) || d == c) {
+            flip_fails(f, j, g);
+            return false;
+        }
 
         const Vec3 pa = mesh_.positions[a], pb = mesh_.positions[b], pc = mesh_.positions[c],
                    pd = mesh_.positions[d];
@@ -382,17 +422,36 @@ private:
         // The gain test first (a flip needs both it, a new diagonal and an Ok geometry, and the tests
         // only read the mesh): most candidates fail it at their first small corner.
         const double needed = old_min + kMinGainDeg;
-        if (min_angle_below(pa, pd, pc, needed) || min_angle_below(pd, pb, pc, needed)) return false;
-        if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
-        const double min1 = min_angle_deg(pa, pd, pc), min2 = min_angle_deg(pd, pb, pc);
-        const double new_min = std::min(min1, min2);
-        if (new_min < needed) return false;
-        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok)
+        double min1 = 0, min2 = 0;
+        if (min_angle_below(pa, pd, pc, needed, min1) || min_angle_below(pd, pb, pc, needed, min2)) {
+            // The same test of the same quad from g's side (its edge b -> a) gives the same answer:
+            // the two new faces are rotations of these two, with the same corners, and old_min is
+            // symmetric.
+            flip_fails(f, j, g);
+            int k = 0;
+            while (tg[k] != b) ++k;
+            flip_fails(g, k, f);
             return false;
+        }
+        if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
+        const double new_min = std::min(min1, min2);
+        if (new_min < needed ||
+            flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) {
+            flip_fails(f, j, g);  // (the geometry is judged from f's side: its rounding is not symmetric)
+            return false;
+        }
         if (final_pass_ && new_faces_cross(std::vector<Triangle>{t1, t2}, std::vector<Index>{f, g}))
             return false;
         plan = {f, g, t1, t2, new_min - old_min, min1, min2};
         return true;
+    }
+
+    /// The flip of edge j of f with the face g across it fails by the geometry of their quad alone
+    /// (the gain, the new faces' angles, the crease and fold tests read only positions and the
+    /// faces' fixed minimum angles) or by what g is (outside the band and its ring, or oriented the
+    /// other way): plan_flip says so at once while g is alive.
+    void flip_fails(Index f, int j, Index g) const {
+        if (f >= first_band_face_) flip_failed_[f - first_band_face_][j] = g;
     }
 
     void apply_flip(const FlipPlan& p) {
@@ -409,11 +468,13 @@ private:
     /// its faces is new (the criterion is symmetric), and face ids only grow. Returns the flips made.
     std::size_t flip_pass(bool allow_outside, Index first_face) {
         std::size_t done = 0;
-        const std::size_t n = band_.size();  // faces made during the pass wait for the next one
-        for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (f < first_face || !in_band(f)) continue;
-            if (allow_outside && !is_bad(f)) continue;
+        // Only bad faces flip outside the band. Both lists are in ascending face id order.
+        const std::vector<Index>& faces = allow_outside ? bad_ : band_;
+        const std::size_t n = faces.size();  // faces made during the pass wait for the next one
+        const auto first = std::lower_bound(faces.begin(), faces.end(), first_face) - faces.begin();
+        for (auto i = static_cast<std::size_t>(first); i < n; ++i) {
+            const Index f = faces[i];
+            if (!in_band(f)) continue;
             const Kind kind = allow_outside ? kFlipOutside : kFlipInside;
             if (known_nothing(kind, f)) continue;
             FlipPlan best, plan;
@@ -569,13 +630,28 @@ private:
             plan.new_faces.emplace_back(nt, mesh_.face_scan[f]);
         }
         plan.old_faces = old_faces;
-        if (sample) return sample_removal_fits(plan, fan_normal);
-        return !final_pass_ || !new_faces_cross(plan.new_faces, plan.old_faces);
+        return !sample || sample_removal_fits(plan, fan_normal);
+    }
+
+    /// Whether the new faces of a collapse plan cross the mesh: for a removed sample always checked
+    /// (sample_removal_fits' last rule), for a made vertex in the final pass. plan_collapse leaves
+    /// this, the costly check, to the caller, for the plan it would pick.
+    bool collapse_crosses(const CollapsePlan& plan) const {
+        if (mesh_.vertex_original[plan.removed]) {
+            std::vector<Triangle>& tris = scratch_tris_;
+            tris.clear();
+            for (const auto& [t, scan] : plan.new_faces) tris.push_back(t);
+            return crosses_near(
+                tris, [&](Index g) { return contains(mesh_.triangles[g], plan.removed); },
+                [&](const Triangle& t, const Triangle& g) { return triangles_cross(mesh_, t, g); });
+        }
+        return final_pass_ && new_faces_cross(plan.new_faces, plan.old_faces);
     }
 
     /// The stricter rules for removing an input sample: its surface must stay where it was (the new
     /// faces pass within max_sample_offset_ of it and turn little) and the new faces must cross
-    /// nothing. Only an interior sample is removed (a border sample shapes the seam's boundary).
+    /// nothing (collapse_crosses, checked by the caller). Only an interior sample is removed (a border
+    /// sample shapes the seam's boundary).
     bool sample_removal_fits(const CollapsePlan& plan, Vec3 fan_normal) const {
         if (plan.new_faces.size() + 2 != plan.old_faces.size()) return false;  // not interior
         if (plan.new_min < plan.old_min + kMinGainDeg) return false;           // it is only done for quality
@@ -591,38 +667,39 @@ private:
             if (dot(triangle_normal(a, b, c), old_normal) < kMinSampleNormalAgreement) return false;
             nearest = std::min(nearest, spatial::closest_point_on_triangle(p, a, b, c).squared_distance);
         }
-        if (!(nearest <= max_sample_offset_ * max_sample_offset_)) return false;
-        const FaceGrid& grid = near_->grid();
-        std::vector<Index>& near = scratch_near_;
-        for (std::size_t i = 0; i < plan.new_faces.size(); ++i) {
-            const Triangle& nt = plan.new_faces[i].first;
-            for (std::size_t j = 0; j < i; ++j)
-                if (triangles_cross(mesh_, nt, plan.new_faces[j].first)) return false;
-            grid.near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
-            for (Index g : near) {
-                if (!mesh_.alive(g) || contains(mesh_.triangles[g], plan.removed)) continue;
-                if (triangles_cross(mesh_, nt, mesh_.triangles[g])) return false;
-            }
-        }
-        return true;
+        return nearest <= max_sample_offset_ * max_sample_offset_;
     }
 
-    /// The better allowed direction of edge (u, v) (the one whose new faces have the larger minimum
-    /// angle); with `need_gain`, only a direction that raises the minimum angle around the removed
-    /// vertex counts.
-    bool plan_edge_collapse(Index u, Index v, bool need_gain, bool allow_sample, CollapsePlan& plan) const {
-        bool found = false;
+    /// The allowed directions of edge (u, v), u -> v first, appended to `out` as plans whose
+    /// crossings are not checked yet (pick_uncrossed does); with `need_gain`, only a direction that
+    /// raises the minimum angle around the removed vertex counts.
+    void edge_collapse_candidates(Index u, Index v, bool need_gain, bool allow_sample,
+                                  std::vector<CollapsePlan>& out) const {
         for (auto [removed, kept] : {std::pair{u, v}, std::pair{v, u}}) {
             // A pass that may remove samples only looks at them (the made vertices had their turn).
             if (allow_sample && !mesh_.vertex_original[removed]) continue;
             CollapsePlan candidate;
             if (!plan_collapse(removed, kept, allow_sample, candidate)) continue;
             if (need_gain && candidate.new_min < candidate.old_min + kMinGainDeg) continue;
-            if (found && candidate.new_min <= plan.new_min) continue;
-            plan = std::move(candidate);
-            found = true;
+            out.push_back(std::move(candidate));
         }
-        return found;
+    }
+
+    /// Of `candidates` (in the order they were planned), the first of those with the largest new
+    /// minimum angle whose new faces cross nothing: the one that checking every candidate's crossings
+    /// and keeping the first best would pick, with the crossing checks made for as few as that needs.
+    bool pick_uncrossed(std::vector<CollapsePlan>& candidates, CollapsePlan& plan) const {
+        while (!candidates.empty()) {
+            std::size_t best = 0;
+            for (std::size_t i = 1; i < candidates.size(); ++i)
+                if (candidates[i].new_min > candidates[best].new_min) best = i;
+            if (!collapse_crosses(candidates[best])) {
+                plan = std::move(candidates[best]);
+                return true;
+            }
+            candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(best));
+        }
+        return false;
     }
 
     void apply_collapse(const CollapsePlan& p) {
@@ -645,15 +722,23 @@ private:
             // Shortest edge first: that is the one making the sliver.
             const Triangle t = mesh_.triangles[f];
             std::array<int, 3> order{0, 1, 2};
-            auto len = [&](int j) {
-                return distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]);
-            };
-            std::sort(order.begin(), order.end(), [&](int x, int y) { return len(x) < len(y); });
+            std::array<double, 3> len{};
+            for (int j = 0; j < 3; ++j)
+                len[j] = distance(mesh_.positions[t[j]], mesh_.positions[t[(j + 1) % 3]]);
+            std::sort(order.begin(), order.end(), [&](int x, int y) { return len[x] < len[y]; });
+            if (len[order[0]] >= tiny_length_) {
+                never_anything(kCollapseTiny, f);  // no tiny edge (a face's edges keep their length)
+                continue;
+            }
             bool collapsed = false;
             for (int j : order) {
-                if (len(j) >= tiny_length_) break;
+                if (len[j] >= tiny_length_) break;
+                // The better direction of the edge (the larger minimum angle of its new faces).
+                std::vector<CollapsePlan>& candidates = scratch_plans_;
+                candidates.clear();
+                edge_collapse_candidates(t[j], t[(j + 1) % 3], false, false, candidates);
                 CollapsePlan plan;
-                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], false, false, plan)) continue;
+                if (!pick_uncrossed(candidates, plan)) continue;
                 apply_collapse(plan);
                 ++done;
                 collapsed = true;
@@ -671,19 +756,18 @@ private:
     std::size_t collapse_for_quality(bool samples) {
         std::size_t done = 0;
         const Kind kind = samples ? kRemoveSample : kCollapseQuality;
-        const std::size_t n = band_.size();
+        const std::size_t n = bad_.size();
         for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f) || known_nothing(kind, f)) continue;
+            const Index f = bad_[i];
+            if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
-            CollapsePlan best, plan;
-            bool found = false;
-            for (int j = 0; j < 3; ++j) {
-                if (!plan_edge_collapse(t[j], t[(j + 1) % 3], true, samples, plan)) continue;
-                if (!found || plan.new_min > best.new_min) best = std::move(plan);
-                found = true;
-            }
-            if (!found) {
+            // The best of the directions of its three edges.
+            std::vector<CollapsePlan>& candidates = scratch_plans_;
+            candidates.clear();
+            for (int j = 0; j < 3; ++j)
+                edge_collapse_candidates(t[j], t[(j + 1) % 3], true, samples, candidates);
+            CollapsePlan best;
+            if (!pick_uncrossed(candidates, best)) {
                 found_nothing(kind, f);
                 continue;
             }
@@ -911,19 +995,45 @@ private:
     /// Whether one of `faces` (made to replace the alive faces `old_faces`) crosses another of them
     /// or an alive face of the mesh other than those it replaces.
     bool new_faces_cross(const std::vector<Triangle>& faces, const std::vector<Index>& old_faces) const {
+        return crosses_near(
+            faces,
+            [&](Index g) { return std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end(); },
+            [&](const Triangle& t, const Triangle& g) {
+                return triangles_cross(mesh_, t, g) || touches_at_copy(t, g);
+            });
+    }
+
+    /// Whether one of `faces` crosses another of them (triangles_cross) or `hits` an alive face of
+    /// the mesh whose box overlaps its own, other than those `replaced` names. The grid is asked
+    /// once for the box of all of them (a star's faces overlap each other's boxes, and a query walks
+    /// every listed face of its blocks); each face then takes the faces of that answer whose boxes
+    /// overlap its own: what asking for each face alone would list.
+    template <class Replaced, class Hits>
+    bool crosses_near(const std::vector<Triangle>& faces, Replaced&& replaced, Hits&& hits) const {
+        if (faces.empty()) return false;
         const FaceGrid& grid = near_->grid();
+        std::vector<FaceBox>& boxes = scratch_boxes_;
+        boxes.clear();
+        FaceBox all = face_box(mesh_, faces.front());
+        for (const Triangle& t : faces) {
+            boxes.push_back(face_box(mesh_, t));
+            for (int i = 0; i < 3; ++i) {
+                all.min[i] = std::min(all.min[i], boxes.back().min[i]);
+                all.max[i] = std::max(all.max[i], boxes.back().max[i]);
+            }
+        }
         std::vector<Index>& near = scratch_near_;
+        grid.near(all.min, all.max, all.min, near);
+        std::vector<std::pair<Index, FaceBox>>& listed = scratch_listed_;
+        listed.clear();
+        for (Index g : near)
+            if (mesh_.alive(g) && !replaced(g)) listed.emplace_back(g, face_box(mesh_, mesh_.triangles[g]));
         for (std::size_t i = 0; i < faces.size(); ++i) {
             const Triangle& nt = faces[i];
             for (std::size_t j = 0; j < i; ++j)
                 if (triangles_cross(mesh_, nt, faces[j])) return true;
-            grid.near(mesh_.positions[nt[0]], mesh_.positions[nt[1]], mesh_.positions[nt[2]], near);
-            for (Index g : near) {
-                if (!mesh_.alive(g) || std::find(old_faces.begin(), old_faces.end(), g) != old_faces.end())
-                    continue;
-                if (triangles_cross(mesh_, nt, mesh_.triangles[g]) || touches_at_copy(nt, mesh_.triangles[g]))
-                    return true;
-            }
+            for (const auto& [g, box] : listed)
+                if (boxes[i].overlaps(box) && hits(nt, mesh_.triangles[g])) return true;
         }
         return false;
     }
@@ -948,17 +1058,19 @@ private:
     std::size_t remove_vertices_for_quality(bool samples) {
         std::size_t done = 0;
         const Kind kind = samples ? kStarSample : kStarMade;
-        const std::size_t n = band_.size();
+        const std::size_t n = bad_.size();
         for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f) || known_nothing(kind, f)) continue;
+            const Index f = bad_[i];
+            if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
             StarPlan best, plan;
             for (Index v : t) {
                 if ((mesh_.vertex_original[v] != 0) != samples) continue;
-                if (plan_star(v, plan) && (best.removed == kInvalidIndex || plan.new_min > best.new_min))
+                if (plan_unless_failed(star_failed_at_, v, [&] { return plan_star(v, plan); }) &&
+                    (best.removed == kInvalidIndex || plan.new_min > best.new_min))
                     best = std::move(plan);
-                if (!samples && plan_cluster(v, plan) &&
+                if (!samples &&
+                    plan_unless_failed(cluster_failed_at_, v, [&] { return plan_cluster(v, plan); }) &&
                     (best.removed == kInvalidIndex || plan.new_min > best.new_min))
                     best = std::move(plan);
             }
@@ -978,6 +1090,17 @@ private:
         return done;
     }
 
+    /// make() (a plan for v), unless it was false for v when the clock was where it is now: a plan
+    /// reads only the mesh, and no face came or went since.
+    template <class Plan>
+    bool plan_unless_failed(std::unordered_map<Index, std::uint32_t>& failed_at, Index v, Plan&& make) {
+        const auto it = failed_at.find(v);
+        if (it != failed_at.end() && it->second == clock_) return false;
+        if (make()) return true;
+        failed_at[v] = clock_;
+        return false;
+    }
+
     /// Removes the made vertices with three faces whose one face left is better shaped than the
     /// three (whether or not any of them is below the angle threshold) and passes within
     /// cluster_offset_ of the vertex. Such a vertex is a point where clipping cut a face of the other
@@ -991,20 +1114,24 @@ private:
         // Over every seam face, not only the final pass's band around the bad ones: these vertices
         // are found in well-shaped faces too.
         const auto n = static_cast<Index>(mesh_.face_count());
+        const auto lone = [&](Index v) {
+            fan.clear();
+            mesh_.for_each_face_of_vertex(v, [&](Index g) { fan.push_back(g); });
+            if (fan.size() != 3 || !plan_star(v, plan)) return false;
+            const Triangle& t = plan.new_faces.front().first;
+            const double offset =
+                spatial::closest_point_on_triangle(mesh_.positions[v], mesh_.positions[t[0]],
+                                                   mesh_.positions[t[1]], mesh_.positions[t[2]])
+                    .squared_distance;
+            return offset <= cluster_offset_ * cluster_offset_;
+        };
         for (Index f = 0; f < n; ++f) {
             if (!in_band(f)) continue;
             for (Index v : mesh_.triangles[f]) {
-                if (mesh_.vertex_original[v] != 0) continue;
-                fan.clear();
-                mesh_.for_each_face_of_vertex(v, [&](Index g) { fan.push_back(g); });
-                if (fan.size() != 3 || !plan_star(v, plan)) continue;
-                const Triangle& t = plan.new_faces.front().first;
-                const Vec3 p = mesh_.positions[v];
-                const double offset =
-                    spatial::closest_point_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]],
-                                                       mesh_.positions[t[2]])
-                        .squared_distance;
-                if (!(offset <= cluster_offset_ * cluster_offset_)) continue;
+                // A vertex is met once per face: the second time, nothing changed since the first.
+                if (mesh_.vertex_original[v] != 0 ||
+                    !plan_unless_failed(lone_failed_at_, v, [&] { return lone(v); }))
+                    continue;
                 for (Index g : plan.old_faces) remove_face(g);
                 for (const auto& [nt, scan] : plan.new_faces) replace_face(nt, scan);
                 ++collapses_;
@@ -1101,10 +1228,10 @@ private:
     std::size_t remove_border_fans_for_quality() {
         std::size_t done = 0;
         std::vector<Index> fan;
-        const std::size_t n = band_.size();
+        const std::size_t n = bad_.size();
         for (std::size_t i = 0; i < n; ++i) {
-            const Index f = band_[i];
-            if (!in_band(f) || !is_bad(f)) continue;
+            const Index f = bad_[i];
+            if (!in_band(f)) continue;
             for (Index v : mesh_.triangles[f]) {
                 if (!plan_border_fan(v, fan)) continue;
                 for (Index g : fan) remove_face(g);
@@ -1135,21 +1262,35 @@ private:
     std::optional<MeshFaceGrid> own_near_;
     MeshFaceGrid* near_ = nullptr;
     double cos_max_dihedral_;
-    std::vector<Index> band_;         ///< seam faces, alive ones and (until compacted) dead ones
-    std::vector<std::uint8_t> ring_;  ///< per face as found: 1 for a non-seam neighbour of the band
+    std::vector<Index> band_;            ///< seam faces, alive ones and (until compacted) dead ones
+    std::vector<Index> bad_;             ///< the faces of band_ below the angle threshold (is_bad)
+    bool removed_since_compact_ = true;  ///< a face died since compact_band last ran
+    std::vector<std::uint8_t> ring_;     ///< per face as found: 1 for a non-seam neighbour of the band
     static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
     // 32 bits: the clock counts faces made and removed (tens of thousands), and the six per-face
     // and per-vertex arrays of it are most of the memory a cleaner touches.
     static constexpr std::uint32_t kNever = std::numeric_limits<std::uint32_t>::max();
+    static constexpr std::uint32_t kForever = kNever - 1;  ///< "found nothing", whatever the clock
     Index first_band_face_ = 0;  ///< the per-face arrays below start at this face (the band's first)
     /// per face from first_band_face_ on, its minimum angle (NaN: not computed yet)
     mutable std::vector<double> min_angle_;
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
         scratch_near_;
-    std::uint32_t clock_ = 0;             ///< counts the faces that came or went
+    mutable std::vector<Triangle> scratch_tris_;
+    std::vector<CollapsePlan> scratch_plans_;
+    mutable std::vector<FaceBox> scratch_boxes_;
+    mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
+    std::uint32_t clock_ = 0;  ///< counts the faces that came or went
+    /// by vertex, the clock when a star plan, a cluster plan or the lone vertex test last found
+    /// nothing for it (a few hundred vertices: the final pass only)
+    std::unordered_map<Index, std::uint32_t> star_failed_at_, cluster_failed_at_, lone_failed_at_;
     std::vector<std::uint32_t> changed_;  ///< per vertex, the clock when a face around it came or went
     std::array<std::vector<std::uint32_t>, kKinds>
         nothing_at_;  ///< per kind and face (from first_band_face_ on): clock of "found nothing"
+    static constexpr std::array<Index, 3> kNoFailedFlips{kInvalidIndex, kInvalidIndex, kInvalidIndex};
+    /// per face from first_band_face_ on and edge j (t[j], t[j+1]): the face across it with which
+    /// the flip of that edge fails by geometry (flip_fails), or kInvalidIndex
+    mutable std::vector<std::array<Index, 3>> flip_failed_;
     std::size_t flips_ = 0;
     std::size_t collapses_ = 0;
     std::size_t samples_removed_ = 0;
@@ -1170,11 +1311,12 @@ double median_seam_edge(const ZipMesh& mesh) {
     return *mid;
 }
 
-std::size_t alive_seam_faces(const ZipMesh& mesh) {
-    std::size_t n = 0;
+/// The alive seam faces, ascending.
+std::vector<Index> seam_faces_of(const ZipMesh& mesh) {
+    std::vector<Index> faces;
     for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.face_alive[f] && mesh.face_seam[f]) ++n;
-    return n;
+        if (mesh.face_alive[f] && mesh.face_seam[f]) faces.push_back(f);
+    return faces;
 }
 
 }  // namespace
@@ -1200,10 +1342,11 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
 SeamCleaningReport clean_seam_unmeasured(ZipMesh& mesh, const SeamCleaningParams& params, double spacing,
                                          double epsilon, bool final_pass, MeshFaceGrid* near) {
     SeamCleaningReport report;
-    report.seam_faces = alive_seam_faces(mesh);
+    std::vector<Index> band = seam_faces_of(mesh);  // the cleaner's band (one pass over the faces)
+    report.seam_faces = band.size();
     if (params.enabled && report.seam_faces > 0) {
         if (!(spacing > 0) || !std::isfinite(spacing)) spacing = median_seam_edge(mesh);
-        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass, near);
+        SeamCleaner cleaner(mesh, params, spacing, epsilon, final_pass, near, std::move(band));
         cleaner.run();
         report.flips = cleaner.flips();
         report.collapses = cleaner.collapses();
