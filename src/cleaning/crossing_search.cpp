@@ -93,7 +93,8 @@ struct FacePlane {
 /// cells in use (the band around a seam fills a small part of its box). The cell is twice the
 /// median extent of the boxes: a few large faces span many cells, where the largest extent as the
 /// cell put hundreds of faces into each. A coarse dense bitmap of the cells in use answers first,
-/// so that the faces far from every given one cost a few bit tests.
+/// so that the faces far from every given one cost a few bit tests. The faces must be given in
+/// ascending order: each cell lists them so, and a lookup can stop at a bound.
 class QueryGrid {
 public:
     struct Entry {
@@ -155,9 +156,9 @@ public:
             });
     }
 
-    /// Calls fn(cell, entry) for every given face in every cell that `box` spans.
+    /// Calls fn(cell, entry) for every given face below `below` in every cell that `box` spans.
     template <class Fn>
-    void for_each_candidate(const FaceBox& box, Fn&& fn) const {
+    void for_each_candidate(const FaceBox& box, Index below, Fn&& fn) const {
         if (!box.overlaps(bounds_)) return;
         bool near = false;
         coarse_.for_each_cell(bounds_, box, [&](std::uint64_t c) { near |= used_[c] != 0; });
@@ -167,13 +168,14 @@ public:
         if (fine_.cells_spanned(bounds_, box) > static_cast<double>(entries_.size())) {
             for (const Slot& k : slots_)
                 if (k.cell != kNoCell)
-                    for (Index e = k.begin; e < k.end; ++e) fn(k.cell, entries_[e]);
+                    for (Index e = k.begin; e < k.end && entries_[e].face < below; ++e)
+                        fn(k.cell, entries_[e]);
             return;
         }
         fine_.for_each_cell(bounds_, box, [&](std::uint64_t c) {
             const Slot* k = find(c);
             if (!k) return;
-            for (Index e = k->begin; e < k->end; ++e) fn(c, entries_[e]);
+            for (Index e = k->begin; e < k->end && entries_[e].face < below; ++e) fn(c, entries_[e]);
         });
     }
 
@@ -269,14 +271,21 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     // own folds, kept as they came, and are not looked for; of two scans, only when asked. The given
     // faces' boxes go into a grid, and every alive face looks up the cells its box spans. (CGAL's
     // box_intersection_d over the band cost more than the exact tests it led to.)
+    // The given faces in ascending order, so that a given face g looks only at the given faces below
+    // it (each pair of given faces once) and stops early in every cell.
     std::vector<Index> query;
-    std::vector<FaceBox> query_box;
-    std::vector<FacePlane> query_plane;
     std::vector<std::uint8_t> is_query(mesh.face_count(), 0);
     for (Index f : faces) {
         if (!mesh.alive(f) || is_query[f]) continue;
         is_query[f] = 1;
         query.push_back(f);
+    }
+    if (!std::is_sorted(query.begin(), query.end())) std::sort(query.begin(), query.end());
+    std::vector<FaceBox> query_box;
+    std::vector<FacePlane> query_plane;
+    query_box.reserve(query.size());
+    query_plane.reserve(query.size());
+    for (Index f : query) {
         query_box.push_back(face_box(mesh, mesh.triangles[f]));
         query_plane.emplace_back(mesh, mesh.triangles[f]);
     }
@@ -293,11 +302,12 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         if (!mesh.alive(g)) continue;
         const FaceBox gb = face_box(mesh, mesh.triangles[g]);
         const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
-        grid.for_each_candidate(gb, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
+        // Each pair once: when both are given faces, from the higher one only (the test is
+        // symmetric) ...
+        const Index below = g_given ? g : std::numeric_limits<Index>::max();
+        grid.for_each_candidate(gb, below, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
             const Index f = e.face;
-            // Each pair once: when both are given faces, from the lower one only (the test is
-            // symmetric) ...
-            if ((g_given && g <= f) || !e.box.overlaps(gb)) return;
+            if (!e.box.overlaps(gb)) return;
             if (!mesh.face_seam[f] && !g_seam &&
                 (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
                 return;

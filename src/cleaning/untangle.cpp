@@ -568,6 +568,34 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         const Triangle& t = mesh.triangles[f];
         return (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
     };
+    // The walks and the candidate tests of nearby seam faces meet the same faces again and again:
+    // their normals, centroids and edge neighbours are worked out once, when first needed.
+    constexpr Index kUnknown = kInvalidIndex - 1;
+    std::vector<Vec3> normals(nf), centroids(nf);
+    std::vector<std::uint8_t> normal_known(nf, 0), centroid_known(nf, 0);
+    std::vector<Index> neighbours(3 * nf, kUnknown);
+    const auto normal_of = [&](Index g) -> const Vec3& {
+        if (!normal_known[g]) {
+            normals[g] = mesh.face_normal(g);
+            normal_known[g] = 1;
+        }
+        return normals[g];
+    };
+    const auto centroid_of = [&](Index g) -> const Vec3& {
+        if (!centroid_known[g]) {
+            centroids[g] = centroid(g);
+            centroid_known[g] = 1;
+        }
+        return centroids[g];
+    };
+    const auto neighbour = [&](Index x, int k) {
+        Index& y = neighbours[3 * static_cast<std::size_t>(x) + static_cast<std::size_t>(k)];
+        if (y == kUnknown) {
+            const Triangle& tx = mesh.triangles[x];
+            y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+        }
+        return y;
+    };
     for (Index f = 0; f < nf; ++f) {
         if (!mesh.alive(f) || !mesh.face_seam[f]) continue;
         const Vec3 n = mesh.face_normal(f);
@@ -599,18 +627,26 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         const bool ring_small = 4 * size <= geodesic;
         targets.clear();
         for (Index g : cand) {
-            if (g == f || !mesh.alive(g)) continue;
+            if (g == f) continue;  // (the cells list alive faces only)
             const Triangle& u = mesh.triangles[g];
+            if (ring_small && (ring[u[0]] == stamp || ring[u[1]] == stamp || ring[u[2]] == stamp)) continue;
             if (std::find(t.begin(), t.end(), u[0]) != t.end() ||
                 std::find(t.begin(), t.end(), u[1]) != t.end() ||
                 std::find(t.begin(), t.end(), u[2]) != t.end())
                 continue;
-            if (dot(n, mesh.face_normal(g)) <= 0.5) continue;
-            if (ring_small && (ring[u[0]] == stamp || ring[u[1]] == stamp || ring[u[2]] == stamp)) continue;
-            if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
-                                                   mesh.positions[u[2]])
-                    .squared_distance > reach * reach)
-                continue;
+            if (dot(n, normal_of(g)) <= 0.5) continue;
+            const Vec3 a = mesh.positions[u[0]], b = mesh.positions[u[1]], c = mesh.positions[u[2]];
+            // The distance to the face's box bounds the distance to the face from below: most
+            // candidates are out of reach by it (with a margin far above its rounding).
+            double box_distance = 0;
+            for (int i = 0; i < 3; ++i) {
+                const double below = std::min({a[i], b[i], c[i]}) - p[i],
+                             above = p[i] - std::max({a[i], b[i], c[i]});
+                const double out = std::max({below, above, 0.0});
+                box_distance += out * out;
+            }
+            if (box_distance > 1.000001 * reach * reach) continue;
+            if (spatial::closest_point_on_triangle(p, a, b, c).squared_distance > reach * reach) continue;
             targets.push_back(g);
         }
         if (targets.empty()) continue;
@@ -627,30 +663,9 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             }
         };
         const auto later = [](const Item& x, const Item& y) { return x.first > y.first; };
-        // Between edge-adjacent faces, centroid to centroid.
-        heap.assign(1, {0.0, f});
-        seen[f] = stamp;
-        dist[f] = 0;
-        while (!heap.empty() && left > 0) {
-            std::pop_heap(heap.begin(), heap.end(), later);
-            const auto [d, x] = heap.back();
-            heap.pop_back();
-            if (d > dist[x]) continue;
-            reach_face(x);
-            const Triangle& tx = mesh.triangles[x];
-            for (int k = 0; k < 3; ++k) {
-                const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
-                if (y == kInvalidIndex) continue;
-                const double dy = d + distance(centroid(x), centroid(y));
-                if (dy > geodesic) continue;
-                if (seen[y] != stamp || dy < dist[y]) {
-                    seen[y] = stamp;
-                    dist[y] = dy;
-                    heap.push_back({dy, y});
-                    std::push_heap(heap.begin(), heap.end(), later);
-                }
-            }
-        }
+        // Each walk stops early only when every target is reached, so a target is reached by one of
+        // them whatever their order. The walk along the edges first: it reaches the targets on f's
+        // own sheet in the fewest steps (all ten: 5.8 M steps between faces -> 2.1 M along edges).
         // Along the mesh's edges from f's corners: every face at a vertex reached is reached.
         heap.clear();
         for (Index v : t) {
@@ -678,6 +693,30 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
                 }
             });
         }
+        // Between edge-adjacent faces, centroid to centroid.
+        heap.assign(1, {0.0, f});
+        seen[f] = stamp;
+        dist[f] = 0;
+        while (!heap.empty() && left > 0) {
+            std::pop_heap(heap.begin(), heap.end(), later);
+            const auto [d, x] = heap.back();
+            heap.pop_back();
+            if (d > dist[x]) continue;
+            reach_face(x);
+            const Vec3 cx = centroid_of(x);
+            for (int k = 0; k < 3; ++k) {
+                const Index y = neighbour(x, k);
+                if (y == kInvalidIndex) continue;
+                const double dy = d + distance(cx, centroid_of(y));
+                if (dy > geodesic) continue;
+                if (seen[y] != stamp || dy < dist[y]) {
+                    seen[y] = stamp;
+                    dist[y] = dy;
+                    heap.push_back({dy, y});
+                    std::push_heap(heap.begin(), heap.end(), later);
+                }
+            }
+        }
         // Edge-adjacent faces that all pass within half the bound of p: one sheet around p.
         const double within = 0.5 * geodesic;
         stack.assign(1, f);
@@ -686,12 +725,11 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             const Index x = stack.back();
             stack.pop_back();
             reach_face(x);
-            const Triangle& tx = mesh.triangles[x];
             for (int k = 0; k < 3; ++k) {
-                const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+                const Index y = neighbour(x, k);
                 if (y == kInvalidIndex || in_ball[y] == stamp) continue;
                 in_ball[y] = stamp;
-                if (squared_norm(mesh.face_normal(y)) == 0) continue;
+                if (squared_norm(normal_of(y)) == 0) continue;
                 const Triangle& u = mesh.triangles[y];
                 if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
                                                        mesh.positions[u[2]])
