@@ -9,9 +9,12 @@
 #include "spatial/closest_point.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -176,10 +179,22 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
         // there), back to its start (which is no pinch).
         std::vector<Index> walk{start};
         std::unordered_set<std::uint64_t> steps_across;  // a walk that takes one twice goes round forever
+        // A walk whose step prev -> v comes round again repeats the steps in between forever (each
+        // step follows from the one before), and it did not meet its start among them: it fails as
+        // it would at the bound on its length, which let it take as many steps as the mesh has
+        // vertices (all ten: 31 walks, 12.8 M steps, most of the untangling's border walks). Brent's
+        // cycle detection: each step is compared with the one saved at the last power of two.
+        std::pair<Index, Index> saved{kInvalidIndex, kInvalidIndex};
+        std::size_t power = 1, since_saved = 0;
         for (Index v = first, prev = start; v != start;) {
-            if (v == kInvalidIndex || walk.size() > max_walk) {
+            if (v == kInvalidIndex || walk.size() > max_walk || std::pair{prev, v} == saved) {
                 ok = false;
                 break;
+            }
+            if (++since_saved == power) {
+                saved = {prev, v};
+                power *= 2;
+                since_saved = 0;
             }
             walk.push_back(v);
             Index next = next_on_border(mesh, v, prev);
@@ -547,15 +562,33 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         return (static_cast<std::uint64_t>(x & 0x1FFFFF) << 42) |
                (static_cast<std::uint64_t>(y & 0x1FFFFF) << 21) | static_cast<std::uint64_t>(z & 0x1FFFFF);
     };
-    std::unordered_map<std::uint64_t, std::vector<Index>> cells;
+    // Each face is listed with its box in single precision, rounded outwards, so that a query sorts
+    // out most faces of its cells from the cell's own entries, without reading their corners.
+    struct Listed {
+        std::array<float, 3> min, max;
+        Index face;
+    };
+    const auto down = [](double x) {
+        const auto f = static_cast<float>(x);
+        return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+    };
+    const auto up = [](double x) {
+        const auto f = static_cast<float>(x);
+        return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+    };
+    std::unordered_map<std::uint64_t, std::vector<Listed>> cells;
     const auto for_each_cell = [&](const FaceBox& b, auto&& fn) {
         for (long long z = cell_of(b.min.z); z <= cell_of(b.max.z); ++z)
             for (long long y = cell_of(b.min.y); y <= cell_of(b.max.y); ++y)
                 for (long long x = cell_of(b.min.x); x <= cell_of(b.max.x); ++x) fn(key(x, y, z));
     };
-    for (Index g = 0; g < nf; ++g)
-        if (mesh.alive(g))
-            for_each_cell(face_box(mesh, mesh.triangles[g]), [&](std::uint64_t k) { cells[k].push_back(g); });
+    for (Index g = 0; g < nf; ++g) {
+        if (!mesh.alive(g)) continue;
+        const FaceBox b = face_box(mesh, mesh.triangles[g]);
+        const Listed entry{
+            {down(b.min.x), down(b.min.y), down(b.min.z)}, {up(b.max.x), up(b.max.y), up(b.max.z)}, g};
+        for_each_cell(b, [&](std::uint64_t k) { cells[k].push_back(entry); });
+    }
     std::vector<std::uint32_t> listed(nf, 0);
     // Stamps instead of clearing per face: a value equal to `stamp` means "set for this face".
     std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), in_ball(nf, 0), vertex_seen(nv, 0), ring(nv, 0);
@@ -596,6 +629,43 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         }
         return y;
     };
+    // The fans the walks pass, read once (the walks of many seam faces pass each vertex): the alive
+    // faces, the other corners with the lengths of the edges to them, and the longest edge of the
+    // fan's faces.
+    struct Fan {
+        std::uint32_t faces_begin, faces_end, corners_begin, corners_end;
+        double longest_edge;
+    };
+    constexpr std::uint32_t kNoFan = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> fan_at(nv, kNoFan);
+    std::vector<Fan> fans;
+    std::vector<Index> fan_faces;
+    std::vector<std::pair<Index, double>> fan_corners;
+    const auto fan_of = [&](Index v) {
+        if (fan_at[v] == kNoFan) {
+            Fan fan{static_cast<std::uint32_t>(fan_faces.size()), 0,
+                    static_cast<std::uint32_t>(fan_corners.size()), 0, 0.0};
+            mesh.for_each_face_of_vertex(v, [&](Index g) {
+                fan_faces.push_back(g);
+                const Triangle& u = mesh.triangles[g];
+                for (int k = 0; k < 3; ++k) {
+                    fan.longest_edge = std::max(
+                        fan.longest_edge, distance(mesh.positions[u[k]], mesh.positions[u[(k + 1) % 3]]));
+                    const Index w = u[k];
+                    if (w == v) continue;
+                    bool known = false;
+                    for (std::size_t i = fan.corners_begin; i < fan_corners.size(); ++i)
+                        known |= fan_corners[i].first == w;
+                    if (!known) fan_corners.emplace_back(w, distance(mesh.positions[v], mesh.positions[w]));
+                }
+            });
+            fan.faces_end = static_cast<std::uint32_t>(fan_faces.size());
+            fan.corners_end = static_cast<std::uint32_t>(fan_corners.size());
+            fan_at[v] = static_cast<std::uint32_t>(fans.size());
+            fans.push_back(fan);
+        }
+        return fans[fan_at[v]];
+    };
     for (Index f = 0; f < nf; ++f) {
         if (!mesh.alive(f) || !mesh.face_seam[f]) continue;
         const Vec3 n = mesh.face_normal(f);
@@ -604,26 +674,34 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         const Vec3 p = centroid(f), r{reach, reach, reach};
         ++stamp;
         cand.clear();
+        // A face within reach of p has its box within reach of p: the candidates are the faces whose
+        // boxes overlap the box of reach around p (a little wider, far above the rounding of p ± reach).
+        const Vec3 wide = 1.0001 * r;
+        const std::array<double, 3> lo{p.x - wide.x, p.y - wide.y, p.z - wide.z},
+            hi{p.x + wide.x, p.y + wide.y, p.z + wide.z};
         for_each_cell(FaceBox{p - r, p + r}, [&](std::uint64_t k) {
             const auto it = cells.find(k);
             if (it == cells.end()) return;
-            for (Index g : it->second)
-                if (listed[g] != stamp) {
-                    listed[g] = stamp;
-                    cand.push_back(g);
+            for (const Listed& e : it->second) {
+                if (e.min[0] > hi[0] || e.max[0] < lo[0] || e.min[1] > hi[1] || e.max[1] < lo[1] ||
+                    e.min[2] > hi[2] || e.max[2] < lo[2])
+                    continue;
+                if (listed[e.face] != stamp) {
+                    listed[e.face] = stamp;
+                    cand.push_back(e.face);
                 }
+            }
         });
         // Faces touching the faces around f's corners are two rings from f: the same sheet, as in the
         // check, when those faces are small against the bound (which saves most walks).
         double size = 0;
-        for (Index v : t)
-            mesh.for_each_face_of_vertex(v, [&](Index g) {
-                const Triangle& u = mesh.triangles[g];
-                for (int k = 0; k < 3; ++k) {
-                    size = std::max(size, distance(mesh.positions[u[k]], mesh.positions[u[(k + 1) % 3]]));
-                    ring[u[k]] = stamp;
-                }
-            });
+        for (Index v : t) {
+            const Fan fan = fan_of(v);
+            size = std::max(size, fan.longest_edge);
+            ring[v] = stamp;
+            for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i)
+                ring[fan_corners[i].first] = stamp;
+        }
         const bool ring_small = 4 * size <= geodesic;
         targets.clear();
         for (Index g : cand) {
@@ -679,19 +757,22 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             const auto [d, v] = heap.back();
             heap.pop_back();
             if (d > vertex_dist[v]) continue;
-            mesh.for_each_face_of_vertex(v, [&](Index g) {
-                reach_face(g);
-                for (Index w : mesh.triangles[g]) {
-                    const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
-                    if (dw > geodesic) continue;
-                    if (vertex_seen[w] != stamp || dw < vertex_dist[w]) {
-                        vertex_seen[w] = stamp;
-                        vertex_dist[w] = dw;
-                        heap.push_back({dw, w});
-                        std::push_heap(heap.begin(), heap.end(), later);
-                    }
+            const Fan fan = fan_of(v);
+            for (std::uint32_t i = fan.faces_begin; i < fan.faces_end; ++i) reach_face(fan_faces[i]);
+            // Each corner once: the distances, and so the vertices reached, do not depend on the order.
+            for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i) {
+                const auto [w, length] = fan_corners[i];
+                // No way through v shortens the way to a vertex already reached within d.
+                if (vertex_seen[w] == stamp && vertex_dist[w] <= d) continue;
+                const double dw = d + length;
+                if (dw > geodesic) continue;
+                if (vertex_seen[w] != stamp || dw < vertex_dist[w]) {
+                    vertex_seen[w] = stamp;
+                    vertex_dist[w] = dw;
+                    heap.push_back({dw, w});
+                    std::push_heap(heap.begin(), heap.end(), later);
                 }
-            });
+            }
         }
         // Between edge-adjacent faces, centroid to centroid.
         heap.assign(1, {0.0, f});
