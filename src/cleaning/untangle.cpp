@@ -427,18 +427,19 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
     return removed;
 }
 
-/// edge_neighbours(mesh, f) == 0, stopping at the first neighbour: the fan of t[0] holds the faces
-/// of two of f's edges, the fan of t[1] those of the third. It is asked of every face, twice.
-bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
+/// edge_neighbours(mesh, f) == 0 among the faces `alive` says are alive, stopping at the first
+/// neighbour: the fan of t[0] holds the faces of two of f's edges, the fan of t[1] those of the third.
+template <class Alive>
+bool has_no_edge_neighbour(const ZipMesh& mesh, Index f, Alive&& alive) {
     const Triangle& t = mesh.triangles[f];
     for (Index g : mesh.vertex_faces[t[0]]) {
-        if (g == f || !mesh.alive(g)) continue;
+        if (g == f || !alive(g)) continue;
         const Triangle& o = mesh.triangles[g];
         for (Index w : o)
             if (w == t[1] || w == t[2]) return false;
     }
     for (Index g : mesh.vertex_faces[t[1]]) {
-        if (g == f || !mesh.alive(g)) continue;
+        if (g == f || !alive(g)) continue;
         const Triangle& o = mesh.triangles[g];
         if (o[0] == t[2] || o[1] == t[2] || o[2] == t[2]) return false;
     }
@@ -453,25 +454,32 @@ bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
 // bun045/top3 seam, the last seam-gap edge and 8 double-layer faces).
 //
 // Only a face that lost a neighbour can have become lone: one with a corner of a face removed since
-// (alive_before), or one made since. The others keep the edge neighbours they had, and are not asked.
-std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before,
-                                    const std::vector<std::uint8_t>& alive_before) {
+// (alive_before), or one made since. The others keep the edge neighbours they had: one of them that is
+// lone now was lone before, and only a seam face goes. Whether a face that lost a neighbour was lone
+// before is read from the fans as they are (they still list every face they had) with the faces
+// alive before, and only asked of a face lone now, instead of asking every face at the start.
+// (A face removed here has no edge neighbour, so its removal leaves the others' neighbours as they are.)
+std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& alive_before) {
+    const std::size_t n = alive_before.size();
     std::vector<std::uint8_t> lost_a_face(mesh.vertex_count(), 0);
-    for (Index f = 0; f < alive_before.size(); ++f)
+    for (Index f = 0; f < n; ++f)
         if (alive_before[f] && !mesh.alive(f))
             for (Index v : mesh.triangles[f]) lost_a_face[v] = 1;
-    const auto may_be_lone = [&](Index f) {
-        if (f >= lone_before.size() || !alive_before[f] || lone_before[f]) return true;
-        const Triangle& t = mesh.triangles[f];
-        return lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
-    };
+    const auto alive_now = [&](Index g) { return mesh.alive(g); };
+    const auto was_alive = [&](Index g) { return g < n && alive_before[g] != 0; };
     std::size_t removed = 0;
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f] || mesh.face_seam[f]) &&
-            may_be_lone(f) && has_no_edge_neighbour(mesh, f)) {
-            mesh.remove_face(f);
-            ++removed;
-        }
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        const bool made_since = !was_alive(f);
+        const bool lost = lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
+        if (!made_since && !lost && !mesh.face_seam[f]) continue;
+        if (!has_no_edge_neighbour(mesh, f, alive_now)) continue;
+        // An input face that was lone before stays.
+        if (!made_since && lost && !mesh.face_seam[f] && has_no_edge_neighbour(mesh, f, was_alive)) continue;
+        mesh.remove_face(f);
+        ++removed;
+    }
     return removed;
 }
 
@@ -854,10 +862,7 @@ std::size_t remake_seam_folds(ZipMesh& mesh, double eps, std::size_t max_hole_ed
 
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
                           MeshFaceGrid* shared_near, double fold_eps) {
-    std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
     const std::vector<std::uint8_t> alive_before = mesh.face_alive;
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
     NearFaces own(mesh, 0);
@@ -912,7 +917,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
     }
     if (fold_eps > 0) remake_seam_folds(mesh, fold_eps, max_hole_edges, near, report);
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
-    report.faces_untangled += remove_faces_left_alone(mesh, lone_before, alive_before);
+    report.faces_untangled += remove_faces_left_alone(mesh, alive_before);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
     report.holes_left = static_cast<std::size_t>(std::count_if(
         left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
