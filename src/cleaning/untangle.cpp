@@ -285,21 +285,40 @@ bool is_outer_border_of_piece(const ZipMesh& mesh, const std::vector<Index>& loo
     std::unordered_set<std::uint64_t> loop_edges;
     for (std::size_t k = 0; k < loop.size(); ++k)
         loop_edges.insert(key(loop[k], loop[(k + 1) % loop.size()]));
-    std::unordered_set<Index> piece;
-    std::vector<Index> todo = mesh.edge_faces(loop[0], loop[1]);
-    piece.insert(todo.begin(), todo.end());
+    // The faces met so far, by a stamp per face kept from call to call: the seam holes of a big mesh
+    // each walk kMaxPieceFaces faces of it (all ten: a tenth of the untangling, in hash sets).
+    thread_local std::vector<std::uint32_t> met;
+    thread_local std::uint32_t stamp = 0;
+    if (met.size() < mesh.face_count()) met.resize(mesh.face_count(), 0);
+    if (++stamp == 0) {
+        std::fill(met.begin(), met.end(), 0);
+        stamp = 1;
+    }
+    std::size_t piece = 0;
+    std::vector<Index> todo;
+    const auto meet = [&](Index g) {
+        if (met[g] == stamp) return;
+        met[g] = stamp;
+        ++piece;
+        todo.push_back(g);
+    };
+    for (Index g : mesh.edge_faces(loop[0], loop[1])) meet(g);
     while (!todo.empty()) {
         const Index f = todo.back();
         todo.pop_back();
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j) {
             const Index a = t[j], b = t[(j + 1) % 3];
-            const std::vector<Index> across = mesh.edge_faces(a, b);
-            if (across.size() == 1 && !loop_edges.count(key(a, b))) return false;  // another border
-            for (Index g : across)
-                if (piece.insert(g).second) todo.push_back(g);
+            std::size_t across = 0;  // the faces of edge (a, b), f among them
+            mesh.for_each_face_of_vertex(a, [&](Index g) {
+                const Triangle& u = mesh.triangles[g];
+                if (u[0] != b && u[1] != b && u[2] != b) return;
+                ++across;
+                meet(g);
+            });
+            if (across == 1 && !loop_edges.count(key(a, b))) return false;  // another border
         }
-        if (piece.size() > kMaxPieceFaces) return false;
+        if (piece > kMaxPieceFaces) return false;
     }
     return true;
 }
