@@ -618,10 +618,11 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
     }
     std::vector<std::uint32_t> listed(nf, 0);
     // Stamps instead of clearing per face: a value equal to `stamp` means "set for this face".
-    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), in_ball(nf, 0), vertex_seen(nv, 0), ring(nv, 0);
+    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), in_ball(nf, 0), vertex_seen(nv, 0), ring(nv, 0),
+        ring2(nv, 0);
     std::vector<double> dist(nf, 0), vertex_dist(nv, 0);
     std::uint32_t stamp = 0;
-    std::vector<Index> cand, targets, stack;
+    std::vector<Index> cand, targets, stack, ring_vertices;
     using Item = std::pair<double, Index>;
     std::vector<Item> heap;
     const auto centroid = [&](Index f) {
@@ -722,19 +723,41 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         // Faces touching the faces around f's corners are two rings from f: the same sheet, as in the
         // check, when those faces are small against the bound (which saves most walks).
         double size = 0;
+        ring_vertices.clear();
         for (Index v : t) {
             const Fan fan = fan_of(v);
             size = std::max(size, fan.longest_edge);
             ring[v] = stamp;
-            for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i)
+            for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i) {
                 ring[fan_corners[i].first] = stamp;
+                ring_vertices.push_back(fan_corners[i].first);
+            }
         }
         const bool ring_small = 4 * size <= geodesic;
+        // One ring further by the same argument: a corner u of a face at a vertex w of the ring is
+        // reached along the edges from f's corners within (p, corner) + (corner, w) + (w, u), at most 3
+        // times the longest edge of the faces around f's corners and around the ring's vertices (the
+        // margin to 4 times covers the rounding), so the walk along the edges reaches every face at u.
+        // Such a face is no target that could be left unreached: most seam faces then have none and
+        // need no walk.
+        double size2 = size;
+        if (ring_small)
+            for (Index w : ring_vertices) size2 = std::max(size2, fan_of(w).longest_edge);
+        const bool ring2_small = ring_small && 4 * size2 <= geodesic;
+        if (ring2_small)
+            for (Index w : ring_vertices) {
+                const Fan fan = fan_of(w);
+                ring2[w] = stamp;
+                for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i)
+                    ring2[fan_corners[i].first] = stamp;
+            }
         targets.clear();
         for (Index g : cand) {
             if (g == f) continue;  // (the cells list alive faces only)
             const Triangle& u = mesh.triangles[g];
             if (ring_small && (ring[u[0]] == stamp || ring[u[1]] == stamp || ring[u[2]] == stamp)) continue;
+            if (ring2_small && (ring2[u[0]] == stamp || ring2[u[1]] == stamp || ring2[u[2]] == stamp))
+                continue;
             if (std::find(t.begin(), t.end(), u[0]) != t.end() ||
                 std::find(t.begin(), t.end(), u[1]) != t.end() ||
                 std::find(t.begin(), t.end(), u[2]) != t.end())
