@@ -577,6 +577,10 @@ std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Ind
 /// centroid to centroid, along the mesh's edges from the face's corners, or through edge-adjacent
 /// faces that all pass within 1.5 ε of the centroid. Such a face is a second sheet over the first:
 /// a flap clipping left where three or four scans meet, or a patch over one. One pair per seam face.
+/// The rings about a seam face whose faces the fold search knows the walk along the edges reaches
+/// when the faces on the way are small (the targets it leaves out).
+constexpr int kFoldRingsReachedForSure = 3;
+
 std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps) {
     std::vector<std::pair<Index, Index>> pairs;
     const double reach = 0.5 * eps, geodesic = 3 * eps;
@@ -622,7 +626,7 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         ring2(nv, 0);
     std::vector<double> dist(nf, 0), vertex_dist(nv, 0);
     std::uint32_t stamp = 0;
-    std::vector<Index> cand, targets, stack, ring_vertices;
+    std::vector<Index> cand, targets, stack, ring_vertices, next_ring;
     using Item = std::pair<double, Index>;
     std::vector<Item> heap;
     const auto centroid = [&](Index f) {
@@ -734,23 +738,34 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             }
         }
         const bool ring_small = 4 * size <= geodesic;
-        // One ring further by the same argument: a corner u of a face at a vertex w of the ring is
-        // reached along the edges from f's corners within (p, corner) + (corner, w) + (w, u), at most 3
-        // times the longest edge of the faces around f's corners and around the ring's vertices (the
-        // margin to 4 times covers the rounding), so the walk along the edges reaches every face at u.
-        // Such a face is no target that could be left unreached: most seam faces then have none and
-        // need no walk.
-        double size2 = size;
-        if (ring_small)
-            for (Index w : ring_vertices) size2 = std::max(size2, fan_of(w).longest_edge);
-        const bool ring2_small = ring_small && 4 * size2 <= geodesic;
-        if (ring2_small)
-            for (Index w : ring_vertices) {
-                const Fan fan = fan_of(w);
-                ring2[w] = stamp;
-                for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i)
-                    ring2[fan_corners[i].first] = stamp;
+        // Further rings by the same argument: a vertex k edges from f's corners is reached along the
+        // edges within (p, corner) plus k edges, at most k + 1 times the longest edge of the faces
+        // around the vertices on the way; while k + 2 times that is within the bound (the margin
+        // covers the rounding), the walk along the edges reaches every face at the vertices of the
+        // k-th ring. Such a face is no target that could be left unreached, and a seam face left with
+        // no target needs no walk.
+        bool ring2_small = false;
+        if (ring_small) {
+            for (Index v : t) ring2[v] = stamp;
+            for (Index w : ring_vertices) ring2[w] = stamp;
+            double deep_size = size;
+            for (int rings = 2; rings <= kFoldRingsReachedForSure; ++rings) {
+                for (Index w : ring_vertices) deep_size = std::max(deep_size, fan_of(w).longest_edge);
+                if ((rings + 2) * deep_size > geodesic) break;
+                ring2_small = true;
+                next_ring.clear();
+                for (Index w : ring_vertices) {
+                    const Fan fan = fan_of(w);
+                    for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i) {
+                        const Index u = fan_corners[i].first;
+                        if (ring2[u] == stamp) continue;
+                        ring2[u] = stamp;
+                        next_ring.push_back(u);
+                    }
+                }
+                ring_vertices.swap(next_ring);
             }
+        }
         targets.clear();
         for (Index g : cand) {
             if (g == f) continue;  // (the cells list alive faces only)
