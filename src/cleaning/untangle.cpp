@@ -9,9 +9,12 @@
 #include "spatial/closest_point.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -176,10 +179,22 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
         // there), back to its start (which is no pinch).
         std::vector<Index> walk{start};
         std::unordered_set<std::uint64_t> steps_across;  // a walk that takes one twice goes round forever
+        // A walk whose step prev -> v comes round again repeats the steps in between forever (each
+        // step follows from the one before), and it did not meet its start among them: it fails as
+        // it would at the bound on its length, which let it take as many steps as the mesh has
+        // vertices (all ten: 31 walks, 12.8 M steps, most of the untangling's border walks). Brent's
+        // cycle detection: each step is compared with the one saved at the last power of two.
+        std::pair<Index, Index> saved{kInvalidIndex, kInvalidIndex};
+        std::size_t power = 1, since_saved = 0;
         for (Index v = first, prev = start; v != start;) {
-            if (v == kInvalidIndex || walk.size() > max_walk) {
+            if (v == kInvalidIndex || walk.size() > max_walk || std::pair{prev, v} == saved) {
                 ok = false;
                 break;
+            }
+            if (++since_saved == power) {
+                saved = {prev, v};
+                power *= 2;
+                since_saved = 0;
             }
             walk.push_back(v);
             Index next = next_on_border(mesh, v, prev);
@@ -270,21 +285,40 @@ bool is_outer_border_of_piece(const ZipMesh& mesh, const std::vector<Index>& loo
     std::unordered_set<std::uint64_t> loop_edges;
     for (std::size_t k = 0; k < loop.size(); ++k)
         loop_edges.insert(key(loop[k], loop[(k + 1) % loop.size()]));
-    std::unordered_set<Index> piece;
-    std::vector<Index> todo = mesh.edge_faces(loop[0], loop[1]);
-    piece.insert(todo.begin(), todo.end());
+    // The faces met so far, by a stamp per face kept from call to call: the seam holes of a big mesh
+    // each walk kMaxPieceFaces faces of it (all ten: a tenth of the untangling, in hash sets).
+    thread_local std::vector<std::uint32_t> met;
+    thread_local std::uint32_t stamp = 0;
+    if (met.size() < mesh.face_count()) met.resize(mesh.face_count(), 0);
+    if (++stamp == 0) {
+        std::fill(met.begin(), met.end(), 0);
+        stamp = 1;
+    }
+    std::size_t piece = 0;
+    std::vector<Index> todo;
+    const auto meet = [&](Index g) {
+        if (met[g] == stamp) return;
+        met[g] = stamp;
+        ++piece;
+        todo.push_back(g);
+    };
+    for (Index g : mesh.edge_faces(loop[0], loop[1])) meet(g);
     while (!todo.empty()) {
         const Index f = todo.back();
         todo.pop_back();
         const Triangle& t = mesh.triangles[f];
         for (int j = 0; j < 3; ++j) {
             const Index a = t[j], b = t[(j + 1) % 3];
-            const std::vector<Index> across = mesh.edge_faces(a, b);
-            if (across.size() == 1 && !loop_edges.count(key(a, b))) return false;  // another border
-            for (Index g : across)
-                if (piece.insert(g).second) todo.push_back(g);
+            std::size_t across = 0;  // the faces of edge (a, b), f among them
+            mesh.for_each_face_of_vertex(a, [&](Index g) {
+                const Triangle& u = mesh.triangles[g];
+                if (u[0] != b && u[1] != b && u[2] != b) return;
+                ++across;
+                meet(g);
+            });
+            if (across == 1 && !loop_edges.count(key(a, b))) return false;  // another border
         }
-        if (piece.size() > kMaxPieceFaces) return false;
+        if (piece > kMaxPieceFaces) return false;
     }
     return true;
 }
@@ -412,18 +446,19 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
     return removed;
 }
 
-/// edge_neighbours(mesh, f) == 0, stopping at the first neighbour: the fan of t[0] holds the faces
-/// of two of f's edges, the fan of t[1] those of the third. It is asked of every face, twice.
-bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
+/// edge_neighbours(mesh, f) == 0 among the faces `alive` says are alive, stopping at the first
+/// neighbour: the fan of t[0] holds the faces of two of f's edges, the fan of t[1] those of the third.
+template <class Alive>
+bool has_no_edge_neighbour(const ZipMesh& mesh, Index f, Alive&& alive) {
     const Triangle& t = mesh.triangles[f];
     for (Index g : mesh.vertex_faces[t[0]]) {
-        if (g == f || !mesh.alive(g)) continue;
+        if (g == f || !alive(g)) continue;
         const Triangle& o = mesh.triangles[g];
         for (Index w : o)
             if (w == t[1] || w == t[2]) return false;
     }
     for (Index g : mesh.vertex_faces[t[1]]) {
-        if (g == f || !mesh.alive(g)) continue;
+        if (g == f || !alive(g)) continue;
         const Triangle& o = mesh.triangles[g];
         if (o[0] == t[2] || o[1] == t[2] || o[2] == t[2]) return false;
     }
@@ -438,25 +473,32 @@ bool has_no_edge_neighbour(const ZipMesh& mesh, Index f) {
 // bun045/top3 seam, the last seam-gap edge and 8 double-layer faces).
 //
 // Only a face that lost a neighbour can have become lone: one with a corner of a face removed since
-// (alive_before), or one made since. The others keep the edge neighbours they had, and are not asked.
-std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& lone_before,
-                                    const std::vector<std::uint8_t>& alive_before) {
+// (alive_before), or one made since. The others keep the edge neighbours they had: one of them that is
+// lone now was lone before, and only a seam face goes. Whether a face that lost a neighbour was lone
+// before is read from the fans as they are (they still list every face they had) with the faces
+// alive before, and only asked of a face lone now, instead of asking every face at the start.
+// (A face removed here has no edge neighbour, so its removal leaves the others' neighbours as they are.)
+std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& alive_before) {
+    const std::size_t n = alive_before.size();
     std::vector<std::uint8_t> lost_a_face(mesh.vertex_count(), 0);
-    for (Index f = 0; f < alive_before.size(); ++f)
+    for (Index f = 0; f < n; ++f)
         if (alive_before[f] && !mesh.alive(f))
             for (Index v : mesh.triangles[f]) lost_a_face[v] = 1;
-    const auto may_be_lone = [&](Index f) {
-        if (f >= lone_before.size() || !alive_before[f] || lone_before[f]) return true;
-        const Triangle& t = mesh.triangles[f];
-        return lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
-    };
+    const auto alive_now = [&](Index g) { return mesh.alive(g); };
+    const auto was_alive = [&](Index g) { return g < n && alive_before[g] != 0; };
     std::size_t removed = 0;
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && (f >= lone_before.size() || !lone_before[f] || mesh.face_seam[f]) &&
-            may_be_lone(f) && has_no_edge_neighbour(mesh, f)) {
-            mesh.remove_face(f);
-            ++removed;
-        }
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        const bool made_since = !was_alive(f);
+        const bool lost = lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
+        if (!made_since && !lost && !mesh.face_seam[f]) continue;
+        if (!has_no_edge_neighbour(mesh, f, alive_now)) continue;
+        // An input face that was lone before stays.
+        if (!made_since && lost && !mesh.face_seam[f] && has_no_edge_neighbour(mesh, f, was_alive)) continue;
+        mesh.remove_face(f);
+        ++removed;
+    }
     return removed;
 }
 
@@ -535,6 +577,10 @@ std::size_t remake_tangles(ZipMesh& mesh, const std::vector<std::pair<Index, Ind
 /// centroid to centroid, along the mesh's edges from the face's corners, or through edge-adjacent
 /// faces that all pass within 1.5 ε of the centroid. Such a face is a second sheet over the first:
 /// a flap clipping left where three or four scans meet, or a patch over one. One pair per seam face.
+/// The rings about a seam face whose faces the fold search knows the walk along the edges reaches
+/// when the faces on the way are small (the targets it leaves out).
+constexpr int kFoldRingsReachedForSure = 3;
+
 std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps) {
     std::vector<std::pair<Index, Index>> pairs;
     const double reach = 0.5 * eps, geodesic = 3 * eps;
@@ -547,26 +593,110 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         return (static_cast<std::uint64_t>(x & 0x1FFFFF) << 42) |
                (static_cast<std::uint64_t>(y & 0x1FFFFF) << 21) | static_cast<std::uint64_t>(z & 0x1FFFFF);
     };
-    std::unordered_map<std::uint64_t, std::vector<Index>> cells;
+    // Each face is listed with its box in single precision, rounded outwards, so that a query sorts
+    // out most faces of its cells from the cell's own entries, without reading their corners.
+    struct Listed {
+        std::array<float, 3> min, max;
+        Index face;
+    };
+    const auto down = [](double x) {
+        const auto f = static_cast<float>(x);
+        return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+    };
+    const auto up = [](double x) {
+        const auto f = static_cast<float>(x);
+        return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+    };
+    std::unordered_map<std::uint64_t, std::vector<Listed>> cells;
     const auto for_each_cell = [&](const FaceBox& b, auto&& fn) {
         for (long long z = cell_of(b.min.z); z <= cell_of(b.max.z); ++z)
             for (long long y = cell_of(b.min.y); y <= cell_of(b.max.y); ++y)
                 for (long long x = cell_of(b.min.x); x <= cell_of(b.max.x); ++x) fn(key(x, y, z));
     };
-    for (Index g = 0; g < nf; ++g)
-        if (mesh.alive(g))
-            for_each_cell(face_box(mesh, mesh.triangles[g]), [&](std::uint64_t k) { cells[k].push_back(g); });
+    for (Index g = 0; g < nf; ++g) {
+        if (!mesh.alive(g)) continue;
+        const FaceBox b = face_box(mesh, mesh.triangles[g]);
+        const Listed entry{
+            {down(b.min.x), down(b.min.y), down(b.min.z)}, {up(b.max.x), up(b.max.y), up(b.max.z)}, g};
+        for_each_cell(b, [&](std::uint64_t k) { cells[k].push_back(entry); });
+    }
     std::vector<std::uint32_t> listed(nf, 0);
     // Stamps instead of clearing per face: a value equal to `stamp` means "set for this face".
-    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), in_ball(nf, 0), vertex_seen(nv, 0), ring(nv, 0);
+    std::vector<std::uint32_t> seen(nf, 0), target(nf, 0), in_ball(nf, 0), vertex_seen(nv, 0), ring(nv, 0),
+        ring2(nv, 0);
     std::vector<double> dist(nf, 0), vertex_dist(nv, 0);
     std::uint32_t stamp = 0;
-    std::vector<Index> cand, targets, stack;
+    std::vector<Index> cand, targets, stack, ring_vertices, next_ring;
     using Item = std::pair<double, Index>;
     std::vector<Item> heap;
     const auto centroid = [&](Index f) {
         const Triangle& t = mesh.triangles[f];
         return (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    };
+    // The walks and the candidate tests of nearby seam faces meet the same faces again and again:
+    // their normals, centroids and edge neighbours are worked out once, when first needed.
+    constexpr Index kUnknown = kInvalidIndex - 1;
+    std::vector<Vec3> normals(nf), centroids(nf);
+    std::vector<std::uint8_t> normal_known(nf, 0), centroid_known(nf, 0);
+    std::vector<Index> neighbours(3 * nf, kUnknown);
+    const auto normal_of = [&](Index g) -> const Vec3& {
+        if (!normal_known[g]) {
+            normals[g] = mesh.face_normal(g);
+            normal_known[g] = 1;
+        }
+        return normals[g];
+    };
+    const auto centroid_of = [&](Index g) -> const Vec3& {
+        if (!centroid_known[g]) {
+            centroids[g] = centroid(g);
+            centroid_known[g] = 1;
+        }
+        return centroids[g];
+    };
+    const auto neighbour = [&](Index x, int k) {
+        Index& y = neighbours[3 * static_cast<std::size_t>(x) + static_cast<std::size_t>(k)];
+        if (y == kUnknown) {
+            const Triangle& tx = mesh.triangles[x];
+            y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+        }
+        return y;
+    };
+    // The fans the walks pass, read once (the walks of many seam faces pass each vertex): the alive
+    // faces, the other corners with the lengths of the edges to them, and the longest edge of the
+    // fan's faces.
+    struct Fan {
+        std::uint32_t faces_begin, faces_end, corners_begin, corners_end;
+        double longest_edge;
+    };
+    constexpr std::uint32_t kNoFan = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> fan_at(nv, kNoFan);
+    std::vector<Fan> fans;
+    std::vector<Index> fan_faces;
+    std::vector<std::pair<Index, double>> fan_corners;
+    const auto fan_of = [&](Index v) {
+        if (fan_at[v] == kNoFan) {
+            Fan fan{static_cast<std::uint32_t>(fan_faces.size()), 0,
+                    static_cast<std::uint32_t>(fan_corners.size()), 0, 0.0};
+            mesh.for_each_face_of_vertex(v, [&](Index g) {
+                fan_faces.push_back(g);
+                const Triangle& u = mesh.triangles[g];
+                for (int k = 0; k < 3; ++k) {
+                    fan.longest_edge = std::max(
+                        fan.longest_edge, distance(mesh.positions[u[k]], mesh.positions[u[(k + 1) % 3]]));
+                    const Index w = u[k];
+                    if (w == v) continue;
+                    bool known = false;
+                    for (std::size_t i = fan.corners_begin; i < fan_corners.size(); ++i)
+                        known |= fan_corners[i].first == w;
+                    if (!known) fan_corners.emplace_back(w, distance(mesh.positions[v], mesh.positions[w]));
+                }
+            });
+            fan.faces_end = static_cast<std::uint32_t>(fan_faces.size());
+            fan.corners_end = static_cast<std::uint32_t>(fan_corners.size());
+            fan_at[v] = static_cast<std::uint32_t>(fans.size());
+            fans.push_back(fan);
+        }
+        return fans[fan_at[v]];
     };
     for (Index f = 0; f < nf; ++f) {
         if (!mesh.alive(f) || !mesh.face_seam[f]) continue;
@@ -576,41 +706,91 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
         const Vec3 p = centroid(f), r{reach, reach, reach};
         ++stamp;
         cand.clear();
+        // A face within reach of p has its box within reach of p: the candidates are the faces whose
+        // boxes overlap the box of reach around p (a little wider, far above the rounding of p ± reach).
+        const Vec3 wide = 1.0001 * r;
+        const std::array<double, 3> lo{p.x - wide.x, p.y - wide.y, p.z - wide.z},
+            hi{p.x + wide.x, p.y + wide.y, p.z + wide.z};
         for_each_cell(FaceBox{p - r, p + r}, [&](std::uint64_t k) {
             const auto it = cells.find(k);
             if (it == cells.end()) return;
-            for (Index g : it->second)
-                if (listed[g] != stamp) {
-                    listed[g] = stamp;
-                    cand.push_back(g);
+            for (const Listed& e : it->second) {
+                if (e.min[0] > hi[0] || e.max[0] < lo[0] || e.min[1] > hi[1] || e.max[1] < lo[1] ||
+                    e.min[2] > hi[2] || e.max[2] < lo[2])
+                    continue;
+                if (listed[e.face] != stamp) {
+                    listed[e.face] = stamp;
+                    cand.push_back(e.face);
                 }
+            }
         });
         // Faces touching the faces around f's corners are two rings from f: the same sheet, as in the
         // check, when those faces are small against the bound (which saves most walks).
         double size = 0;
-        for (Index v : t)
-            mesh.for_each_face_of_vertex(v, [&](Index g) {
-                const Triangle& u = mesh.triangles[g];
-                for (int k = 0; k < 3; ++k) {
-                    size = std::max(size, distance(mesh.positions[u[k]], mesh.positions[u[(k + 1) % 3]]));
-                    ring[u[k]] = stamp;
-                }
-            });
+        ring_vertices.clear();
+        for (Index v : t) {
+            const Fan fan = fan_of(v);
+            size = std::max(size, fan.longest_edge);
+            ring[v] = stamp;
+            for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i) {
+                ring[fan_corners[i].first] = stamp;
+                ring_vertices.push_back(fan_corners[i].first);
+            }
+        }
         const bool ring_small = 4 * size <= geodesic;
+        // Further rings by the same argument: a vertex k edges from f's corners is reached along the
+        // edges within (p, corner) plus k edges, at most k + 1 times the longest edge of the faces
+        // around the vertices on the way; while k + 2 times that is within the bound (the margin
+        // covers the rounding), the walk along the edges reaches every face at the vertices of the
+        // k-th ring. Such a face is no target that could be left unreached, and a seam face left with
+        // no target needs no walk (all ten: 69.6 k -> 10.1 k of 71.3 k seam faces walked from, 2.05 M
+        // -> 0.33 M steps along the edges; the first ring alone left 69.6 k).
+        bool ring2_small = false;
+        if (ring_small) {
+            for (Index v : t) ring2[v] = stamp;
+            for (Index w : ring_vertices) ring2[w] = stamp;
+            double deep_size = size;
+            for (int rings = 2; rings <= kFoldRingsReachedForSure; ++rings) {
+                for (Index w : ring_vertices) deep_size = std::max(deep_size, fan_of(w).longest_edge);
+                if ((rings + 2) * deep_size > geodesic) break;
+                ring2_small = true;
+                next_ring.clear();
+                for (Index w : ring_vertices) {
+                    const Fan fan = fan_of(w);
+                    for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i) {
+                        const Index u = fan_corners[i].first;
+                        if (ring2[u] == stamp) continue;
+                        ring2[u] = stamp;
+                        next_ring.push_back(u);
+                    }
+                }
+                ring_vertices.swap(next_ring);
+            }
+        }
         targets.clear();
         for (Index g : cand) {
-            if (g == f || !mesh.alive(g)) continue;
+            if (g == f) continue;  // (the cells list alive faces only)
             const Triangle& u = mesh.triangles[g];
+            if (ring_small && (ring[u[0]] == stamp || ring[u[1]] == stamp || ring[u[2]] == stamp)) continue;
+            if (ring2_small && (ring2[u[0]] == stamp || ring2[u[1]] == stamp || ring2[u[2]] == stamp))
+                continue;
             if (std::find(t.begin(), t.end(), u[0]) != t.end() ||
                 std::find(t.begin(), t.end(), u[1]) != t.end() ||
                 std::find(t.begin(), t.end(), u[2]) != t.end())
                 continue;
-            if (dot(n, mesh.face_normal(g)) <= 0.5) continue;
-            if (ring_small && (ring[u[0]] == stamp || ring[u[1]] == stamp || ring[u[2]] == stamp)) continue;
-            if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
-                                                   mesh.positions[u[2]])
-                    .squared_distance > reach * reach)
-                continue;
+            if (dot(n, normal_of(g)) <= 0.5) continue;
+            const Vec3 a = mesh.positions[u[0]], b = mesh.positions[u[1]], c = mesh.positions[u[2]];
+            // The distance to the face's box bounds the distance to the face from below: most
+            // candidates are out of reach by it (with a margin far above its rounding).
+            double box_distance = 0;
+            for (int i = 0; i < 3; ++i) {
+                const double below = std::min({a[i], b[i], c[i]}) - p[i],
+                             above = p[i] - std::max({a[i], b[i], c[i]});
+                const double out = std::max({below, above, 0.0});
+                box_distance += out * out;
+            }
+            if (box_distance > 1.000001 * reach * reach) continue;
+            if (spatial::closest_point_on_triangle(p, a, b, c).squared_distance > reach * reach) continue;
             targets.push_back(g);
         }
         if (targets.empty()) continue;
@@ -627,30 +807,9 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             }
         };
         const auto later = [](const Item& x, const Item& y) { return x.first > y.first; };
-        // Between edge-adjacent faces, centroid to centroid.
-        heap.assign(1, {0.0, f});
-        seen[f] = stamp;
-        dist[f] = 0;
-        while (!heap.empty() && left > 0) {
-            std::pop_heap(heap.begin(), heap.end(), later);
-            const auto [d, x] = heap.back();
-            heap.pop_back();
-            if (d > dist[x]) continue;
-            reach_face(x);
-            const Triangle& tx = mesh.triangles[x];
-            for (int k = 0; k < 3; ++k) {
-                const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
-                if (y == kInvalidIndex) continue;
-                const double dy = d + distance(centroid(x), centroid(y));
-                if (dy > geodesic) continue;
-                if (seen[y] != stamp || dy < dist[y]) {
-                    seen[y] = stamp;
-                    dist[y] = dy;
-                    heap.push_back({dy, y});
-                    std::push_heap(heap.begin(), heap.end(), later);
-                }
-            }
-        }
+        // Each walk stops early only when every target is reached, so a target is reached by one of
+        // them whatever their order. The walk along the edges first: it reaches the targets on f's
+        // own sheet in the fewest steps (all ten: 5.8 M steps between faces -> 2.1 M along edges).
         // Along the mesh's edges from f's corners: every face at a vertex reached is reached.
         heap.clear();
         for (Index v : t) {
@@ -664,19 +823,46 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             const auto [d, v] = heap.back();
             heap.pop_back();
             if (d > vertex_dist[v]) continue;
-            mesh.for_each_face_of_vertex(v, [&](Index g) {
-                reach_face(g);
-                for (Index w : mesh.triangles[g]) {
-                    const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
-                    if (dw > geodesic) continue;
-                    if (vertex_seen[w] != stamp || dw < vertex_dist[w]) {
-                        vertex_seen[w] = stamp;
-                        vertex_dist[w] = dw;
-                        heap.push_back({dw, w});
-                        std::push_heap(heap.begin(), heap.end(), later);
-                    }
+            const Fan fan = fan_of(v);
+            for (std::uint32_t i = fan.faces_begin; i < fan.faces_end; ++i) reach_face(fan_faces[i]);
+            // Each corner once: the distances, and so the vertices reached, do not depend on the order.
+            for (std::uint32_t i = fan.corners_begin; i < fan.corners_end; ++i) {
+                const auto [w, length] = fan_corners[i];
+                // No way through v shortens the way to a vertex already reached within d.
+                if (vertex_seen[w] == stamp && vertex_dist[w] <= d) continue;
+                const double dw = d + length;
+                if (dw > geodesic) continue;
+                if (vertex_seen[w] != stamp || dw < vertex_dist[w]) {
+                    vertex_seen[w] = stamp;
+                    vertex_dist[w] = dw;
+                    heap.push_back({dw, w});
+                    std::push_heap(heap.begin(), heap.end(), later);
                 }
-            });
+            }
+        }
+        // Between edge-adjacent faces, centroid to centroid.
+        heap.assign(1, {0.0, f});
+        seen[f] = stamp;
+        dist[f] = 0;
+        while (!heap.empty() && left > 0) {
+            std::pop_heap(heap.begin(), heap.end(), later);
+            const auto [d, x] = heap.back();
+            heap.pop_back();
+            if (d > dist[x]) continue;
+            reach_face(x);
+            const Vec3 cx = centroid_of(x);
+            for (int k = 0; k < 3; ++k) {
+                const Index y = neighbour(x, k);
+                if (y == kInvalidIndex) continue;
+                const double dy = d + distance(cx, centroid_of(y));
+                if (dy > geodesic) continue;
+                if (seen[y] != stamp || dy < dist[y]) {
+                    seen[y] = stamp;
+                    dist[y] = dy;
+                    heap.push_back({dy, y});
+                    std::push_heap(heap.begin(), heap.end(), later);
+                }
+            }
         }
         // Edge-adjacent faces that all pass within half the bound of p: one sheet around p.
         const double within = 0.5 * geodesic;
@@ -686,12 +872,11 @@ std::vector<std::pair<Index, Index>> fold_pairs(const ZipMesh& mesh, double eps)
             const Index x = stack.back();
             stack.pop_back();
             reach_face(x);
-            const Triangle& tx = mesh.triangles[x];
             for (int k = 0; k < 3; ++k) {
-                const Index y = mesh.opposite_face(x, tx[k], tx[(k + 1) % 3]);
+                const Index y = neighbour(x, k);
                 if (y == kInvalidIndex || in_ball[y] == stamp) continue;
                 in_ball[y] = stamp;
-                if (squared_norm(mesh.face_normal(y)) == 0) continue;
+                if (squared_norm(normal_of(y)) == 0) continue;
                 const Triangle& u = mesh.triangles[y];
                 if (spatial::closest_point_on_triangle(p, mesh.positions[u[0]], mesh.positions[u[1]],
                                                        mesh.positions[u[2]])
@@ -735,10 +920,7 @@ std::size_t remake_seam_folds(ZipMesh& mesh, double eps, std::size_t max_hole_ed
 
 std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairReport& report,
                           MeshFaceGrid* shared_near, double fold_eps) {
-    std::vector<std::uint8_t> lone_before(mesh.face_count(), 0);
     const std::vector<std::uint8_t> alive_before = mesh.face_alive;
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        lone_before[f] = mesh.alive(f) && has_no_edge_neighbour(mesh, f);
     // The seam holes repair left first: a patch is only checked against the faces a few rings around
     // it, and the crossings it might still make are then found and remade with the others.
     NearFaces own(mesh, 0);
@@ -793,7 +975,7 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
     }
     if (fold_eps > 0) remake_seam_folds(mesh, fold_eps, max_hole_edges, near, report);
     report.fans_removed += separate_touching_fans(mesh, max_hole_edges, near, report);
-    report.faces_untangled += remove_faces_left_alone(mesh, lone_before, alive_before);
+    report.faces_untangled += remove_faces_left_alone(mesh, alive_before);
     const std::vector<std::vector<Index>> left = seam_holes(mesh, max_hole_edges);
     report.holes_left = static_cast<std::size_t>(std::count_if(
         left.begin(), left.end(), [&](const auto& loop) { return !is_outer_border_of_piece(mesh, loop); }));
