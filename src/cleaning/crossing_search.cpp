@@ -388,8 +388,10 @@ void FaceGrid::near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
     out.clear();
     const FaceBox box{{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})},
                       {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}};
+    // A removed face stays listed in its blocks; every caller skips it, so it is left out before its
+    // box is read (the cleanings add thousands of faces to the seam's blocks and remove most of them).
     const auto take = [&](Index g) {
-        if (box.overlaps(face_box(mesh_, mesh_.triangles[g]))) out.push_back(g);
+        if (mesh_.alive(g) && box.overlaps(face_box(mesh_, mesh_.triangles[g]))) out.push_back(g);
     };
     for_each_block(box, [&](std::size_t k) {
         for (Index e = first_[k]; e < first_[k + 1]; ++e) take(entries_[e]);

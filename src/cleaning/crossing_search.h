@@ -62,7 +62,7 @@ public:
         indexed_up_to_ = static_cast<Index>(mesh_.face_count());
     }
 
-    /// The listed faces whose boxes overlap the box of (a, b, c), sorted, unique: every listed face
+    /// The alive listed faces whose boxes overlap the box of (a, b, c), sorted, unique: every face
     /// that a triangle (a, b, c) could cross.
     void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const;
 
