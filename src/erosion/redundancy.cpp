@@ -30,9 +30,15 @@ std::size_t segments(Vec3 a, Vec3 b, Vec3 c, double max_gap) {
 // A point on an edge is the sum of two products (weight times end) and a zero, so the two faces of
 // an edge that cut it in the same number of pieces compute it bit for bit alike, whichever way round
 // they hold the edge: ClosestFaceMemo relies on it.
+//
+// visit_samples is visit_corners, then visit_inner: the samples other than the corners (numbers 3 on).
 template <class Fn>
-bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
-    if (!fn(a, 0) || !fn(b, 1) || !fn(c, 2)) return false;
+bool visit_corners(Vec3 a, Vec3 b, Vec3 c, Fn&& fn) {
+    return fn(a, 0) && fn(b, 1) && fn(c, 2);
+}
+
+template <class Fn>
+bool visit_inner(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
     const double inv = 1.0 / static_cast<double>(n);
     std::size_t m = 3;
     for (std::size_t i = 0; i <= n; ++i)
@@ -44,6 +50,11 @@ bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
             if (!fn(p, m++)) return false;
         }
     return true;
+}
+
+template <class Fn>
+bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
+    return visit_corners(a, b, c, fn) && visit_inner(a, b, c, n, fn);
 }
 
 }  // namespace
@@ -204,6 +215,42 @@ void seed_hints(const ZipMesh& mesh, const std::vector<Index>& others, Index own
             }
         }
     }
+}
+
+// Whether every point of triangle (a, b, c) projects on one scan of `others`, shown at once: the
+// distance to a face h of the scan is convex over the triangle, so its largest value D is at a
+// corner, and every sample p (within `reach` of `centre`) has the scan's closest point within D.
+// If no face of the scan that may touch its border comes within D of the ball that holds the
+// samples, no sample's closest point is on the border, and with D <= eps every sample projects:
+// the answer of the test one sample at a time, with three distances and one look-up instead of a
+// proof per sample. h is the scan's hint (seeded from f's corners). False says nothing.
+template <class Memo>
+bool proves_face(const ZipMesh& mesh, const std::vector<Index>& others, Index own, double eps, Vec3 a, Vec3 b,
+                 Vec3 c, Vec3 centre, double reach, Memo& memo, const BorderFaces& border) {
+    for (const Index s : others) {
+        if (s == own) continue;
+        const Index h = memo.hint(s);
+        if (h == kInvalidIndex || !mesh.alive(h)) continue;
+        const Triangle& q = mesh.triangles[h];
+        const Vec3 qa = mesh.positions[q[0]], qb = mesh.positions[q[1]], qc = mesh.positions[q[2]];
+        double d2 = 0;
+        for (const Vec3 corner : {a, b, c})
+            d2 = std::max(d2, spatial::closest_point_on_triangle(corner, qa, qb, qc).squared_distance);
+        // The margin covers the rounding of the distances and of the samples' coordinates.
+        const double d = std::sqrt(d2) * (1 + 1e-9);
+        if (!(d <= eps)) continue;
+        const double r = reach + d;
+        Box3 box;
+        box.min = centre - Vec3{r, r, r};
+        box.max = centre + Vec3{r, r, r};
+        bool clear = true;
+        border.for_each_in(s, box, [&](const BorderFaces::Entry& g) {
+            if (clear && box_within(g.box, centre, r * r) && mesh.alive(g.face) && border.touches(g.face))
+                clear = false;
+        });
+        if (clear) return true;
+    }
+    return false;
 }
 
 // The redundancy test of one face with what `memo` knows (a policy: get(record, scan) gives a copy of
@@ -388,7 +435,14 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     const std::size_t n = segments(a, b, c, max_gap);
     for (std::size_t m = 0; m < (n + 1) * (n + 2) / 2; ++m) memo.prefetch(records[m]);
     seed_hints(mesh, others, own, records, memo);
-    return visit_samples(a, b, c, n, sample);
+    // The corners first, one by one, as visit_samples takes them: on a border face they fail most
+    // often, and when they pass, their proofs leave the hint next to f for proves_face.
+    if (!visit_corners(a, b, c, sample)) return false;
+    if (border && proves_face(mesh, others, own, eps, a, b, c, centre, reach, memo, *border)) {
+        tested += (n + 1) * (n + 2) / 2 - 3;  // every other sample projects too, as one by one would find
+        return true;
+    }
+    return visit_inner(a, b, c, n, sample);
 }
 
 // The memo itself: what the queries find is kept at once.
