@@ -72,6 +72,8 @@ public:
     explicit ClosestFaceMemo(const ZipMesh& mesh);
     /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.
     const Index* records(Index f, std::size_t n);
+    /// The records of face f's corners (the first three of records(f, n)), made if new.
+    void corner_records(Index f, Index* out);
     /// The records of a face whose records were made; valid until records() makes new ones.
     const Index* records_of(Index f) const { return &block_records_[face_block_[f]]; }
     /// The slot of (record, scan), made if new. The reference is valid until the next call.

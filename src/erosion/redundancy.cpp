@@ -108,6 +108,14 @@ Index ClosestFaceMemo::edge_run(Index u, Index v, std::size_t n) {
     return first;
 }
 
+void ClosestFaceMemo::corner_records(Index f, Index* out) {
+    const Triangle& t = mesh_.triangles[f];
+    for (int c = 0; c < 3; ++c) {
+        if (vertices_[t[c]].corner == kInvalidIndex) vertices_[t[c]].corner = new_record();
+        out[c] = vertices_[t[c]].corner;
+    }
+}
+
 const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     if (face_block_[f] != kInvalidIndex && face_segments_[f] == n) return &block_records_[face_block_[f]];
     const Triangle& t = mesh_.triangles[f];
@@ -115,10 +123,7 @@ const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     const auto start = static_cast<Index>(block_records_.size());
     block_records_.resize(start + count, kInvalidIndex);
     Index* block = &block_records_[start];
-    for (int c = 0; c < 3; ++c) {
-        if (vertices_[t[c]].corner == kInvalidIndex) vertices_[t[c]].corner = new_record();
-        block[c] = vertices_[t[c]].corner;
-    }
+    corner_records(f, block);
     // Edge e runs from t[e] to t[e + 1]; its runs count from the lower-numbered end.
     Index run[3];
     bool from_first[3];
@@ -255,16 +260,18 @@ bool proves_face(const ZipMesh& mesh, const std::vector<Index>& others, Index ow
 
 // The redundancy test of one face with what `memo` knows (a policy: get(record, scan) gives a copy of
 // the slot, put(record, scan, slot) stores what a query found, hint(scan) is the last face seen on
-// the scan). The answer is that of the test without memo (see is_redundant); `tested` counts the
+// the scan, corners(f, out) gives the records of f's corners and records(f, n) those of all its
+// samples). The answer is that of the test without memo (see is_redundant); `tested` counts the
 // samples looked at.
 template <class Memo>
 bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-               const std::vector<Index>& others, double eps, double max_gap, const Index* records, Memo& memo,
+               const std::vector<Index>& others, double eps, double max_gap, Memo& memo,
                RedundancyScratch& scratch, const BorderFaces* border, std::size_t& tested) {
     const Index own = mesh.face_scan[f];
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double small = std::min(eps, max_gap);
+    const Index* records = nullptr;  // of the samples visited: the corners', then all (see the end)
     // The scans a sample still has to query, in the caller's scratch space (made once, not per face).
     std::vector<std::pair<Index, ClosestFaceMemo::Slot>>& open = scratch.open;
     if (open.size() < others.size()) open.resize(others.size());
@@ -430,18 +437,24 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         }
         return false;
     };
-    // The slots of f's samples lie all over the memo: asking for them all at once lets the memory
-    // fetch them side by side instead of one miss per sample in turn.
-    const std::size_t n = segments(a, b, c, max_gap);
-    for (std::size_t m = 0; m < (n + 1) * (n + 2) / 2; ++m) memo.prefetch(records[m]);
-    seed_hints(mesh, others, own, records, memo);
     // The corners first, one by one, as visit_samples takes them: on a border face they fail most
-    // often, and when they pass, their proofs leave the hint next to f for proves_face.
+    // often, and when they pass, their proofs leave the hint next to f for proves_face. Only when
+    // that fails are the other samples' records needed (made, for a face seen first).
+    Index corners[3];
+    memo.corners(f, corners);
+    records = corners;
+    for (const Index r : corners) memo.prefetch(r);
+    seed_hints(mesh, others, own, records, memo);
     if (!visit_corners(a, b, c, sample)) return false;
+    const std::size_t n = segments(a, b, c, max_gap);
     if (border && proves_face(mesh, others, own, eps, a, b, c, centre, reach, memo, *border)) {
         tested += (n + 1) * (n + 2) / 2 - 3;  // every other sample projects too, as one by one would find
         return true;
     }
+    records = memo.records(f, n);
+    // The slots of f's samples lie all over the memo: asking for them all at once lets the memory
+    // fetch them side by side instead of one miss per sample in turn.
+    for (std::size_t m = 3; m < (n + 1) * (n + 2) / 2; ++m) memo.prefetch(records[m]);
     return visit_inner(a, b, c, n, sample);
 }
 
@@ -462,6 +475,8 @@ struct WritingMemo {
     }
     Index& hint(Index scan) { return memo.last[scan]; }
     void prefetch(Index record) const { memo.prefetch(record); }
+    void corners(Index f, Index* out) { memo.corner_records(f, out); }
+    const Index* records(Index f, std::size_t n) { return memo.records(f, n); }
     // A face of the scan within the small radius of the sample, which a proof found: the next
     // test of the sample starts from it. Only where nothing better is known.
     void put_near(Index record, Index scan, Index face, std::uint8_t bound) {
@@ -481,6 +496,7 @@ struct ReadingMemo {
     const ClosestFaceMemo& memo;
     std::vector<ClosestFaceMemo::Answer>& found;
     std::vector<Index>& hints;
+    const Index* made;  ///< the records of the face's samples, made before the look-ahead
     ClosestFaceMemo::Slot get(Index record, Index scan) const {
         const ClosestFaceMemo::Slot* e = memo.find(record, scan);
         return e ? *e : ClosestFaceMemo::Slot{};
@@ -488,6 +504,8 @@ struct ReadingMemo {
     void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) { found.push_back({record, scan, e}); }
     Index& hint(Index scan) { return hints[scan]; }
     void prefetch(Index record) const { memo.prefetch(record); }
+    void corners(Index, Index* out) const { std::copy(made, made + 3, out); }
+    const Index* records(Index, std::size_t) const { return made; }
     void put_near(Index, Index, Index, std::uint8_t) {}  // a hint only: not worth a place in `found`
 };
 
@@ -521,11 +539,11 @@ bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatia
                           const std::vector<Index>& others, double eps, double max_gap, const Index* records,
                           const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
                           std::vector<Index>& hints, const BorderFaces* border) {
-    ReadingMemo reader{memo, found, hints};
+    ReadingMemo reader{memo, found, hints, records};
     RedundancyScratch scratch;
     std::size_t tested = 0;
     if (hints.size() < indices.size()) hints.resize(indices.size(), kInvalidIndex);
-    return test_face(mesh, f, indices, others, eps, max_gap, records, reader, scratch, border, tested);
+    return test_face(mesh, f, indices, others, eps, max_gap, reader, scratch, border, tested);
 }
 
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
@@ -538,10 +556,9 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
     if (memo) {
         // The same answer, with the queries the memo settles left out (see ClosestFaceMemo).
         if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
-        const Index* records = prepare_redundancy_test(mesh, f, max_gap, *memo);
         WritingMemo writer{*memo, mesh};
         const bool redundant =
-            test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->scratch, border, tested);
+            test_face(mesh, f, indices, others, eps, max_gap, writer, memo->scratch, border, tested);
         if (samples_tested) *samples_tested += tested;
         return redundant;
     }
