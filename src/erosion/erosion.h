@@ -98,10 +98,17 @@ public:
     struct Scratch {
         /// The scans a sample still has to query, with what is known.
         std::vector<std::pair<Index, Slot>> open;
-        /// Per scan of `others`, the faces near the tested face that touch that scan's border.
+        /// An edge that may be on the border (see BorderFaces::for_each_flagged_edge), whether it is
+        /// looked at only when a sample comes near it.
+        struct NearEdge {
+            Vec3 u, w;
+            Index ui, wi;
+            std::int8_t border = -1;  ///< 1 a border edge, 0 not, -1 not looked at yet
+        };
+        /// Per scan of `others`, the edges of that scan near the tested face that may be on its border.
         struct NearBorder {
             bool gathered = false;
-            std::vector<std::pair<Index, Box3>> faces;
+            std::vector<NearEdge> edges;
         };
         std::vector<NearBorder> near_border;
     } scratch;
@@ -167,6 +174,16 @@ public:
         const int j = spatial::edge_index(feature);
         const Index u = t[j], w = t[(j + 1) % 3];
         return flags_[u] != 0 && flags_[w] != 0 && mesh_.is_border_edge(u, w);
+    }
+    /// Calls fn(u, w) for each edge (u, w) of face f that may be a border edge: both ends flagged
+    /// (a border edge has border vertices at both ends). is_border_edge tells.
+    template <class Fn>
+    void for_each_flagged_edge(Index f, Fn&& fn) const {
+        const Triangle& t = mesh_.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index u = t[j], w = t[(j + 1) % 3];
+            if (flags_[u] != 0 && flags_[w] != 0) fn(u, w);
+        }
     }
     struct Entry {
         Index face;

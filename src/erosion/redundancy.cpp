@@ -202,6 +202,18 @@ constexpr double kWalkReach = 4;
     return true;
 }
 
+// The squared distance from p to segment (u, w).
+[[gnu::always_inline]] inline double segment_squared_distance(Vec3 p, Vec3 u, Vec3 w) {
+    const Vec3 e = w - u, up = p - u;
+    const double len2 = squared_norm(e);
+    const double t = len2 > 0 ? std::clamp(dot(up, e) / len2, 0.0, 1.0) : 0.0;
+    return squared_norm(up - t * e);
+}
+
+/// A border edge within this of a bound d (plus d's own margin) counts as within d: it covers the
+/// rounding of the segment distances, which a tiny d (a sample on the other scan) does not.
+constexpr double kEdgeMargin = 1e-9;
+
 // Starts each scan's hint at a face the memo holds for one of f's corners, if it is alive. The hint
 // is the last face seen on the scan, which after a jump of the queue lies far from f, so that the
 // first proofs of f would fail (too far to walk) and query the BVH instead; the corners of f
@@ -225,8 +237,8 @@ void seed_hints(const ZipMesh& mesh, const std::vector<Index>& others, Index own
 // Whether every point of triangle (a, b, c) projects on one scan of `others`, shown at once: the
 // distance to a face h of the scan is convex over the triangle, so its largest value D is at a
 // corner, and every sample p (within `reach` of `centre`) has the scan's closest point within D.
-// If no face of the scan that may touch its border comes within D of the ball that holds the
-// samples, no sample's closest point is on the border, and with D <= eps every sample projects:
+// If no border edge of the scan comes within D of the ball that holds the samples, no sample's
+// closest point is on the border, and with D <= eps every sample projects:
 // the answer of the test one sample at a time, with three distances and one look-up instead of a
 // proof per sample. h is the scan's hint (seeded from f's corners). False says nothing.
 template <class Memo>
@@ -244,14 +256,19 @@ bool proves_face(const ZipMesh& mesh, const std::vector<Index>& others, Index ow
         // The margin covers the rounding of the distances and of the samples' coordinates.
         const double d = std::sqrt(d2) * (1 + 1e-9);
         if (!(d <= eps)) continue;
-        const double r = reach + d;
+        const double r = reach + d + kEdgeMargin * eps;
         Box3 box;
         box.min = centre - Vec3{r, r, r};
         box.max = centre + Vec3{r, r, r};
         bool clear = true;
         border.for_each_in(s, box, [&](const BorderFaces::Entry& g) {
             if (clear && box_within(g.box, centre, r * r) && mesh.alive(g.face) && border.touches(g.face))
-                clear = false;
+                border.for_each_flagged_edge(g.face, [&](Index u, Index w) {
+                    if (clear &&
+                        segment_squared_distance(centre, mesh.positions[u], mesh.positions[w]) <= r * r &&
+                        mesh.is_border_edge(u, w))
+                        clear = false;
+                });
         });
         if (clear) return true;
     }
@@ -284,12 +301,12 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         std::sqrt(std::max({squared_norm(a - centre), squared_norm(b - centre), squared_norm(c - centre)})) *
         (1 + 1e-9);
     // Whether p projects on others[k], shown without a closest-face query. Any alive face h of s
-    // bounds the distance d to s's closest point x; if no face of s within d of p touches s's border
-    // (has a corner that is, or may have become, a border vertex), x is not on the border, so p
-    // projects when d <= ε: the query's answer, without knowing which face holds x. The faces of s
-    // that touch its border near f are found once per test (those within `reach` + the small
-    // radius of f's centre: they hold every such face within d <= small of a sample); only those
-    // whose boxes come within d of p are measured. h is the sample's own from an earlier proof
+    // bounds the distance d to s's closest point x; if no border edge of s comes within d of p
+    // (a border vertex is the end of one), x is not on the border, so p projects when d <= ε: the
+    // query's answer, without knowing which face holds x. The border edges of s near f are found
+    // once per test: those of the faces that touch the border (have a corner that is, or may have
+    // become, a border vertex) within `reach` + the small radius of f's centre, which hold every
+    // border edge within d <= small of a sample. h is the sample's own from an earlier proof
     // (with its bound on d), else the last face seen on s walked downhill across the edge or
     // around the corner the closest point is at, so that d is nearly the distance to s. On success
     // `near` and `bound` are what the memo keeps for the next test of the sample.
@@ -347,17 +364,24 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         RedundancyScratch::NearBorder& around = scratch.near_border[k];
         if (!around.gathered) {
             around.gathered = true;
-            around.faces.clear();
-            const double r = reach + near_radius;
+            around.edges.clear();
+            const double r = reach + near_radius + kEdgeMargin * eps;
             Box3 box;
             box.min = centre - Vec3{r, r, r};
             box.max = centre + Vec3{r, r, r};
             border->for_each_in(s, box, [&](const BorderFaces::Entry& g) {
-                if (mesh.alive(g.face) && border->touches(g.face)) around.faces.push_back({g.face, g.box});
+                if (mesh.alive(g.face) && border->touches(g.face))
+                    border->for_each_flagged_edge(g.face, [&](Index u, Index w) {
+                        around.edges.push_back({mesh.positions[u], mesh.positions[w], u, w});
+                    });
             });
         }
-        for (const auto& [g, gb] : around.faces)
-            if (box_within(gb, p, d * d) && measure(g).squared_distance <= d * d) return false;
+        const double within = d + kEdgeMargin * eps;
+        for (RedundancyScratch::NearEdge& e : around.edges)
+            if (segment_squared_distance(p, e.u, e.w) <= within * within) {
+                if (e.border < 0) e.border = mesh.is_border_edge(e.ui, e.wi) ? 1 : 0;
+                if (e.border) return false;
+            }
         return true;
     };
     // Whether a closest point on `feature` of g is on the border of g's scan now.
