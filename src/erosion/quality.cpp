@@ -156,14 +156,18 @@ Qualities resolution_quality(const ZipMesh& mesh) {
 
 // Turk & Levoy's confidence: the view angle, ramped down to 0 towards the scan's border (where range
 // data is least reliable) over the saturation length.
+// One pass over the faces: view_angle_quality's value times the ramp of border_distance_quality's.
 Qualities default_quality(const ZipMesh& mesh, const ErosionParams& params,
                           const std::vector<std::int8_t>& border) {
-    Qualities q = view_angle_quality(mesh);
-    const Qualities bd = border_distance_quality(mesh, params, border);
+    const std::vector<Vec3> dir = towards_scanner(mesh);
+    const std::vector<double> vd = vertex_border_distance(mesh, params, border);
+    Qualities q(mesh.face_count());
     for (Index f = 0; f < q.size(); ++f) {
+        const Triangle& t = mesh.triangles[f];
+        const double bd = (vd[t[0]] + vd[t[1]] + vd[t[2]]) / 3.0;
         const double cap = saturation_length(mesh, mesh.face_scan[f], params);
-        const double ramp = cap > 0 ? std::min(1.0, bd[f] / cap) : 1.0;
-        q[f] *= ramp;
+        const double ramp = cap > 0 ? std::min(1.0, bd / cap) : 1.0;
+        q[f] = dot(mesh.face_normal(f), dir[mesh.face_scan[f]]) * ramp;
     }
     return q;
 }
