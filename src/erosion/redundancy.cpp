@@ -79,9 +79,10 @@ ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
       vertices_(mesh.vertex_count()),
       face_block_(mesh.face_count(), kInvalidIndex),
       face_segments_(mesh.face_count(), 0) {
-    // Room for what erosion mostly makes (bun000+bun045: 5 block entries, 3 slots and 0.8 edge runs
-    // per face of the mesh), so that the memo grows without copying itself over and over; pages
-    // not written to cost nothing.
+    // Room for what erosion makes when it tests every sample one by one (bun000+bun045: 5 block
+    // entries, 3 slots and 0.8 edge runs per face of the mesh; with most faces shown redundant at
+    // once, see proves_face, a tenth of that), so that the memo grows without copying itself over
+    // and over; pages not written to cost nothing.
     block_records_.reserve(6 * mesh.face_count());
     slots_.reserve(4 * mesh.face_count());
     runs_.reserve(mesh.face_count());
