@@ -79,6 +79,8 @@ public:
     explicit ClosestFaceMemo(const ZipMesh& mesh);
     /// The records of face f's samples in visit order (corners first), made if new; n = segments per edge.
     const Index* records(Index f, std::size_t n);
+    /// The records of face f's corners (the first three of records(f, n)), made if new.
+    void corner_records(Index f, Index* out);
     /// The records of a face whose records were made; valid until records() makes new ones.
     const Index* records_of(Index f) const { return &block_records_[face_block_[f]]; }
     /// The slot of (record, scan), made if new. The reference is valid until the next call.
@@ -103,10 +105,17 @@ public:
     struct Scratch {
         /// The scans a sample still has to query, with what is known.
         std::vector<std::pair<Index, Slot>> open;
-        /// Per scan of `others`, the faces near the tested face that touch that scan's border.
+        /// An edge that may be on the border (see BorderFaces::for_each_flagged_edge), whether it is
+        /// looked at only when a sample comes near it.
+        struct NearEdge {
+            Vec3 u, w;
+            Index ui, wi;
+            std::int8_t border = -1;  ///< 1 a border edge, 0 not, -1 not looked at yet
+        };
+        /// Per scan of `others`, the edges of that scan near the tested face that may be on its border.
         struct NearBorder {
             bool gathered = false;
-            std::vector<std::pair<Index, Box3>> faces;
+            std::vector<NearEdge> edges;
         };
         std::vector<NearBorder> near_border;
     } scratch;
@@ -172,6 +181,16 @@ public:
         const int j = spatial::edge_index(feature);
         const Index u = t[j], w = t[(j + 1) % 3];
         return flags_[u] != 0 && flags_[w] != 0 && mesh_.is_border_edge(u, w);
+    }
+    /// Calls fn(u, w) for each edge (u, w) of face f that may be a border edge: both ends flagged
+    /// (a border edge has border vertices at both ends). is_border_edge tells.
+    template <class Fn>
+    void for_each_flagged_edge(Index f, Fn&& fn) const {
+        const Triangle& t = mesh_.triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index u = t[j], w = t[(j + 1) % 3];
+            if (flags_[u] != 0 && flags_[w] != 0) fn(u, w);
+        }
     }
     struct Entry {
         Index face;

@@ -30,9 +30,15 @@ std::size_t segments(Vec3 a, Vec3 b, Vec3 c, double max_gap) {
 // A point on an edge is the sum of two products (weight times end) and a zero, so the two faces of
 // an edge that cut it in the same number of pieces compute it bit for bit alike, whichever way round
 // they hold the edge: ClosestFaceMemo relies on it.
+//
+// visit_samples is visit_corners, then visit_inner: the samples other than the corners (numbers 3 on).
 template <class Fn>
-bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
-    if (!fn(a, 0) || !fn(b, 1) || !fn(c, 2)) return false;
+bool visit_corners(Vec3 a, Vec3 b, Vec3 c, Fn&& fn) {
+    return fn(a, 0) && fn(b, 1) && fn(c, 2);
+}
+
+template <class Fn>
+bool visit_inner(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
     const double inv = 1.0 / static_cast<double>(n);
     std::size_t m = 3;
     for (std::size_t i = 0; i <= n; ++i)
@@ -44,6 +50,11 @@ bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
             if (!fn(p, m++)) return false;
         }
     return true;
+}
+
+template <class Fn>
+bool visit_samples(Vec3 a, Vec3 b, Vec3 c, std::size_t n, Fn&& fn) {
+    return visit_corners(a, b, c, fn) && visit_inner(a, b, c, n, fn);
 }
 
 }  // namespace
@@ -68,9 +79,10 @@ ClosestFaceMemo::ClosestFaceMemo(const ZipMesh& mesh)
       vertices_(mesh.vertex_count()),
       face_block_(mesh.face_count(), kInvalidIndex),
       face_segments_(mesh.face_count(), 0) {
-    // Room for what erosion mostly makes (bun000+bun045: 5 block entries, 3 slots and 0.8 edge runs
-    // per face of the mesh), so that the memo grows without copying itself over and over; pages
-    // not written to cost nothing.
+    // Room for what erosion makes when it tests every sample one by one (bun000+bun045: 5 block
+    // entries, 3 slots and 0.8 edge runs per face of the mesh; with most faces shown redundant at
+    // once, see proves_face, a tenth of that), so that the memo grows without copying itself over
+    // and over; pages not written to cost nothing.
     block_records_.reserve(6 * mesh.face_count());
     slots_.reserve(4 * mesh.face_count());
     runs_.reserve(mesh.face_count());
@@ -97,6 +109,14 @@ Index ClosestFaceMemo::edge_run(Index u, Index v, std::size_t n) {
     return first;
 }
 
+void ClosestFaceMemo::corner_records(Index f, Index* out) {
+    const Triangle& t = mesh_.triangles[f];
+    for (int c = 0; c < 3; ++c) {
+        if (vertices_[t[c]].corner == kInvalidIndex) vertices_[t[c]].corner = new_record();
+        out[c] = vertices_[t[c]].corner;
+    }
+}
+
 const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     if (face_block_[f] != kInvalidIndex && face_segments_[f] == n) return &block_records_[face_block_[f]];
     const Triangle& t = mesh_.triangles[f];
@@ -104,10 +124,7 @@ const Index* ClosestFaceMemo::records(Index f, std::size_t n) {
     const auto start = static_cast<Index>(block_records_.size());
     block_records_.resize(start + count, kInvalidIndex);
     Index* block = &block_records_[start];
-    for (int c = 0; c < 3; ++c) {
-        if (vertices_[t[c]].corner == kInvalidIndex) vertices_[t[c]].corner = new_record();
-        block[c] = vertices_[t[c]].corner;
-    }
+    corner_records(f, block);
     // Edge e runs from t[e] to t[e + 1]; its runs count from the lower-numbered end.
     Index run[3];
     bool from_first[3];
@@ -272,6 +289,18 @@ constexpr double kWalkReach = 4;
     return true;
 }
 
+// The squared distance from p to segment (u, w).
+[[gnu::always_inline]] inline double segment_squared_distance(Vec3 p, Vec3 u, Vec3 w) {
+    const Vec3 e = w - u, up = p - u;
+    const double len2 = squared_norm(e);
+    const double t = len2 > 0 ? std::clamp(dot(up, e) / len2, 0.0, 1.0) : 0.0;
+    return squared_norm(up - t * e);
+}
+
+/// A border edge within this of a bound d (plus d's own margin) counts as within d: it covers the
+/// rounding of the segment distances, which a tiny d (a sample on the other scan) does not.
+constexpr double kEdgeMargin = 1e-9;
+
 // Starts each scan's hint at a face the memo holds for one of f's corners, if it is alive. The hint
 // is the last face seen on the scan, which after a jump of the queue lies far from f, so that the
 // first proofs of f would fail (too far to walk) and query the BVH instead; the corners of f
@@ -292,18 +321,61 @@ void seed_hints(const ZipMesh& mesh, const std::vector<Index>& others, Index own
     }
 }
 
+// Whether every point of triangle (a, b, c) projects on one scan of `others`, shown at once: the
+// distance to a face h of the scan is convex over the triangle, so its largest value D is at a
+// corner, and every sample p (within `reach` of `centre`) has the scan's closest point within D.
+// If no border edge of the scan comes within D of the ball that holds the samples, no sample's
+// closest point is on the border, and with D <= eps every sample projects:
+// the answer of the test one sample at a time, with three distances and one look-up instead of a
+// proof per sample. h is the scan's hint (seeded from f's corners). False says nothing.
+template <class Memo>
+bool proves_face(const ZipMesh& mesh, const std::vector<Index>& others, Index own, double eps, Vec3 a, Vec3 b,
+                 Vec3 c, Vec3 centre, double reach, Memo& memo, const BorderFaces& border) {
+    for (const Index s : others) {
+        if (s == own) continue;
+        const Index h = memo.hint(s);
+        if (h == kInvalidIndex || !mesh.alive(h)) continue;
+        const Triangle& q = mesh.triangles[h];
+        const Vec3 qa = mesh.positions[q[0]], qb = mesh.positions[q[1]], qc = mesh.positions[q[2]];
+        double d2 = 0;
+        for (const Vec3 corner : {a, b, c})
+            d2 = std::max(d2, spatial::closest_point_on_triangle(corner, qa, qb, qc).squared_distance);
+        // The margin covers the rounding of the distances and of the samples' coordinates.
+        const double d = std::sqrt(d2) * (1 + 1e-9);
+        if (!(d <= eps)) continue;
+        const double r = reach + d + kEdgeMargin * eps;
+        Box3 box;
+        box.min = centre - Vec3{r, r, r};
+        box.max = centre + Vec3{r, r, r};
+        bool clear = true;
+        border.for_each_in(s, box, [&](const BorderFaces::Entry& g) {
+            if (clear && box_within(g.box, centre, r * r) && mesh.alive(g.face) && border.touches(g.face))
+                border.for_each_flagged_edge(g.face, [&](Index u, Index w) {
+                    if (clear &&
+                        segment_squared_distance(centre, mesh.positions[u], mesh.positions[w]) <= r * r &&
+                        mesh.is_border_edge(u, w))
+                        clear = false;
+                });
+        });
+        if (clear) return true;
+    }
+    return false;
+}
+
 // The redundancy test of one face with what `memo` knows (a policy: get(record, scan) gives a copy of
 // the slot, put(record, scan, slot) stores what a query found, hint(scan) is the last face seen on
-// the scan). The answer is that of the test without memo (see is_redundant); `tested` counts the
+// the scan, corners(f, out) gives the records of f's corners and records(f, n) those of all its
+// samples). The answer is that of the test without memo (see is_redundant); `tested` counts the
 // samples looked at.
 template <class Memo>
 bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
-               const std::vector<Index>& others, double eps, double max_gap, const Index* records, Memo& memo,
+               const std::vector<Index>& others, double eps, double max_gap, Memo& memo,
                RedundancyScratch& scratch, const BorderFaces* border, std::size_t& tested) {
     const Index own = mesh.face_scan[f];
     const Triangle& t = mesh.triangles[f];
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double small = std::min(eps, max_gap);
+    const Index* records = nullptr;  // of the samples visited: the corners', then all (see the end)
     // The scans a sample still has to query, in the caller's scratch space (made once, not per face).
     std::vector<std::pair<Index, ClosestFaceMemo::Slot>>& open = scratch.open;
     if (open.size() < others.size()) open.resize(others.size());
@@ -316,12 +388,12 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         std::sqrt(std::max({squared_norm(a - centre), squared_norm(b - centre), squared_norm(c - centre)})) *
         (1 + 1e-9);
     // Whether p projects on others[k], shown without a closest-face query. Any alive face h of s
-    // bounds the distance d to s's closest point x; if no face of s within d of p touches s's border
-    // (has a corner that is, or may have become, a border vertex), x is not on the border, so p
-    // projects when d <= ε: the query's answer, without knowing which face holds x. The faces of s
-    // that touch its border near f are found once per test (those within `reach` + the small
-    // radius of f's centre: they hold every such face within d <= small of a sample); only those
-    // whose boxes come within d of p are measured. h is the sample's own from an earlier proof
+    // bounds the distance d to s's closest point x; if no border edge of s comes within d of p
+    // (a border vertex is the end of one), x is not on the border, so p projects when d <= ε: the
+    // query's answer, without knowing which face holds x. The border edges of s near f are found
+    // once per test: those of the faces that touch the border (have a corner that is, or may have
+    // become, a border vertex) within `reach` + the small radius of f's centre, which hold every
+    // border edge within d <= small of a sample. h is the sample's own from an earlier proof
     // (with its bound on d), else the last face seen on s walked downhill across the edge or
     // around the corner the closest point is at, so that d is nearly the distance to s. On success
     // `near` and `bound` are what the memo keeps for the next test of the sample.
@@ -379,17 +451,24 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         RedundancyScratch::NearBorder& around = scratch.near_border[k];
         if (!around.gathered) {
             around.gathered = true;
-            around.faces.clear();
-            const double r = reach + near_radius;
+            around.edges.clear();
+            const double r = reach + near_radius + kEdgeMargin * eps;
             Box3 box;
             box.min = centre - Vec3{r, r, r};
             box.max = centre + Vec3{r, r, r};
             border->for_each_in(s, box, [&](const BorderFaces::Entry& g) {
-                if (mesh.alive(g.face) && border->touches(g.face)) around.faces.push_back({g.face, g.box});
+                if (mesh.alive(g.face) && border->touches(g.face))
+                    border->for_each_flagged_edge(g.face, [&](Index u, Index w) {
+                        around.edges.push_back({mesh.positions[u], mesh.positions[w], u, w});
+                    });
             });
         }
-        for (const auto& [g, gb] : around.faces)
-            if (box_within(gb, p, d * d) && measure(g).squared_distance <= d * d) return false;
+        const double within = d + kEdgeMargin * eps;
+        for (RedundancyScratch::NearEdge& e : around.edges)
+            if (segment_squared_distance(p, e.u, e.w) <= within * within) {
+                if (e.border < 0) e.border = mesh.is_border_edge(e.ui, e.wi) ? 1 : 0;
+                if (e.border) return false;
+            }
         return true;
     };
     // Whether a closest point on `feature` of g is on the border of g's scan now.
@@ -470,12 +549,25 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         }
         return false;
     };
+    // The corners first, one by one, as visit_samples takes them: on a border face they fail most
+    // often, and when they pass, their proofs leave the hint next to f for proves_face. Only when
+    // that fails are the other samples' records needed (made, for a face seen first).
+    Index corners[3];
+    memo.corners(f, corners);
+    records = corners;
+    for (const Index r : corners) memo.prefetch(r);
+    seed_hints(mesh, others, own, records, memo);
+    if (!visit_corners(a, b, c, sample)) return false;
+    const std::size_t n = segments(a, b, c, max_gap);
+    if (border && proves_face(mesh, others, own, eps, a, b, c, centre, reach, memo, *border)) {
+        tested += (n + 1) * (n + 2) / 2 - 3;  // every other sample projects too, as one by one would find
+        return true;
+    }
+    records = memo.records(f, n);
     // The slots of f's samples lie all over the memo: asking for them all at once lets the memory
     // fetch them side by side instead of one miss per sample in turn.
-    const std::size_t n = segments(a, b, c, max_gap);
-    for (std::size_t m = 0; m < (n + 1) * (n + 2) / 2; ++m) memo.prefetch(records[m]);
-    seed_hints(mesh, others, own, records, memo);
-    return visit_samples(a, b, c, n, sample);
+    for (std::size_t m = 3; m < (n + 1) * (n + 2) / 2; ++m) memo.prefetch(records[m]);
+    return visit_inner(a, b, c, n, sample);
 }
 
 // The memo itself: what the queries find is kept at once.
@@ -495,6 +587,8 @@ struct WritingMemo {
     }
     Index& hint(Index scan) { return memo.last[scan]; }
     void prefetch(Index record) const { memo.prefetch(record); }
+    void corners(Index f, Index* out) { memo.corner_records(f, out); }
+    const Index* records(Index f, std::size_t n) { return memo.records(f, n); }
     // A face of the scan within the small radius of the sample, which a proof found: the next
     // test of the sample starts from it. Only where nothing better is known.
     void put_near(Index record, Index scan, Index face, std::uint8_t bound) {
@@ -514,6 +608,7 @@ struct ReadingMemo {
     const ClosestFaceMemo& memo;
     std::vector<ClosestFaceMemo::Answer>& found;
     std::vector<Index>& hints;
+    const Index* made;  ///< the records of the face's samples, made before the look-ahead
     ClosestFaceMemo::Slot get(Index record, Index scan) const {
         const ClosestFaceMemo::Slot* e = memo.find(record, scan);
         return e ? *e : ClosestFaceMemo::Slot{};
@@ -521,6 +616,8 @@ struct ReadingMemo {
     void put(Index record, Index scan, const ClosestFaceMemo::Slot& e) { found.push_back({record, scan, e}); }
     Index& hint(Index scan) { return hints[scan]; }
     void prefetch(Index record) const { memo.prefetch(record); }
+    void corners(Index, Index* out) const { std::copy(made, made + 3, out); }
+    const Index* records(Index, std::size_t) const { return made; }
     void put_near(Index, Index, Index, std::uint8_t) {}  // a hint only: not worth a place in `found`
 };
 
@@ -554,11 +651,11 @@ bool look_ahead_redundant(const ZipMesh& mesh, Index f, const std::vector<spatia
                           const std::vector<Index>& others, double eps, double max_gap, const Index* records,
                           const ClosestFaceMemo& memo, std::vector<ClosestFaceMemo::Answer>& found,
                           std::vector<Index>& hints, const BorderFaces* border) {
-    ReadingMemo reader{memo, found, hints};
+    ReadingMemo reader{memo, found, hints, records};
     RedundancyScratch scratch;
     std::size_t tested = 0;
     if (hints.size() < indices.size()) hints.resize(indices.size(), kInvalidIndex);
-    return test_face(mesh, f, indices, others, eps, max_gap, records, reader, scratch, border, tested);
+    return test_face(mesh, f, indices, others, eps, max_gap, reader, scratch, border, tested);
 }
 
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
@@ -571,10 +668,9 @@ bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceI
     if (memo) {
         // The same answer, with the queries the memo settles left out (see ClosestFaceMemo).
         if (memo->last.size() < indices.size()) memo->last.resize(indices.size(), kInvalidIndex);
-        const Index* records = prepare_redundancy_test(mesh, f, max_gap, *memo);
         WritingMemo writer{*memo, mesh};
         const bool redundant =
-            test_face(mesh, f, indices, others, eps, max_gap, records, writer, memo->scratch, border, tested);
+            test_face(mesh, f, indices, others, eps, max_gap, writer, memo->scratch, border, tested);
         if (samples_tested) *samples_tested += tested;
         return redundant;
     }
