@@ -198,34 +198,41 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) 
 /// The alive faces within `rings` vertex rings of the loop: where the two sheets of a seam that a
 /// patch could run into are (they are joined to the loop within a few faces).
 std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& loop, int rings) {
-    // A few hundred faces at most, asked for every patch repair tries: the vertices reached so far
-    // are marked in a per-vertex array (cleared again before returning), not searched for.
-    thread_local std::vector<std::uint8_t> reached;
+    // A few hundred faces at most, asked for every patch repair tries and every weld: the vertices
+    // reached and the faces listed so far are marked in per-vertex and per-face arrays (cleared again
+    // before returning), not searched for or sorted out as duplicates. The set does not depend on the
+    // order of the visit, and it is returned sorted.
+    thread_local std::vector<std::uint8_t> reached, listed;
     if (reached.size() < mesh.vertex_count()) reached.resize(mesh.vertex_count(), 0);
-    std::vector<Index> vertices, faces, frontier, next;
+    if (listed.size() < mesh.face_count()) listed.resize(mesh.face_count(), 0);
+    thread_local std::vector<Index> vertices, frontier, next;
+    vertices.clear();
     for (Index v : loop)
         if (!reached[v]) {
             reached[v] = 1;
             vertices.push_back(v);
         }
     frontier = vertices;
+    std::vector<Index> faces;
     for (int r = 0; r < rings; ++r) {
         next.clear();
         for (Index v : frontier)
             mesh.for_each_face_of_vertex(v, [&](Index f) {
+                if (listed[f]) return;
+                listed[f] = 1;
                 faces.push_back(f);
                 for (Index x : mesh.triangles[f])
-                    if (!reached[x]) next.push_back(x);
+                    if (!reached[x]) {
+                        reached[x] = 1;
+                        next.push_back(x);
+                    }
             });
-        std::sort(next.begin(), next.end());
-        next.erase(std::unique(next.begin(), next.end()), next.end());
-        for (Index x : next) reached[x] = 1;
         vertices.insert(vertices.end(), next.begin(), next.end());
         std::swap(frontier, next);
     }
     for (Index v : vertices) reached[v] = 0;
+    for (Index f : faces) listed[f] = 0;
     std::sort(faces.begin(), faces.end());
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
     return faces;
 }
 
