@@ -285,46 +285,42 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     if (!(tolerance > 0)) return 0;
     const auto is_border = [&](Index v) { return !mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v); };
     // A hash grid of cell `tolerance`: neighbours are in the 27 cells around. Only made vertices are
-    // merged away, so only the border vertices in the cells around a made border vertex are listed:
-    // a cell per vertex is cheap, the border test of every vertex's fan is not.
+    // merged away, so only the cells around a made border vertex are ever looked up: the grid lists
+    // the border vertices that lie, on each axis, in a slab of cells one of those spans (most
+    // vertices are told apart by three bits; the border test of every vertex's fan would cost more,
+    // and so would a hash set of the cells around the made vertices, 27 per vertex).
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
     std::vector<Index> made;
+    std::vector<GridCell> made_cells;
     for (Index v = 0; v < mesh.vertex_count(); ++v)
-        if (!mesh.vertex_original[v] && is_border(v)) made.push_back(v);
-    std::unordered_set<GridCell, GridCellHash> around_made;
-    around_made.reserve(27 * made.size());  // only counted and spanned below: its order is no matter
-    for (Index v : made) {
-        const GridCell c = cell_of(mesh.positions[v]);
-        for (long long dx = -1; dx <= 1; ++dx)
-            for (long long dy = -1; dy <= 1; ++dy)
-                for (long long dz = -1; dz <= 1; ++dz)
-                    around_made.insert(GridCell{c.x + dx, c.y + dy, c.z + dz});
-    }
+        if (!mesh.vertex_original[v] && is_border(v)) {
+            made.push_back(v);
+            made_cells.push_back(cell_of(mesh.positions[v]));
+        }
     if (made.empty()) return 0;
-    // Before the hash lookup, a vertex must lie in a slab of cells, on each axis, that one of those
-    // cells spans: most vertices are told apart by three bits.
+    const auto coordinate = [](const GridCell& c, int axis) {
+        return axis == 0 ? c.x : (axis == 1 ? c.y : c.z);
+    };
     std::array<long long, 3> lo{}, hi{};
     for (int axis = 0; axis < 3; ++axis) {
         lo[axis] = std::numeric_limits<long long>::max();
         hi[axis] = std::numeric_limits<long long>::min();
     }
-    const auto coordinate = [](const GridCell& c, int axis) {
-        return axis == 0 ? c.x : (axis == 1 ? c.y : c.z);
-    };
-    for (const GridCell& c : around_made)
+    for (const GridCell& c : made_cells)
         for (int axis = 0; axis < 3; ++axis) {
-            lo[axis] = std::min(lo[axis], coordinate(c, axis));
-            hi[axis] = std::max(hi[axis], coordinate(c, axis));
+            lo[axis] = std::min(lo[axis], coordinate(c, axis) - 1);
+            hi[axis] = std::max(hi[axis], coordinate(c, axis) + 1);
         }
     constexpr long long kMaxSlabs = 1 << 24;
     std::array<std::vector<bool>, 3> in_slab;
     for (int axis = 0; axis < 3; ++axis)
         if (hi[axis] - lo[axis] < kMaxSlabs)
             in_slab[axis].assign(static_cast<std::size_t>(hi[axis] - lo[axis] + 1), false);
-    for (const GridCell& c : around_made)
+    for (const GridCell& c : made_cells)
         for (int axis = 0; axis < 3; ++axis)
             if (!in_slab[axis].empty())
-                in_slab[axis][static_cast<std::size_t>(coordinate(c, axis) - lo[axis])] = true;
+                for (long long d = -1; d <= 1; ++d)
+                    in_slab[axis][static_cast<std::size_t>(coordinate(c, axis) + d - lo[axis])] = true;
     const auto may_be_around_made = [&](const GridCell& c) {
         for (int axis = 0; axis < 3; ++axis) {
             const long long k = coordinate(c, axis);
@@ -337,7 +333,7 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const GridCell c = cell_of(mesh.positions[v]);
-        if (!may_be_around_made(c) || !around_made.count(c) || !is_border(v)) continue;
+        if (!may_be_around_made(c) || !is_border(v)) continue;
         grid[c].push_back(v);
     }
     std::size_t welded = 0;
