@@ -149,17 +149,37 @@ bool still_open(const ZipMesh& mesh, const std::vector<Index>& loop) {
 /// the loop through it follows next_on_border.
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
     // Only loops that touch the seam are wanted (touches_seam): such a loop has a corner with a seam
-    // face, so the walks start from the faces around the seam band, not from every face.
-    std::vector<std::uint8_t> near_seam(mesh.vertex_count(), 0);
+    // face, so the walks start from the faces around the seam band, not from every face. Those are
+    // the faces listed at the band's vertices, visited in face order (a flag per face): reading
+    // every face's corners would cost more than the band's fans. The buffers are kept between calls
+    // (this runs four times or more per merge), so that their pages are not faulted in again.
+    thread_local std::vector<std::uint8_t> near_seam, listed;
+    thread_local std::vector<Index> band;
+    near_seam.assign(mesh.vertex_count(), 0);
+    listed.assign(mesh.face_count(), 0);
+    band.clear();
+    // (Through plain pointers: a byte stored through the vectors could be their own pointers for all
+    // the compiler knows, which it would reload after every store.)
+    std::uint8_t* const in_band = near_seam.data();
+    std::uint8_t* const is_listed = listed.data();
+    const auto add_to_band = [&](Index v) {
+        if (in_band[v]) return;
+        in_band[v] = 1;
+        band.push_back(v);
+    };
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && mesh.face_seam[f])
-            for (Index v : mesh.triangles[f]) near_seam[v] = 1;
+            for (Index v : mesh.triangles[f]) add_to_band(v);
     for (Index v = 0; v < mesh.vertex_count(); ++v)
-        if (!mesh.vertex_original[v]) near_seam[v] = 1;
+        if (!mesh.vertex_original[v]) add_to_band(v);
+    for (Index v : band)
+        for (Index f : mesh.vertex_faces[v]) is_listed[f] = 1;
     // Edge (a, b) is a border edge when b is a corner of one alive face of a only. Each vertex is
     // asked about once per face of its fan: its fan's other corners are gathered once.
-    std::vector<std::pair<Index, Index>> fan_corners(mesh.vertex_count(), {0, 0});  // [begin, end) in pool
-    std::vector<Index> pool;
+    thread_local std::vector<std::pair<Index, Index>> fan_corners;  // [begin, end) in pool
+    thread_local std::vector<Index> pool;
+    fan_corners.assign(mesh.vertex_count(), {0, 0});
+    pool.clear();
     const auto is_border_edge = [&](Index a, Index b) {
         auto& [begin, end] = fan_corners[a];
         if (begin == end) {
@@ -174,9 +194,9 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     };
     std::vector<std::pair<Index, Index>> starts;
     for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f)) continue;
+        if (!is_listed[f] || !mesh.alive(f)) continue;
         const Triangle& t = mesh.triangles[f];
-        if (!near_seam[t[0]] && !near_seam[t[1]] && !near_seam[t[2]]) continue;
+        if (!in_band[t[0]] && !in_band[t[1]] && !in_band[t[2]]) continue;
         for (int j = 0; j < 3; ++j)
             if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
