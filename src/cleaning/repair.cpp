@@ -547,12 +547,23 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     if (!(max_gap > 0)) return 0;
     const std::vector<BorderEdge> edges = directed_border_edges(mesh);
     // Each border vertex with one border edge in and one out (pinches are left to the repair).
-    std::unordered_map<Index, std::size_t> out_edge, in_edge;
-    std::unordered_set<Index> pinched;
+    // Each vertex's first border edge out and in (kInvalidIndex: none), and whether it has several:
+    // per-vertex arrays, asked for at every step below (hash maps cost more than the arrays' pages).
+    const auto vertices = static_cast<std::size_t>(mesh.vertex_count());
+    std::vector<Index> out_edge(vertices, kInvalidIndex), in_edge(vertices, kInvalidIndex);
+    std::vector<std::uint8_t> pinched(vertices, 0);
+    const auto note = [&](std::vector<Index>& first, Index v, std::size_t e) {
+        if (first[v] == kInvalidIndex)
+            first[v] = static_cast<Index>(e);
+        else
+            pinched[v] = 1;
+    };
     for (std::size_t e = 0; e < edges.size(); ++e) {
-        if (!out_edge.emplace(edges[e].from, e).second) pinched.insert(edges[e].from);
-        if (!in_edge.emplace(edges[e].to, e).second) pinched.insert(edges[e].to);
+        note(out_edge, edges[e].from, e);
+        note(in_edge, edges[e].to, e);
     }
+    const auto has_in = [&](Index v) { return in_edge[v] != kInvalidIndex; };
+    const auto has_out = [&](Index v) { return out_edge[v] != kInvalidIndex; };
     // The border edges by the cells (of size max_gap) their boxes span.
     std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> grid;
     for (std::size_t e = 0; e < edges.size(); ++e) {
@@ -582,9 +593,10 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     // facing like it, and each on the open side of the other. A border beside its own scan's is left
     // alone: a scan's own notch is its data.
     std::unordered_map<Index, BorderMatch> match;
-    for (const auto& [v, e_out] : out_edge) {
-        if (pinched.count(v) || !in_edge.count(v)) continue;
-        const BorderEdge& in = edges[in_edge.at(v)];
+    for (std::size_t e_out = 0; e_out < edges.size(); ++e_out) {
+        const Index v = edges[e_out].from;
+        if (out_edge[v] != e_out || pinched[v] || !has_in(v)) continue;
+        const BorderEdge& in = edges[in_edge[v]];
         const BorderEdge& out = edges[e_out];
         const Vec3 p = mesh.positions[v];
         const Vec3 along = normalized(mesh.positions[out.to] - mesh.positions[in.from]);
@@ -616,8 +628,9 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     // The border loops (chains, where a pinch interrupts one), in vertex order so that the result does
     // not depend on hashing: each border vertex's loop and place on it.
     std::vector<Index> border_vertices;
-    for (const auto& [v, e] : out_edge)
-        if (!pinched.count(v) && in_edge.count(v)) border_vertices.push_back(v);
+    for (std::size_t e = 0; e < edges.size(); ++e)
+        if (const Index v = edges[e].from; out_edge[v] == e && !pinched[v] && has_in(v))
+            border_vertices.push_back(v);
     std::sort(border_vertices.begin(), border_vertices.end());
     struct Place {
         std::size_t loop = 0, at = 0;
@@ -630,8 +643,8 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
         // Back up to the chain's first vertex (a pinch or the start itself, on a loop).
         Index first = start;
         for (std::size_t steps = 0; steps < edges.size(); ++steps) {
-            const Index prev = edges[in_edge.at(first)].from;
-            if (prev == start || pinched.count(prev) || !in_edge.count(prev) || !out_edge.count(prev)) break;
+            const Index prev = edges[in_edge[first]].from;
+            if (prev == start || pinched[prev] || !has_in(prev) || !has_out(prev)) break;
             first = prev;
         }
         std::vector<Index> loop;
@@ -639,12 +652,12 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
         for (Index v = first; !place.count(v);) {
             place[v] = {loops.size(), loop.size()};
             loop.push_back(v);
-            const Index next = edges[out_edge.at(v)].to;
+            const Index next = edges[out_edge[v]].to;
             if (next == first) {
                 closed = true;
                 break;
             }
-            if (pinched.count(next) || !in_edge.count(next) || !out_edge.count(next)) break;
+            if (pinched[next] || !has_in(next) || !has_out(next)) break;
             v = next;
         }
         loops.push_back(std::move(loop));
@@ -670,8 +683,8 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
             const BorderEdge *e = matched_to(i), *f = matched_to(i + 1);
             if (!e || !f || (!cyclic[l] && i + 1 >= n)) return false;
             if (mesh.face_scan[e->face] != mesh.face_scan[f->face] ||
-                mesh.face_scan[edges[out_edge.at(loop[i % n])].face] !=
-                    mesh.face_scan[edges[out_edge.at(loop[(i + 1) % n])].face])
+                mesh.face_scan[edges[out_edge[loop[i % n]]].face] !=
+                    mesh.face_scan[edges[out_edge[loop[(i + 1) % n]]].face])
                 return false;
             const Place pe = place.at(e->from), pf = place.at(f->from);
             if (pe.loop != pf.loop) return false;
