@@ -341,20 +341,23 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
             if (!in_slab[axis].empty())
                 for (long long d = -1; d <= 1; ++d)
                     in_slab[axis][static_cast<std::size_t>(coordinate(c, axis) + d - lo[axis])] = true;
-    const auto may_be_around_made = [&](const GridCell& c) {
-        for (int axis = 0; axis < 3; ++axis) {
-            const long long k = coordinate(c, axis);
-            if (k < lo[axis] || k > hi[axis]) return false;
-            if (!in_slab[axis].empty() && !in_slab[axis][static_cast<std::size_t>(k - lo[axis])])
-                return false;
-        }
-        return true;
+    // A vertex's cell coordinate on one axis, as grid_cell gives it, and whether it lies in a slab:
+    // most vertices fail on the first axis, and their other two coordinates are not worked out.
+    const auto in_slab_at = [&](int axis, long long k) {
+        return k >= lo[axis] && k <= hi[axis] &&
+               (in_slab[axis].empty() || in_slab[axis][static_cast<std::size_t>(k - lo[axis])]);
     };
+    const auto cell_coordinate = [&](double x) { return static_cast<long long>(std::floor(x / tolerance)); };
     std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
-        const GridCell c = cell_of(mesh.positions[v]);
-        if (!may_be_around_made(c) || !is_border(v)) continue;
-        grid[c].push_back(v);
+        const Vec3 p = mesh.positions[v];
+        const long long x = cell_coordinate(p.x);
+        if (!in_slab_at(0, x)) continue;
+        const long long y = cell_coordinate(p.y);
+        if (!in_slab_at(1, y)) continue;
+        const long long z = cell_coordinate(p.z);
+        if (!in_slab_at(2, z) || !is_border(v)) continue;
+        grid[GridCell{x, y, z}].push_back(v);
     }
     std::size_t welded = 0;
     for (Index v : made) {
