@@ -258,6 +258,95 @@ TEST_F(StanfordZipper, PairBun000Bun045IsReproducible) {
     EXPECT_EQ(a.face_scan, b.face_scan);
 }
 
+// ---- bun000 + bun045 under every other criterion ----------------------------------------------------
+
+// Users pick the criterion by name (`meshzipper merge --criterion`, listed by --help), so each must give
+// a mesh that passes the issue's checks, not only the default one. The scans are loaded once per
+// process; each criterion zips the pair once (about 0.5 s) and runs the checks once.
+struct CriterionCase {
+    QualityCriterion criterion;
+    /// Today's figures where a criterion does not yet meet the issue's target of 0 (TARGET (issue 3)).
+    std::size_t double_layer_faces = 0;
+    std::size_t self_intersecting_pairs = 0;
+};
+
+class StanfordZipperCriterion : public ::testing::TestWithParam<CriterionCase> {
+protected:
+    static const std::vector<Scan>& pair_scans() {
+        static const std::vector<Scan> scans = [] {
+            std::vector<Scan> all = load_project(test::bunny_conf());
+            std::vector<Scan> pair;
+            for (const char* n : {"bun000.ply", "bun045.ply"})
+                for (Scan& s : all)
+                    if (s.name == n) pair.push_back(std::move(s));
+            return pair;
+        }();
+        return scans;
+    }
+};
+
+TEST_P(StanfordZipperCriterion, PairBun000Bun045PassesChecks) {
+    const CriterionCase& want = GetParam();
+    const std::string name(criterion_name(want.criterion));
+    const std::vector<Scan>& in = pair_scans();
+    ASSERT_EQ(in.size(), 2u);
+    ZipperParams params;
+    params.erosion.criterion = want.criterion;
+    const ZipperResult result = zipper(in, params);
+    ASSERT_GT(result.mesh.triangles.size(), 0u);
+    const test::ZipperChecks c = test::run_all_checks(result.mesh, in, result.report.epsilon);
+    std::cout << "criterion " << name << ":\n" << c.to_string() << '\n';
+    const std::string all = "criterion " + name + " (figures above)";
+    record("pair_" + name + "_double_layer_faces", double(c.layers.affected_faces));
+    record("pair_" + name + "_self_intersecting_pairs", double(c.intersections.pairs));
+    record("pair_" + name + "_seam_gap_edges", double(c.gaps.count));
+    record("pair_" + name + "_seam_fraction_above_10deg", c.angles.fraction_above);
+    record("pair_" + name + "_components", double(c.mesh.connected_components));
+
+    EXPECT_EQ(c.mesh.non_manifold_edges, 0u) << all;
+    EXPECT_EQ(c.mesh.non_manifold_vertices, 0u) << all;
+    EXPECT_EQ(c.mesh.duplicate_faces, 0u) << all;
+    EXPECT_EQ(c.mesh.degenerate_faces, 0u) << all;
+    EXPECT_EQ(c.mesh.inconsistent_orientation_edges, 0u) << all;
+    EXPECT_EQ(c.gaps.count, 0u) << all;
+    EXPECT_LE(c.layers.affected_faces, want.double_layer_faces) << all;  // TARGET (issue 3): 0, see the table
+    EXPECT_EQ(c.input_distance.above_eps, 0u) << all;
+    EXPECT_LE(c.input_distance.max, result.report.epsilon) << all;
+    EXPECT_GE(c.cover.fraction, 0.995) << all;
+    EXPECT_LE(c.intersections.pairs, want.self_intersecting_pairs) << all;  // TARGET (issue 3): 0
+    EXPECT_GT(c.angles.faces, 0u) << all;
+    EXPECT_GE(c.angles.fraction_above, 0.99) << all;
+    EXPECT_EQ(c.samples.provenance_mismatch, 0u) << all;
+    EXPECT_EQ(c.samples.output_matching + c.samples.output_new, c.samples.output_vertices) << all;
+    EXPECT_TRUE(c.attributes.ok()) << all;
+    // Both scans contribute.
+    for (const ScanSummary& s : result.report.scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
+}
+
+// Measured today (main 0d06878): order, border-distance and confidence meet every check (confidence
+// gives the default's mesh: the bunny scans carry no confidence). The others do not yet:
+INSTANTIATE_TEST_SUITE_P(EveryCriterion, StanfordZipperCriterion,
+                         ::testing::Values(CriterionCase{QualityCriterion::Order},
+                                           // TARGET (issue 3): 0 double layers, 0 self-intersections;
+                                           // measured today 105 double-layer faces and 1 crossing pair (the
+                                           // same mesh as resolution: bun045 is the finer scan).
+                                           CriterionCase{QualityCriterion::ReverseOrder, 105, 1},
+                                           CriterionCase{QualityCriterion::BorderDistance},
+                                           CriterionCase{QualityCriterion::Confidence},
+                                           // TARGET (issue 3): 0 double layers; measured today 34 faces.
+                                           CriterionCase{QualityCriterion::ViewAngle, 34, 0},
+                                           // TARGET (issue 3): 0 double layers; measured today 23 faces.
+                                           CriterionCase{QualityCriterion::AspectRatio, 23, 0},
+                                           // TARGET (issue 3): 0 double layers, 0 self-intersections;
+                                           // measured today 105 double-layer faces and 1 crossing pair.
+                                           CriterionCase{QualityCriterion::Resolution, 105, 1}),
+                         [](const ::testing::TestParamInfo<CriterionCase>& param) {
+                             std::string n(criterion_name(param.param.criterion));
+                             for (char& ch : n)
+                                 if (ch == '-') ch = '_';
+                             return n;
+                         });
+
 // ---- all ten scans through bun.conf ----------------------------------------------------------------
 
 // One test, one zip: the merge of all ten takes tens of seconds today, and ctest would repeat it for
