@@ -323,29 +323,27 @@ TEST_P(StanfordZipperCriterion, PairBun000Bun045PassesChecks) {
     for (const ScanSummary& s : result.report.scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 
-// Measured today (main 0d06878): order, border-distance and confidence meet every check (confidence
-// gives the default's mesh: the bunny scans carry no confidence). The others do not yet:
-INSTANTIATE_TEST_SUITE_P(EveryCriterion, StanfordZipperCriterion,
-                         ::testing::Values(CriterionCase{QualityCriterion::Order},
-                                           // TARGET (issue 3): 0 double layers, 0 self-intersections;
-                                           // measured today 105 double-layer faces and 1 crossing pair (the
-                                           // same mesh as resolution: bun045 is the finer scan).
-                                           CriterionCase{QualityCriterion::ReverseOrder, 105, 1},
-                                           CriterionCase{QualityCriterion::BorderDistance},
-                                           CriterionCase{QualityCriterion::Confidence},
-                                           // TARGET (issue 3): 0 double layers; measured today 34 faces.
-                                           CriterionCase{QualityCriterion::ViewAngle, 34, 0},
-                                           // TARGET (issue 3): 0 double layers; measured today 23 faces.
-                                           CriterionCase{QualityCriterion::AspectRatio, 23, 0},
-                                           // TARGET (issue 3): 0 double layers, 0 self-intersections;
-                                           // measured today 105 double-layer faces and 1 crossing pair.
-                                           CriterionCase{QualityCriterion::Resolution, 105, 1}),
-                         [](const ::testing::TestParamInfo<CriterionCase>& param) {
-                             std::string n(criterion_name(param.param.criterion));
-                             for (char& ch : n)
-                                 if (ch == '-') ch = '_';
-                             return n;
-                         });
+// Measured today: every criterion meets every check but one (confidence gives the default's mesh:
+// the bunny scans carry no confidence). No double layer under any (before zipper() removed the pieces
+// that the cuts leave loose on the surface: reverse-order and resolution 105 faces, view-angle 34,
+// aspect-ratio 23).
+INSTANTIATE_TEST_SUITE_P(
+    EveryCriterion, StanfordZipperCriterion,
+    ::testing::Values(CriterionCase{QualityCriterion::Order},
+                      // TARGET (issue 3): 0 self-intersections; measured today 1 crossing pair (the same
+                      // mesh as resolution: bun045 is the finer scan).
+                      CriterionCase{QualityCriterion::ReverseOrder, 0, 1},
+                      CriterionCase{QualityCriterion::BorderDistance},
+                      CriterionCase{QualityCriterion::Confidence}, CriterionCase{QualityCriterion::ViewAngle},
+                      CriterionCase{QualityCriterion::AspectRatio},
+                      // TARGET (issue 3): 0 self-intersections; measured today 1 crossing pair.
+                      CriterionCase{QualityCriterion::Resolution, 0, 1}),
+    [](const ::testing::TestParamInfo<CriterionCase>& param) {
+        std::string n(criterion_name(param.param.criterion));
+        for (char& ch : n)
+            if (ch == '-') ch = '_';
+        return n;
+    });
 
 // ---- all ten scans through bun.conf ----------------------------------------------------------------
 

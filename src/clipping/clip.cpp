@@ -1,6 +1,8 @@
 // One clipping step: A's border zipped into the group B (refine, then cut and retriangulate).
 #include "clipping/clipping.h"
+#include "erosion/erosion.h"
 
+#include <algorithm>
 #include <optional>
 
 namespace meshzipper::zip {
@@ -65,6 +67,56 @@ void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a,
     report.vertex_snaps += refinement.vertex_snaps;
     report.samples_merged += refinement.samples_merged;
     report.unassigned_edges += refinement.unassigned_edges;
+}
+
+std::size_t remove_cut_off_pieces(ZipMesh& mesh, double eps, double sample_gap, std::size_t max_faces) {
+    // The components, by a walk across edges; the big ones are only marked.
+    std::vector<Index> component(mesh.face_count(), kInvalidIndex);
+    std::vector<std::vector<Index>> pieces;
+    Index count = 0;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || component[f] != kInvalidIndex) continue;
+        std::vector<Index> faces{f}, stack{f};
+        component[f] = count;
+        while (!stack.empty()) {
+            const Index g = stack.back();
+            stack.pop_back();
+            const Triangle& t = mesh.triangles[g];
+            for (int j = 0; j < 3; ++j)
+                mesh.for_each_face_of_vertex(t[j], [&](Index h) {
+                    if (component[h] != kInvalidIndex) return;
+                    const Triangle& u = mesh.triangles[h];
+                    const Index next = t[(j + 1) % 3];
+                    if (u[0] != next && u[1] != next && u[2] != next) return;
+                    component[h] = count;
+                    faces.push_back(h);
+                    stack.push_back(h);
+                });
+        }
+        if (faces.size() <= max_faces) pieces.push_back(std::move(faces));
+        ++count;
+    }
+    if (pieces.empty()) return 0;
+    std::vector<std::uint8_t> in_piece(mesh.face_count(), 0);
+    for (const std::vector<Index>& piece : pieces)
+        for (Index f : piece) in_piece[f] = 1;
+    std::vector<Index> rest;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && !in_piece[f]) rest.push_back(f);
+    if (rest.empty()) return 0;
+    const spatial::FaceIndex rest_index(mesh, std::move(rest));
+    std::size_t removed = 0;
+    for (const std::vector<Index>& piece : pieces) {
+        const bool covered = std::all_of(piece.begin(), piece.end(), [&](Index f) {
+            const std::vector<Vec3> samples = face_samples(mesh, f, sample_gap);
+            return std::all_of(samples.begin(), samples.end(),
+                               [&](Vec3 p) { return rest_index.closest(p, eps).found(); });
+        });
+        if (!covered) continue;
+        for (Index f : piece) mesh.remove_face(f);
+        removed += piece.size();
+    }
+    return removed;
 }
 
 }  // namespace meshzipper::zip

@@ -32,6 +32,9 @@ namespace {
 // this many edges that touches the seam is closed by the repair. The scans' own holes are larger or
 // do not touch the seam.
 constexpr std::size_t kMaxRepairHoleEdges = 48;
+/// Pieces of at most this many faces that clipping cut off on top of the rest are removed (see
+/// zip::remove_cut_off_pieces); the scans' own small components went in preprocessing (50 faces).
+constexpr std::size_t kMaxCutOffPieceFaces = 50;
 // Clipping's border vertices closer than this fraction of the spacing to another border vertex are
 // welded to it: a crack that narrow has no well-shaped triangulation.
 constexpr double kWeldFraction = 0.05;
@@ -463,6 +466,12 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
         report.cleaning.collapses += last.collapses;
         report.cleaning.samples_removed += last.samples_removed;
     }
+    // A cut can leave a few faces of the cut scan on the far side of A's border, separated from the
+    // rest and lying on it, and the remakes of repair, cleaning and untangling can cut off more: the
+    // pieces still loose now are double layers (bun000 + bun045 with bun045 winning, as under
+    // resolution and reverse-order: three pieces of 4, 6 and 14 faces, 105 double-layer faces).
+    // Only now: right after clipping, all ten scans have 20 small pieces that repair joins back.
+    zip::remove_cut_off_pieces(mesh, eps, 0.5 * report.spacing, kMaxCutOffPieceFaces);
     // The seam as it is written out.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
                                report.cleaning.fraction_above_10deg_after);
