@@ -3,7 +3,9 @@
 #include "erosion/erosion.h"
 
 #include <algorithm>
+#include <numeric>
 #include <optional>
+#include <unordered_map>
 
 namespace meshzipper::zip {
 
@@ -70,32 +72,37 @@ void clip_group_into(ZipMesh& mesh, const std::vector<std::uint8_t>& group_a,
 }
 
 std::size_t remove_cut_off_pieces(ZipMesh& mesh, double eps, double sample_gap, std::size_t max_faces) {
-    // The components, by a walk across edges; the big ones are only marked.
-    std::vector<Index> component(mesh.face_count(), kInvalidIndex);
-    std::vector<std::vector<Index>> pieces;
-    Index count = 0;
+    // The components, joined through shared vertices (a union-find over the vertices: no fan walks;
+    // a piece touching the rest at one vertex only is kept, as part of the rest).
+    std::vector<Index> parent(mesh.vertex_count());
+    std::iota(parent.begin(), parent.end(), Index{0});
+    const auto root = [&](Index v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    const auto unite = [&](Index a, Index b) {
+        a = root(a);
+        b = root(b);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    };
     for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f) || component[f] != kInvalidIndex) continue;
-        std::vector<Index> faces{f}, stack{f};
-        component[f] = count;
-        while (!stack.empty()) {
-            const Index g = stack.back();
-            stack.pop_back();
-            const Triangle& t = mesh.triangles[g];
-            for (int j = 0; j < 3; ++j)
-                mesh.for_each_face_of_vertex(t[j], [&](Index h) {
-                    if (component[h] != kInvalidIndex) return;
-                    const Triangle& u = mesh.triangles[h];
-                    const Index next = t[(j + 1) % 3];
-                    if (u[0] != next && u[1] != next && u[2] != next) return;
-                    component[h] = count;
-                    faces.push_back(h);
-                    stack.push_back(h);
-                });
-        }
-        if (faces.size() <= max_faces) pieces.push_back(std::move(faces));
-        ++count;
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        unite(t[0], t[1]);
+        unite(t[0], t[2]);
     }
+    std::vector<Index> faces_of_root(mesh.vertex_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f)) ++faces_of_root[root(mesh.triangles[f][0])];
+    std::unordered_map<Index, std::vector<Index>> small;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && faces_of_root[root(mesh.triangles[f][0])] <= max_faces)
+            small[root(mesh.triangles[f][0])].push_back(f);
+    std::vector<std::vector<Index>> pieces;
+    for (auto& [r, faces] : small) pieces.push_back(std::move(faces));
+    // In the order of their first face, so that the result does not depend on the hash map.
+    std::sort(pieces.begin(), pieces.end(),
+              [](const std::vector<Index>& x, const std::vector<Index>& y) { return x.front() < y.front(); });
     if (pieces.empty()) return 0;
     std::vector<std::uint8_t> in_piece(mesh.face_count(), 0);
     for (const std::vector<Index>& piece : pieces)
