@@ -12,6 +12,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <tuple>
 
 namespace meshzipper::zip {
 namespace {
@@ -380,6 +381,27 @@ TEST(ClipStep, ErosionIndicesGiveTheSameClip) {
     const TriangleMesh fresh = clipped(false), reused = clipped(true);
     EXPECT_EQ(reused.triangles, fresh.triangles);
     EXPECT_EQ(reused.positions, fresh.positions);
+}
+
+// ---- remove_cut_off_pieces --------------------------------------------------------------------
+
+// A small piece lying on a big sheet is removed; one off the sheet (farther than eps), or over a hole
+// of it, stays; the sheet itself, bigger than max_faces, is never a piece.
+TEST(RemoveCutOffPieces, RemovesASmallPieceLyingOnTheRestOnly) {
+    const Scan sheet = grid_scan("sheet", 0, 0, 20, 20, 1.0, 0.0, [](double x, double y) {
+        return !(x > 14 && x < 18 && y > 14 && y < 18);  // a 4 x 4 hole
+    });
+    const double eps = 0.5;
+    for (const auto& [what, x0, height, removed] :
+         {std::tuple{"on the sheet", 5.0, 0.1, true}, std::tuple{"off the sheet", 5.0, 2.0, false},
+          std::tuple{"over the hole", 15.0, 0.1, false}}) {
+        ZipMesh mesh = build_zip_mesh({sheet, grid_scan("piece", x0, 15.0, 2, 1, 1.0, height)});
+        const std::size_t sheet_faces = mesh.face_count() - 4;
+        EXPECT_EQ(remove_cut_off_pieces(mesh, eps, 0.25, 50), removed ? 4u : 0u) << what;
+        std::size_t alive = 0;
+        for (Index f = 0; f < mesh.face_count(); ++f) alive += mesh.alive(f);
+        EXPECT_EQ(alive, sheet_faces + (removed ? 0 : 4)) << what;
+    }
 }
 
 }  // namespace
