@@ -1,6 +1,7 @@
 // Clipping (Marras et al. 2010, §2.2; src/clipping/refine.cpp and retriangulate.cpp): one fixture
 // per refinement case of §2.2.1 and per retriangulation case of §2.2.2, named after the case, plus
 // invariants of a whole clipping step.
+#include "cleaning/repair.h"
 #include "clipping/clipping.h"
 #include "core/zip_mesh.h"
 #include "spatial/face_index.h"
@@ -383,7 +384,7 @@ TEST(ClipStep, ErosionIndicesGiveTheSameClip) {
     EXPECT_EQ(reused.positions, fresh.positions);
 }
 
-// ---- remove_cut_off_pieces --------------------------------------------------------------------
+// ---- remove_cut_off_pieces (cleaning/repair.h; here for the grid scans above) ---------------------
 
 // A small piece lying on a big sheet is removed; one off the sheet (farther than eps), or over a hole
 // of it, stays; the sheet itself, bigger than max_faces, is never a piece.

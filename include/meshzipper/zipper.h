@@ -102,6 +102,8 @@ struct SeamRepairReport {
     std::size_t crossings_found = 0;     ///< seam face pairs that crossed the surface before untangling
     std::size_t faces_untangled = 0;     ///< seam faces removed around crossings (their holes refilled)
     std::size_t samples_dropped = 0;     ///< input samples inside such a tangle, left unused (in the overlap)
+    std::size_t loose_pieces_removed =
+        0;  ///< faces of small pieces left loose on the surface (within ε of it)
 };
 
 struct ZipperReport {

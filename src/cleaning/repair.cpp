@@ -2,6 +2,8 @@
 
 #include "cleaning/patches.h"
 #include "core/geometry.h"
+#include "erosion/erosion.h"
+#include "spatial/face_index.h"
 
 #include <algorithm>
 #include <array>
@@ -867,6 +869,61 @@ std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces) {
         if (reversed_in_pass == 0) break;
     }
     return reversed;
+}
+
+std::size_t remove_cut_off_pieces(ZipMesh& mesh, double eps, double sample_gap, std::size_t max_faces) {
+    // The components, joined through shared vertices (a union-find over the vertices: no fan walks;
+    // a piece touching the rest at one vertex only is kept, as part of the rest).
+    std::vector<Index> parent(mesh.vertex_count());
+    std::iota(parent.begin(), parent.end(), Index{0});
+    const auto root = [&](Index v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    const auto unite = [&](Index a, Index b) {
+        a = root(a);
+        b = root(b);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    };
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        unite(t[0], t[1]);
+        unite(t[0], t[2]);
+    }
+    std::vector<Index> faces_of_root(mesh.vertex_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f)) ++faces_of_root[root(mesh.triangles[f][0])];
+    std::unordered_map<Index, std::vector<Index>> small;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && faces_of_root[root(mesh.triangles[f][0])] <= max_faces)
+            small[root(mesh.triangles[f][0])].push_back(f);
+    std::vector<std::vector<Index>> pieces;
+    for (auto& [r, faces] : small) pieces.push_back(std::move(faces));
+    // In the order of their first face, so that the result does not depend on the hash map.
+    std::sort(pieces.begin(), pieces.end(),
+              [](const std::vector<Index>& x, const std::vector<Index>& y) { return x.front() < y.front(); });
+    if (pieces.empty()) return 0;
+    std::vector<std::uint8_t> in_piece(mesh.face_count(), 0);
+    for (const std::vector<Index>& piece : pieces)
+        for (Index f : piece) in_piece[f] = 1;
+    std::vector<Index> rest;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && !in_piece[f]) rest.push_back(f);
+    if (rest.empty()) return 0;
+    const spatial::FaceIndex rest_index(mesh, std::move(rest));
+    std::size_t removed = 0;
+    for (const std::vector<Index>& piece : pieces) {
+        const bool covered = std::all_of(piece.begin(), piece.end(), [&](Index f) {
+            const std::vector<Vec3> samples = face_samples(mesh, f, sample_gap);
+            return std::all_of(samples.begin(), samples.end(),
+                               [&](Vec3 p) { return rest_index.closest(p, eps).found(); });
+        });
+        if (!covered) continue;
+        for (Index f : piece) mesh.remove_face(f);
+        removed += piece.size();
+    }
+    return removed;
 }
 
 }  // namespace meshzipper::zip

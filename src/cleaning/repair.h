@@ -53,4 +53,11 @@ std::size_t split_nonmanifold_vertices(ZipMesh& mesh);
 /// the faces reversed.
 std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces);
 
+/// After the last cleaning (see zipper()): removes every piece of the mesh (a component, joined through
+/// shared vertices, of at most `max_faces` faces) that lies wholly within eps of the rest of the mesh:
+/// a few faces of a cut scan that a cut separated from the rest beyond A's border, left on top of the
+/// surface (a double layer). A piece over a hole of the rest has samples farther away, and stays.
+/// Returns the faces removed.
+std::size_t remove_cut_off_pieces(ZipMesh& mesh, double eps, double sample_gap, std::size_t max_faces);
+
 }  // namespace meshzipper::zip

@@ -150,12 +150,6 @@ struct ScanIndices {
     Index face_count = 0;
 };
 
-/// After the last cleaning (see zipper()): removes every piece of the mesh (an edge-connected component of at
-/// most `max_faces` faces) that lies wholly within eps of the rest of the mesh: a few faces of a cut scan
-/// that a cut separated from the rest beyond A's border, left on top of the surface (a double layer).
-/// A piece over a hole of the rest has samples farther away, and stays. Returns the faces removed.
-std::size_t remove_cut_off_pieces(ZipMesh& mesh, double eps, double sample_gap, std::size_t max_faces);
-
 /// Both steps for one pair: the border of group A zipped into group B (flags per scan id). Fills the
 /// clip part of the report. `built` (optional) saves building B's index when B is one scan whose
 /// faces are all in it, and most of A's when A is one scan.

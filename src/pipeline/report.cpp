@@ -127,7 +127,8 @@ std::string ZipperReport::to_json() const {
                    {"duplicates_removed", repair.duplicates_removed},
                    {"crossings_found", repair.crossings_found},
                    {"faces_untangled", repair.faces_untangled},
-                   {"samples_dropped", repair.samples_dropped}};
+                   {"samples_dropped", repair.samples_dropped},
+                   {"loose_pieces_removed", repair.loose_pieces_removed}};
     j["output"] = check_json(output_check);
     j["warnings"] = warnings;
     return j.dump(2);

@@ -471,7 +471,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     // pieces still loose now are double layers (bun000 + bun045 with bun045 winning, as under
     // resolution and reverse-order: three pieces of 4, 6 and 14 faces, 105 double-layer faces).
     // Only now: right after clipping, all ten scans have 20 small pieces that repair joins back.
-    zip::remove_cut_off_pieces(mesh, eps, 0.5 * report.spacing, kMaxCutOffPieceFaces);
+    report.repair.loose_pieces_removed =
+        zip::remove_cut_off_pieces(mesh, eps, 0.5 * report.spacing, kMaxCutOffPieceFaces);
     // The seam as it is written out.
     zip::seam_angle_statistics(mesh, report.cleaning.min_angle_histogram_after,
                                report.cleaning.fraction_above_10deg_after);
