@@ -67,9 +67,11 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
                 if (w == v || dist[w] <= d) continue;
                 const double dw = d + distance(mesh.positions[v], mesh.positions[w]);
                 // Past the cap every vertex is saturated: no need to explore further.
+                // One at or past every cap would be popped and dropped (see the loop's test): it
+                // is not queued.
                 if (dw < dist[w] && d < cap) {
                     dist[w] = dw;
-                    queue.emplace(dw, w);
+                    if (dw < largest_cap) queue.emplace(dw, w);
                 }
             }
         });
