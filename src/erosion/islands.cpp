@@ -28,12 +28,22 @@ namespace {
 /// Components of at most this many faces are islands. Preprocessing drops the scans' own
 /// components below 50 faces, so a smaller one here was mostly cut off by erosion.
 constexpr std::size_t kMaxIslandFaces = 50;
+/// What a face is to the search for islands.
+enum class Mark : std::uint8_t {
+    Unseen,
+    Small,    ///< in a component of at most kMaxIslandFaces faces, found whole
+    Large,    ///< in a component of more
+    Flooded,  ///< in the flood under way
+};
+
 /// The faces ZipMesh::opposite_face gives across g's edges (t0 t1), (t1 t2), (t2 t0), mostly with two
 /// fan walks instead of three: t0's fan holds the faces across both edges at t0. Across (t2 t0),
 /// opposite_face takes the last face of t2's fan; t0's fan lists the same faces (every fan lists the
 /// alive faces that hold its vertex, see ZipMesh::add_face), in another order, so where it holds
-/// more than one of them t2's fan is walked as before.
-std::array<Index, 3> opposite_faces(const ZipMesh& mesh, Index g) {
+/// more than one of them t2's fan is walked as before. Empty (all kInvalidIndex) when a face of
+/// `scan` found in t0's fan is marked Large: then so is g, and the other fan need not be walked.
+std::array<Index, 3> opposite_faces(const ZipMesh& mesh, Index g, Index scan, const std::vector<Mark>& mark,
+                                    bool& large) {
     const Triangle& t = mesh.triangles[g];
     std::array<Index, 3> across{kInvalidIndex, kInvalidIndex, kInvalidIndex};
     int at_t2 = 0;
@@ -46,26 +56,50 @@ std::array<Index, 3> opposite_faces(const ZipMesh& mesh, Index g) {
             ++at_t2;
         }
     });
+    const auto is_large = [&](Index h) {
+        return h != kInvalidIndex && mesh.face_scan[h] == scan && mark[h] == Mark::Large;
+    };
+    if (is_large(across[0]) || (at_t2 == 1 && is_large(across[2]))) {
+        large = true;
+        return {kInvalidIndex, kInvalidIndex, kInvalidIndex};
+    }
     across[1] = mesh.opposite_face(g, t[1], t[2]);
     if (at_t2 > 1) across[2] = mesh.opposite_face(g, t[2], t[0]);
     return across;
 }
 
-/// The alive faces of f's scan edge-connected to f; `seen` marks them.
-std::vector<Index> component_of(const ZipMesh& mesh, Index f, std::vector<std::uint8_t>& seen) {
-    std::vector<Index> faces{f}, stack{f};
-    seen[f] = 1;
-    while (!stack.empty()) {
+/// Whether the alive faces of f's scan edge-connected to f are at most kMaxIslandFaces; if so they
+/// are `faces`, found in the order of a depth-first flood from f, and marked Small. If not, the
+/// flood stops as soon as it knows (it reached more faces, or one marked Large: of a larger
+/// component, so f's), and every face it reached is marked Large. So the faces of a large
+/// component cost about one look each, one fan mostly, where a whole flood of it walked two or three
+/// fans per face (the edges give the same adjacency both ways, as the scans' faces meet along
+/// manifold edges).
+bool small_component_of(const ZipMesh& mesh, Index f, std::vector<Mark>& mark, std::vector<Index>& faces,
+                        std::vector<Index>& stack) {
+    const Index scan = mesh.face_scan[f];
+    faces.assign(1, f);
+    stack.assign(1, f);
+    mark[f] = Mark::Flooded;
+    bool large = false;
+    while (!stack.empty() && !large) {
         const Index g = stack.back();
         stack.pop_back();
-        for (const Index h : opposite_faces(mesh, g)) {
-            if (h == kInvalidIndex || seen[h] || mesh.face_scan[h] != mesh.face_scan[f]) continue;
-            seen[h] = 1;
+        for (const Index h : opposite_faces(mesh, g, scan, mark, large)) {
+            if (h == kInvalidIndex || mesh.face_scan[h] != scan || mark[h] == Mark::Flooded ||
+                mark[h] == Mark::Small)
+                continue;
+            if (mark[h] == Mark::Large || faces.size() == kMaxIslandFaces) {
+                large = true;
+                break;
+            }
+            mark[h] = Mark::Flooded;
             faces.push_back(h);
             stack.push_back(h);
         }
     }
-    return faces;
+    for (const Index g : faces) mark[g] = large ? Mark::Large : Mark::Small;
+    return !large;
 }
 
 /// Whether p lies on another scan of `others`: it projects, or its closest point is on that scan's
@@ -94,15 +128,16 @@ bool covered(const ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices
 std::size_t remove_covered_islands(ZipMesh& mesh, const std::vector<spatial::FaceIndex>& indices,
                                    const std::vector<std::vector<Index>>& overlaps, double eps,
                                    const std::vector<double>& max_gap) {
-    std::vector<std::uint8_t> seen(mesh.face_count(), 0);
+    std::vector<Mark> mark(mesh.face_count(), Mark::Unseen);
+    std::vector<Index> island, stack;
     std::size_t removed = 0;
     // In face order, so that the result is deterministic; each island is tested against the other
     // scans as they are then, so two islands on each other cannot both go.
     for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f) || seen[f]) continue;
+        if (!mesh.alive(f) || mark[f] != Mark::Unseen) continue;
         const Index s = mesh.face_scan[f];
-        const std::vector<Index> island = component_of(mesh, f, seen);
-        if (island.size() > kMaxIslandFaces || s >= overlaps.size() || overlaps[s].empty()) continue;
+        if (!small_component_of(mesh, f, mark, island, stack) || s >= overlaps.size() || overlaps[s].empty())
+            continue;
         const double gap = max_gap[s], beside = kOverBorderFraction * gap;
         const bool all_covered = std::all_of(island.begin(), island.end(), [&](Index g) {
             const std::vector<Vec3> samples = face_samples(mesh, g, gap);
