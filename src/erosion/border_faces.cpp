@@ -27,14 +27,17 @@ constexpr double kMaxCells = 1 << 22;
 
 BorderFaces::BorderFaces(const ZipMesh& mesh, const std::vector<std::int8_t>& flags, double cell)
     : mesh_(mesh), flags_(flags), added_(mesh.face_count(), 0), grids_(mesh.scans.size()) {
+    // The box of each scan's faces, dead ones too, is that of the vertices with a face in their fan
+    // (a fan lists every face ever added at its vertex, see ZipMesh::remove_face), each of its own
+    // scan: one look per vertex instead of three per face.
     std::vector<Box3> boxes(mesh.scans.size());
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (mesh.face_scan[f] >= boxes.size()) continue;
-        const Box3 b = face_box(mesh, f);
-        Box3& into = boxes[mesh.face_scan[f]];
+    for (Index v = 0; v < mesh.vertex_count(); ++v) {
+        if (mesh.vertex_faces[v].empty() || mesh.vertex_scan[v] >= boxes.size()) continue;
+        const Vec3 p = mesh.positions[v];
+        Box3& into = boxes[mesh.vertex_scan[v]];
         for (int i = 0; i < 3; ++i) {
-            into.min[i] = std::min(into.min[i], b.min[i]);
-            into.max[i] = std::max(into.max[i], b.max[i]);
+            into.min[i] = std::min(into.min[i], p[i]);
+            into.max[i] = std::max(into.max[i], p[i]);
         }
     }
     for (std::size_t s = 0; s < grids_.size(); ++s) {

@@ -152,6 +152,7 @@ private:
 /// can find the border-touching faces of another scan near a point, and show that the point's
 /// closest point there is not on the border without a closest-face query. A face that died is
 /// taken out; one that stopped touching the border stays in and is skipped on use.
+/// For a mesh whose faces' corners are of the face's scan (erosion makes it only for such).
 class BorderFaces {
 public:
     BorderFaces(const ZipMesh& mesh, const std::vector<std::int8_t>& flags, double cell);
