@@ -201,10 +201,17 @@ public:
     template <class Fn>
     void for_each_in(Index scan, const Box3& box, Fn&& fn) const {
         if (scan >= grids_.size()) return;
+        // Box3::overlaps(box) without its margin (0 here, but under -frounding-math the compiler
+        // keeps adding it) and with box's emptiness looked at once: the same answer, fewer flops in
+        // the loop that runs over every entry.
+        if (box.empty()) return;
         const Grid& g = grids_[scan];
         const auto visit = [&](const std::vector<Entry>& list) {
             for (const Entry& e : list)
-                if (e.box.overlaps(box)) fn(e);
+                if (!(e.box.min.x > box.max.x) && !(box.min.x > e.box.max.x) && !(e.box.min.y > box.max.y) &&
+                    !(box.min.y > e.box.max.y) && !(e.box.min.z > box.max.z) && !(box.min.z > e.box.max.z) &&
+                    !e.box.empty())
+                    fn(e);
         };
         visit(g.big);
         if (g.cells.empty()) return;
