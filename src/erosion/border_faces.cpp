@@ -64,9 +64,9 @@ void BorderFaces::for_each_list_of(const Entry& e, bool make, Fn&& fn) {
     for (int i = 0; i < 3; ++i) {
         const auto top = static_cast<double>(g.dims[i]) - 1;
         lo[i] = static_cast<std::size_t>(
-            std::clamp(std::floor((e.box.min[i] - g.origin[i]) * g.inv_cell), 0.0, top));
+            std::clamp(cell_floor((e.box.min[i] - g.origin[i]) * g.inv_cell), 0.0, top));
         hi[i] = static_cast<std::size_t>(
-            std::clamp(std::floor((e.box.max[i] - g.origin[i]) * g.inv_cell), 0.0, top));
+            std::clamp(cell_floor((e.box.max[i] - g.origin[i]) * g.inv_cell), 0.0, top));
         cells *= static_cast<double>(hi[i] - lo[i] + 1);
     }
     // A face over many cells (a long sliver, a face far larger than the cells) is kept aside and

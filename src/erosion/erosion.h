@@ -218,8 +218,8 @@ public:
         std::array<std::size_t, 3> lo{}, hi{};
         for (int i = 0; i < 3; ++i) {
             // Clamped to the grid: every face of the scan lies inside it.
-            const double l = std::floor((box.min[i] - g.origin[i]) * g.inv_cell);
-            const double h = std::floor((box.max[i] - g.origin[i]) * g.inv_cell);
+            const double l = cell_floor((box.min[i] - g.origin[i]) * g.inv_cell);
+            const double h = cell_floor((box.max[i] - g.origin[i]) * g.inv_cell);
             const auto top = static_cast<double>(g.dims[i] - 1);
             if (!(h >= 0) || !(l <= top)) return;
             lo[i] = static_cast<std::size_t>(std::max(l, 0.0));
@@ -233,7 +233,17 @@ public:
                         visit(lists_[list]);
     }
 
+    /// std::floor(x) as the cell arithmetic uses it (at most a zero's sign differs, which no
+    /// comparison or cast sees): inline, where std::floor is a call into libm without SSE4.1, and
+    /// each look-up takes six.
+    static double cell_floor(double x) {
+        if (!(x > -kExactFloorBelow && x < kExactFloorBelow)) return std::floor(x);  // NaN, huge
+        const auto t = static_cast<double>(static_cast<std::int64_t>(x));
+        return t > x ? t - 1 : t;
+    }
+
 private:
+    static constexpr double kExactFloorBelow = 0x1p52;  ///< every double this small has an integer part
     /// One scan's cells over the box of its faces; a cell holds the number of its list in lists_.
     struct Grid {
         Vec3 origin;
