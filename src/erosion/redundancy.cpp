@@ -300,6 +300,10 @@ constexpr double kWalkReach = 4;
 /// A border edge within this of a bound d (plus d's own margin) counts as within d: it covers the
 /// rounding of the segment distances, which a tiny d (a sample on the other scan) does not.
 constexpr double kEdgeMargin = 1e-9;
+/// The factors that grow a computed distance over its rounding, folded once: under -frounding-math
+/// the compiler adds 1 + 1e-9 at every use (the same value as here, in the default rounding mode).
+constexpr double kDistanceMargin = 1 + 1e-9;
+constexpr double kBoundMargin = 1 + 1e-12;
 
 // Starts each scan's hint at a face the memo holds for one of f's corners, if it is alive. The hint
 // is the last face seen on the scan, which after a jump of the queue lies far from f, so that the
@@ -341,7 +345,7 @@ bool proves_face(const ZipMesh& mesh, const std::vector<Index>& others, Index ow
         for (const Vec3 corner : {a, b, c})
             d2 = std::max(d2, spatial::closest_point_on_triangle(corner, qa, qb, qc).squared_distance);
         // The margin covers the rounding of the distances and of the samples' coordinates.
-        const double d = std::sqrt(d2) * (1 + 1e-9);
+        const double d = std::sqrt(d2) * kDistanceMargin;
         if (!(d <= eps)) continue;
         const double r = reach + d + kEdgeMargin * eps;
         Box3 box;
@@ -386,7 +390,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     const Vec3 centre = (a + b + c) / 3.0;
     const double reach =
         std::sqrt(std::max({squared_norm(a - centre), squared_norm(b - centre), squared_norm(c - centre)})) *
-        (1 + 1e-9);
+        kDistanceMargin;
     // Whether p projects on others[k], shown without a closest-face query. Any alive face h of s
     // bounds the distance d to s's closest point x; if no border edge of s comes within d of p
     // (a border vertex is the end of one), x is not on the border, so p projects when d <= ε: the
@@ -410,7 +414,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         if (known.empty == ClosestFaceMemo::kNearOnly && mesh.alive(known.face)) {
             near = known.face;
             bound = ClosestFaceMemo::near_bound(known);
-            d = near_radius * bound / (kNearSteps - 1) * (1 + 1e-12);
+            d = near_radius * bound / (kNearSteps - 1) * kBoundMargin;
         } else {
             Index h = memo.hint(s);
             if (h == kInvalidIndex || !mesh.alive(h)) return false;
@@ -442,11 +446,11 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
             memo.hint(s) = h;
             // The margin covers the rounding of the distances (the query's closest face is at
             // most d away as the query computes it).
-            d = std::sqrt(at.squared_distance) * (1 + 1e-9);
+            d = std::sqrt(at.squared_distance) * kDistanceMargin;
             if (!(d <= small)) return false;
             near = h;
-            bound = static_cast<std::uint8_t>(
-                std::min<double>(kNearSteps - 1, std::ceil(d / near_radius * (kNearSteps - 1) * (1 + 1e-9))));
+            bound = static_cast<std::uint8_t>(std::min<double>(
+                kNearSteps - 1, std::ceil(d / near_radius * (kNearSteps - 1) * kDistanceMargin)));
         }
         RedundancyScratch::NearBorder& around = scratch.near_border[k];
         if (!around.gathered) {
@@ -530,7 +534,7 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                     known.where = spatial::closest_point_on_triangle(
                         p, mesh.positions[h[0]], mesh.positions[h[1]], mesh.positions[h[2]]);
                     // The margin keeps the hint's own distance inside the radius despite rounding.
-                    r = std::min(r, std::sqrt(known.where.squared_distance) * (1 + 1e-9));
+                    r = std::min(r, std::sqrt(known.where.squared_distance) * kDistanceMargin);
                 }
                 const spatial::ClosestPoint cp = indices[s].closest(p, r, known);
                 if (!cp.found()) {
