@@ -152,6 +152,7 @@ private:
 /// can find the border-touching faces of another scan near a point, and show that the point's
 /// closest point there is not on the border without a closest-face query. A face that died is
 /// taken out; one that stopped touching the border stays in and is skipped on use.
+/// For a mesh whose faces' corners are of the face's scan (erosion makes it only for such).
 class BorderFaces {
 public:
     BorderFaces(const ZipMesh& mesh, const std::vector<std::int8_t>& flags, double cell);
@@ -200,18 +201,25 @@ public:
     template <class Fn>
     void for_each_in(Index scan, const Box3& box, Fn&& fn) const {
         if (scan >= grids_.size()) return;
+        // Box3::overlaps(box) without its margin (0 here, but under -frounding-math the compiler
+        // keeps adding it) and with box's emptiness looked at once: the same answer, fewer flops in
+        // the loop that runs over every entry.
+        if (box.empty()) return;
         const Grid& g = grids_[scan];
         const auto visit = [&](const std::vector<Entry>& list) {
             for (const Entry& e : list)
-                if (e.box.overlaps(box)) fn(e);
+                if (!(e.box.min.x > box.max.x) && !(box.min.x > e.box.max.x) && !(e.box.min.y > box.max.y) &&
+                    !(box.min.y > e.box.max.y) && !(e.box.min.z > box.max.z) && !(box.min.z > e.box.max.z) &&
+                    !e.box.empty())
+                    fn(e);
         };
         visit(g.big);
         if (g.cells.empty()) return;
         std::array<std::size_t, 3> lo{}, hi{};
         for (int i = 0; i < 3; ++i) {
             // Clamped to the grid: every face of the scan lies inside it.
-            const double l = std::floor((box.min[i] - g.origin[i]) * g.inv_cell);
-            const double h = std::floor((box.max[i] - g.origin[i]) * g.inv_cell);
+            const double l = cell_floor((box.min[i] - g.origin[i]) * g.inv_cell);
+            const double h = cell_floor((box.max[i] - g.origin[i]) * g.inv_cell);
             const auto top = static_cast<double>(g.dims[i] - 1);
             if (!(h >= 0) || !(l <= top)) return;
             lo[i] = static_cast<std::size_t>(std::max(l, 0.0));
@@ -225,7 +233,17 @@ public:
                         visit(lists_[list]);
     }
 
+    /// std::floor(x) as the cell arithmetic uses it (at most a zero's sign differs, which no
+    /// comparison or cast sees): inline, where std::floor is a call into libm without SSE4.1, and
+    /// each look-up takes six.
+    static double cell_floor(double x) {
+        if (!(x > -kExactFloorBelow && x < kExactFloorBelow)) return std::floor(x);  // NaN, huge
+        const auto t = static_cast<double>(static_cast<std::int64_t>(x));
+        return t > x ? t - 1 : t;
+    }
+
 private:
+    static constexpr double kExactFloorBelow = 0x1p52;  ///< every double this small has an integer part
     /// One scan's cells over the box of its faces; a cell holds the number of its list in lists_.
     struct Grid {
         Vec3 origin;
