@@ -387,9 +387,9 @@ std::size_t separate_touching_fans(ZipMesh& mesh, std::size_t max_hole_edges, Ne
         capacity *= 2;
         ++capacity_bits;
     }
-    // The slot is the product's top bits: a scan's coordinates are floats widened to doubles, whose
-    // 29 low mantissa bits are zero, and so are the products' low bits (bits 20 and up of the hash
-    // left a ninth of the slots, and the probes' runs compared positions: the pair, 1.3 of 2.4 ms).
+    // The slot is the products' top bits: the samples of a scan with no transform are floats widened
+    // to doubles, whose 29 low mantissa bits are zero, and so are the products' low bits (bits 20 and
+    // up of the hash gave those vertices 512 slots to start from: the pair, 733 k -> 59 k probes).
     const auto slot_of = [&](const Vec3& p) {
         return static_cast<std::size_t>(hash(p) >> (64 - capacity_bits));
     };
