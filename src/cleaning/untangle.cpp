@@ -490,18 +490,23 @@ bool has_no_edge_neighbour(const ZipMesh& mesh, Index f, Alive&& alive) {
 // (A face removed here has no edge neighbour, so its removal leaves the others' neighbours as they are.)
 std::size_t remove_faces_left_alone(ZipMesh& mesh, const std::vector<std::uint8_t>& alive_before) {
     const std::size_t n = alive_before.size();
-    std::vector<std::uint8_t> lost_a_face(mesh.vertex_count(), 0);
+    // The faces with a corner of a removed face, marked from the removed faces' fans (a few
+    // thousand faces), so that the loop below reads the corners of no other face.
+    std::vector<std::uint8_t> lost_a_face(mesh.vertex_count(), 0), at_lost_corner(mesh.face_count(), 0);
     for (Index f = 0; f < n; ++f)
         if (alive_before[f] && !mesh.alive(f))
-            for (Index v : mesh.triangles[f]) lost_a_face[v] = 1;
+            for (Index v : mesh.triangles[f]) {
+                if (lost_a_face[v]) continue;
+                lost_a_face[v] = 1;
+                for (Index g : mesh.vertex_faces[v]) at_lost_corner[g] = 1;
+            }
     const auto alive_now = [&](Index g) { return mesh.alive(g); };
     const auto was_alive = [&](Index g) { return g < n && alive_before[g] != 0; };
     std::size_t removed = 0;
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.alive(f)) continue;
-        const Triangle& t = mesh.triangles[f];
         const bool made_since = !was_alive(f);
-        const bool lost = lost_a_face[t[0]] || lost_a_face[t[1]] || lost_a_face[t[2]];
+        const bool lost = at_lost_corner[f] != 0;
         if (!made_since && !lost && !mesh.face_seam[f]) continue;
         if (!has_no_edge_neighbour(mesh, f, alive_now)) continue;
         // An input face that was lone before stays.
