@@ -426,7 +426,8 @@ TEST(StanfordZipperAllTen, AllTenScansThroughBunConfPassChecks) {
     // and removed fans touching at a point; 2222 before the seam was untangled at all).
     EXPECT_EQ(c.intersections.crossings(), 0u) << all;
     EXPECT_EQ(c.intersections.pairs, 0u) << all;
-    // Met: >= 99 % of seam triangles above 10°; measured today: 99.56 % (99.33 % before cleaning removed
+    // Met: >= 99 % of seam triangles above 10°; measured today: 99.51 % (99.59 % before erosion let cells on
+    // a common border of two scans go; 99.56 % earlier; 99.33 % before cleaning removed
     // clusters of made vertices; 99.29 % before refinement zipped a
     // coarse corner edge running on over a finer scan; 99.20 % before erosion dropped lone faces within ε of
     // another scan; 99.02 % before clipping read the covered side as above; 98.4 % before the last cleaning
