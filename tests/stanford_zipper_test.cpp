@@ -323,21 +323,21 @@ TEST_P(StanfordZipperCriterion, PairBun000Bun045PassesChecks) {
     for (const ScanSummary& s : result.report.scans) EXPECT_GT(s.area_kept, 0.0) << s.name;
 }
 
-// Measured today: every criterion meets every check but one (confidence gives the default's mesh:
-// the bunny scans carry no confidence). No double layer under any (before zipper() removed the pieces
+// Measured today: every criterion meets every check (confidence gives the default's mesh: the bunny
+// scans carry no confidence). No double layer under any (before zipper() removed the pieces
 // that the cuts leave loose on the surface: reverse-order and resolution 105 faces, view-angle 34,
 // aspect-ratio 23).
 INSTANTIATE_TEST_SUITE_P(
     EveryCriterion, StanfordZipperCriterion,
     ::testing::Values(CriterionCase{QualityCriterion::Order},
-                      // TARGET (issue 3): 0 self-intersections; measured today 1 crossing pair (the same
-                      // mesh as resolution: bun045 is the finer scan).
-                      CriterionCase{QualityCriterion::ReverseOrder, 0, 1},
+                      // 0 self-intersections (the same mesh as resolution: bun045 is the finer scan); 1
+                      // crossing pair until untangling took the face a region's removal left alone.
+                      CriterionCase{QualityCriterion::ReverseOrder, 0, 0},
                       CriterionCase{QualityCriterion::BorderDistance},
                       CriterionCase{QualityCriterion::Confidence}, CriterionCase{QualityCriterion::ViewAngle},
                       CriterionCase{QualityCriterion::AspectRatio},
-                      // TARGET (issue 3): 0 self-intersections; measured today 1 crossing pair.
-                      CriterionCase{QualityCriterion::Resolution, 0, 1}),
+                      // 0 self-intersections, as reverse-order.
+                      CriterionCase{QualityCriterion::Resolution, 0, 0}),
     [](const ::testing::TestParamInfo<CriterionCase>& param) {
         std::string n(criterion_name(param.param.criterion));
         for (char& ch : n)

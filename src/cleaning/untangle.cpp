@@ -140,6 +140,9 @@ struct RemakeRules {
     /// The border walks go on across a rim face oriented against the others (other_border_neighbour)
     /// instead of giving up there; the patches are then checked against everything near them.
     bool walk_across_reversed_faces = false;
+    /// A face that the removal leaves on its own, all three of its edges opened, is removed with the
+    /// region when the region cannot be remade without it.
+    bool take_faces_left_alone = false;
 };
 
 /// Removes `faces` (alive) and closes the hole(s) they leave with patches that cross nothing; when some hole
@@ -238,8 +241,26 @@ bool remake_region(ZipMesh& mesh, const std::vector<Index>& faces, std::size_t m
     if (!ok) {
         for (Index f = static_cast<Index>(first_new_face); f < mesh.face_count(); ++f)
             if (mesh.alive(f)) mesh.remove_face(f);
+        // A face whose three edges the removal opened is left on its own inside the hole, and its
+        // border is a loop that no patch closes (the patch would be that face again): the region is
+        // tried once more with such faces in it (the pair under resolution: 1 -> 0 crossing pairs).
+        std::vector<Index> left_alone;
+        for (Index v : sorted_corners)
+            mesh.for_each_face_of_vertex(v, [&](Index h) {
+                const Triangle& t = mesh.triangles[h];
+                for (int j = 0; j < 3; ++j)
+                    if (!removed_edges.count(edge_key(t[j], t[(j + 1) % 3])) ||
+                        mesh.edge_face_count(t[j], t[(j + 1) % 3]) != 1)
+                        return;
+                left_alone.push_back(h);
+            });
         for (Index f : faces) mesh.restore_face(f);
-        return false;
+        if (!rules.take_faces_left_alone || left_alone.empty()) return false;
+        std::vector<Index> wider = faces;
+        wider.insert(wider.end(), left_alone.begin(), left_alone.end());
+        std::sort(wider.begin(), wider.end());
+        wider.erase(std::unique(wider.begin(), wider.end()), wider.end());
+        return remake_region(mesh, wider, max_hole_edges, rules, near, report);
     }
     report.faces_untangled += faces.size();
     // Input samples inside the tangle are no longer used: the region lies in the overlap, where the
@@ -986,6 +1007,21 @@ std::size_t untangle_seam(ZipMesh& mesh, std::size_t max_hole_edges, SeamRepairR
             }
         }
         remade += remake_tangles(mesh, pairs, max_hole_edges, near, report);
+        // A pair that neither its rings nor its tangle remade is tried once more with its first ring,
+        // taking with it the faces the removal leaves on their own (see RemakeRules): the pair under
+        // resolution, whose first ring left one face alone and whose wider rings reach the output's
+        // border. Only now: taken at the first try they change the default's pair (17 more vertices).
+        for (const auto& [f, g] : pairs) {
+            if (!mesh.alive(f) || !mesh.alive(g)) continue;
+            std::vector<Index> seeds;
+            for (Index x : {f, g})
+                if (mesh.face_seam[x]) seeds.push_back(x);
+            if (seeds.empty()) continue;
+            const RemakeRules rules{
+                .may_end_at_border = true, .check_everything_near = true, .take_faces_left_alone = true};
+            remade += remake_region(mesh, region_around(mesh, seeds, 1, false), max_hole_edges, rules, near,
+                                    report);
+        }
         if (remade == 0) break;
     }
     if (fold_eps > 0) remake_seam_folds(mesh, fold_eps, max_hole_edges, near, report);
