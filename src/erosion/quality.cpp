@@ -102,8 +102,14 @@ Qualities border_distance_quality(const ZipMesh& mesh, const ErosionParams& para
 std::vector<Vec3> towards_scanner(const ZipMesh& mesh) {
     std::vector<Vec3> dir(mesh.scans.size());
     std::vector<Vec3> area_normal(mesh.scans.size());
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f)) continue;
+    // Only the scans without a view direction need their faces summed (none of a range grid's, the
+    // bunny's: a pass over every face saved).
+    std::vector<std::uint8_t> summed(mesh.scans.size(), 0);
+    bool any = false;
+    for (std::size_t s = 0; s < dir.size(); ++s)
+        if (!mesh.scans[s].view_direction) summed[s] = 1, any = true;
+    for (Index f = 0; any && f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f) || !summed[mesh.face_scan[f]]) continue;
         const Triangle& t = mesh.triangles[f];
         area_normal[mesh.face_scan[f]] +=
             cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
