@@ -205,16 +205,29 @@ struct Eroder {
             const Index f = queue.top().face;
             if (parallel && !looked[f] && pending.size() >= kMinLookAhead) look_ahead();
             queue.pop();
+            // The face tested next is mostly the one at the front now (unless f goes and a face
+            // around it comes before): its corners are asked for while f is tested (see below).
+            const Index next = queue.empty() ? kInvalidIndex : queue.top().face;
+            if (next != kInvalidIndex) {
+                __builtin_prefetch(&mesh.triangles[next]);
+                __builtin_prefetch(&mesh.face_alive[next]);
+            }
             if (!mesh.alive(f)) continue;
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
             // Most tested faces go (bun000+bun045: 58 603 of 86 258), and then the fans of their
             // corners are walked at once: asking the memory for the fans now lets them arrive while
-            // the test runs, where the walks below mostly waited for them.
+            // the test runs, where the walks below mostly waited for them. Their headers were asked
+            // for during the test before (see the end of the loop).
             for (Index v : mesh.triangles[f]) __builtin_prefetch(mesh.vertex_faces[v].data());
-            if (!is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested,
-                              use_memo ? &memo : nullptr, proof_border()))
-                continue;
+            const bool redundant =
+                is_redundant(mesh, f, indices, overlaps[s], eps, max_gap[s], &report.samples_tested,
+                             use_memo ? &memo : nullptr, proof_border());
+            // The corners of the face at the front have arrived meanwhile: ask for their fans' headers,
+            // so that the next test finds where its fans are without waiting for each in turn.
+            if (next != kInvalidIndex)
+                for (Index v : mesh.triangles[next]) __builtin_prefetch(&mesh.vertex_faces[v]);
+            if (!redundant) continue;
             mesh.remove_face(f);
             if (border_faces) border_faces->remove(f);
             ++report.faces_removed;
