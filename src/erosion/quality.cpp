@@ -57,6 +57,13 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
     while (!queue.empty()) {
         const auto [d, v] = queue.top();
         queue.pop();
+        // The walks follow the queue, all over the mesh: the fan popped next is asked for now (its
+        // header when it was queued), so that it arrives while this one is walked.
+        if (!queue.empty()) {
+            const Index u = queue.top().second;
+            __builtin_prefetch(mesh.vertex_faces[u].data());
+            __builtin_prefetch(&mesh.positions[u]);
+        }
         if (d > dist[v] || !(d < largest_cap)) continue;
         mesh.for_each_face_of_vertex(v, [&](Index f) {
             const double cap = saturation_length(mesh, mesh.face_scan[f], params);
@@ -71,7 +78,10 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
                 // is not queued.
                 if (dw < dist[w] && d < cap) {
                     dist[w] = dw;
-                    if (dw < largest_cap) queue.emplace(dw, w);
+                    if (dw < largest_cap) {
+                        queue.emplace(dw, w);
+                        __builtin_prefetch(&mesh.vertex_faces[w]);
+                    }
                 }
             }
         });
