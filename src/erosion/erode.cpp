@@ -16,6 +16,7 @@
 #include "erosion/erosion.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -107,6 +108,62 @@ struct Eroder {
 
     bool erodible(Index scan) const { return scan < overlaps.size() && !overlaps[scan].empty(); }
 
+    // --- the repeated tests of the confirming passes ----------------------------------------------
+    // A test reads the mesh within ε of the face's samples only (the faces of the other scans there
+    // and whether their edges and corners are on the border, which the faces holding them tell, all
+    // within ε too) and the face's own fan: its answer changes only when a face within ε of it dies.
+    // So a face that was not redundant, and near which no face died since, is not redundant now:
+    // a confirming pass need not test it again (bun000+bun045: the last pass re-tests 9 210 faces
+    // after the one before removed a single face). The boxes of the dead faces are kept in order of
+    // death, in floats rounded outwards.
+    struct DeadBox {
+        float min[3], max[3];
+    };
+    /// A face with more deaths than this since its last test is tested again (looking at them all
+    /// would cost more than the test).
+    static constexpr std::size_t kMaxDeathsToCheck = 64;
+
+    static Box3 box_of(const ZipMesh& m, Index f) {
+        Box3 b;
+        for (Index v : m.triangles[f]) b.add(m.positions[v]);
+        return b;
+    }
+
+    void record_death(Index f) {
+        const Box3 b = box_of(mesh, f);
+        DeadBox d{};
+        for (int i = 0; i < 3; ++i) {
+            d.min[i] = static_cast<float>(b.min[i]);
+            if (d.min[i] > b.min[i])
+                d.min[i] = std::nextafter(d.min[i], -std::numeric_limits<float>::infinity());
+            d.max[i] = static_cast<float>(b.max[i]);
+            if (d.max[i] < b.max[i])
+                d.max[i] = std::nextafter(d.max[i], std::numeric_limits<float>::infinity());
+        }
+        dead_boxes.push_back(d);
+    }
+
+    // Whether f's last test failed and every face that died since lies farther than ε from f (with
+    // a margin far above the rounding of the boxes and of the samples): then it fails again.
+    bool fails_as_before(Index f) const {
+        if (failed_after[f] == 0) return false;
+        const std::size_t since = failed_after[f] - 1;
+        if (dead_boxes.size() - since > kMaxDeathsToCheck) return false;
+        const Box3 b = box_of(mesh, f);
+        const double reach = eps * (1 + 1e-3);
+        for (std::size_t i = since; i < dead_boxes.size(); ++i) {
+            const DeadBox& d = dead_boxes[i];
+            double sum = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double gap = std::max({static_cast<double>(d.min[k]) - b.max[k],
+                                             b.min[k] - static_cast<double>(d.max[k]), 0.0});
+                sum += gap * gap;
+            }
+            if (!(sum > reach * reach)) return false;
+        }
+        return true;
+    }
+
     void push(Index f) {
         if (queued[f]) return;
         queued[f] = 1;
@@ -167,6 +224,9 @@ struct Eroder {
     // only when each vertex's fan is of one scan (then drain marks every corner of a removed face).
     const BorderFaces* proof_border() const { return own_vertices ? border_faces.get() : nullptr; }
     std::unique_ptr<BorderFaces> border_faces;  ///< the faces with a corner whose `border` is not 0
+    std::vector<DeadBox> dead_boxes;            ///< the faces that died, in order (see fails_as_before)
+    /// Per face: 1 + dead_boxes.size() when its last test failed; 0 when it never did.
+    std::vector<std::uint32_t> failed_after;
 
     void push_border_faces() {
         if (!own_vertices) {
@@ -212,7 +272,7 @@ struct Eroder {
                 __builtin_prefetch(&mesh.triangles[next]);
                 __builtin_prefetch(&mesh.face_alive[next]);
             }
-            if (!mesh.alive(f)) continue;
+            if (!mesh.alive(f) || fails_as_before(f)) continue;
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
             // Most tested faces go (bun000+bun045: 58 603 of 86 258), and then the fans of their
@@ -226,9 +286,16 @@ struct Eroder {
             // The corners of the face at the front have arrived meanwhile: ask for their fans' headers,
             // so that the next test finds where its fans are without waiting for each in turn.
             if (next != kInvalidIndex)
-                for (Index v : mesh.triangles[next]) __builtin_prefetch(&mesh.vertex_faces[v]);
-            if (!redundant) continue;
+                for (Index v : mesh.triangles[next]) {
+                    __builtin_prefetch(&mesh.vertex_faces[v]);
+                    __builtin_prefetch(&mesh.positions[v]);
+                }
+            if (!redundant) {
+                failed_after[f] = static_cast<std::uint32_t>(dead_boxes.size() + 1);
+                continue;
+            }
             mesh.remove_face(f);
+            record_death(f);
             if (border_faces) border_faces->remove(f);
             ++report.faces_removed;
             // Removing f puts every face that shares a vertex with it on the border: each corner of f
@@ -275,9 +342,12 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
              true,
              true,
              std::move(border),
-             nullptr};
+             nullptr,
+             {},
+             {}};
     e.report.seed_holes_opened = seed_holes;
     e.queued.assign(mesh.face_count(), 0);
+    e.failed_after.assign(mesh.face_count(), 0);
     e.use_memo = mesh.scans.size() < ClosestFaceMemo::kMaxScans;
     // See ErosionParams::look_ahead (ZipperParams::threads limits TBB's threads).
     e.parallel = params.look_ahead && e.use_memo;
