@@ -271,6 +271,7 @@ struct Eroder {
             if (next != kInvalidIndex) {
                 __builtin_prefetch(&mesh.triangles[next]);
                 __builtin_prefetch(&mesh.face_alive[next]);
+                __builtin_prefetch(&failed_after[next]);
             }
             if (!mesh.alive(f) || fails_as_before(f)) continue;
             const Index s = mesh.face_scan[f];
