@@ -114,54 +114,40 @@ struct Eroder {
     // within ε too) and the face's own fan: its answer changes only when a face within ε of it dies.
     // So a face that was not redundant, and near which no face died since, is not redundant now:
     // a confirming pass need not test it again (bun000+bun045: the last pass re-tests 9 210 faces
-    // after the one before removed a single face). The boxes of the dead faces are kept in order of
-    // death, in floats rounded outwards.
-    struct DeadBox {
-        float min[3], max[3];
-    };
+    // after the one before removed a single face).
     /// A face with more deaths than this since its last test is tested again (looking at them all
     /// would cost more than the test).
-    static constexpr std::size_t kMaxDeathsToCheck = 64;
-
-    static Box3 box_of(const ZipMesh& m, Index f) {
-        Box3 b;
-        for (Index v : m.triangles[f]) b.add(m.positions[v]);
-        return b;
-    }
-
-    void record_death(Index f) {
-        const Box3 b = box_of(mesh, f);
-        DeadBox d{};
-        for (int i = 0; i < 3; ++i) {
-            d.min[i] = static_cast<float>(b.min[i]);
-            if (d.min[i] > b.min[i])
-                d.min[i] = std::nextafter(d.min[i], -std::numeric_limits<float>::infinity());
-            d.max[i] = static_cast<float>(b.max[i]);
-            if (d.max[i] < b.max[i])
-                d.max[i] = std::nextafter(d.max[i], std::numeric_limits<float>::infinity());
-        }
-        dead_boxes.push_back(d);
-    }
+    static constexpr std::size_t kMaxDeathsToCheck = 16;
 
     // Whether f's last test failed and every face that died since lies farther than ε from f (with
     // a margin far above the rounding of the boxes and of the samples): then it fails again.
     bool fails_as_before(Index f) const {
         if (failed_after[f] == 0) return false;
         const std::size_t since = failed_after[f] - 1;
-        if (dead_boxes.size() - since > kMaxDeathsToCheck) return false;
-        const Box3 b = box_of(mesh, f);
+        if (deaths.size() - since > kMaxDeathsToCheck) return false;
         const double reach = eps * (1 + 1e-3);
-        for (std::size_t i = since; i < dead_boxes.size(); ++i) {
-            const DeadBox& d = dead_boxes[i];
-            double sum = 0;
-            for (int k = 0; k < 3; ++k) {
-                const double gap = std::max({static_cast<double>(d.min[k]) - b.max[k],
-                                             b.min[k] - static_cast<double>(d.max[k]), 0.0});
-                sum += gap * gap;
-            }
-            if (!(sum > reach * reach)) return false;
-        }
+        for (std::size_t i = since; i < deaths.size(); ++i)
+            if (!farther_than(f, deaths[i], reach)) return false;
         return true;
+    }
+
+    // Whether the boxes of faces f and g are farther apart than d (false with a coordinate that is
+    // not finite: no promise then).
+    bool farther_than(Index f, Index g, double d) const {
+        const Triangle& t = mesh.triangles[f];
+        const Triangle& u = mesh.triangles[g];
+        double sum = 0;
+        for (int k = 0; k < 3; ++k) {
+            const double a0 = mesh.positions[t[0]][k], a1 = mesh.positions[t[1]][k],
+                         a2 = mesh.positions[t[2]][k];
+            const double b0 = mesh.positions[u[0]][k], b1 = mesh.positions[u[1]][k],
+                         b2 = mesh.positions[u[2]][k];
+            if (!std::isfinite(a0 + a1 + a2 + b0 + b1 + b2)) return false;
+            const double gap = std::max({std::min({b0, b1, b2}) - std::max({a0, a1, a2}),
+                                         std::min({a0, a1, a2}) - std::max({b0, b1, b2}), 0.0});
+            sum += gap * gap;
+        }
+        return sum > d * d;
     }
 
     void push(Index f) {
@@ -224,8 +210,8 @@ struct Eroder {
     // only when each vertex's fan is of one scan (then drain marks every corner of a removed face).
     const BorderFaces* proof_border() const { return own_vertices ? border_faces.get() : nullptr; }
     std::unique_ptr<BorderFaces> border_faces;  ///< the faces with a corner whose `border` is not 0
-    std::vector<DeadBox> dead_boxes;            ///< the faces that died, in order (see fails_as_before)
-    /// Per face: 1 + dead_boxes.size() when its last test failed; 0 when it never did.
+    std::vector<Index> deaths;                  ///< the faces that died, in order (see fails_as_before)
+    /// Per face: 1 + deaths.size() when its last test failed; 0 when it never did.
     std::vector<std::uint32_t> failed_after;
 
     void push_border_faces() {
@@ -292,11 +278,11 @@ struct Eroder {
                     __builtin_prefetch(&mesh.positions[v]);
                 }
             if (!redundant) {
-                failed_after[f] = static_cast<std::uint32_t>(dead_boxes.size() + 1);
+                failed_after[f] = static_cast<std::uint32_t>(deaths.size() + 1);
                 continue;
             }
             mesh.remove_face(f);
-            record_death(f);
+            deaths.push_back(f);
             if (border_faces) border_faces->remove(f);
             ++report.faces_removed;
             // Removing f puts every face that shares a vertex with it on the border: each corner of f
