@@ -9,6 +9,8 @@
 // the queue runs dry, the faces then on the border are queued once more, and the passes repeat until
 // one removes nothing: at the end no border face is redundant, which clipping relies on (§2.2: "every
 // face on the border of a patch is only partially overlapping the other patch").
+// A face whose test failed is not tested again while no face within ε of it has died since: its
+// answer cannot have changed (see Eroder::fails_as_before).
 //
 // The redundancy test reads the mesh and the indices only, so a batch of equal-priority tests could
 // run in parallel; the queue itself stays sequential, because each removal changes what the next test
@@ -262,7 +264,7 @@ struct Eroder {
             if (!mesh.alive(f) || fails_as_before(f)) continue;
             const Index s = mesh.face_scan[f];
             ++report.faces_tested;
-            // Most tested faces go (bun000+bun045: 58 603 of 86 258), and then the fans of their
+            // Most tested faces go (bun000+bun045: 58 619 of 77 034), and then the fans of their
             // corners are walked at once: asking the memory for the fans now lets them arrive while
             // the test runs, where the walks below mostly waited for them. Their headers were asked
             // for during the test before (see the end of the loop).
