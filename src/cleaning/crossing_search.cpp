@@ -46,14 +46,16 @@ namespace {
 /// side of a plane; sharing an edge, not coplanar). The side is the sign of the orientation
 /// determinant in floating point, trusted only where it exceeds an error bound far above the
 /// rounding of its evaluation (Shewchuk's bound for orient3d is 7.8e-16 times the permanent; 1e-13
-/// here): then it is the exact sign, and the pair is left to the exact test otherwise.
+/// here): then it is the exact sign, and the pair is left to the exact test otherwise. The corners'
+/// positions are kept with the plane: the test of a pair reads no position of this face again.
 struct FacePlane {
-    Vec3 origin, normal, permanent_terms;
-    Index corners[3];
+    std::array<Vec3, 3> positions;
+    Vec3 normal, permanent_terms;
+    Triangle corners;
 
-    FacePlane(const ZipMesh& mesh, const Triangle& t) : corners{t[0], t[1], t[2]} {
-        origin = mesh.positions[t[0]];
-        const Vec3 a = mesh.positions[t[1]] - origin, b = mesh.positions[t[2]] - origin;
+    FacePlane(const ZipMesh& mesh, const Triangle& t)
+        : positions{mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]}, corners(t) {
+        const Vec3 a = positions[1] - positions[0], b = positions[2] - positions[0];
         normal = cross(a, b);
         permanent_terms = {std::abs(a.y * b.z) + std::abs(a.z * b.y),
                            std::abs(a.z * b.x) + std::abs(a.x * b.z),
@@ -63,7 +65,7 @@ struct FacePlane {
     /// +1 or -1 when p lies strictly on that side of the plane for certain, 0 when unsure.
     int side(Vec3 p) const {
         constexpr double kErrorBound = 1e-13;
-        const Vec3 c = p - origin;
+        const Vec3 c = p - positions[0];
         const double det = c.x * normal.x + c.y * normal.y + c.z * normal.z;
         const double bound =
             kErrorBound * (std::abs(c.x) * permanent_terms.x + std::abs(c.y) * permanent_terms.y +
@@ -71,22 +73,32 @@ struct FacePlane {
         return det > bound ? 1 : (det < -bound ? -1 : 0);
     }
 
-    /// True when triangles_cross(mesh, face, g) is false for certain: g's corners that are not the
-    /// face's (by index or position, as triangles_cross matches them) lie strictly on one side.
-    bool rules_out(const ZipMesh& mesh, const Triangle& g) const {
+    /// Whether the given corners of another face, those not marked shared, all lie strictly on one
+    /// side (none left: the same triangle, left to the exact test).
+    bool strictly_on_one_side(const std::array<Vec3, 3>& points, const std::array<bool, 3>& shared) const {
         int first = 0;
-        for (Index v : g) {
-            const Vec3 p = mesh.positions[v];
-            bool shared = false;
-            for (Index w : corners) shared |= v == w || p == mesh.positions[w];
-            if (shared) continue;
-            const int s = side(p);
+        for (int k = 0; k < 3; ++k) {
+            if (shared[k]) continue;
+            const int s = side(points[k]);
             if (s == 0 || (first != 0 && s != first)) return false;
             first = s;
         }
-        return first != 0;  // all three shared: the same triangle, left to the exact test
+        return first != 0;
     }
 };
+
+/// True when triangles_cross(mesh, f, g) is false for certain: the corners of one face that the other
+/// does not have (by index or position, as triangles_cross matches them) lie strictly on one side of
+/// the other's plane. triangles_cross tests both planes first too: the pairs that one plane leaves
+/// are faces of two sheets lying over each other, whose corners straddle one plane but rarely both.
+bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
+    std::array<bool, 3> f_shared{}, g_shared{};
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            if (g.corners[k] == f.corners[j] || g.positions[k] == f.positions[j])
+                f_shared[j] = g_shared[k] = true;
+    return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
+}
 
 /// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it,
 /// with their boxes, in one array (cell by cell), found through an open-addressing table of the
@@ -294,20 +306,24 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     const QueryGrid grid(query, query_box);
     // The faces to look up: every face, or those in the blocks of the mesh's grid around the given
     // faces (a small part of the mesh: the band around a seam).
-    std::vector<Index> nearby;
+    std::vector<Index> nearby, meeting;
     if (near) nearby = near->listed_in_blocks_of(query_box);
     const std::size_t looked_up = near ? nearby.size() : mesh.face_count();
     for (std::size_t i = 0; i < looked_up; ++i) {
         const Index g = near ? nearby[i] : static_cast<Index>(i);
         if (!mesh.alive(g)) continue;
-        const FaceBox gb = face_box(mesh, mesh.triangles[g]);
+        const Triangle& gt = mesh.triangles[g];
+        const FaceBox gb = face_box(mesh, gt);
         const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
         // Each pair once: when both are given faces, from the higher one only (the test is
         // symmetric) ...
         const Index below = g_given ? g : std::numeric_limits<Index>::max();
+        // The given faces whose boxes meet g's, gathered first so that the walk over the cells stays
+        // a tight loop and the planes are tested after it.
+        meeting.clear();
         grid.for_each_candidate(gb, below, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
-            const Index f = e.face;
             if (!e.box.overlaps(gb)) return;
+            const Index f = e.face;
             if (!mesh.face_seam[f] && !g_seam &&
                 (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
                 return;
@@ -315,11 +331,15 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             // boxes, so both span that cell).
             const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),
                             std::max(e.box.min.z, gb.min.z)};
-            if (grid.cell_of(meet) != cell) return;
-            if (query_plane[e.at].rules_out(mesh, mesh.triangles[g])) return;
-            if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
-                out.emplace_back(std::min(f, g), std::max(f, g));
+            if (grid.cell_of(meet) == cell) meeting.push_back(e.at);
         });
+        if (meeting.empty()) continue;
+        const FacePlane g_plane(mesh, gt);
+        for (Index at : meeting) {
+            const Index f = query[at];
+            if (!planes_rule_out(query_plane[at], g_plane) && triangles_cross(mesh, mesh.triangles[f], gt))
+                out.emplace_back(std::min(f, g), std::max(f, g));
+        }
     }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
