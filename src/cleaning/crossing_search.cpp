@@ -168,9 +168,11 @@ public:
             });
     }
 
-    /// Calls fn(cell, entry) for every given face below `below` in every cell that `box` spans.
+    /// Calls fn(cell, first, last) for every cell that `box` spans where given faces are: [first,
+    /// last) are the cell's entries, by ascending face. (One call per cell, not per entry: the loop
+    /// over a cell's entries is the caller's, and stays in one function.)
     template <class Fn>
-    void for_each_candidate(const FaceBox& box, Index below, Fn&& fn) const {
+    void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
         if (!box.overlaps(bounds_)) return;
         bool near = false;
         coarse_.for_each_cell(bounds_, box, [&](std::uint64_t c) { near |= used_[c] != 0; });
@@ -179,15 +181,11 @@ public:
         // spans (fn keeps one entry per face either way: the one in the cell where the boxes meet).
         if (fine_.cells_spanned(bounds_, box) > static_cast<double>(entries_.size())) {
             for (const Slot& k : slots_)
-                if (k.cell != kNoCell)
-                    for (Index e = k.begin; e < k.end && entries_[e].face < below; ++e)
-                        fn(k.cell, entries_[e]);
+                if (k.cell != kNoCell) fn(k.cell, entries_.data() + k.begin, entries_.data() + k.end);
             return;
         }
         fine_.for_each_cell(bounds_, box, [&](std::uint64_t c) {
-            const Slot* k = find(c);
-            if (!k) return;
-            for (Index e = k->begin; e < k->end && entries_[e].face < below; ++e) fn(c, entries_[e]);
+            if (const Slot* k = find(c)) fn(c, entries_.data() + k->begin, entries_.data() + k->end);
         });
     }
 
@@ -321,18 +319,21 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         // The given faces whose boxes meet g's, gathered first so that the walk over the cells stays
         // a tight loop and the planes are tested after it.
         meeting.clear();
-        grid.for_each_candidate(gb, below, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
-            if (!e.box.overlaps(gb)) return;
-            const Index f = e.face;
-            if (!mesh.face_seam[f] && !g_seam &&
-                (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
-                return;
-            // ... and in the cell of the low corner of the boxes' intersection (it lies in both
-            // boxes, so both span that cell).
-            const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),
-                            std::max(e.box.min.z, gb.min.z)};
-            if (grid.cell_of(meet) == cell) meeting.push_back(e.at);
-        });
+        grid.for_each_cell_near(
+            gb, [&](std::uint64_t cell, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
+                for (; e != last && e->face < below; ++e) {
+                    if (!e->box.overlaps(gb)) continue;
+                    const Index f = e->face;
+                    if (!mesh.face_seam[f] && !g_seam &&
+                        (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
+                        continue;
+                    // ... and in the cell of the low corner of the boxes' intersection (it lies in both
+                    // boxes, so both span that cell).
+                    const Vec3 meet{std::max(e->box.min.x, gb.min.x), std::max(e->box.min.y, gb.min.y),
+                                    std::max(e->box.min.z, gb.min.z)};
+                    if (grid.cell_of(meet) == cell) meeting.push_back(e->at);
+                }
+            });
         if (meeting.empty()) continue;
         const FacePlane g_plane(mesh, gt);
         for (Index at : meeting) {
