@@ -109,10 +109,18 @@ bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
 /// ascending order: each cell lists them so, and a lookup can stop at a bound.
 class QueryGrid {
 public:
+    /// The axes (bit i: axis i) on which a cell is the first that a box spans. Two boxes that both
+    /// span a cell have the low corner of their intersection there when, on every axis, the cell is
+    /// the first of one of them (the cell of a maximum is the larger of the two cells): the one cell
+    /// where a pair is looked at, told without placing the corner.
+    using FirstOnAxes = std::uint8_t;
+    static constexpr FirstOnAxes kFirstOnAllAxes = 7;
+
     struct Entry {
         FaceBox box;
         Index face;
-        Index at;  ///< the face's place among the given faces
+        Index at;                   ///< the face's place among the given faces
+        FirstOnAxes first_on_axes;  ///< of this entry's cell, for the face's box
     };
 
     QueryGrid(const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
@@ -133,10 +141,11 @@ public:
         fine_.size = std::max({2 * *middle, 1e-12, size / 1e6});
         // Where many given faces are far larger than the median (a few dozen cells each on average),
         // larger cells: the grid's size follows the number of faces, whatever their shapes.
+        double spans = 0;  // the cells spanned, summed over the boxes
         for (;;) {
             fine_.set_dims(bounds_);
-            double spans = 0;
-            for (const FaceBox& b : boxes) spans += fine_.cells_spanned(bounds_, b);
+            spans = 0;
+            for (const FaceBox& b : boxes) spans += fine_.range(bounds_, b).cells();
             if (spans <= 32.0 * static_cast<double>(boxes.size()) + 4096) break;
             fine_.size *= 2;
         }
@@ -144,16 +153,15 @@ public:
         coarse_.set_dims(bounds_);
         used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
         // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
-        std::size_t spans = 0;
-        for (const FaceBox& b : boxes) {
-            coarse_.for_each_cell(bounds_, b, [&](std::uint64_t c) { used_[c] = 1; });
-            fine_.for_each_cell(bounds_, b, [&](std::uint64_t) { ++spans; });
-        }
         capacity_ = 16;
-        while (capacity_ < 2 * spans) capacity_ *= 2;
+        while (static_cast<double>(capacity_) < 2 * spans) capacity_ *= 2;
         slots_.assign(capacity_, Slot{});
-        for (const FaceBox& b : boxes)
-            fine_.for_each_cell(bounds_, b, [&](std::uint64_t c) { ++slot(c).end; });
+        for (const FaceBox& b : boxes) {
+            coarse_.for_each_cell(coarse_.range(bounds_, b),
+                                  [&](std::uint64_t c, FirstOnAxes) { used_[c] = 1; });
+            fine_.for_each_cell(fine_.range(bounds_, b),
+                                [&](std::uint64_t c, FirstOnAxes) { ++slot(c).end; });
+        }
         Index placed = 0;
         for (Slot& k : slots_)
             if (k.cell != kNoCell) {
@@ -163,34 +171,43 @@ public:
             }
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
-            fine_.for_each_cell(bounds_, boxes[q], [&](std::uint64_t c) {
-                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q)};
+            fine_.for_each_cell(fine_.range(bounds_, boxes[q]), [&](std::uint64_t c, FirstOnAxes first) {
+                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q), first};
             });
     }
 
-    /// Calls fn(cell, first, last) for every cell that `box` spans where given faces are: [first,
-    /// last) are the cell's entries, by ascending face. (One call per cell, not per entry: the loop
-    /// over a cell's entries is the caller's, and stays in one function.)
+    /// Calls fn(first_on_axes, first, last) for every cell that `box` spans where given faces are:
+    /// [first, last) are the cell's entries, by ascending face; first_on_axes is the cell's for
+    /// `box`. (One call per cell, not per entry: the loop over a cell's entries is the caller's, and
+    /// stays in one function.)
     template <class Fn>
     void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
         if (!box.overlaps(bounds_)) return;
         bool near = false;
-        coarse_.for_each_cell(bounds_, box, [&](std::uint64_t c) { near |= used_[c] != 0; });
+        coarse_.for_each_cell(coarse_.range(bounds_, box),
+                              [&](std::uint64_t c, FirstOnAxes) { near |= used_[c] != 0; });
         if (!near) return;
-        // A box larger than the given ones together looks at every entry instead of every cell it
-        // spans (fn keeps one entry per face either way: the one in the cell where the boxes meet).
-        if (fine_.cells_spanned(bounds_, box) > static_cast<double>(entries_.size())) {
-            for (const Slot& k : slots_)
-                if (k.cell != kNoCell) fn(k.cell, entries_.data() + k.begin, entries_.data() + k.end);
+        const CellRange spanned = fine_.range(bounds_, box);
+        // A box larger than the given ones together looks at every cell in use instead of every cell
+        // it spans.
+        if (spanned.cells() > static_cast<double>(entries_.size())) {
+            for (const Slot& k : slots_) {
+                if (k.cell == kNoCell) continue;
+                const std::array<long long, 3> at = fine_.unpack(k.cell);
+                FirstOnAxes first = 0;
+                bool inside = true;
+                for (int i = 0; i < 3; ++i) {
+                    inside &= spanned.lo[i] <= at[i] && at[i] <= spanned.hi[i];
+                    first |= static_cast<FirstOnAxes>((at[i] == spanned.lo[i]) << i);
+                }
+                if (inside) fn(first, entries_.data() + k.begin, entries_.data() + k.end);
+            }
             return;
         }
-        fine_.for_each_cell(bounds_, box, [&](std::uint64_t c) {
-            if (const Slot* k = find(c)) fn(c, entries_.data() + k->begin, entries_.data() + k->end);
+        fine_.for_each_cell(spanned, [&](std::uint64_t c, FirstOnAxes first) {
+            if (const Slot* k = find(c)) fn(first, entries_.data() + k->begin, entries_.data() + k->end);
         });
     }
-
-    /// The cell of a point of a given box.
-    std::uint64_t cell_of(Vec3 p) const { return fine_.cell_of(bounds_, p); }
 
 private:
     static constexpr double kCoarseCells = 64;
@@ -223,6 +240,16 @@ private:
         }
     }
 
+    /// The cells a box spans: lo[i] to hi[i] on axis i.
+    struct CellRange {
+        std::array<long long, 3> lo, hi;
+        double cells() const {
+            double n = 1;
+            for (int i = 0; i < 3; ++i) n *= static_cast<double>(hi[i] - lo[i] + 1);
+            return n;
+        }
+    };
+
     struct Layout {
         double size = 1;
         double per_size = 1;  ///< 1 / size (set_dims)
@@ -242,26 +269,25 @@ private:
             for (int i = 0; i < 3; ++i)
                 dims[i] = static_cast<long long>(std::floor((bounds.max[i] - bounds.min[i]) / size)) + 1;
         }
-        double cells_spanned(const FaceBox& bounds, const FaceBox& box) const {
-            double n = 1;
-            for (int i = 0; i < 3; ++i)
-                n *= static_cast<double>(index(bounds, box.max, i) - index(bounds, box.min, i) + 1);
-            return n;
+        CellRange range(const FaceBox& bounds, const FaceBox& box) const {
+            return {{index(bounds, box.min, 0), index(bounds, box.min, 1), index(bounds, box.min, 2)},
+                    {index(bounds, box.max, 0), index(bounds, box.max, 1), index(bounds, box.max, 2)}};
         }
         std::uint64_t pack(long long x, long long y, long long z) const {
             return static_cast<std::uint64_t>((z * dims[1] + y) * dims[0] + x);
         }
-        std::uint64_t cell_of(const FaceBox& bounds, Vec3 p) const {
-            return pack(index(bounds, p, 0), index(bounds, p, 1), index(bounds, p, 2));
+        std::array<long long, 3> unpack(std::uint64_t cell) const {
+            const auto c = static_cast<long long>(cell);
+            return {c % dims[0], (c / dims[0]) % dims[1], c / (dims[0] * dims[1])};
         }
+        /// Calls fn(cell, first_on_axes) for every cell of the range.
         template <class Fn>
-        void for_each_cell(const FaceBox& bounds, const FaceBox& box, Fn&& fn) const {
-            const long long x0 = index(bounds, box.min, 0), x1 = index(bounds, box.max, 0),
-                            y0 = index(bounds, box.min, 1), y1 = index(bounds, box.max, 1),
-                            z0 = index(bounds, box.min, 2), z1 = index(bounds, box.max, 2);
-            for (long long z = z0; z <= z1; ++z)
-                for (long long y = y0; y <= y1; ++y)
-                    for (long long x = x0; x <= x1; ++x) fn(pack(x, y, z));
+        void for_each_cell(const CellRange& r, Fn&& fn) const {
+            for (long long z = r.lo[2]; z <= r.hi[2]; ++z)
+                for (long long y = r.lo[1]; y <= r.hi[1]; ++y)
+                    for (long long x = r.lo[0]; x <= r.hi[0]; ++x)
+                        fn(pack(x, y, z), static_cast<FirstOnAxes>((x == r.lo[0]) | (y == r.lo[1]) << 1 |
+                                                                   (z == r.lo[2]) << 2));
         }
     };
 
@@ -320,18 +346,16 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         // a tight loop and the planes are tested after it.
         meeting.clear();
         grid.for_each_cell_near(
-            gb, [&](std::uint64_t cell, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
+            gb, [&](QueryGrid::FirstOnAxes g_first, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
                 for (; e != last && e->face < below; ++e) {
-                    if (!e->box.overlaps(gb)) continue;
+                    // ... and in the cell of the low corner of the boxes' intersection.
+                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes || !e->box.overlaps(gb))
+                        continue;
                     const Index f = e->face;
                     if (!mesh.face_seam[f] && !g_seam &&
                         (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
                         continue;
-                    // ... and in the cell of the low corner of the boxes' intersection (it lies in both
-                    // boxes, so both span that cell).
-                    const Vec3 meet{std::max(e->box.min.x, gb.min.x), std::max(e->box.min.y, gb.min.y),
-                                    std::max(e->box.min.z, gb.min.z)};
-                    if (grid.cell_of(meet) == cell) meeting.push_back(e->at);
+                    meeting.push_back(e->at);
                 }
             });
         if (meeting.empty()) continue;
