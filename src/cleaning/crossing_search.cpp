@@ -88,15 +88,19 @@ struct FacePlane {
 };
 
 /// True when triangles_cross(mesh, f, g) is false for certain: the corners of one face that the other
-/// does not have (by index or position, as triangles_cross matches them) lie strictly on one side of
-/// the other's plane. triangles_cross tests both planes first too: the pairs that one plane leaves
-/// are faces of two sheets lying over each other, whose corners straddle one plane but rarely both.
+/// does not have lie strictly on one side of the other's plane. triangles_cross tests both planes
+/// first too: the pairs that one plane leaves are faces of two sheets lying over each other, whose
+/// corners straddle one plane but rarely both.
+///
+/// Corners are matched by index only, where triangles_cross also matches copies of a vertex by
+/// position: a copy at one of the plane's corners lies on the plane (its determinant is exactly zero,
+/// so within the bound) and is never strictly on a side, so the pair is left to the exact test. The
+/// 27 comparisons of coordinates per pair were a third of the plane tests.
 bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
     std::array<bool, 3> f_shared{}, g_shared{};
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j)
-            if (g.corners[k] == f.corners[j] || g.positions[k] == f.positions[j])
-                f_shared[j] = g_shared[k] = true;
+            if (g.corners[k] == f.corners[j]) f_shared[j] = g_shared[k] = true;
     return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
 }
 
