@@ -894,6 +894,11 @@ std::size_t remove_cut_off_pieces(ZipMesh& mesh, double eps, double sample_gap, 
     std::vector<Index> faces_of_root(mesh.vertex_count(), 0);
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f)) ++faces_of_root[root(mesh.triangles[f][0])];
+    // Nearly always no piece is small (the counts are kept at the roots only): then the pass that
+    // gathers the small pieces' faces is not needed.
+    if (std::none_of(faces_of_root.begin(), faces_of_root.end(),
+                     [&](Index n) { return n > 0 && n <= max_faces; }))
+        return 0;
     std::unordered_map<Index, std::vector<Index>> small;
     for (Index f = 0; f < mesh.face_count(); ++f)
         if (mesh.alive(f) && faces_of_root[root(mesh.triangles[f][0])] <= max_faces)
