@@ -46,14 +46,16 @@ namespace {
 /// side of a plane; sharing an edge, not coplanar). The side is the sign of the orientation
 /// determinant in floating point, trusted only where it exceeds an error bound far above the
 /// rounding of its evaluation (Shewchuk's bound for orient3d is 7.8e-16 times the permanent; 1e-13
-/// here): then it is the exact sign, and the pair is left to the exact test otherwise.
+/// here): then it is the exact sign, and the pair is left to the exact test otherwise. The corners'
+/// positions are kept with the plane: the test of a pair reads no position of this face again.
 struct FacePlane {
-    Vec3 origin, normal, permanent_terms;
-    Index corners[3];
+    std::array<Vec3, 3> positions;
+    Vec3 normal, permanent_terms;
+    Triangle corners;
 
-    FacePlane(const ZipMesh& mesh, const Triangle& t) : corners{t[0], t[1], t[2]} {
-        origin = mesh.positions[t[0]];
-        const Vec3 a = mesh.positions[t[1]] - origin, b = mesh.positions[t[2]] - origin;
+    FacePlane(const ZipMesh& mesh, const Triangle& t)
+        : positions{mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]}, corners(t) {
+        const Vec3 a = positions[1] - positions[0], b = positions[2] - positions[0];
         normal = cross(a, b);
         permanent_terms = {std::abs(a.y * b.z) + std::abs(a.z * b.y),
                            std::abs(a.z * b.x) + std::abs(a.x * b.z),
@@ -63,7 +65,7 @@ struct FacePlane {
     /// +1 or -1 when p lies strictly on that side of the plane for certain, 0 when unsure.
     int side(Vec3 p) const {
         constexpr double kErrorBound = 1e-13;
-        const Vec3 c = p - origin;
+        const Vec3 c = p - positions[0];
         const double det = c.x * normal.x + c.y * normal.y + c.z * normal.z;
         const double bound =
             kErrorBound * (std::abs(c.x) * permanent_terms.x + std::abs(c.y) * permanent_terms.y +
@@ -71,22 +73,36 @@ struct FacePlane {
         return det > bound ? 1 : (det < -bound ? -1 : 0);
     }
 
-    /// True when triangles_cross(mesh, face, g) is false for certain: g's corners that are not the
-    /// face's (by index or position, as triangles_cross matches them) lie strictly on one side.
-    bool rules_out(const ZipMesh& mesh, const Triangle& g) const {
+    /// Whether the given corners of another face, those not marked shared, all lie strictly on one
+    /// side (none left: the same triangle, left to the exact test).
+    bool strictly_on_one_side(const std::array<Vec3, 3>& points, const std::array<bool, 3>& shared) const {
         int first = 0;
-        for (Index v : g) {
-            const Vec3 p = mesh.positions[v];
-            bool shared = false;
-            for (Index w : corners) shared |= v == w || p == mesh.positions[w];
-            if (shared) continue;
-            const int s = side(p);
+        for (int k = 0; k < 3; ++k) {
+            if (shared[k]) continue;
+            const int s = side(points[k]);
             if (s == 0 || (first != 0 && s != first)) return false;
             first = s;
         }
-        return first != 0;  // all three shared: the same triangle, left to the exact test
+        return first != 0;
     }
 };
+
+/// True when triangles_cross(mesh, f, g) is false for certain: the corners of one face that the other
+/// does not have lie strictly on one side of the other's plane. triangles_cross tests both planes
+/// first too: the pairs that one plane leaves are faces of two sheets lying over each other, whose
+/// corners straddle one plane but rarely both.
+///
+/// Corners are matched by index only, where triangles_cross also matches copies of a vertex by
+/// position: a copy at one of the plane's corners lies on the plane (its determinant is exactly zero,
+/// so within the bound) and is never strictly on a side, so the pair is left to the exact test. The
+/// 27 comparisons of coordinates per pair were a third of the plane tests.
+bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
+    std::array<bool, 3> f_shared{}, g_shared{};
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            if (g.corners[k] == f.corners[j]) f_shared[j] = g_shared[k] = true;
+    return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
+}
 
 /// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it,
 /// with their boxes, in one array (cell by cell), found through an open-addressing table of the
@@ -97,10 +113,18 @@ struct FacePlane {
 /// ascending order: each cell lists them so, and a lookup can stop at a bound.
 class QueryGrid {
 public:
+    /// The axes (bit i: axis i) on which a cell is the first that a box spans. Two boxes that both
+    /// span a cell have the low corner of their intersection there when, on every axis, the cell is
+    /// the first of one of them (the cell of a maximum is the larger of the two cells): the one cell
+    /// where a pair is looked at, told without placing the corner.
+    using FirstOnAxes = std::uint8_t;
+    static constexpr FirstOnAxes kFirstOnAllAxes = 7;
+
     struct Entry {
         FaceBox box;
         Index face;
-        Index at;  ///< the face's place among the given faces
+        Index at;                   ///< the face's place among the given faces
+        FirstOnAxes first_on_axes;  ///< of this entry's cell, for the face's box
     };
 
     QueryGrid(const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
@@ -121,10 +145,11 @@ public:
         fine_.size = std::max({2 * *middle, 1e-12, size / 1e6});
         // Where many given faces are far larger than the median (a few dozen cells each on average),
         // larger cells: the grid's size follows the number of faces, whatever their shapes.
+        double spans = 0;  // the cells spanned, summed over the boxes
         for (;;) {
             fine_.set_dims(bounds_);
-            double spans = 0;
-            for (const FaceBox& b : boxes) spans += fine_.cells_spanned(bounds_, b);
+            spans = 0;
+            for (const FaceBox& b : boxes) spans += fine_.range(bounds_, b).cells();
             if (spans <= 32.0 * static_cast<double>(boxes.size()) + 4096) break;
             fine_.size *= 2;
         }
@@ -132,16 +157,15 @@ public:
         coarse_.set_dims(bounds_);
         used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
         // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
-        std::size_t spans = 0;
-        for (const FaceBox& b : boxes) {
-            coarse_.for_each_cell(bounds_, b, [&](std::uint64_t c) { used_[c] = 1; });
-            fine_.for_each_cell(bounds_, b, [&](std::uint64_t) { ++spans; });
-        }
         capacity_ = 16;
-        while (capacity_ < 2 * spans) capacity_ *= 2;
+        while (static_cast<double>(capacity_) < 2 * spans) capacity_ *= 2;
         slots_.assign(capacity_, Slot{});
-        for (const FaceBox& b : boxes)
-            fine_.for_each_cell(bounds_, b, [&](std::uint64_t c) { ++slot(c).end; });
+        for (const FaceBox& b : boxes) {
+            coarse_.for_each_cell(coarse_.range(bounds_, b),
+                                  [&](std::uint64_t c, FirstOnAxes) { used_[c] = 1; });
+            fine_.for_each_cell(fine_.range(bounds_, b),
+                                [&](std::uint64_t c, FirstOnAxes) { ++slot(c).end; });
+        }
         Index placed = 0;
         for (Slot& k : slots_)
             if (k.cell != kNoCell) {
@@ -151,36 +175,43 @@ public:
             }
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
-            fine_.for_each_cell(bounds_, boxes[q], [&](std::uint64_t c) {
-                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q)};
+            fine_.for_each_cell(fine_.range(bounds_, boxes[q]), [&](std::uint64_t c, FirstOnAxes first) {
+                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q), first};
             });
     }
 
-    /// Calls fn(cell, entry) for every given face below `below` in every cell that `box` spans.
+    /// Calls fn(first_on_axes, first, last) for every cell that `box` spans where given faces are:
+    /// [first, last) are the cell's entries, by ascending face; first_on_axes is the cell's for
+    /// `box`. (One call per cell, not per entry: the loop over a cell's entries is the caller's, and
+    /// stays in one function.)
     template <class Fn>
-    void for_each_candidate(const FaceBox& box, Index below, Fn&& fn) const {
+    void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
         if (!box.overlaps(bounds_)) return;
         bool near = false;
-        coarse_.for_each_cell(bounds_, box, [&](std::uint64_t c) { near |= used_[c] != 0; });
+        coarse_.for_each_cell(coarse_.range(bounds_, box),
+                              [&](std::uint64_t c, FirstOnAxes) { near |= used_[c] != 0; });
         if (!near) return;
-        // A box larger than the given ones together looks at every entry instead of every cell it
-        // spans (fn keeps one entry per face either way: the one in the cell where the boxes meet).
-        if (fine_.cells_spanned(bounds_, box) > static_cast<double>(entries_.size())) {
-            for (const Slot& k : slots_)
-                if (k.cell != kNoCell)
-                    for (Index e = k.begin; e < k.end && entries_[e].face < below; ++e)
-                        fn(k.cell, entries_[e]);
+        const CellRange spanned = fine_.range(bounds_, box);
+        // A box larger than the given ones together looks at every cell in use instead of every cell
+        // it spans.
+        if (spanned.cells() > static_cast<double>(entries_.size())) {
+            for (const Slot& k : slots_) {
+                if (k.cell == kNoCell) continue;
+                const std::array<long long, 3> at = fine_.unpack(k.cell);
+                FirstOnAxes first = 0;
+                bool inside = true;
+                for (int i = 0; i < 3; ++i) {
+                    inside &= spanned.lo[i] <= at[i] && at[i] <= spanned.hi[i];
+                    first |= static_cast<FirstOnAxes>((at[i] == spanned.lo[i]) << i);
+                }
+                if (inside) fn(first, entries_.data() + k.begin, entries_.data() + k.end);
+            }
             return;
         }
-        fine_.for_each_cell(bounds_, box, [&](std::uint64_t c) {
-            const Slot* k = find(c);
-            if (!k) return;
-            for (Index e = k->begin; e < k->end && entries_[e].face < below; ++e) fn(c, entries_[e]);
+        fine_.for_each_cell(spanned, [&](std::uint64_t c, FirstOnAxes first) {
+            if (const Slot* k = find(c)) fn(first, entries_.data() + k->begin, entries_.data() + k->end);
         });
     }
-
-    /// The cell of a point of a given box.
-    std::uint64_t cell_of(Vec3 p) const { return fine_.cell_of(bounds_, p); }
 
 private:
     static constexpr double kCoarseCells = 64;
@@ -213,6 +244,16 @@ private:
         }
     }
 
+    /// The cells a box spans: lo[i] to hi[i] on axis i.
+    struct CellRange {
+        std::array<long long, 3> lo, hi;
+        double cells() const {
+            double n = 1;
+            for (int i = 0; i < 3; ++i) n *= static_cast<double>(hi[i] - lo[i] + 1);
+            return n;
+        }
+    };
+
     struct Layout {
         double size = 1;
         double per_size = 1;  ///< 1 / size (set_dims)
@@ -232,26 +273,25 @@ private:
             for (int i = 0; i < 3; ++i)
                 dims[i] = static_cast<long long>(std::floor((bounds.max[i] - bounds.min[i]) / size)) + 1;
         }
-        double cells_spanned(const FaceBox& bounds, const FaceBox& box) const {
-            double n = 1;
-            for (int i = 0; i < 3; ++i)
-                n *= static_cast<double>(index(bounds, box.max, i) - index(bounds, box.min, i) + 1);
-            return n;
+        CellRange range(const FaceBox& bounds, const FaceBox& box) const {
+            return {{index(bounds, box.min, 0), index(bounds, box.min, 1), index(bounds, box.min, 2)},
+                    {index(bounds, box.max, 0), index(bounds, box.max, 1), index(bounds, box.max, 2)}};
         }
         std::uint64_t pack(long long x, long long y, long long z) const {
             return static_cast<std::uint64_t>((z * dims[1] + y) * dims[0] + x);
         }
-        std::uint64_t cell_of(const FaceBox& bounds, Vec3 p) const {
-            return pack(index(bounds, p, 0), index(bounds, p, 1), index(bounds, p, 2));
+        std::array<long long, 3> unpack(std::uint64_t cell) const {
+            const auto c = static_cast<long long>(cell);
+            return {c % dims[0], (c / dims[0]) % dims[1], c / (dims[0] * dims[1])};
         }
+        /// Calls fn(cell, first_on_axes) for every cell of the range.
         template <class Fn>
-        void for_each_cell(const FaceBox& bounds, const FaceBox& box, Fn&& fn) const {
-            const long long x0 = index(bounds, box.min, 0), x1 = index(bounds, box.max, 0),
-                            y0 = index(bounds, box.min, 1), y1 = index(bounds, box.max, 1),
-                            z0 = index(bounds, box.min, 2), z1 = index(bounds, box.max, 2);
-            for (long long z = z0; z <= z1; ++z)
-                for (long long y = y0; y <= y1; ++y)
-                    for (long long x = x0; x <= x1; ++x) fn(pack(x, y, z));
+        void for_each_cell(const CellRange& r, Fn&& fn) const {
+            for (long long z = r.lo[2]; z <= r.hi[2]; ++z)
+                for (long long y = r.lo[1]; y <= r.hi[1]; ++y)
+                    for (long long x = r.lo[0]; x <= r.hi[0]; ++x)
+                        fn(pack(x, y, z), static_cast<FirstOnAxes>((x == r.lo[0]) | (y == r.lo[1]) << 1 |
+                                                                   (z == r.lo[2]) << 2));
         }
     };
 
@@ -294,32 +334,41 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     const QueryGrid grid(query, query_box);
     // The faces to look up: every face, or those in the blocks of the mesh's grid around the given
     // faces (a small part of the mesh: the band around a seam).
-    std::vector<Index> nearby;
+    std::vector<Index> nearby, meeting;
     if (near) nearby = near->listed_in_blocks_of(query_box);
     const std::size_t looked_up = near ? nearby.size() : mesh.face_count();
     for (std::size_t i = 0; i < looked_up; ++i) {
         const Index g = near ? nearby[i] : static_cast<Index>(i);
         if (!mesh.alive(g)) continue;
-        const FaceBox gb = face_box(mesh, mesh.triangles[g]);
+        const Triangle& gt = mesh.triangles[g];
+        const FaceBox gb = face_box(mesh, gt);
         const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
         // Each pair once: when both are given faces, from the higher one only (the test is
         // symmetric) ...
         const Index below = g_given ? g : std::numeric_limits<Index>::max();
-        grid.for_each_candidate(gb, below, [&](std::uint64_t cell, const QueryGrid::Entry& e) {
-            const Index f = e.face;
-            if (!e.box.overlaps(gb)) return;
-            if (!mesh.face_seam[f] && !g_seam &&
-                (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
-                return;
-            // ... and in the cell of the low corner of the boxes' intersection (it lies in both
-            // boxes, so both span that cell).
-            const Vec3 meet{std::max(e.box.min.x, gb.min.x), std::max(e.box.min.y, gb.min.y),
-                            std::max(e.box.min.z, gb.min.z)};
-            if (grid.cell_of(meet) != cell) return;
-            if (query_plane[e.at].rules_out(mesh, mesh.triangles[g])) return;
-            if (triangles_cross(mesh, mesh.triangles[f], mesh.triangles[g]))
+        // The given faces whose boxes meet g's, gathered first so that the walk over the cells stays
+        // a tight loop and the planes are tested after it.
+        meeting.clear();
+        grid.for_each_cell_near(
+            gb, [&](QueryGrid::FirstOnAxes g_first, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
+                for (; e != last && e->face < below; ++e) {
+                    // ... and in the cell of the low corner of the boxes' intersection.
+                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes || !e->box.overlaps(gb))
+                        continue;
+                    const Index f = e->face;
+                    if (!mesh.face_seam[f] && !g_seam &&
+                        (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
+                        continue;
+                    meeting.push_back(e->at);
+                }
+            });
+        if (meeting.empty()) continue;
+        const FacePlane g_plane(mesh, gt);
+        for (Index at : meeting) {
+            const Index f = query[at];
+            if (!planes_rule_out(query_plane[at], g_plane) && triangles_cross(mesh, mesh.triangles[f], gt))
                 out.emplace_back(std::min(f, g), std::max(f, g));
-        });
+        }
     }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
