@@ -151,54 +151,69 @@ bool still_open(const ZipMesh& mesh, const std::vector<Index>& loop) {
 /// the loop through it follows next_on_border.
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
     // Only loops that touch the seam are wanted (touches_seam): such a loop has a corner with a seam
-    // face, so the walks start from the faces around the seam band, not from every face. Those are
-    // the faces listed at the band's vertices, visited in face order (a flag per face): reading
-    // every face's corners would cost more than the band's fans. The buffers are kept between calls
-    // (this runs four times or more per merge), so that their pages are not faulted in again.
-    thread_local std::vector<std::uint8_t> near_seam, listed;
-    thread_local std::vector<Index> band;
-    near_seam.assign(mesh.vertex_count(), 0);
-    listed.assign(mesh.face_count(), 0);
-    band.clear();
+    // face, so the walks start from the border edges of the faces with a corner in the seam band.
+    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. The fans this asks
+    // about, those of the band's faces' corners, are gathered from a few passes over the face arrays
+    // in face order: reading each of those vertices' fans through its list of faces costs a cache
+    // miss or more per face, several times the passes. The buffers are kept between calls (this
+    // runs four times or more per merge), so that their pages are not faulted in again.
+    constexpr std::uint8_t kOutside = 0, kInBand = 1, kAroundBand = 2;
+    const std::size_t vertex_count = mesh.vertex_count(), face_count = mesh.face_count();
+    thread_local std::vector<std::uint8_t> place_of_vertex;
+    thread_local std::vector<Index> band_faces, fan_faces, fan_begin, fan_corners;
+    place_of_vertex.assign(vertex_count, kOutside);
     // (Through plain pointers: a byte stored through the vectors could be their own pointers for all
     // the compiler knows, which it would reload after every store.)
-    std::uint8_t* const in_band = near_seam.data();
-    std::uint8_t* const is_listed = listed.data();
-    const auto add_to_band = [&](Index v) {
-        if (in_band[v]) return;
-        in_band[v] = 1;
-        band.push_back(v);
-    };
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && mesh.face_seam[f])
-            for (Index v : mesh.triangles[f]) add_to_band(v);
-    for (Index v = 0; v < mesh.vertex_count(); ++v)
-        if (!mesh.vertex_original[v]) add_to_band(v);
-    for (Index v : band)
-        for (Index f : mesh.vertex_faces[v]) is_listed[f] = 1;
-    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. Each vertex is
-    // asked about once per face of its fan: its fan's other corners are gathered once.
-    thread_local std::vector<std::pair<Index, Index>> fan_corners;  // [begin, end) in pool
-    thread_local std::vector<Index> pool;
-    fan_corners.assign(mesh.vertex_count(), {0, 0});
-    pool.clear();
-    const auto is_border_edge = [&](Index a, Index b) {
-        auto& [begin, end] = fan_corners[a];
-        if (begin == end) {
-            begin = static_cast<Index>(pool.size());
-            mesh.for_each_face_of_vertex(a, [&](Index f) {
-                for (Index x : mesh.triangles[f])
-                    if (x != a) pool.push_back(x);
-            });
-            end = static_cast<Index>(pool.size());
+    std::uint8_t* const place = place_of_vertex.data();
+    const std::uint8_t* const alive = mesh.face_alive.data();
+    const Triangle* const triangles = mesh.triangles.data();
+    for (std::size_t f = 0; f < face_count; ++f)
+        if (alive[f] && mesh.face_seam[f])
+            for (Index v : triangles[f]) place[v] = kInBand;
+    for (std::size_t v = 0; v < vertex_count; ++v)
+        if (!mesh.vertex_original[v]) place[v] = kInBand;
+    // The faces with a band corner, in face order: the border edges among theirs start the walks.
+    band_faces.clear();
+    for (Index f = 0; f < face_count; ++f) {
+        const Triangle& t = triangles[f];
+        if (alive[f] && (place[t[0]] == kInBand || place[t[1]] == kInBand || place[t[2]] == kInBand))
+            band_faces.push_back(f);
+    }
+    for (Index f : band_faces)
+        for (Index v : triangles[f])
+            if (place[v] == kOutside) place[v] = kAroundBand;
+    // The fans of those faces' corners (band and around it): each such vertex's faces' other
+    // corners, contiguous per vertex (fan_begin[v] is where v's end after the fill; v's begin is
+    // fan_begin[v - 1]). Every alive face of such a vertex has a corner marked, so is counted.
+    fan_begin.assign(vertex_count + 1, 0);
+    Index* const begin = fan_begin.data();
+    fan_faces.clear();
+    for (Index f = 0; f < face_count; ++f) {
+        const Triangle& t = triangles[f];
+        if (!alive[f] || !(place[t[0]] | place[t[1]] | place[t[2]])) continue;
+        fan_faces.push_back(f);
+        for (int j = 0; j < 3; ++j)
+            if (place[t[j]] != kOutside)
+                begin[t[j] + 1] += (t[(j + 1) % 3] != t[j]) + (t[(j + 2) % 3] != t[j]);
+    }
+    for (std::size_t v = 0; v < vertex_count; ++v) begin[v + 1] += begin[v];
+    fan_corners.resize(begin[vertex_count]);
+    Index* const corners = fan_corners.data();
+    for (Index f : fan_faces) {
+        const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index v = t[j];
+            if (place[v] == kOutside) continue;
+            for (int k = 1; k < 3; ++k)
+                if (const Index x = t[(j + k) % 3]; x != v) corners[begin[v]++] = x;
         }
-        return std::count(pool.begin() + begin, pool.begin() + end, b) == 1;
+    }
+    const auto is_border_edge = [&](Index a, Index b) {
+        return std::count(corners + (a == 0 ? 0 : begin[a - 1]), corners + begin[a], b) == 1;
     };
     std::vector<std::pair<Index, Index>> starts;
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!is_listed[f] || !mesh.alive(f)) continue;
-        const Triangle& t = mesh.triangles[f];
-        if (!in_band[t[0]] && !in_band[t[1]] && !in_band[t[2]]) continue;
+    for (Index f : band_faces) {
+        const Triangle& t = triangles[f];
         for (int j = 0; j < 3; ++j)
             if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
