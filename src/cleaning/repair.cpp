@@ -66,8 +66,12 @@ std::vector<std::vector<Index>> fans_of(const ZipMesh& mesh, Index v) {
 /// has too many faces for the arrays.
 bool has_at_most_one_fan(const ZipMesh& mesh, Index v) {
     constexpr std::size_t kMaxFaces = 32;
-    std::array<std::uint8_t, kMaxFaces> parent{};
-    std::array<std::pair<Index, std::uint8_t>, 2 * kMaxFaces> first_with{};
+    // Left uninitialised: every entry is written before it is read, and clearing them would cost as
+    // much as the rest for the six faces of most vertices.
+    // (Plain arrays: std::pair's constructor would clear them.)
+    std::uint8_t parent[kMaxFaces];
+    Index edge_corner[2 * kMaxFaces];             // the other end of an edge at v met so far
+    std::uint8_t edge_first_face[2 * kMaxFaces];  // and the first face met that holds it
     std::size_t faces = 0, edges = 0;
     const auto find = [&](std::uint8_t x) {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -81,11 +85,13 @@ bool has_at_most_one_fan(const ZipMesh& mesh, Index v) {
         for (Index x : mesh.triangles[f]) {
             if (x == v) continue;
             std::size_t k = 0;
-            while (k < edges && first_with[k].first != x) ++k;
-            if (k == edges)
-                first_with[edges++] = {x, i};
-            else
-                parent[find(i)] = find(first_with[k].second);
+            while (k < edges && edge_corner[k] != x) ++k;
+            if (k == edges) {
+                edge_corner[edges] = x;
+                edge_first_face[edges++] = i;
+            } else {
+                parent[find(i)] = find(edge_first_face[k]);
+            }
         }
     }
     std::size_t roots = 0;
