@@ -375,7 +375,17 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
                (in_slab[axis].empty() || in_slab[axis][static_cast<std::size_t>(k - lo[axis])]);
     };
     const auto cell_coordinate = [&](double x) { return static_cast<long long>(std::floor(x / tolerance)); };
-    std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
+    // The grid: its vertices by cell (x, then y, then z), each cell's in vertex order. A sorted list,
+    // not a hash map of lists: the three cells along z around a cell are one run of it, and it
+    // allocates once.
+    struct CellVertex {
+        GridCell cell;
+        Index v;
+    };
+    const auto cell_order = [](const GridCell& a, const GridCell& b) {
+        return a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z);
+    };
+    std::vector<CellVertex> grid;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const Vec3 p = mesh.positions[v];
         const long long x = cell_coordinate(p.x);
@@ -384,8 +394,11 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
         if (!in_slab_at(1, y)) continue;
         const long long z = cell_coordinate(p.z);
         if (!in_slab_at(2, z) || !is_border(v)) continue;
-        grid[GridCell{x, y, z}].push_back(v);
+        grid.push_back({GridCell{x, y, z}, v});
     }
+    // (Listed in vertex order: a stable sort keeps each cell's so.)
+    std::stable_sort(grid.begin(), grid.end(),
+                     [&](const CellVertex& a, const CellVertex& b) { return cell_order(a.cell, b.cell); });
     std::size_t welded = 0;
     for (Index v : made) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
@@ -393,22 +406,27 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
         Index best = kInvalidIndex;
         double best_d = tolerance;
         for (long long dx = -1; dx <= 1; ++dx)
-            for (long long dy = -1; dy <= 1; ++dy)
-                for (long long dz = -1; dz <= 1; ++dz) {
-                    const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
-                    if (it == grid.end()) continue;
-                    for (Index w : it->second) {
-                        if (w == v || !mesh.is_border_vertex(w)) continue;
-                        // Two made vertices: the lower index stays, so the result does not depend
-                        // on the order of the visit.
-                        if (!mesh.vertex_original[w] && w > v) continue;
-                        const double d = distance(mesh.positions[v], mesh.positions[w]);
-                        if (d < best_d) {
-                            best_d = d;
-                            best = w;
-                        }
+            for (long long dy = -1; dy <= 1; ++dy) {
+                // The cells (x, y, z - 1) to (x, y, z + 1), in that order.
+                const GridCell first{c.x + dx, c.y + dy, c.z - 1};
+                auto it = std::lower_bound(
+                    grid.begin(), grid.end(), first,
+                    [&](const CellVertex& e, const GridCell& k) { return cell_order(e.cell, k); });
+                for (; it != grid.end() && it->cell.x == first.x && it->cell.y == first.y &&
+                       it->cell.z <= c.z + 1;
+                     ++it) {
+                    const Index w = it->v;
+                    if (w == v || !mesh.is_border_vertex(w)) continue;
+                    // Two made vertices: the lower index stays, so the result does not depend on the
+                    // order of the visit.
+                    if (!mesh.vertex_original[w] && w > v) continue;
+                    const double d = distance(mesh.positions[v], mesh.positions[w]);
+                    if (d < best_d) {
+                        best_d = d;
+                        best = w;
                     }
                 }
+            }
         if (best != kInvalidIndex && weld(mesh, v, best)) ++welded;
     }
     return welded;
