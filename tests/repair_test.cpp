@@ -4,17 +4,21 @@
 // stage promises (the crack closed, the crossing gone without a new hole, the pillow gone, the sliver opened)
 // and what it must keep (manifold, samples where they were).
 #include "cleaning/repair.h"
+#include "cleaning/patches.h"
 #include "cleaning/relax_seam.h"
 #include "cleaning/untangle.h"
 
 #include <meshzipper/validation.h>
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -49,6 +53,39 @@ void mark_seam(ZipMesh& m, Index scan) {
 }
 
 std::size_t loops_of(const ZipMesh& m) { return check_mesh(to_triangle_mesh(m)).boundary_loops; }
+
+/// What CGAL's minimum-weight triangulation gives for the hole bounded by the loop's vertices.
+std::vector<CGAL::Triple<int, int, int>> cgal_patch(const ZipMesh& m, const std::vector<Index>& loop) {
+    std::vector<CGAL::Epick::Point_3> points;
+    for (Index v : loop) points.emplace_back(m.positions[v].x, m.positions[v].y, m.positions[v].z);
+    std::vector<CGAL::Triple<int, int, int>> patch;
+    CGAL::Polygon_mesh_processing::triangulate_hole_polyline(points, std::back_inserter(patch));
+    return patch;
+}
+
+TEST(FillHole, TriangularHoleGetsTheTriangleCgalGivesAndCollinearCornersNone) {
+    // fill_hole closes a hole of three edges without asking CGAL (half the holes repair meets); the
+    // answer must be CGAL's: the triangle (0, 1, 2), or nothing for collinear corners.
+    ZipMesh m = build_zip_mesh({scan_of(grid(2, {0, 0, 0}), "plane")});
+    const Triangle removed = m.triangles[3];
+    m.remove_face(3);
+    // The faces around traverse the hole's edges against the removed face.
+    const std::vector<Index> hole{removed[1], removed[0], removed[2]};
+    const auto patch = cgal_patch(m, hole);
+    ASSERT_EQ(patch.size(), 1u);
+    EXPECT_EQ(std::tie(patch[0].first, patch[0].second, patch[0].third), std::make_tuple(0, 1, 2));
+    SeamRepairReport report;
+    ASSERT_TRUE(fill_hole(m, hole, report));
+    EXPECT_EQ(m.triangles.back(), (Triangle{removed[1], removed[2], removed[0]}));  // the removed face's turn
+    EXPECT_EQ(loops_of(m), 1u);  // the grid's outer border only
+
+    // Three vertices along the grid's bottom row: no triangle from CGAL, none from fill_hole.
+    const std::vector<Index> flat{0, 1, 2};
+    EXPECT_TRUE(cgal_patch(m, flat).empty());
+    const std::size_t faces = m.face_count();
+    EXPECT_FALSE(fill_hole(m, flat, report));
+    EXPECT_EQ(m.face_count(), faces);
+}
 
 TEST(RepairWeld, CrackBetweenTwoMadeVerticesARoundingApartIsClosed) {
     ZipMesh m = build_zip_mesh({scan_of(grid(4, {0, 0, 0}), "plane")});

@@ -286,7 +286,14 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
     std::vector<Kernel::Point_3> points;
     for (Index v : loop) points.emplace_back(mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z);
     std::vector<CGAL::Triple<int, int, int>> patch;
-    CGAL::Polygon_mesh_processing::triangulate_hole_polyline(points, std::back_inserter(patch));
+    if (loop.size() == 3) {
+        // Half the holes are triangles: the one triangulation, which CGAL gives as (0, 1, 2) unless
+        // the corners are collinear (exactly; then none), told without building the 3-D Delaunay
+        // triangulation of the corners that CGAL searches first.
+        if (!CGAL::collinear(points[0], points[1], points[2])) patch.emplace_back(0, 1, 2);
+    } else {
+        CGAL::Polygon_mesh_processing::triangulate_hole_polyline(points, std::back_inserter(patch));
+    }
     if (patch.size() != loop.size() - 2) return false;
     std::vector<Triangle> tris;
     for (const auto& t : patch) tris.push_back({loop[t.first], loop[t.second], loop[t.third]});
