@@ -473,24 +473,36 @@ struct BorderMatch {
 /// once per edge).
 std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
     // A face of the fan holds w once, as one of its two corners other than v: the faces with w are
-    // counted among those corners, each face's triangle read once.
+    // counted among those corners, each face's triangle read once. The fan is gathered in arrays on
+    // the stack (it is read for every vertex of the mesh; most have six faces), in vectors when it
+    // has more faces than they hold.
+    constexpr std::size_t kLocalFaces = 32;
     std::vector<BorderEdge> edges;
-    std::vector<Index> fan, next, others;
+    std::vector<Index> fan_heap, next_heap, others_heap;
+    Index fan_local[kLocalFaces], next_local[kLocalFaces], others_local[3 * kLocalFaces];
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
-        fan.clear();
-        next.clear();
-        others.clear();
+        const std::vector<Index>& listed = mesh.vertex_faces[v];
+        const bool local = listed.size() <= kLocalFaces;
+        if (!local) {
+            fan_heap.resize(listed.size());
+            next_heap.resize(listed.size());
+            others_heap.resize(3 * listed.size());
+        }
+        Index* const fan = local ? fan_local : fan_heap.data();
+        Index* const next = local ? next_local : next_heap.data();
+        Index* const others = local ? others_local : others_heap.data();
+        std::size_t faces = 0, corners = 0;
         mesh.for_each_face_of_vertex(v, [&](Index f) {
             const Triangle& t = mesh.triangles[f];
             const int j = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-            fan.push_back(f);
-            next.push_back(t[(j + 1) % 3]);
-            if (t[j] != v) others.push_back(t[j]);  // (a face listed at v without it: all three)
-            others.push_back(t[(j + 1) % 3]);
-            others.push_back(t[(j + 2) % 3]);
+            fan[faces] = f;
+            next[faces++] = t[(j + 1) % 3];
+            if (t[j] != v) others[corners++] = t[j];  // (a face listed at v without it: all three)
+            others[corners++] = t[(j + 1) % 3];
+            others[corners++] = t[(j + 2) % 3];
         });
-        for (std::size_t i = 0; i < fan.size(); ++i)
-            if (std::count(others.begin(), others.end(), next[i]) == 1) edges.push_back({v, next[i], fan[i]});
+        for (std::size_t i = 0; i < faces; ++i)
+            if (std::count(others, others + corners, next[i]) == 1) edges.push_back({v, next[i], fan[i]});
     }
     return edges;
 }
