@@ -312,11 +312,19 @@ std::array<double, 2> anchor_2d(const ZipMesh& mesh, Index f, const FaceFrame& f
 std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
     std::size_t extended = 0;
     std::vector<std::pair<Index, std::pair<Index, Index>>> added;
+    // Each segment end's degree in its face: a face has a handful of segments, so a flat list,
+    // searched, and kept from face to face (a hash map per face allocated more than it looked up).
+    std::vector<std::pair<Index, int>> degrees;
+    const auto degree = [&](Index x) -> int& {
+        for (auto& [y, d] : degrees)
+            if (y == x) return d;
+        return degrees.emplace_back(x, 0).second;
+    };
     for (const auto& [f, segments] : refinement.segments_by_face) {
-        std::unordered_map<Index, int> degree;
+        degrees.clear();
         for (const auto& [u, v] : segments) {
-            ++degree[u];
-            ++degree[v];
+            ++degree(u);
+            ++degree(v);
         }
         const Triangle tri = mesh.triangles[f];
         const FaceFrame frame = face_frame(mesh, f);
@@ -326,7 +334,7 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
             for (const bool at_end : {true, false}) {
                 const Index x = at_end ? v : u, w = at_end ? u : v;
                 const Anchor& ax = refinement.anchors.at(x);
-                if (degree[x] != 1 || ax.kind != Anchor::Kind::InFace || ax.face != f) continue;
+                if (degree(x) != 1 || ax.kind != Anchor::Kind::InFace || ax.face != f) continue;
                 const auto x2 = anchor_2d(mesh, f, frame, ax, x),
                            w2 = anchor_2d(mesh, f, frame, refinement.anchors.at(w), w);
                 const double dx = x2[0] - w2[0], dy = x2[1] - w2[1];
@@ -367,7 +375,7 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
                 }
                 // Directed as the segment it continues, so that A lies on its left too.
                 added.push_back({f, at_end ? std::pair{x, e} : std::pair{e, x}});
-                degree[x] = 2;
+                degree(x) = 2;
                 ++extended;
             }
         }
