@@ -238,17 +238,30 @@ std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& l
 
 /// A patch must not pass through the surface around the hole: where the two sheets of the seam cross,
 /// a triangulation of the crack can cut through one of them, which trades a hole for a
-/// self-intersection.
+/// self-intersection. crosses_any on the faces around the loop (found on first use), with their boxes
+/// made once for all the patches tried (fan_from_corner tries one per corner).
 static bool patch_crosses_mesh(const ZipMesh& mesh, const std::vector<Index>& loop,
-                               const std::vector<Triangle>& tris) {
-    return crosses_any(mesh, tris, faces_around(mesh, loop, 3));
+                               const std::vector<Triangle>& tris, FacesAroundHole& around) {
+    if (!around.found) {
+        around.faces = faces_around(mesh, loop, 3);
+        around.boxes.clear();
+        for (Index f : around.faces) around.boxes.push_back(face_box(mesh, mesh.triangles[f]));
+        around.found = true;
+    }
+    for (const Triangle& t : tris) {
+        const FaceBox box = face_box(mesh, t);
+        for (std::size_t i = 0; i < around.faces.size(); ++i)
+            if (box.overlaps(around.boxes[i]) && triangles_cross(mesh, t, mesh.triangles[around.faces[i]]))
+                return true;
+    }
+    return false;
 }
 
 /// Whether `tris` may close the hole bounded by `loop`: no triangle degenerate or already present,
 /// and no edge between two loop vertices that the mesh already has elsewhere (it would get a third face).
 /// `around`: the faces around the loop, found on first use (fan_from_corner asks for every corner).
 static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
-                       bool allow_flat, std::optional<std::vector<Index>>& around) {
+                       bool allow_flat, FacesAroundHole& around) {
     const auto n = loop.size();
     const auto on_loop = [&](Index a, Index b) {
         for (std::size_t i = 0; i < n; ++i)
@@ -267,8 +280,7 @@ static bool patch_fits(const ZipMesh& mesh, const std::vector<Index>& loop, cons
                 return false;
         if (face_exists(mesh, t)) return false;
     }
-    if (!around) around = faces_around(mesh, loop, 3);
-    return !crosses_any(mesh, tris, *around);
+    return !patch_crosses_mesh(mesh, loop, tris, around);
 }
 
 static void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::vector<Triangle>& tris,
@@ -282,7 +294,8 @@ static void add_patch(ZipMesh& mesh, const std::vector<Index>& loop, const std::
 
 /// Fills one hole with CGAL's minimum-weight triangulation of the polyline; false when that would
 /// make an edge that already exists or a degenerate triangle.
-bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat) {
+bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat,
+               FacesAroundHole* around) {
     std::vector<Kernel::Point_3> points;
     for (Index v : loop) points.emplace_back(mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z);
     std::vector<CGAL::Triple<int, int, int>> patch;
@@ -302,8 +315,8 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
         for (int j = 0; j < 3; ++j)
             if (t[j] == loop[0] && t[(j + 1) % 3] == loop[1])
                 for (Triangle& u : tris) std::swap(u[1], u[2]);
-    std::optional<std::vector<Index>> around;
-    if (!patch_fits(mesh, loop, tris, allow_flat, around)) return false;
+    FacesAroundHole own;
+    if (!patch_fits(mesh, loop, tris, allow_flat, around ? *around : own)) return false;
     add_patch(mesh, loop, tris, report);
     return true;
 }
@@ -312,12 +325,13 @@ bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& 
 /// triangulation picks a diagonal the mesh already has (the crack between the two sheets of a seam
 /// is often spanned by an edge outside it), a fan from another corner uses other diagonals. The apex
 /// whose fan has the largest smallest angle wins.
-bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
-                     bool allow_flat) {
+bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report, bool allow_flat,
+                     FacesAroundHole* around_given) {
     const std::size_t n = loop.size();
     std::vector<Triangle> best;
     double best_angle = -1;
-    std::optional<std::vector<Index>> around;  // the mesh does not change until the best fan is added
+    FacesAroundHole own;  // the mesh does not change until the best fan is added
+    FacesAroundHole& around = around_given ? *around_given : own;
     for (std::size_t apex = 0; apex < n; ++apex) {
         std::vector<Triangle> tris;
         // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
@@ -341,7 +355,8 @@ bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairRe
 /// The fallback when the minimum-weight triangulation would reuse an edge that already joins two of
 /// the hole's vertices outside it: a fan around a new vertex at the loop's centroid, which makes no
 /// edge between two loop vertices. Its properties are the loop's average.
-bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report) {
+bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
+              FacesAroundHole* around_given) {
     Vec3 centroid{};
     std::vector<std::pair<Index, double>> blend;
     for (Index v : loop) {
@@ -364,8 +379,10 @@ bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& r
     // The faces around traverse loop[i] -> loop[i+1]; the fan traverses it the other way.
     std::vector<Triangle> tris;
     for (std::size_t i = 0; i < n; ++i) tris.push_back({loop[(i + 1) % n], loop[i], c});
-    // A refused fan leaves c unused; unused made vertices are not written out.
-    if (patch_crosses_mesh(mesh, loop, tris)) return false;
+    // A refused fan leaves c unused; unused made vertices are not written out. (A new vertex changes
+    // no face: the faces around the loop are those the other patches were checked against.)
+    FacesAroundHole own;
+    if (patch_crosses_mesh(mesh, loop, tris, around_given ? *around_given : own)) return false;
     for (const Triangle& t : tris) mesh.add_face(t, scan, true);
     ++report.holes_filled;
     report.hole_triangles += n;

@@ -33,17 +33,29 @@ bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g);
 /// The alive faces within `rings` vertex rings of the given vertices, ascending.
 std::vector<Index> faces_around(const ZipMesh& mesh, const std::vector<Index>& vertices, int rings);
 
+/// The faces within three rings of a hole, which its patches are checked against (with their
+/// boxes): found when a patch is first checked, and kept for the next patch tried for the same hole
+/// as long as the mesh's faces have not changed (the patch functions below change nothing when they
+/// return false).
+struct FacesAroundHole {
+    bool found = false;
+    std::vector<Index> faces;
+    std::vector<FaceBox> boxes;
+};
+
 /// Closes the hole bounded by `loop` (in the direction the faces around traverse it) with CGAL's
 /// minimum-weight triangulation. `allow_flat` admits zero-area triangles (a crack whose sides are
 /// collinear has no other patch). False, and nothing changed, when the patch does not fit.
+/// `around` (optional): the faces around the loop, kept between the patches tried for it.
 bool fill_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
-               bool allow_flat = true);
+               bool allow_flat = true, FacesAroundHole* around = nullptr);
 /// The same with a fan from one of the loop's corners (the best-shaped one that fits): where the
 /// minimum-weight patch picks a diagonal the mesh already has.
 bool fan_from_corner(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
-                     bool allow_flat = true);
+                     bool allow_flat = true, FacesAroundHole* around = nullptr);
 /// The last resort: a fan around a new vertex at the loop's centroid, only where no fan triangle
 /// faces against the rim and nothing is crossed.
-bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report);
+bool fan_hole(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& report,
+              FacesAroundHole* around = nullptr);
 
 }  // namespace meshzipper::zip

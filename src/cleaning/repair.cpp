@@ -812,8 +812,11 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
             // may have closed some of this one's edges already, and a second patch there would give
             // them a third face.
             if (!still_open(mesh, loop)) continue;
-            if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) &&
-                !fan_hole(mesh, loop, report) && count_left)
+            // (The patches tried in turn are checked against the same faces around the loop.)
+            FacesAroundHole around;
+            if (!fill_hole(mesh, loop, report, true, &around) &&
+                !fan_from_corner(mesh, loop, report, true, &around) &&
+                !fan_hole(mesh, loop, report, &around) && count_left)
                 ++report.holes_left;
         }
     };
