@@ -331,6 +331,46 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
     return true;
 }
 
+/// Items of a grid (cells of grid_cell) listed by cell: a list sorted by cell (x, then y, then z),
+/// each cell's items in the order they were added. Not a hash map of lists: it allocates once, and
+/// the three cells along z around a cell are one run of it, found by one search.
+template <class Item>
+class SortedCells {
+public:
+    void add(const GridCell& cell, Item item) { entries_.push_back({cell, item}); }
+    /// After the last add (a stable sort keeps each cell's items in the order they came).
+    void sort() {
+        std::stable_sort(entries_.begin(), entries_.end(),
+                         [](const Entry& a, const Entry& b) { return before(a.cell, b.cell); });
+    }
+    /// fn(item) for the items of the 27 cells around c (c's included), cell by cell in the order of
+    /// the list, as the loops over dx, dy and dz from -1 to 1 would visit them.
+    template <class Fn>
+    void for_each_around(const GridCell& c, Fn&& fn) const {
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy) {
+                const GridCell first{c.x + dx, c.y + dy, c.z - 1};
+                auto it =
+                    std::lower_bound(entries_.begin(), entries_.end(), first,
+                                     [](const Entry& e, const GridCell& k) { return before(e.cell, k); });
+                for (; it != entries_.end() && it->cell.x == first.x && it->cell.y == first.y &&
+                       it->cell.z <= c.z + 1;
+                     ++it)
+                    fn(it->item);
+            }
+    }
+
+private:
+    struct Entry {
+        GridCell cell;
+        Item item;
+    };
+    static bool before(const GridCell& a, const GridCell& b) {
+        return a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z);
+    }
+    std::vector<Entry> entries_;
+};
+
 /// Border vertices made by clipping that lie within `tolerance` of another border vertex: where the
 /// projected border met itself or B's border at one point, clipping can leave two vertices a rounding
 /// apart with a crack between them that no triangulation fills without slivers (and often none at
@@ -383,17 +423,8 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
                (in_slab[axis].empty() || in_slab[axis][static_cast<std::size_t>(k - lo[axis])]);
     };
     const auto cell_coordinate = [&](double x) { return static_cast<long long>(std::floor(x / tolerance)); };
-    // The grid: its vertices by cell (x, then y, then z), each cell's in vertex order. A sorted list,
-    // not a hash map of lists: the three cells along z around a cell are one run of it, and it
-    // allocates once.
-    struct CellVertex {
-        GridCell cell;
-        Index v;
-    };
-    const auto cell_order = [](const GridCell& a, const GridCell& b) {
-        return a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z);
-    };
-    std::vector<CellVertex> grid;
+    // The grid: its vertices by cell, each cell's in vertex order.
+    SortedCells<Index> grid;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const Vec3 p = mesh.positions[v];
         const long long x = cell_coordinate(p.x);
@@ -402,39 +433,26 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
         if (!in_slab_at(1, y)) continue;
         const long long z = cell_coordinate(p.z);
         if (!in_slab_at(2, z) || !is_border(v)) continue;
-        grid.push_back({GridCell{x, y, z}, v});
+        grid.add(GridCell{x, y, z}, v);
     }
-    // (Listed in vertex order: a stable sort keeps each cell's so.)
-    std::stable_sort(grid.begin(), grid.end(),
-                     [&](const CellVertex& a, const CellVertex& b) { return cell_order(a.cell, b.cell); });
+    grid.sort();
     std::size_t welded = 0;
     for (Index v : made) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
         const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
         double best_d = tolerance;
-        for (long long dx = -1; dx <= 1; ++dx)
-            for (long long dy = -1; dy <= 1; ++dy) {
-                // The cells (x, y, z - 1) to (x, y, z + 1), in that order.
-                const GridCell first{c.x + dx, c.y + dy, c.z - 1};
-                auto it = std::lower_bound(
-                    grid.begin(), grid.end(), first,
-                    [&](const CellVertex& e, const GridCell& k) { return cell_order(e.cell, k); });
-                for (; it != grid.end() && it->cell.x == first.x && it->cell.y == first.y &&
-                       it->cell.z <= c.z + 1;
-                     ++it) {
-                    const Index w = it->v;
-                    if (w == v || !mesh.is_border_vertex(w)) continue;
-                    // Two made vertices: the lower index stays, so the result does not depend on the
-                    // order of the visit.
-                    if (!mesh.vertex_original[w] && w > v) continue;
-                    const double d = distance(mesh.positions[v], mesh.positions[w]);
-                    if (d < best_d) {
-                        best_d = d;
-                        best = w;
-                    }
-                }
+        grid.for_each_around(c, [&](Index w) {
+            if (w == v || !mesh.is_border_vertex(w)) return;
+            // Two made vertices: the lower index stays, so the result does not depend on the order
+            // of the visit.
+            if (!mesh.vertex_original[w] && w > v) return;
+            const double d = distance(mesh.positions[v], mesh.positions[w]);
+            if (d < best_d) {
+                best_d = d;
+                best = w;
             }
+        });
         if (best != kInvalidIndex && weld(mesh, v, best)) ++welded;
     }
     return welded;
@@ -632,28 +650,23 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     }
     const auto has_in = [&](Index v) { return in_edge[v] != kInvalidIndex; };
     const auto has_out = [&](Index v) { return out_edge[v] != kInvalidIndex; };
-    // The border edges by the cells (of size max_gap) their boxes span.
-    std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> grid;
+    // The border edges by the cells (of size max_gap) their boxes span, each cell's in edge order.
+    SortedCells<std::size_t> grid;
     for (std::size_t e = 0; e < edges.size(); ++e) {
         const GridCell a = grid_cell(mesh.positions[edges[e].from], max_gap),
                        b = grid_cell(mesh.positions[edges[e].to], max_gap);
         for (long long x = std::min(a.x, b.x); x <= std::max(a.x, b.x); ++x)
             for (long long y = std::min(a.y, b.y); y <= std::max(a.y, b.y); ++y)
                 for (long long z = std::min(a.z, b.z); z <= std::max(a.z, b.z); ++z)
-                    grid[GridCell{x, y, z}].push_back(e);
+                    grid.add(GridCell{x, y, z}, e);
     }
+    grid.sort();
     // The edges of the 27 cells around a cell, in the order the search below visits them: border
     // vertices along a border share cells, so each neighbourhood is gathered once, not once per vertex.
     std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> around;
     const auto edges_around = [&](GridCell c) -> const std::vector<std::size_t>& {
         const auto [at, fresh] = around.try_emplace(c);
-        if (fresh)
-            for (long long dx = -1; dx <= 1; ++dx)
-                for (long long dy = -1; dy <= 1; ++dy)
-                    for (long long dz = -1; dz <= 1; ++dz)
-                        if (const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
-                            it != grid.end())
-                            at->second.insert(at->second.end(), it->second.begin(), it->second.end());
+        if (fresh) grid.for_each_around(c, [&](std::size_t e) { at->second.push_back(e); });
         return at->second;
     };
     // Every border vertex's closest border edge of another scan across the gap: within max_gap, running
