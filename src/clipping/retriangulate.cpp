@@ -80,8 +80,10 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
 
     // A face holds a handful of points and segments: the lookups below search small flat lists
     // (hashing them cost more than the triangulation; this runs for every face the cut touches).
-    std::vector<std::pair<Index, Cdt::Vertex_handle>> handles;
-    handles.reserve(16);
+    // (The lists of this function are kept from face to face, cleared here: a face's handful of
+    // entries cost an allocation each otherwise, and this runs for every face the cut touches.)
+    thread_local std::vector<std::pair<Index, Cdt::Vertex_handle>> handles;
+    handles.clear();
     const auto handle_of = [&](Index id) {
         const auto it =
             std::find_if(handles.begin(), handles.end(), [id](const auto& h) { return h.first == id; });
@@ -100,7 +102,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
         add_point(tri[j], corner2d[j], static_cast<std::uint8_t>((1u << j) | (1u << ((j + 2) % 3))));
     // The points on each side, in order from corner j: the sides are constrained too, so that a point
     // that rounding put a hair inside the face cannot open a passage between the two sides of a cut.
-    std::array<std::vector<std::pair<double, Index>>, 3> side_points;
+    thread_local std::array<std::vector<std::pair<double, Index>>, 3> side_points;
     for (int j = 0; j < 3; ++j) {
         const Index a = tri[j], b = tri[(j + 1) % 3];
         side_points[j] = {{0.0, a}, {1.0, b}};
@@ -141,7 +143,8 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // to A the same way round, wherever the two disagreed: at a crease of B, or where a border face of A is
     // tilted by noise.)
     const Label left_label = a_faces_b ? kDiscard : kKeep, right_label = a_faces_b ? kKeep : kDiscard;
-    std::vector<std::uint64_t> a_on_left;  // directed edges (a << 32 | b) with A on their left
+    thread_local std::vector<std::uint64_t> a_on_left;  // directed edges (a << 32 | b) with A on their left
+    a_on_left.clear();
     const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
     const auto is_a_on_left = [&](std::uint64_t k) {
         return std::find(a_on_left.begin(), a_on_left.end(), k) != a_on_left.end();
@@ -187,7 +190,8 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
 
     // First in, first out: a vector read from `next` (a face has a dozen triangles; a deque would
     // allocate more than they take).
-    std::vector<Cdt::Face_handle> queue;
+    thread_local std::vector<Cdt::Face_handle> queue;
+    queue.clear();
     std::size_t next = 0;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) fh->info() = kUnset;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
