@@ -17,7 +17,6 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -482,12 +481,16 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
     RetriangulationResult result;
     // The faces to cut: those with segments, and those with a vertex on one of their edges (they must
     // be split too, or the mesh would have a T-junction there).
-    std::set<Index> affected;
+    // (Ascending and without repeats: a sorted list, searched, rather than a tree of nodes.)
+    std::vector<Index> affected;
     for (const auto& [f, segs] : refinement.segments_by_face)
-        if (target.contains_face(mesh, f)) affected.insert(f);
+        if (target.contains_face(mesh, f)) affected.push_back(f);
     for (const auto& [edge, verts] : refinement.on_edge_vertices)
         for (Index f : mesh.edge_faces(edge.first, edge.second))
-            if (target.contains_face(mesh, f)) affected.insert(f);
+            if (target.contains_face(mesh, f)) affected.push_back(f);
+    std::sort(affected.begin(), affected.end());
+    affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+    const auto is_affected = [&](Index f) { return std::binary_search(affected.begin(), affected.end(), f); };
 
     static const std::vector<std::pair<Index, Index>> kNoSegments;
     const bool a_faces_b = a_faces_same_way_as_b(mesh, target, refinement);
@@ -508,8 +511,7 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
         for (int j = 0; j < 3; ++j) {
             if (sides && !(*sides)[j]) continue;
             const Index g = mesh.opposite_face(f, t[j], t[(j + 1) % 3]);
-            if (g == kInvalidIndex || !target.contains_face(mesh, g) || affected.count(g) ||
-                discarded.count(g))
+            if (g == kInvalidIndex || !target.contains_face(mesh, g) || is_affected(g) || discarded.count(g))
                 continue;
             flood.push_back(g);
         }
