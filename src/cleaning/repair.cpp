@@ -66,8 +66,12 @@ std::vector<std::vector<Index>> fans_of(const ZipMesh& mesh, Index v) {
 /// has too many faces for the arrays.
 bool has_at_most_one_fan(const ZipMesh& mesh, Index v) {
     constexpr std::size_t kMaxFaces = 32;
-    std::array<std::uint8_t, kMaxFaces> parent{};
-    std::array<std::pair<Index, std::uint8_t>, 2 * kMaxFaces> first_with{};
+    // Left uninitialised: every entry is written before it is read, and clearing them would cost as
+    // much as the rest for the six faces of most vertices.
+    // (Plain arrays: std::pair's constructor would clear them.)
+    std::uint8_t parent[kMaxFaces];
+    Index edge_corner[2 * kMaxFaces];             // the other end of an edge at v met so far
+    std::uint8_t edge_first_face[2 * kMaxFaces];  // and the first face met that holds it
     std::size_t faces = 0, edges = 0;
     const auto find = [&](std::uint8_t x) {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -81,11 +85,13 @@ bool has_at_most_one_fan(const ZipMesh& mesh, Index v) {
         for (Index x : mesh.triangles[f]) {
             if (x == v) continue;
             std::size_t k = 0;
-            while (k < edges && first_with[k].first != x) ++k;
-            if (k == edges)
-                first_with[edges++] = {x, i};
-            else
-                parent[find(i)] = find(first_with[k].second);
+            while (k < edges && edge_corner[k] != x) ++k;
+            if (k == edges) {
+                edge_corner[edges] = x;
+                edge_first_face[edges++] = i;
+            } else {
+                parent[find(i)] = find(edge_first_face[k]);
+            }
         }
     }
     std::size_t roots = 0;
@@ -109,7 +115,19 @@ void replace_vertex(ZipMesh& mesh, const std::vector<Index>& faces, Index from, 
 /// they leave is filled later), other extra fans get their own copy of the vertex.
 void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& report) {
     const auto n = static_cast<Index>(mesh.vertex_count());
+    // The vertices are read in order, each list of faces somewhere on the heap: asked for a few
+    // vertices ahead (and, half as far ahead, the first and last faces of the lists that came), they
+    // arrive while the fans before them are grouped.
+    constexpr Index kPrefetchAhead = 16;
     for (Index v = 0; v < n; ++v) {
+        if (v + kPrefetchAhead < n) {
+            __builtin_prefetch(mesh.vertex_faces[v + kPrefetchAhead].data());
+            const std::vector<Index>& nearer = mesh.vertex_faces[v + kPrefetchAhead / 2];
+            if (!nearer.empty()) {
+                __builtin_prefetch(&mesh.triangles[nearer.front()]);
+                __builtin_prefetch(&mesh.triangles[nearer.back()]);
+            }
+        }
         if (mesh.vertex_faces[v].size() < 2 || has_at_most_one_fan(mesh, v)) continue;
         const std::vector<std::vector<Index>> fans = fans_of(mesh, v);
         for (std::size_t k = 1; k < fans.size(); ++k) {
@@ -151,54 +169,69 @@ bool still_open(const ZipMesh& mesh, const std::vector<Index>& loop) {
 /// the loop through it follows next_on_border.
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
     // Only loops that touch the seam are wanted (touches_seam): such a loop has a corner with a seam
-    // face, so the walks start from the faces around the seam band, not from every face. Those are
-    // the faces listed at the band's vertices, visited in face order (a flag per face): reading
-    // every face's corners would cost more than the band's fans. The buffers are kept between calls
-    // (this runs four times or more per merge), so that their pages are not faulted in again.
-    thread_local std::vector<std::uint8_t> near_seam, listed;
-    thread_local std::vector<Index> band;
-    near_seam.assign(mesh.vertex_count(), 0);
-    listed.assign(mesh.face_count(), 0);
-    band.clear();
+    // face, so the walks start from the border edges of the faces with a corner in the seam band.
+    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. The fans this asks
+    // about, those of the band's faces' corners, are gathered from a few passes over the face arrays
+    // in face order: reading each of those vertices' fans through its list of faces costs a cache
+    // miss or more per face, several times the passes. The buffers are kept between calls (this
+    // runs four times or more per merge), so that their pages are not faulted in again.
+    constexpr std::uint8_t kOutside = 0, kInBand = 1, kAroundBand = 2;
+    const std::size_t vertex_count = mesh.vertex_count(), face_count = mesh.face_count();
+    thread_local std::vector<std::uint8_t> place_of_vertex;
+    thread_local std::vector<Index> band_faces, fan_faces, fan_begin, fan_corners;
+    place_of_vertex.assign(vertex_count, kOutside);
     // (Through plain pointers: a byte stored through the vectors could be their own pointers for all
     // the compiler knows, which it would reload after every store.)
-    std::uint8_t* const in_band = near_seam.data();
-    std::uint8_t* const is_listed = listed.data();
-    const auto add_to_band = [&](Index v) {
-        if (in_band[v]) return;
-        in_band[v] = 1;
-        band.push_back(v);
-    };
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && mesh.face_seam[f])
-            for (Index v : mesh.triangles[f]) add_to_band(v);
-    for (Index v = 0; v < mesh.vertex_count(); ++v)
-        if (!mesh.vertex_original[v]) add_to_band(v);
-    for (Index v : band)
-        for (Index f : mesh.vertex_faces[v]) is_listed[f] = 1;
-    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. Each vertex is
-    // asked about once per face of its fan: its fan's other corners are gathered once.
-    thread_local std::vector<std::pair<Index, Index>> fan_corners;  // [begin, end) in pool
-    thread_local std::vector<Index> pool;
-    fan_corners.assign(mesh.vertex_count(), {0, 0});
-    pool.clear();
-    const auto is_border_edge = [&](Index a, Index b) {
-        auto& [begin, end] = fan_corners[a];
-        if (begin == end) {
-            begin = static_cast<Index>(pool.size());
-            mesh.for_each_face_of_vertex(a, [&](Index f) {
-                for (Index x : mesh.triangles[f])
-                    if (x != a) pool.push_back(x);
-            });
-            end = static_cast<Index>(pool.size());
+    std::uint8_t* const place = place_of_vertex.data();
+    const std::uint8_t* const alive = mesh.face_alive.data();
+    const Triangle* const triangles = mesh.triangles.data();
+    for (std::size_t f = 0; f < face_count; ++f)
+        if (alive[f] && mesh.face_seam[f])
+            for (Index v : triangles[f]) place[v] = kInBand;
+    for (std::size_t v = 0; v < vertex_count; ++v)
+        if (!mesh.vertex_original[v]) place[v] = kInBand;
+    // The faces with a band corner, in face order: the border edges among theirs start the walks.
+    band_faces.clear();
+    for (Index f = 0; f < face_count; ++f) {
+        const Triangle& t = triangles[f];
+        if (alive[f] && (place[t[0]] == kInBand || place[t[1]] == kInBand || place[t[2]] == kInBand))
+            band_faces.push_back(f);
+    }
+    for (Index f : band_faces)
+        for (Index v : triangles[f])
+            if (place[v] == kOutside) place[v] = kAroundBand;
+    // The fans of those faces' corners (band and around it): each such vertex's faces' other
+    // corners, contiguous per vertex (fan_begin[v] is where v's end after the fill; v's begin is
+    // fan_begin[v - 1]). Every alive face of such a vertex has a corner marked, so is counted.
+    fan_begin.assign(vertex_count + 1, 0);
+    Index* const begin = fan_begin.data();
+    fan_faces.clear();
+    for (Index f = 0; f < face_count; ++f) {
+        const Triangle& t = triangles[f];
+        if (!alive[f] || !(place[t[0]] | place[t[1]] | place[t[2]])) continue;
+        fan_faces.push_back(f);
+        for (int j = 0; j < 3; ++j)
+            if (place[t[j]] != kOutside)
+                begin[t[j] + 1] += (t[(j + 1) % 3] != t[j]) + (t[(j + 2) % 3] != t[j]);
+    }
+    for (std::size_t v = 0; v < vertex_count; ++v) begin[v + 1] += begin[v];
+    fan_corners.resize(begin[vertex_count]);
+    Index* const corners = fan_corners.data();
+    for (Index f : fan_faces) {
+        const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j) {
+            const Index v = t[j];
+            if (place[v] == kOutside) continue;
+            for (int k = 1; k < 3; ++k)
+                if (const Index x = t[(j + k) % 3]; x != v) corners[begin[v]++] = x;
         }
-        return std::count(pool.begin() + begin, pool.begin() + end, b) == 1;
+    }
+    const auto is_border_edge = [&](Index a, Index b) {
+        return std::count(corners + (a == 0 ? 0 : begin[a - 1]), corners + begin[a], b) == 1;
     };
     std::vector<std::pair<Index, Index>> starts;
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!is_listed[f] || !mesh.alive(f)) continue;
-        const Triangle& t = mesh.triangles[f];
-        if (!in_band[t[0]] && !in_band[t[1]] && !in_band[t[2]]) continue;
+    for (Index f : band_faces) {
+        const Triangle& t = triangles[f];
         for (int j = 0; j < 3; ++j)
             if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
@@ -298,6 +331,46 @@ bool weld(ZipMesh& mesh, Index from, Index to) {
     return true;
 }
 
+/// Items of a grid (cells of grid_cell) listed by cell: a list sorted by cell (x, then y, then z),
+/// each cell's items in the order they were added. Not a hash map of lists: it allocates once, and
+/// the three cells along z around a cell are one run of it, found by one search.
+template <class Item>
+class SortedCells {
+public:
+    void add(const GridCell& cell, Item item) { entries_.push_back({cell, item}); }
+    /// After the last add (a stable sort keeps each cell's items in the order they came).
+    void sort() {
+        std::stable_sort(entries_.begin(), entries_.end(),
+                         [](const Entry& a, const Entry& b) { return before(a.cell, b.cell); });
+    }
+    /// fn(item) for the items of the 27 cells around c (c's included), cell by cell in the order of
+    /// the list, as the loops over dx, dy and dz from -1 to 1 would visit them.
+    template <class Fn>
+    void for_each_around(const GridCell& c, Fn&& fn) const {
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy) {
+                const GridCell first{c.x + dx, c.y + dy, c.z - 1};
+                auto it =
+                    std::lower_bound(entries_.begin(), entries_.end(), first,
+                                     [](const Entry& e, const GridCell& k) { return before(e.cell, k); });
+                for (; it != entries_.end() && it->cell.x == first.x && it->cell.y == first.y &&
+                       it->cell.z <= c.z + 1;
+                     ++it)
+                    fn(it->item);
+            }
+    }
+
+private:
+    struct Entry {
+        GridCell cell;
+        Item item;
+    };
+    static bool before(const GridCell& a, const GridCell& b) {
+        return a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z);
+    }
+    std::vector<Entry> entries_;
+};
+
 /// Border vertices made by clipping that lie within `tolerance` of another border vertex: where the
 /// projected border met itself or B's border at one point, clipping can leave two vertices a rounding
 /// apart with a crack between them that no triangulation fills without slivers (and often none at
@@ -350,7 +423,8 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
                (in_slab[axis].empty() || in_slab[axis][static_cast<std::size_t>(k - lo[axis])]);
     };
     const auto cell_coordinate = [&](double x) { return static_cast<long long>(std::floor(x / tolerance)); };
-    std::unordered_map<GridCell, std::vector<Index>, GridCellHash> grid;
+    // The grid: its vertices by cell, each cell's in vertex order.
+    SortedCells<Index> grid;
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const Vec3 p = mesh.positions[v];
         const long long x = cell_coordinate(p.x);
@@ -359,31 +433,26 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
         if (!in_slab_at(1, y)) continue;
         const long long z = cell_coordinate(p.z);
         if (!in_slab_at(2, z) || !is_border(v)) continue;
-        grid[GridCell{x, y, z}].push_back(v);
+        grid.add(GridCell{x, y, z}, v);
     }
+    grid.sort();
     std::size_t welded = 0;
     for (Index v : made) {
         if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
         const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
         double best_d = tolerance;
-        for (long long dx = -1; dx <= 1; ++dx)
-            for (long long dy = -1; dy <= 1; ++dy)
-                for (long long dz = -1; dz <= 1; ++dz) {
-                    const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
-                    if (it == grid.end()) continue;
-                    for (Index w : it->second) {
-                        if (w == v || !mesh.is_border_vertex(w)) continue;
-                        // Two made vertices: the lower index stays, so the result does not depend
-                        // on the order of the visit.
-                        if (!mesh.vertex_original[w] && w > v) continue;
-                        const double d = distance(mesh.positions[v], mesh.positions[w]);
-                        if (d < best_d) {
-                            best_d = d;
-                            best = w;
-                        }
-                    }
-                }
+        grid.for_each_around(c, [&](Index w) {
+            if (w == v || !mesh.is_border_vertex(w)) return;
+            // Two made vertices: the lower index stays, so the result does not depend on the order
+            // of the visit.
+            if (!mesh.vertex_original[w] && w > v) return;
+            const double d = distance(mesh.positions[v], mesh.positions[w]);
+            if (d < best_d) {
+                best_d = d;
+                best = w;
+            }
+        });
         if (best != kInvalidIndex && weld(mesh, v, best)) ++welded;
     }
     return welded;
@@ -422,24 +491,36 @@ struct BorderMatch {
 /// once per edge).
 std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
     // A face of the fan holds w once, as one of its two corners other than v: the faces with w are
-    // counted among those corners, each face's triangle read once.
+    // counted among those corners, each face's triangle read once. The fan is gathered in arrays on
+    // the stack (it is read for every vertex of the mesh; most have six faces), in vectors when it
+    // has more faces than they hold.
+    constexpr std::size_t kLocalFaces = 32;
     std::vector<BorderEdge> edges;
-    std::vector<Index> fan, next, others;
+    std::vector<Index> fan_heap, next_heap, others_heap;
+    Index fan_local[kLocalFaces], next_local[kLocalFaces], others_local[3 * kLocalFaces];
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
-        fan.clear();
-        next.clear();
-        others.clear();
+        const std::vector<Index>& listed = mesh.vertex_faces[v];
+        const bool local = listed.size() <= kLocalFaces;
+        if (!local) {
+            fan_heap.resize(listed.size());
+            next_heap.resize(listed.size());
+            others_heap.resize(3 * listed.size());
+        }
+        Index* const fan = local ? fan_local : fan_heap.data();
+        Index* const next = local ? next_local : next_heap.data();
+        Index* const others = local ? others_local : others_heap.data();
+        std::size_t faces = 0, corners = 0;
         mesh.for_each_face_of_vertex(v, [&](Index f) {
             const Triangle& t = mesh.triangles[f];
             const int j = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-            fan.push_back(f);
-            next.push_back(t[(j + 1) % 3]);
-            if (t[j] != v) others.push_back(t[j]);  // (a face listed at v without it: all three)
-            others.push_back(t[(j + 1) % 3]);
-            others.push_back(t[(j + 2) % 3]);
+            fan[faces] = f;
+            next[faces++] = t[(j + 1) % 3];
+            if (t[j] != v) others[corners++] = t[j];  // (a face listed at v without it: all three)
+            others[corners++] = t[(j + 1) % 3];
+            others[corners++] = t[(j + 2) % 3];
         });
-        for (std::size_t i = 0; i < fan.size(); ++i)
-            if (std::count(others.begin(), others.end(), next[i]) == 1) edges.push_back({v, next[i], fan[i]});
+        for (std::size_t i = 0; i < faces; ++i)
+            if (std::count(others, others + corners, next[i]) == 1) edges.push_back({v, next[i], fan[i]});
     }
     return edges;
 }
@@ -569,28 +650,23 @@ std::size_t join_parallel_borders(ZipMesh& mesh, double max_gap, SeamRepairRepor
     }
     const auto has_in = [&](Index v) { return in_edge[v] != kInvalidIndex; };
     const auto has_out = [&](Index v) { return out_edge[v] != kInvalidIndex; };
-    // The border edges by the cells (of size max_gap) their boxes span.
-    std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> grid;
+    // The border edges by the cells (of size max_gap) their boxes span, each cell's in edge order.
+    SortedCells<std::size_t> grid;
     for (std::size_t e = 0; e < edges.size(); ++e) {
         const GridCell a = grid_cell(mesh.positions[edges[e].from], max_gap),
                        b = grid_cell(mesh.positions[edges[e].to], max_gap);
         for (long long x = std::min(a.x, b.x); x <= std::max(a.x, b.x); ++x)
             for (long long y = std::min(a.y, b.y); y <= std::max(a.y, b.y); ++y)
                 for (long long z = std::min(a.z, b.z); z <= std::max(a.z, b.z); ++z)
-                    grid[GridCell{x, y, z}].push_back(e);
+                    grid.add(GridCell{x, y, z}, e);
     }
+    grid.sort();
     // The edges of the 27 cells around a cell, in the order the search below visits them: border
     // vertices along a border share cells, so each neighbourhood is gathered once, not once per vertex.
     std::unordered_map<GridCell, std::vector<std::size_t>, GridCellHash> around;
     const auto edges_around = [&](GridCell c) -> const std::vector<std::size_t>& {
         const auto [at, fresh] = around.try_emplace(c);
-        if (fresh)
-            for (long long dx = -1; dx <= 1; ++dx)
-                for (long long dy = -1; dy <= 1; ++dy)
-                    for (long long dz = -1; dz <= 1; ++dz)
-                        if (const auto it = grid.find(GridCell{c.x + dx, c.y + dy, c.z + dz});
-                            it != grid.end())
-                            at->second.insert(at->second.end(), it->second.begin(), it->second.end());
+        if (fresh) grid.for_each_around(c, [&](std::size_t e) { at->second.push_back(e); });
         return at->second;
     };
     // Every border vertex's closest border edge of another scan across the gap: within max_gap, running
@@ -749,8 +825,11 @@ SeamRepairReport repair_seam(ZipMesh& mesh, std::size_t max_hole_edges, double w
             // may have closed some of this one's edges already, and a second patch there would give
             // them a third face.
             if (!still_open(mesh, loop)) continue;
-            if (!fill_hole(mesh, loop, report) && !fan_from_corner(mesh, loop, report) &&
-                !fan_hole(mesh, loop, report) && count_left)
+            // (The patches tried in turn are checked against the same faces around the loop.)
+            FacesAroundHole around;
+            if (!fill_hole(mesh, loop, report, true, &around) &&
+                !fan_from_corner(mesh, loop, report, true, &around) &&
+                !fan_hole(mesh, loop, report, &around) && count_left)
                 ++report.holes_left;
         }
     };

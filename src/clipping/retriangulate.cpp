@@ -17,7 +17,6 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -80,8 +79,10 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
 
     // A face holds a handful of points and segments: the lookups below search small flat lists
     // (hashing them cost more than the triangulation; this runs for every face the cut touches).
-    std::vector<std::pair<Index, Cdt::Vertex_handle>> handles;
-    handles.reserve(16);
+    // (The lists of this function are kept from face to face, cleared here: a face's handful of
+    // entries cost an allocation each otherwise, and this runs for every face the cut touches.)
+    thread_local std::vector<std::pair<Index, Cdt::Vertex_handle>> handles;
+    handles.clear();
     const auto handle_of = [&](Index id) {
         const auto it =
             std::find_if(handles.begin(), handles.end(), [id](const auto& h) { return h.first == id; });
@@ -100,7 +101,7 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
         add_point(tri[j], corner2d[j], static_cast<std::uint8_t>((1u << j) | (1u << ((j + 2) % 3))));
     // The points on each side, in order from corner j: the sides are constrained too, so that a point
     // that rounding put a hair inside the face cannot open a passage between the two sides of a cut.
-    std::array<std::vector<std::pair<double, Index>>, 3> side_points;
+    thread_local std::array<std::vector<std::pair<double, Index>>, 3> side_points;
     for (int j = 0; j < 3; ++j) {
         const Index a = tri[j], b = tri[(j + 1) % 3];
         side_points[j] = {{0.0, a}, {1.0, b}};
@@ -141,7 +142,8 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
     // to A the same way round, wherever the two disagreed: at a crease of B, or where a border face of A is
     // tilted by noise.)
     const Label left_label = a_faces_b ? kDiscard : kKeep, right_label = a_faces_b ? kKeep : kDiscard;
-    std::vector<std::uint64_t> a_on_left;  // directed edges (a << 32 | b) with A on their left
+    thread_local std::vector<std::uint64_t> a_on_left;  // directed edges (a << 32 | b) with A on their left
+    a_on_left.clear();
     const auto key = [](Index a, Index b) { return (std::uint64_t(a) << 32) | b; };
     const auto is_a_on_left = [&](std::uint64_t k) {
         return std::find(a_on_left.begin(), a_on_left.end(), k) != a_on_left.end();
@@ -187,7 +189,8 @@ FacePlan plan_face(const ZipMesh& mesh, Index f, const std::vector<std::pair<Ind
 
     // First in, first out: a vector read from `next` (a face has a dozen triangles; a deque would
     // allocate more than they take).
-    std::vector<Cdt::Face_handle> queue;
+    thread_local std::vector<Cdt::Face_handle> queue;
+    queue.clear();
     std::size_t next = 0;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) fh->info() = kUnset;
     for (Cdt::Face_handle fh : cdt.finite_face_handles()) {
@@ -312,11 +315,19 @@ std::array<double, 2> anchor_2d(const ZipMesh& mesh, Index f, const FaceFrame& f
 std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
     std::size_t extended = 0;
     std::vector<std::pair<Index, std::pair<Index, Index>>> added;
+    // Each segment end's degree in its face: a face has a handful of segments, so a flat list,
+    // searched, and kept from face to face (a hash map per face allocated more than it looked up).
+    std::vector<std::pair<Index, int>> degrees;
+    const auto degree = [&](Index x) -> int& {
+        for (auto& [y, d] : degrees)
+            if (y == x) return d;
+        return degrees.emplace_back(x, 0).second;
+    };
     for (const auto& [f, segments] : refinement.segments_by_face) {
-        std::unordered_map<Index, int> degree;
+        degrees.clear();
         for (const auto& [u, v] : segments) {
-            ++degree[u];
-            ++degree[v];
+            ++degree(u);
+            ++degree(v);
         }
         const Triangle tri = mesh.triangles[f];
         const FaceFrame frame = face_frame(mesh, f);
@@ -326,7 +337,7 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
             for (const bool at_end : {true, false}) {
                 const Index x = at_end ? v : u, w = at_end ? u : v;
                 const Anchor& ax = refinement.anchors.at(x);
-                if (degree[x] != 1 || ax.kind != Anchor::Kind::InFace || ax.face != f) continue;
+                if (degree(x) != 1 || ax.kind != Anchor::Kind::InFace || ax.face != f) continue;
                 const auto x2 = anchor_2d(mesh, f, frame, ax, x),
                            w2 = anchor_2d(mesh, f, frame, refinement.anchors.at(w), w);
                 const double dx = x2[0] - w2[0], dy = x2[1] - w2[1];
@@ -367,7 +378,7 @@ std::size_t extend_dangling_ends(ZipMesh& mesh, Refinement& refinement) {
                 }
                 // Directed as the segment it continues, so that A lies on its left too.
                 added.push_back({f, at_end ? std::pair{x, e} : std::pair{e, x}});
-                degree[x] = 2;
+                degree(x) = 2;
                 ++extended;
             }
         }
@@ -470,12 +481,16 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
     RetriangulationResult result;
     // The faces to cut: those with segments, and those with a vertex on one of their edges (they must
     // be split too, or the mesh would have a T-junction there).
-    std::set<Index> affected;
+    // (Ascending and without repeats: a sorted list, searched, rather than a tree of nodes.)
+    std::vector<Index> affected;
     for (const auto& [f, segs] : refinement.segments_by_face)
-        if (target.contains_face(mesh, f)) affected.insert(f);
+        if (target.contains_face(mesh, f)) affected.push_back(f);
     for (const auto& [edge, verts] : refinement.on_edge_vertices)
         for (Index f : mesh.edge_faces(edge.first, edge.second))
-            if (target.contains_face(mesh, f)) affected.insert(f);
+            if (target.contains_face(mesh, f)) affected.push_back(f);
+    std::sort(affected.begin(), affected.end());
+    affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+    const auto is_affected = [&](Index f) { return std::binary_search(affected.begin(), affected.end(), f); };
 
     static const std::vector<std::pair<Index, Index>> kNoSegments;
     const bool a_faces_b = a_faces_same_way_as_b(mesh, target, refinement);
@@ -496,8 +511,7 @@ RetriangulationResult retriangulate(ZipMesh& mesh, const ClipTarget& target, con
         for (int j = 0; j < 3; ++j) {
             if (sides && !(*sides)[j]) continue;
             const Index g = mesh.opposite_face(f, t[j], t[(j + 1) % 3]);
-            if (g == kInvalidIndex || !target.contains_face(mesh, g) || affected.count(g) ||
-                discarded.count(g))
+            if (g == kInvalidIndex || !target.contains_face(mesh, g) || is_affected(g) || discarded.count(g))
                 continue;
             flood.push_back(g);
         }
