@@ -772,8 +772,9 @@ TEST(CleanSeam, FinalPassRepairsRandomClippingDamage) {
 }
 
 TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
-    // min_angle_deg measures only the corners that may be the smallest: the number must be the one
-    // the three atan2 calls give, to the bit, for slivers, needles, near-ties and degenerate faces.
+    // min_angle_deg measures only the corners that may be the smallest (most often the one opposite
+    // the shortest edge alone): the number must be the one the three atan2 calls give, to the bit,
+    // for slivers, needles, near-ties and degenerate faces.
     const auto three_atan2 = [](Vec3 a, Vec3 b, Vec3 c) {
         const std::array<Vec3, 3> p{a, b, c};
         double smallest = 180;
@@ -787,10 +788,10 @@ TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);
     std::uniform_int_distribution<int> pick(0, 5);
-    for (int i = 0; i < 200000; ++i) {
+    for (int i = 0; i < 240000; ++i) {
         Vec3 a{u(rng), u(rng), u(rng)}, b{u(rng), u(rng), u(rng)}, c{u(rng), u(rng), u(rng)};
         const double t = std::ldexp(u(rng), -pick(rng) * 10);  // down to ~1e-15
-        switch (i % 6) {
+        switch (i % 8) {
             case 0:
                 break;  // general
             case 1:
@@ -811,6 +812,16 @@ TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
             case 5:
                 c = pick(rng) < 2 ? a : b;
                 break;  // repeated corner
+            case 6: {   // a range grid's right isosceles half-cell, legs equal to within t
+                const Vec3 e1 = normalized(b - a), e2 = normalized(cross(b - a, c - a));
+                b = a + (1 + t) * e1;
+                c = a + cross(e2, e1);
+                break;
+            }
+            case 7:  // two corners equal to within t, the third a sliver's or not
+                c = a + 0.5 * (b - a) + std::ldexp(1.0, -pick(rng) * 4) * normalized(cross(b - a, c - a)) +
+                    t * Vec3{u(rng), u(rng), u(rng)};
+                break;
         }
         const double expected = three_atan2(a, b, c);
         ASSERT_EQ(std::bit_cast<std::uint64_t>(min_angle_deg(a, b, c)),

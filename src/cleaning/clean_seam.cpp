@@ -73,6 +73,17 @@ constexpr int kMaxFlipPasses = 64;
 /// only those are measured. When not, `min_deg` gets min_angle_deg(a, b, c), from the same atan2 calls
 /// (a flip that passes the test needs it next).
 bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold, double& min_deg) {
+    double sine = 0, cosine = 0;
+    if (smallest_corner(a, b, c, sine, cosine)) {
+        // The other corners' angles are larger (rounding keeps their order): only this one counts.
+        // Most candidates are far below the threshold, told without atan2: tan θ < T ≤ tan T.
+        const double t = threshold * (kPi / 180);
+        if (cosine > 0 && sine < cosine * t * (1 - 1e-8)) return true;
+        const double angle = std::atan2(sine, cosine);
+        if (angle * 180 / kPi < threshold) return true;
+        min_deg = angle * 57.29577951308232;  // as min_angle_deg
+        return false;
+    }
     CornerAngles k;
     if (!corner_angles(a, b, c, k)) return true;  // min_angle_deg gives 0
     double smallest = 180;

@@ -46,10 +46,41 @@ inline bool corner_angles(Vec3 a, Vec3 b, Vec3 c, CornerAngles& out) {
     return true;
 }
 
+/// The corner of (a, b, c) that is certainly the smallest, with |u x v| and u . v of its edges as
+/// corner_angles computes them, or false when that takes corner_angles (a zero-length edge, or two
+/// corners too close to tell apart so). The smallest angle is opposite the shortest edge (law of
+/// sines), and when another edge is longer by a factor 1 + η, its opposite angle is larger by at
+/// least η sin θ (sin is 1-Lipschitz; an obtuse corner is larger by 30° at least): when that exceeds
+/// 1e-7 rad, told from squared lengths (η ≥ (Lj² − Li²) / (Lj² + Li²)) without roots, no rounding
+/// puts another corner's atan2 at or below this one's, and corner_angles keeps this corner: its
+/// atan2 is the smallest of the corners corner_angles would measure, the same number.
+inline bool smallest_corner(Vec3 a, Vec3 b, Vec3 c, double& sine, double& cosine) {
+    const std::array<Vec3, 3> p{a, b, c};
+    // opposite[j]: the squared length of the edge opposite corner j.
+    const std::array<double, 3> opposite{squared_norm(c - b), squared_norm(a - c), squared_norm(b - a)};
+    if (opposite[0] == 0 || opposite[1] == 0 || opposite[2] == 0) return false;
+    int j = 0;
+    if (opposite[1] < opposite[j]) j = 1;
+    if (opposite[2] < opposite[j]) j = 2;
+    const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+    const double area2 = squared_norm(cross(u, v));  // (|u||v| sin θ)²
+    const double lu = opposite[(j + 2) % 3], lv = opposite[(j + 1) % 3], li = opposite[j];
+    constexpr double kMarginSquared = 1e-14;  // (1e-7 rad)²
+    for (const double lk : {lu, lv}) {
+        const double gap = (lk - li) * (lk - li) * area2, scale = (lk + li) * (lk + li) * lu * lv;
+        if (!(gap > kMarginSquared * scale)) return false;
+    }
+    sine = std::sqrt(area2);
+    cosine = dot(u, v);
+    return true;
+}
+
 /// Smallest interior angle of triangle (a, b, c), in degrees; 0 for a face with a zero-length edge.
 /// atan2 stays accurate for the near-0° and near-180° corners that slivers have. (The minimum of
 /// atan2 over the three corners, computed only at the corners that may be the smallest.)
 inline double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
+    double sine = 0, cosine = 0;
+    if (smallest_corner(a, b, c, sine, cosine)) return std::atan2(sine, cosine) * 57.29577951308232;
     CornerAngles k;
     if (!corner_angles(a, b, c, k)) return 0;
     double smallest = 180;
