@@ -681,36 +681,47 @@ private:
         return nearest <= max_sample_offset_ * max_sample_offset_;
     }
 
+    /// The candidate collapses of one face: its edges' allowed directions (at most two each), in the
+    /// order planned. The plans are kept from face to face, so that their buffers are reused (plans
+    /// are made by the ten thousand; allocating each one's faces cost more than planning them).
+    struct CollapseCandidates {
+        static constexpr std::size_t kMax = 6;
+        std::vector<CollapsePlan> plans;  ///< the first `count` are this face's
+        std::size_t count = 0;
+    };
+
     /// The allowed directions of edge (u, v), u -> v first, appended to `out` as plans whose
     /// crossings are not checked yet (pick_uncrossed does); with `need_gain`, only a direction that
     /// raises the minimum angle around the removed vertex counts.
     void edge_collapse_candidates(Index u, Index v, bool need_gain, bool allow_sample,
-                                  std::vector<CollapsePlan>& out) const {
+                                  CollapseCandidates& out) const {
         for (auto [removed, kept] : {std::pair{u, v}, std::pair{v, u}}) {
             // A pass that may remove samples only looks at them (the made vertices had their turn).
             if (allow_sample && !mesh_.vertex_original[removed]) continue;
-            CollapsePlan candidate;
+            if (out.count == out.plans.size()) out.plans.emplace_back();
+            CollapsePlan& candidate = out.plans[out.count];
             if (!plan_collapse(removed, kept, allow_sample, candidate)) continue;
             if (need_gain && candidate.new_min < candidate.old_min + kMinGainDeg) continue;
-            out.push_back(std::move(candidate));
+            ++out.count;
         }
     }
 
     /// Of `candidates` (in the order they were planned), the first of those with the largest new
     /// minimum angle whose new faces cross nothing: the one that checking every candidate's crossings
     /// and keeping the first best would pick, with the crossing checks made for as few as that needs.
-    bool pick_uncrossed(std::vector<CollapsePlan>& candidates, CollapsePlan& plan) const {
-        while (!candidates.empty()) {
-            std::size_t best = 0;
-            for (std::size_t i = 1; i < candidates.size(); ++i)
-                if (candidates[i].new_min > candidates[best].new_min) best = i;
-            if (!collapse_crosses(candidates[best])) {
-                plan = std::move(candidates[best]);
-                return true;
-            }
-            candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(best));
+    /// (nullptr when every candidate crosses.)
+    const CollapsePlan* pick_uncrossed(const CollapseCandidates& candidates) const {
+        std::array<bool, CollapseCandidates::kMax> crossed{};
+        for (;;) {
+            std::size_t best = candidates.count;
+            for (std::size_t i = 0; i < candidates.count; ++i)
+                if (!crossed[i] && (best == candidates.count ||
+                                    candidates.plans[i].new_min > candidates.plans[best].new_min))
+                    best = i;
+            if (best == candidates.count) return nullptr;
+            if (!collapse_crosses(candidates.plans[best])) return &candidates.plans[best];
+            crossed[best] = true;
         }
-        return false;
     }
 
     void apply_collapse(const CollapsePlan& p) {
@@ -745,12 +756,12 @@ private:
             for (int j : order) {
                 if (len[j] >= tiny_length_) break;
                 // The better direction of the edge (the larger minimum angle of its new faces).
-                std::vector<CollapsePlan>& candidates = scratch_plans_;
-                candidates.clear();
+                CollapseCandidates& candidates = scratch_plans_;
+                candidates.count = 0;
                 edge_collapse_candidates(t[j], t[(j + 1) % 3], false, false, candidates);
-                CollapsePlan plan;
-                if (!pick_uncrossed(candidates, plan)) continue;
-                apply_collapse(plan);
+                const CollapsePlan* plan = pick_uncrossed(candidates);
+                if (!plan) continue;
+                apply_collapse(*plan);
                 ++done;
                 collapsed = true;
                 break;  // f is gone
@@ -773,16 +784,16 @@ private:
             if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
             // The best of the directions of its three edges.
-            std::vector<CollapsePlan>& candidates = scratch_plans_;
-            candidates.clear();
+            CollapseCandidates& candidates = scratch_plans_;
+            candidates.count = 0;
             for (int j = 0; j < 3; ++j)
                 edge_collapse_candidates(t[j], t[(j + 1) % 3], true, samples, candidates);
-            CollapsePlan best;
-            if (!pick_uncrossed(candidates, best)) {
+            const CollapsePlan* best = pick_uncrossed(candidates);
+            if (!best) {
                 found_nothing(kind, f);
                 continue;
             }
-            apply_collapse(best);
+            apply_collapse(*best);
             ++done;
         }
         compact_band();
@@ -1288,7 +1299,7 @@ private:
     mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
         scratch_near_;
     mutable std::vector<Triangle> scratch_tris_;
-    std::vector<CollapsePlan> scratch_plans_;
+    CollapseCandidates scratch_plans_;
     mutable std::vector<FaceBox> scratch_boxes_;
     mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
     std::uint32_t clock_ = 0;  ///< counts the faces that came or went
