@@ -589,9 +589,30 @@ private:
         // Border rules: a border vertex may only slide along its own border (a border edge), and
         // only when it is a plain border vertex (one fan, two border edges); an interior edge
         // between a border vertex and anything would pinch the boundary.
+        // (neighbours(removed) and its border edges, with the removed end's neighbours marked by a
+        // stamp so that the link condition below needs no sorted lists: plans come by the ten
+        // thousand.)
         const bool border_edge = edge.size() == 1;
+        if (link_stamp_.empty()) {
+            link_stamp_.assign(mesh_.vertex_count(), 0);
+            link_count_.assign(mesh_.vertex_count(), 0);
+        }
+        const std::uint32_t stamp = ++link_clock_;
         std::vector<Index>& nr = scratch_nr_;
-        const std::size_t removed_border_edges = neighbours(removed, nr);
+        nr.clear();
+        for (Index f : old_faces)
+            for (Index w : mesh_.triangles[f]) {
+                if (w == removed) continue;
+                if (link_stamp_[w] != stamp) {
+                    link_stamp_[w] = stamp;
+                    link_count_[w] = 0;
+                    nr.push_back(w);
+                }
+                ++link_count_[w];
+            }
+        // The edges at `removed` that one of its faces has.
+        const auto removed_border_edges =
+            std::count_if(nr.begin(), nr.end(), [&](Index w) { return link_count_[w] == 1; });
         if (border_edge ? removed_border_edges != 2 : removed_border_edges != 0) return false;
 
         // Link condition: the two ends share exactly the vertices opposite the edge, else the
@@ -600,12 +621,21 @@ private:
         for (std::size_t k = 0; k < edge.size(); ++k)
             opposite[k] = third_vertex(mesh_.triangles[edge[k]], removed, kept);
         if (edge.size() == 2 && opposite[1] < opposite[0]) std::swap(opposite[0], opposite[1]);
-        std::vector<Index>& nk = scratch_nk_;
-        neighbours(kept, nk);
-        std::vector<Index>& common = scratch_common_;
-        common.clear();
-        std::set_intersection(nr.begin(), nr.end(), nk.begin(), nk.end(), std::back_inserter(common));
-        if (!std::equal(common.begin(), common.end(), opposite, opposite + edge.size())) return false;
+        // The common neighbours, each counted once (its stamp moves on when it is met).
+        const std::uint32_t met = ++link_clock_;
+        std::size_t common_count = 0;
+        Index common[2] = {kInvalidIndex, kInvalidIndex};
+        mesh_.for_each_face_of_vertex(kept, [&](Index f) {
+            for (Index w : mesh_.triangles[f]) {
+                if (w == kept || link_stamp_[w] != stamp) continue;
+                link_stamp_[w] = met;
+                if (common_count < 2) common[common_count] = w;
+                ++common_count;
+            }
+        });
+        if (common_count != edge.size()) return false;
+        if (common_count == 2 && common[1] < common[0]) std::swap(common[0], common[1]);
+        if (!std::equal(common, common + common_count, opposite)) return false;
 
         plan.removed = removed;
         plan.kept = kept;
@@ -1296,12 +1326,15 @@ private:
     Index first_band_face_ = 0;  ///< the per-face arrays below start at this face (the band's first)
     /// per face from first_band_face_ on, its minimum angle (NaN: not computed yet)
     mutable std::vector<double> min_angle_;
-    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
-        scratch_near_;
+    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_near_;
     mutable std::vector<Triangle> scratch_tris_;
     CollapseCandidates scratch_plans_;
     mutable std::vector<FaceBox> scratch_boxes_;
     mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
+    /// per vertex, for plan_collapse's link condition: the stamp of the plan that last met it as a
+    /// neighbour of the removed end (link_clock_ counts the stamps), and in how many of its faces
+    mutable std::vector<std::uint32_t> link_stamp_, link_count_;
+    mutable std::uint32_t link_clock_ = 0;
     std::uint32_t clock_ = 0;  ///< counts the faces that came or went
     /// by vertex, the clock when a star plan, a cluster plan or the lone vertex test last found
     /// nothing for it (a few hundred vertices: the final pass only)
