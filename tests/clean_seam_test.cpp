@@ -771,6 +771,44 @@ TEST(CleanSeam, FinalPassRepairsRandomClippingDamage) {
     }
 }
 
+TEST(MinAngle, SeamStatisticsBinLikeMinAngleDeg) {
+    // seam_angle_statistics bins most faces by tangents, without atan2: the bins and the fraction
+    // must be those of min_angle_deg, also for faces a hair off a bin's bound and random ones.
+    TriangleMesh tris;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::uniform_int_distribution<int> pick(0, 5);
+    const auto add = [&](Vec3 a, Vec3 b, Vec3 c) {
+        const auto base = static_cast<Index>(tris.positions.size());
+        tris.positions.insert(tris.positions.end(), {a, b, c});
+        tris.triangles.push_back({base, base + 1, base + 2});
+    };
+    for (int i = 0; i < 60000; ++i) {
+        if (i % 2 == 0) {
+            add({u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)});
+            continue;
+        }
+        // Isosceles, its smallest angle at the apex, within ~1e-15 ... 1e-5 of 10°, 20°, ... 50°.
+        const double bound = 10.0 * (1 + pick(rng) % 5);
+        const double theta = (bound + std::ldexp(u(rng), -pick(rng) * 10 - 16)) * kPi / 180;
+        add({0, 0, 0}, {1, 0, 0}, {std::cos(theta), std::sin(theta), 0});
+    }
+    ZipMesh m = zip_of(tris);
+    std::fill(m.face_seam.begin(), m.face_seam.end(), std::uint8_t{1});
+    std::vector<std::size_t> expected(6, 0);
+    std::size_t above = 0;
+    for (const Triangle& t : m.triangles) {
+        const double a = min_angle_deg(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]);
+        ++expected[std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10))];
+        above += a > 10;
+    }
+    std::vector<std::size_t> histogram;
+    double fraction = 0;
+    seam_angle_statistics(m, histogram, fraction);
+    EXPECT_EQ(histogram, expected);
+    EXPECT_EQ(fraction, static_cast<double>(above) / static_cast<double>(m.triangles.size()));
+}
+
 TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
     // min_angle_deg measures only the corners that may be the smallest (most often the one opposite
     // the shortest edge alone): the number must be the one the three atan2 calls give, to the bit,

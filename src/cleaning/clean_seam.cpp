@@ -1380,15 +1380,38 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
                            double& fraction_above_10) {
     histogram.assign(6, 0);
     std::size_t total = 0, above = 0;
+    // Most faces are binned without atan2: their smallest corner's tangent (smallest_corner) is
+    // compared with the tangents of the bins' bounds, and only a face within 1e-8 of a bound (or one
+    // smallest_corner leaves to corner_angles) is measured. Off a bound by that much, the angle is
+    // off by 1e-8 sin θ cos θ, far beyond the rounding of atan2 and of the tangents: the same bin.
+    std::array<double, 5> tan_bound{};
+    for (std::size_t k = 0; k < tan_bound.size(); ++k)
+        tan_bound[k] = std::tan(10.0 * static_cast<double>(k + 1) * (kPi / 180));
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.face_alive[f] || !mesh.face_seam[f]) continue;
         const Triangle& t = mesh.triangles[f];
-        const double a = min_angle_deg(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
-        // The minimum angle of a triangle is at most 60°, so the last bin is closed: [50,60].
-        const auto bin = std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10));
+        const Vec3 p0 = mesh.positions[t[0]], p1 = mesh.positions[t[1]], p2 = mesh.positions[t[2]];
+        double sine = 0, cosine = 0;
+        bool told = smallest_corner(p0, p1, p2, sine, cosine);
+        std::size_t bin = 0;  // the bounds known to be below the angle
+        while (told && bin < tan_bound.size()) {
+            if (cosine <= 0 || sine > cosine * tan_bound[bin] * (1 + 1e-8))
+                ++bin;
+            else if (sine < cosine * tan_bound[bin] * (1 - 1e-8))
+                break;
+            else
+                told = false;
+        }
+        bool above_10 = bin >= 1;
+        if (!told) {
+            const double a = min_angle_deg(p0, p1, p2);
+            // The minimum angle of a triangle is at most 60°, so the last bin is closed: [50,60].
+            bin = std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10));
+            above_10 = a > 10;
+        }
         ++histogram[bin];
         ++total;
-        if (a > 10) ++above;
+        if (above_10) ++above;
     }
     // No seam at all has nothing badly shaped in it.
     fraction_above_10 = total == 0 ? 1.0 : static_cast<double>(above) / static_cast<double>(total);
