@@ -1177,7 +1177,8 @@ private:
                     .squared_distance;
             return offset <= cluster_offset_ * cluster_offset_;
         };
-        for (Index f = 0; f < n; ++f) {
+        // (From the band's first face on: no alive seam face is older.)
+        for (Index f = first_band_face_; f < n; ++f) {
             if (!in_band(f)) continue;
             for (Index v : mesh_.triangles[f]) {
                 // A vertex is met once per face: the second time, nothing changed since the first.
