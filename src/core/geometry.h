@@ -55,17 +55,24 @@ inline bool corner_angles(Vec3 a, Vec3 b, Vec3 c, CornerAngles& out) {
 /// puts another corner's atan2 at or below this one's, and corner_angles keeps this corner: its
 /// atan2 is the smallest of the corners corner_angles would measure, the same number.
 inline bool smallest_corner(Vec3 a, Vec3 b, Vec3 c, double& sine, double& cosine) {
-    const std::array<Vec3, 3> p{a, b, c};
-    // opposite[j]: the squared length of the edge opposite corner j.
-    const std::array<double, 3> opposite{squared_norm(c - b), squared_norm(a - c), squared_norm(b - a)};
-    if (opposite[0] == 0 || opposite[1] == 0 || opposite[2] == 0) return false;
-    int j = 0;
-    if (opposite[1] < opposite[j]) j = 1;
-    if (opposite[2] < opposite[j]) j = 2;
-    const Vec3 u = p[(j + 1) % 3] - p[j], v = p[(j + 2) % 3] - p[j];
+    const Vec3 ab = b - a, bc = c - b, ca = a - c;
+    // The squared length of the edge opposite each corner.
+    const double la = squared_norm(bc), lb = squared_norm(ca), lc = squared_norm(ab);
+    if (la == 0 || lb == 0 || lc == 0) return false;
+    // Corner j's edges as corner_angles takes them, u = p[j+1] - p[j] and v = p[j+2] - p[j], are
+    // these edges or their negatives (negation is exact: the same vectors to the bit).
+    Vec3 u = ab, v = -ca;  // corner a
+    double li = la, lu = lc, lv = lb;
+    if (lb < la) {  // corner b
+        u = bc, v = -ab;
+        li = lb, lu = la, lv = lc;
+    }
+    if (lc < li) {  // corner c
+        u = ca, v = -bc;
+        li = lc, lu = lb, lv = la;
+    }
     const double area2 = squared_norm(cross(u, v));  // (|u||v| sin θ)²
-    const double lu = opposite[(j + 2) % 3], lv = opposite[(j + 1) % 3], li = opposite[j];
-    constexpr double kMarginSquared = 1e-14;  // (1e-7 rad)²
+    constexpr double kMarginSquared = 1e-14;         // (1e-7 rad)²
     for (const double lk : {lu, lv}) {
         const double gap = (lk - li) * (lk - li) * area2, scale = (lk + li) * (lk + li) * lu * lv;
         if (!(gap > kMarginSquared * scale)) return false;
