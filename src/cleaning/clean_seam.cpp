@@ -106,10 +106,41 @@ Vec3 triangle_normal(Vec3 a, Vec3 b, Vec3 c) { return normalized(cross(b - a, c 
 
 enum class FlipGeometry { Ok, Creased, Degenerate, Folded };
 
+/// Bounds on tan T for an angle T in [0, 60.01°] (radians), from the alternating Taylor series of
+/// sin and cos (T − T³/6 ≤ sin T ≤ T − T³/6 + T⁵/120, 1 − T²/2 + T⁴/24 − T⁶/720 ≤ cos T ≤
+/// 1 − T²/2 + T⁴/24): within 3e-4 of it, without a call to tan.
+struct TangentBounds {
+    double low, high;
+    explicit TangentBounds(double t) {
+        const double t2 = t * t;
+        const double sin_low = t * (1 - t2 / 6), sin_high = t * (1 - t2 / 6 + t2 * t2 / 120);
+        const double cos_high = 1 - t2 / 2 + t2 * t2 / 24, cos_low = cos_high - t2 * t2 * t2 / 720;
+        low = sin_low / cos_high;
+        high = sin_high / cos_low;
+    }
+};
+
+/// How the smallest angle of a triangle compares with a threshold, where that is told without atan2.
+enum class AngleVersus { Below, NotBelow, Unsure };
+
+/// The smallest angle θ of (a, b, c) against a threshold T in (0°, 60.01°] with tan T in `tan`:
+/// Below or NotBelow where the smallest corner (smallest_corner, whose |u x v| and u . v are left in
+/// `sine`, `cosine`) has tan θ = sine / cosine below tan.low or above tan.high by more than 1e-8 of
+/// them, or θ ≥ 90°. θ is then off T by 1e-8 sin T cos T at least, far beyond the rounding of atan2,
+/// of the bounds and of the conversion to degrees: what min_angle_below(T) would say.
+AngleVersus compare_min_angle(Vec3 a, Vec3 b, Vec3 c, const TangentBounds& tan, double& sine,
+                              double& cosine) {
+    if (!smallest_corner(a, b, c, sine, cosine)) return AngleVersus::Unsure;
+    if (cosine <= 0) return AngleVersus::NotBelow;
+    if (sine < cosine * tan.low * (1 - 1e-8)) return AngleVersus::Below;
+    if (sine > cosine * tan.high * (1 + 1e-8)) return AngleVersus::NotBelow;
+    return AngleVersus::Unsure;
+}
+
 /// Whether the quad a-d-b-c, split now by a-b into (a,b,c), (b,a,d), may be split by c-d into
-/// (a,d,c), (d,b,c) instead. The caller gives the minimum angles of both splits (it has them).
-FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, double old_min,
-                           double new_min) {
+/// (a,d,c), (d,b,c) instead. `judge_new`: the current split has a sliver and the new one is better
+/// shaped (see below).
+FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, bool judge_new) {
     if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return FlipGeometry::Degenerate;
     const Vec3 old1 = cross(pb - pa, pc - pa), old2 = cross(pa - pb, pd - pb);  // twice the area vectors
     const Vec3 new1 = cross(pd - pa, pc - pa), new2 = cross(pb - pd, pc - pd);
@@ -118,8 +149,6 @@ FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_di
     // (lift a vertex lying near the opposite edge by a hair and it turns by any angle), so when the
     // current split has such a face, the new split, if better shaped, judges the coplanarity of
     // the four points instead.
-    // old_min, new_min: the smaller minimum angle of the current and of the new split.
-    const bool judge_new = old_min < kSliverNormalDeg && new_min > old_min;
     const double cos_dihedral =
         judge_new ? dot(normalized(new1), normalized(new2)) : dot(normalized(old1), normalized(old2));
     if (cos_dihedral < cos_max_dihedral) return FlipGeometry::Creased;
@@ -433,8 +462,18 @@ private:
         // The gain test first (a flip needs both it, a new diagonal and an Ok geometry, and the tests
         // only read the mesh): most candidates fail it at their first small corner.
         const double needed = old_min + kMinGainDeg;
+        // Most new faces are told below or above the needed angle by bounds on its tangent, and
+        // the atan2 of their angles waits until the flip passed every other test.
+        const TangentBounds tan_needed(needed * (kPi / 180));
+        double s1 = 0, c1 = 0, s2 = 0, c2 = 0;
+        const AngleVersus v1 = compare_min_angle(pa, pd, pc, tan_needed, s1, c1),
+                          v2 = compare_min_angle(pd, pb, pc, tan_needed, s2, c2);
         double min1 = 0, min2 = 0;
-        if (min_angle_below(pa, pd, pc, needed, min1) || min_angle_below(pd, pb, pc, needed, min2)) {
+        const bool measured = v1 == AngleVersus::Unsure || v2 == AngleVersus::Unsure;
+        bool below = v1 == AngleVersus::Below || v2 == AngleVersus::Below;
+        if (!below && measured)
+            below = min_angle_below(pa, pd, pc, needed, min1) || min_angle_below(pd, pb, pc, needed, min2);
+        if (below) {
             // The same test of the same quad from g's side (its edge b -> a) gives the same answer:
             // the two new faces are rotations of these two, with the same corners, and old_min is
             // symmetric.
@@ -445,10 +484,20 @@ private:
             return false;
         }
         if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
-        const double new_min = std::min(min1, min2);
-        if (new_min < needed ||
-            flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) {
+        // Both new faces reach the needed angle (which is above old_min), so the new split is the
+        // better shaped one.
+        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min < kSliverNormalDeg) !=
+            FlipGeometry::Ok) {
             flip_fails(f, j, g);  // (the geometry is judged from f's side: its rounding is not symmetric)
+            return false;
+        }
+        if (!measured) {  // as min_angle_below gives them
+            min1 = std::atan2(s1, c1) * 57.29577951308232;
+            min2 = std::atan2(s2, c2) * 57.29577951308232;
+        }
+        const double new_min = std::min(min1, min2);
+        if (new_min < needed) {
+            flip_fails(f, j, g);
             return false;
         }
         if (final_pass_ && new_faces_cross(std::vector<Triangle>{t1, t2}, std::vector<Index>{f, g}))
