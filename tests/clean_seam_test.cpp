@@ -771,9 +771,48 @@ TEST(CleanSeam, FinalPassRepairsRandomClippingDamage) {
     }
 }
 
+TEST(MinAngle, SeamStatisticsBinLikeMinAngleDeg) {
+    // seam_angle_statistics bins most faces by tangents, without atan2: the bins and the fraction
+    // must be those of min_angle_deg, also for faces a hair off a bin's bound and random ones.
+    TriangleMesh tris;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::uniform_int_distribution<int> pick(0, 5);
+    const auto add = [&](Vec3 a, Vec3 b, Vec3 c) {
+        const auto base = static_cast<Index>(tris.positions.size());
+        tris.positions.insert(tris.positions.end(), {a, b, c});
+        tris.triangles.push_back({base, base + 1, base + 2});
+    };
+    for (int i = 0; i < 60000; ++i) {
+        if (i % 2 == 0) {
+            add({u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)});
+            continue;
+        }
+        // Isosceles, its smallest angle at the apex, within ~1e-15 ... 1e-5 of 10°, 20°, ... 50°.
+        const double bound = 10.0 * (1 + pick(rng) % 5);
+        const double theta = (bound + std::ldexp(u(rng), -pick(rng) * 10 - 16)) * kPi / 180;
+        add({0, 0, 0}, {1, 0, 0}, {std::cos(theta), std::sin(theta), 0});
+    }
+    ZipMesh m = zip_of(tris);
+    std::fill(m.face_seam.begin(), m.face_seam.end(), std::uint8_t{1});
+    std::vector<std::size_t> expected(6, 0);
+    std::size_t above = 0;
+    for (const Triangle& t : m.triangles) {
+        const double a = min_angle_deg(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]);
+        ++expected[std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10))];
+        above += a > 10;
+    }
+    std::vector<std::size_t> histogram;
+    double fraction = 0;
+    seam_angle_statistics(m, histogram, fraction);
+    EXPECT_EQ(histogram, expected);
+    EXPECT_EQ(fraction, static_cast<double>(above) / static_cast<double>(m.triangles.size()));
+}
+
 TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
-    // min_angle_deg measures only the corners that may be the smallest: the number must be the one
-    // the three atan2 calls give, to the bit, for slivers, needles, near-ties and degenerate faces.
+    // min_angle_deg measures only the corners that may be the smallest (most often the one opposite
+    // the shortest edge alone): the number must be the one the three atan2 calls give, to the bit,
+    // for slivers, needles, near-ties and degenerate faces.
     const auto three_atan2 = [](Vec3 a, Vec3 b, Vec3 c) {
         const std::array<Vec3, 3> p{a, b, c};
         double smallest = 180;
@@ -787,10 +826,10 @@ TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);
     std::uniform_int_distribution<int> pick(0, 5);
-    for (int i = 0; i < 200000; ++i) {
+    for (int i = 0; i < 240000; ++i) {
         Vec3 a{u(rng), u(rng), u(rng)}, b{u(rng), u(rng), u(rng)}, c{u(rng), u(rng), u(rng)};
         const double t = std::ldexp(u(rng), -pick(rng) * 10);  // down to ~1e-15
-        switch (i % 6) {
+        switch (i % 8) {
             case 0:
                 break;  // general
             case 1:
@@ -811,6 +850,16 @@ TEST(MinAngle, IsTheSmallestAtan2OfTheThreeCorners) {
             case 5:
                 c = pick(rng) < 2 ? a : b;
                 break;  // repeated corner
+            case 6: {   // a range grid's right isosceles half-cell, legs equal to within t
+                const Vec3 e1 = normalized(b - a), e2 = normalized(cross(b - a, c - a));
+                b = a + (1 + t) * e1;
+                c = a + cross(e2, e1);
+                break;
+            }
+            case 7:  // two corners equal to within t, the third a sliver's or not
+                c = a + 0.5 * (b - a) + std::ldexp(1.0, -pick(rng) * 4) * normalized(cross(b - a, c - a)) +
+                    t * Vec3{u(rng), u(rng), u(rng)};
+                break;
         }
         const double expected = three_atan2(a, b, c);
         ASSERT_EQ(std::bit_cast<std::uint64_t>(min_angle_deg(a, b, c)),

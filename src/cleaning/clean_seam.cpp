@@ -73,6 +73,17 @@ constexpr int kMaxFlipPasses = 64;
 /// only those are measured. When not, `min_deg` gets min_angle_deg(a, b, c), from the same atan2 calls
 /// (a flip that passes the test needs it next).
 bool min_angle_below(Vec3 a, Vec3 b, Vec3 c, double threshold, double& min_deg) {
+    double sine = 0, cosine = 0;
+    if (smallest_corner(a, b, c, sine, cosine)) {
+        // The other corners' angles are larger (rounding keeps their order): only this one counts.
+        // Most candidates are far below the threshold, told without atan2: tan θ < T ≤ tan T.
+        const double t = threshold * (kPi / 180);
+        if (cosine > 0 && sine < cosine * t * (1 - 1e-8)) return true;
+        const double angle = std::atan2(sine, cosine);
+        if (angle * 180 / kPi < threshold) return true;
+        min_deg = angle * 57.29577951308232;  // as min_angle_deg
+        return false;
+    }
     CornerAngles k;
     if (!corner_angles(a, b, c, k)) return true;  // min_angle_deg gives 0
     double smallest = 180;
@@ -95,10 +106,41 @@ Vec3 triangle_normal(Vec3 a, Vec3 b, Vec3 c) { return normalized(cross(b - a, c 
 
 enum class FlipGeometry { Ok, Creased, Degenerate, Folded };
 
+/// Bounds on tan T for an angle T in [0, 60.01°] (radians), from the alternating Taylor series of
+/// sin and cos (T − T³/6 ≤ sin T ≤ T − T³/6 + T⁵/120, 1 − T²/2 + T⁴/24 − T⁶/720 ≤ cos T ≤
+/// 1 − T²/2 + T⁴/24): within 3e-4 of it, without a call to tan.
+struct TangentBounds {
+    double low, high;
+    explicit TangentBounds(double t) {
+        const double t2 = t * t;
+        const double sin_low = t * (1 - t2 / 6), sin_high = t * (1 - t2 / 6 + t2 * t2 / 120);
+        const double cos_high = 1 - t2 / 2 + t2 * t2 / 24, cos_low = cos_high - t2 * t2 * t2 / 720;
+        low = sin_low / cos_high;
+        high = sin_high / cos_low;
+    }
+};
+
+/// How the smallest angle of a triangle compares with a threshold, where that is told without atan2.
+enum class AngleVersus { Below, NotBelow, Unsure };
+
+/// The smallest angle θ of (a, b, c) against a threshold T in (0°, 60.01°] with tan T in `tan`:
+/// Below or NotBelow where the smallest corner (smallest_corner, whose |u x v| and u . v are left in
+/// `sine`, `cosine`) has tan θ = sine / cosine below tan.low or above tan.high by more than 1e-8 of
+/// them, or θ ≥ 90°. θ is then off T by 1e-8 sin T cos T at least, far beyond the rounding of atan2,
+/// of the bounds and of the conversion to degrees: what min_angle_below(T) would say.
+AngleVersus compare_min_angle(Vec3 a, Vec3 b, Vec3 c, const TangentBounds& tan, double& sine,
+                              double& cosine) {
+    if (!smallest_corner(a, b, c, sine, cosine)) return AngleVersus::Unsure;
+    if (cosine <= 0) return AngleVersus::NotBelow;
+    if (sine < cosine * tan.low * (1 - 1e-8)) return AngleVersus::Below;
+    if (sine > cosine * tan.high * (1 + 1e-8)) return AngleVersus::NotBelow;
+    return AngleVersus::Unsure;
+}
+
 /// Whether the quad a-d-b-c, split now by a-b into (a,b,c), (b,a,d), may be split by c-d into
-/// (a,d,c), (d,b,c) instead. The caller gives the minimum angles of both splits (it has them).
-FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, double old_min,
-                           double new_min) {
+/// (a,d,c), (d,b,c) instead. `judge_new`: the current split has a sliver and the new one is better
+/// shaped (see below).
+FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_dihedral, bool judge_new) {
     if (is_degenerate(pa, pd, pc) || is_degenerate(pd, pb, pc)) return FlipGeometry::Degenerate;
     const Vec3 old1 = cross(pb - pa, pc - pa), old2 = cross(pa - pb, pd - pb);  // twice the area vectors
     const Vec3 new1 = cross(pd - pa, pc - pa), new2 = cross(pb - pd, pc - pd);
@@ -107,8 +149,6 @@ FlipGeometry flip_geometry(Vec3 pa, Vec3 pb, Vec3 pc, Vec3 pd, double cos_max_di
     // (lift a vertex lying near the opposite edge by a hair and it turns by any angle), so when the
     // current split has such a face, the new split, if better shaped, judges the coplanarity of
     // the four points instead.
-    // old_min, new_min: the smaller minimum angle of the current and of the new split.
-    const bool judge_new = old_min < kSliverNormalDeg && new_min > old_min;
     const double cos_dihedral =
         judge_new ? dot(normalized(new1), normalized(new2)) : dot(normalized(old1), normalized(old2));
     if (cos_dihedral < cos_max_dihedral) return FlipGeometry::Creased;
@@ -422,8 +462,18 @@ private:
         // The gain test first (a flip needs both it, a new diagonal and an Ok geometry, and the tests
         // only read the mesh): most candidates fail it at their first small corner.
         const double needed = old_min + kMinGainDeg;
+        // Most new faces are told below or above the needed angle by bounds on its tangent, and
+        // the atan2 of their angles waits until the flip passed every other test.
+        const TangentBounds tan_needed(needed * (kPi / 180));
+        double s1 = 0, c1 = 0, s2 = 0, c2 = 0;
+        const AngleVersus v1 = compare_min_angle(pa, pd, pc, tan_needed, s1, c1),
+                          v2 = compare_min_angle(pd, pb, pc, tan_needed, s2, c2);
         double min1 = 0, min2 = 0;
-        if (min_angle_below(pa, pd, pc, needed, min1) || min_angle_below(pd, pb, pc, needed, min2)) {
+        const bool measured = v1 == AngleVersus::Unsure || v2 == AngleVersus::Unsure;
+        bool below = v1 == AngleVersus::Below || v2 == AngleVersus::Below;
+        if (!below && measured)
+            below = min_angle_below(pa, pd, pc, needed, min1) || min_angle_below(pd, pb, pc, needed, min2);
+        if (below) {
             // The same test of the same quad from g's side (its edge b -> a) gives the same answer:
             // the two new faces are rotations of these two, with the same corners, and old_min is
             // symmetric.
@@ -434,10 +484,20 @@ private:
             return false;
         }
         if (mesh_.edge_face_count(c, d) != 0) return false;  // the new diagonal exists
-        const double new_min = std::min(min1, min2);
-        if (new_min < needed ||
-            flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min, new_min) != FlipGeometry::Ok) {
+        // Both new faces reach the needed angle (which is above old_min), so the new split is the
+        // better shaped one.
+        if (flip_geometry(pa, pb, pc, pd, cos_max_dihedral_, old_min < kSliverNormalDeg) !=
+            FlipGeometry::Ok) {
             flip_fails(f, j, g);  // (the geometry is judged from f's side: its rounding is not symmetric)
+            return false;
+        }
+        if (!measured) {  // as min_angle_below gives them
+            min1 = std::atan2(s1, c1) * 57.29577951308232;
+            min2 = std::atan2(s2, c2) * 57.29577951308232;
+        }
+        const double new_min = std::min(min1, min2);
+        if (new_min < needed) {
+            flip_fails(f, j, g);
             return false;
         }
         if (final_pass_ && new_faces_cross(std::vector<Triangle>{t1, t2}, std::vector<Index>{f, g}))
@@ -578,9 +638,30 @@ private:
         // Border rules: a border vertex may only slide along its own border (a border edge), and
         // only when it is a plain border vertex (one fan, two border edges); an interior edge
         // between a border vertex and anything would pinch the boundary.
+        // (neighbours(removed) and its border edges, with the removed end's neighbours marked by a
+        // stamp so that the link condition below needs no sorted lists: plans come by the ten
+        // thousand.)
         const bool border_edge = edge.size() == 1;
+        if (link_stamp_.empty()) {
+            link_stamp_.assign(mesh_.vertex_count(), 0);
+            link_count_.assign(mesh_.vertex_count(), 0);
+        }
+        const std::uint32_t stamp = ++link_clock_;
         std::vector<Index>& nr = scratch_nr_;
-        const std::size_t removed_border_edges = neighbours(removed, nr);
+        nr.clear();
+        for (Index f : old_faces)
+            for (Index w : mesh_.triangles[f]) {
+                if (w == removed) continue;
+                if (link_stamp_[w] != stamp) {
+                    link_stamp_[w] = stamp;
+                    link_count_[w] = 0;
+                    nr.push_back(w);
+                }
+                ++link_count_[w];
+            }
+        // The edges at `removed` that one of its faces has.
+        const auto removed_border_edges =
+            std::count_if(nr.begin(), nr.end(), [&](Index w) { return link_count_[w] == 1; });
         if (border_edge ? removed_border_edges != 2 : removed_border_edges != 0) return false;
 
         // Link condition: the two ends share exactly the vertices opposite the edge, else the
@@ -589,12 +670,21 @@ private:
         for (std::size_t k = 0; k < edge.size(); ++k)
             opposite[k] = third_vertex(mesh_.triangles[edge[k]], removed, kept);
         if (edge.size() == 2 && opposite[1] < opposite[0]) std::swap(opposite[0], opposite[1]);
-        std::vector<Index>& nk = scratch_nk_;
-        neighbours(kept, nk);
-        std::vector<Index>& common = scratch_common_;
-        common.clear();
-        std::set_intersection(nr.begin(), nr.end(), nk.begin(), nk.end(), std::back_inserter(common));
-        if (!std::equal(common.begin(), common.end(), opposite, opposite + edge.size())) return false;
+        // The common neighbours, each counted once (its stamp moves on when it is met).
+        const std::uint32_t met = ++link_clock_;
+        std::size_t common_count = 0;
+        Index common[2] = {kInvalidIndex, kInvalidIndex};
+        mesh_.for_each_face_of_vertex(kept, [&](Index f) {
+            for (Index w : mesh_.triangles[f]) {
+                if (w == kept || link_stamp_[w] != stamp) continue;
+                link_stamp_[w] = met;
+                if (common_count < 2) common[common_count] = w;
+                ++common_count;
+            }
+        });
+        if (common_count != edge.size()) return false;
+        if (common_count == 2 && common[1] < common[0]) std::swap(common[0], common[1]);
+        if (!std::equal(common, common + common_count, opposite)) return false;
 
         plan.removed = removed;
         plan.kept = kept;
@@ -670,36 +760,47 @@ private:
         return nearest <= max_sample_offset_ * max_sample_offset_;
     }
 
+    /// The candidate collapses of one face: its edges' allowed directions (at most two each), in the
+    /// order planned. The plans are kept from face to face, so that their buffers are reused (plans
+    /// are made by the ten thousand; allocating each one's faces cost more than planning them).
+    struct CollapseCandidates {
+        static constexpr std::size_t kMax = 6;
+        std::vector<CollapsePlan> plans;  ///< the first `count` are this face's
+        std::size_t count = 0;
+    };
+
     /// The allowed directions of edge (u, v), u -> v first, appended to `out` as plans whose
     /// crossings are not checked yet (pick_uncrossed does); with `need_gain`, only a direction that
     /// raises the minimum angle around the removed vertex counts.
     void edge_collapse_candidates(Index u, Index v, bool need_gain, bool allow_sample,
-                                  std::vector<CollapsePlan>& out) const {
+                                  CollapseCandidates& out) const {
         for (auto [removed, kept] : {std::pair{u, v}, std::pair{v, u}}) {
             // A pass that may remove samples only looks at them (the made vertices had their turn).
             if (allow_sample && !mesh_.vertex_original[removed]) continue;
-            CollapsePlan candidate;
+            if (out.count == out.plans.size()) out.plans.emplace_back();
+            CollapsePlan& candidate = out.plans[out.count];
             if (!plan_collapse(removed, kept, allow_sample, candidate)) continue;
             if (need_gain && candidate.new_min < candidate.old_min + kMinGainDeg) continue;
-            out.push_back(std::move(candidate));
+            ++out.count;
         }
     }
 
     /// Of `candidates` (in the order they were planned), the first of those with the largest new
     /// minimum angle whose new faces cross nothing: the one that checking every candidate's crossings
     /// and keeping the first best would pick, with the crossing checks made for as few as that needs.
-    bool pick_uncrossed(std::vector<CollapsePlan>& candidates, CollapsePlan& plan) const {
-        while (!candidates.empty()) {
-            std::size_t best = 0;
-            for (std::size_t i = 1; i < candidates.size(); ++i)
-                if (candidates[i].new_min > candidates[best].new_min) best = i;
-            if (!collapse_crosses(candidates[best])) {
-                plan = std::move(candidates[best]);
-                return true;
-            }
-            candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(best));
+    /// (nullptr when every candidate crosses.)
+    const CollapsePlan* pick_uncrossed(const CollapseCandidates& candidates) const {
+        std::array<bool, CollapseCandidates::kMax> crossed{};
+        for (;;) {
+            std::size_t best = candidates.count;
+            for (std::size_t i = 0; i < candidates.count; ++i)
+                if (!crossed[i] && (best == candidates.count ||
+                                    candidates.plans[i].new_min > candidates.plans[best].new_min))
+                    best = i;
+            if (best == candidates.count) return nullptr;
+            if (!collapse_crosses(candidates.plans[best])) return &candidates.plans[best];
+            crossed[best] = true;
         }
-        return false;
     }
 
     void apply_collapse(const CollapsePlan& p) {
@@ -734,12 +835,12 @@ private:
             for (int j : order) {
                 if (len[j] >= tiny_length_) break;
                 // The better direction of the edge (the larger minimum angle of its new faces).
-                std::vector<CollapsePlan>& candidates = scratch_plans_;
-                candidates.clear();
+                CollapseCandidates& candidates = scratch_plans_;
+                candidates.count = 0;
                 edge_collapse_candidates(t[j], t[(j + 1) % 3], false, false, candidates);
-                CollapsePlan plan;
-                if (!pick_uncrossed(candidates, plan)) continue;
-                apply_collapse(plan);
+                const CollapsePlan* plan = pick_uncrossed(candidates);
+                if (!plan) continue;
+                apply_collapse(*plan);
                 ++done;
                 collapsed = true;
                 break;  // f is gone
@@ -762,16 +863,16 @@ private:
             if (!in_band(f) || known_nothing(kind, f)) continue;
             const Triangle t = mesh_.triangles[f];
             // The best of the directions of its three edges.
-            std::vector<CollapsePlan>& candidates = scratch_plans_;
-            candidates.clear();
+            CollapseCandidates& candidates = scratch_plans_;
+            candidates.count = 0;
             for (int j = 0; j < 3; ++j)
                 edge_collapse_candidates(t[j], t[(j + 1) % 3], true, samples, candidates);
-            CollapsePlan best;
-            if (!pick_uncrossed(candidates, best)) {
+            const CollapsePlan* best = pick_uncrossed(candidates);
+            if (!best) {
                 found_nothing(kind, f);
                 continue;
             }
-            apply_collapse(best);
+            apply_collapse(*best);
             ++done;
         }
         compact_band();
@@ -1125,7 +1226,8 @@ private:
                     .squared_distance;
             return offset <= cluster_offset_ * cluster_offset_;
         };
-        for (Index f = 0; f < n; ++f) {
+        // (From the band's first face on: no alive seam face is older.)
+        for (Index f = first_band_face_; f < n; ++f) {
             if (!in_band(f)) continue;
             for (Index v : mesh_.triangles[f]) {
                 // A vertex is met once per face: the second time, nothing changed since the first.
@@ -1274,12 +1376,15 @@ private:
     Index first_band_face_ = 0;  ///< the per-face arrays below start at this face (the band's first)
     /// per face from first_band_face_ on, its minimum angle (NaN: not computed yet)
     mutable std::vector<double> min_angle_;
-    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_nk_, scratch_common_,
-        scratch_near_;
+    mutable std::vector<Index> scratch_old_, scratch_edge_, scratch_nr_, scratch_near_;
     mutable std::vector<Triangle> scratch_tris_;
-    std::vector<CollapsePlan> scratch_plans_;
+    CollapseCandidates scratch_plans_;
     mutable std::vector<FaceBox> scratch_boxes_;
     mutable std::vector<std::pair<Index, FaceBox>> scratch_listed_;
+    /// per vertex, for plan_collapse's link condition: the stamp of the plan that last met it as a
+    /// neighbour of the removed end (link_clock_ counts the stamps), and in how many of its faces
+    mutable std::vector<std::uint32_t> link_stamp_, link_count_;
+    mutable std::uint32_t link_clock_ = 0;
     std::uint32_t clock_ = 0;  ///< counts the faces that came or went
     /// by vertex, the clock when a star plan, a cluster plan or the lone vertex test last found
     /// nothing for it (a few hundred vertices: the final pass only)
@@ -1325,15 +1430,38 @@ void seam_angle_statistics(const ZipMesh& mesh, std::vector<std::size_t>& histog
                            double& fraction_above_10) {
     histogram.assign(6, 0);
     std::size_t total = 0, above = 0;
+    // Most faces are binned without atan2: their smallest corner's tangent (smallest_corner) is
+    // compared with the tangents of the bins' bounds, and only a face within 1e-8 of a bound (or one
+    // smallest_corner leaves to corner_angles) is measured. Off a bound by that much, the angle is
+    // off by 1e-8 sin θ cos θ, far beyond the rounding of atan2 and of the tangents: the same bin.
+    std::array<double, 5> tan_bound{};
+    for (std::size_t k = 0; k < tan_bound.size(); ++k)
+        tan_bound[k] = std::tan(10.0 * static_cast<double>(k + 1) * (kPi / 180));
     for (Index f = 0; f < mesh.face_count(); ++f) {
         if (!mesh.face_alive[f] || !mesh.face_seam[f]) continue;
         const Triangle& t = mesh.triangles[f];
-        const double a = min_angle_deg(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
-        // The minimum angle of a triangle is at most 60°, so the last bin is closed: [50,60].
-        const auto bin = std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10));
+        const Vec3 p0 = mesh.positions[t[0]], p1 = mesh.positions[t[1]], p2 = mesh.positions[t[2]];
+        double sine = 0, cosine = 0;
+        bool told = smallest_corner(p0, p1, p2, sine, cosine);
+        std::size_t bin = 0;  // the bounds known to be below the angle
+        while (told && bin < tan_bound.size()) {
+            if (cosine <= 0 || sine > cosine * tan_bound[bin] * (1 + 1e-8))
+                ++bin;
+            else if (sine < cosine * tan_bound[bin] * (1 - 1e-8))
+                break;
+            else
+                told = false;
+        }
+        bool above_10 = bin >= 1;
+        if (!told) {
+            const double a = min_angle_deg(p0, p1, p2);
+            // The minimum angle of a triangle is at most 60°, so the last bin is closed: [50,60].
+            bin = std::min<std::size_t>(5, static_cast<std::size_t>(std::max(0.0, a) / 10));
+            above_10 = a > 10;
+        }
         ++histogram[bin];
         ++total;
-        if (a > 10) ++above;
+        if (above_10) ++above;
     }
     // No seam at all has nothing badly shaped in it.
     fraction_above_10 = total == 0 ? 1.0 : static_cast<double>(above) / static_cast<double>(total);

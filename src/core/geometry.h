@@ -46,10 +46,48 @@ inline bool corner_angles(Vec3 a, Vec3 b, Vec3 c, CornerAngles& out) {
     return true;
 }
 
+/// The corner of (a, b, c) that is certainly the smallest, with |u x v| and u . v of its edges as
+/// corner_angles computes them, or false when that takes corner_angles (a zero-length edge, or two
+/// corners too close to tell apart so). The smallest angle is opposite the shortest edge (law of
+/// sines), and when another edge is longer by a factor 1 + η, its opposite angle is larger by at
+/// least η sin θ (sin is 1-Lipschitz; an obtuse corner is larger by 30° at least): when that exceeds
+/// 1e-7 rad, told from squared lengths (η ≥ (Lj² − Li²) / (Lj² + Li²)) without roots, no rounding
+/// puts another corner's atan2 at or below this one's, and corner_angles keeps this corner: its
+/// atan2 is the smallest of the corners corner_angles would measure, the same number.
+inline bool smallest_corner(Vec3 a, Vec3 b, Vec3 c, double& sine, double& cosine) {
+    const Vec3 ab = b - a, bc = c - b, ca = a - c;
+    // The squared length of the edge opposite each corner.
+    const double la = squared_norm(bc), lb = squared_norm(ca), lc = squared_norm(ab);
+    if (la == 0 || lb == 0 || lc == 0) return false;
+    // Corner j's edges as corner_angles takes them, u = p[j+1] - p[j] and v = p[j+2] - p[j], are
+    // these edges or their negatives (negation is exact: the same vectors to the bit).
+    Vec3 u = ab, v = -ca;  // corner a
+    double li = la, lu = lc, lv = lb;
+    if (lb < la) {  // corner b
+        u = bc, v = -ab;
+        li = lb, lu = la, lv = lc;
+    }
+    if (lc < li) {  // corner c
+        u = ca, v = -bc;
+        li = lc, lu = lb, lv = la;
+    }
+    const double area2 = squared_norm(cross(u, v));  // (|u||v| sin θ)²
+    constexpr double kMarginSquared = 1e-14;         // (1e-7 rad)²
+    for (const double lk : {lu, lv}) {
+        const double gap = (lk - li) * (lk - li) * area2, scale = (lk + li) * (lk + li) * lu * lv;
+        if (!(gap > kMarginSquared * scale)) return false;
+    }
+    sine = std::sqrt(area2);
+    cosine = dot(u, v);
+    return true;
+}
+
 /// Smallest interior angle of triangle (a, b, c), in degrees; 0 for a face with a zero-length edge.
 /// atan2 stays accurate for the near-0° and near-180° corners that slivers have. (The minimum of
 /// atan2 over the three corners, computed only at the corners that may be the smallest.)
 inline double min_angle_deg(Vec3 a, Vec3 b, Vec3 c) {
+    double sine = 0, cosine = 0;
+    if (smallest_corner(a, b, c, sine, cosine)) return std::atan2(sine, cosine) * 57.29577951308232;
     CornerAngles k;
     if (!corner_angles(a, b, c, k)) return 0;
     double smallest = 180;
