@@ -84,11 +84,18 @@ FloatBox float_box(Vec3 p, Vec3 q, Vec3 r, double& extent) {
             {round_up(hi.x), round_up(hi.y), round_up(hi.z)}};
 }
 
+/// Faces per Embree primitive: consecutive faces of the list (neighbours in a range grid's
+/// triangulation, or along the border refinement split) share one box. The BVH of a quarter of the
+/// leaves builds in less than half the time (pair: index 0.029 -> 0.013 s CPU), while a query measures
+/// about four times as many faces (pair: erosion's queries 37 -> 63 M instructions, ~+4 ms); with 8
+/// faces the queries cost more than the build saves.
+constexpr std::size_t kFacesPerPrimitive = 4;
+
 struct IndexData {
     const zip::ZipMesh* mesh = nullptr;
     std::vector<Index> faces;
-    /// Per face, its box, made in one pass over the faces before the build and freed after it:
-    /// Embree asks for most boxes twice, in no order that keeps the corners in cache.
+    /// Per primitive, the box of its faces, made in one pass over the faces before the build and freed after
+    /// it: Embree asks for most boxes twice, in no order that keeps the corners in cache.
     std::vector<FloatBox> boxes;
     RTCScene scene = nullptr;
     double extent = 0;  ///< max |coordinate| of the indexed vertices: the scale of float rounding
@@ -123,25 +130,34 @@ struct QueryState {
     Index known = kInvalidIndex;  ///< the face best started as, if any
 };
 
-bool visit_face(RTCPointQueryFunctionArguments* args) {
-    auto* q = static_cast<QueryState*>(args->userPtr);
-    const Index f = q->impl->faces[args->primID];
-    const zip::ZipMesh& mesh = *q->impl->mesh;
+/// Measures face f for the query; true when it is the best so far.
+bool measure_face(QueryState& q, const zip::ZipMesh& mesh, Index f) {
     // Erosion removes faces while the index lives: a dead face is invisible, without a rebuild. The
     // face the query started from is measured already.
-    if (!mesh.face_alive[f] || f == q->known) return false;
+    if (!mesh.face_alive[f] || f == q.known) return false;
     const Triangle& t = mesh.triangles[f];
-    const TrianglePoint tp =
-        closest_point_on_triangle(q->p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
-    if (tp.squared_distance > q->max_d2) return false;
+    const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    const TrianglePoint tp = closest_point_on_triangle(q.p, a, b, c);
+    if (tp.squared_distance > q.max_d2) return false;
     // Equal distances (a point nearest to a shared vertex or edge) go to the lowest face id, so the
     // answer does not depend on the traversal order.
-    const bool better = tp.squared_distance < q->best.where.squared_distance ||
-                        (tp.squared_distance == q->best.where.squared_distance && f < q->best.face);
+    const bool better = tp.squared_distance < q.best.where.squared_distance ||
+                        (tp.squared_distance == q.best.where.squared_distance && f < q.best.face);
     if (!better) return false;
-    q->best.face = f;
-    q->best.where = tp;
-    const float r = round_up(std::sqrt(tp.squared_distance)) + q->pad;
+    q.best.face = f;
+    q.best.where = tp;
+    return true;
+}
+
+bool visit_face(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<QueryState*>(args->userPtr);
+    const IndexData& impl = *q->impl;
+    const std::size_t first = std::size_t{args->primID} * kFacesPerPrimitive;
+    const std::size_t last = std::min(first + kFacesPerPrimitive, impl.faces.size());
+    bool improved = false;
+    for (std::size_t i = first; i < last; ++i) improved |= measure_face(*q, *impl.mesh, impl.faces[i]);
+    if (!improved) return false;
+    const float r = round_up(std::sqrt(q->best.where.squared_distance)) + q->pad;
     if (r < args->query->radius) {
         args->query->radius = r;
         return true;
@@ -157,13 +173,25 @@ struct FaceIndex::Impl : IndexData {};
 FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_(std::make_unique<Impl>()) {
     impl_->mesh = &mesh;
     impl_->faces = std::move(faces);
-    impl_->boxes.resize(impl_->faces.size());
+    const std::size_t nf = impl_->faces.size();
+    const std::size_t primitives = (nf + kFacesPerPrimitive - 1) / kFacesPerPrimitive;
+    impl_->boxes.resize(primitives);
     double extent = 0;
-    for (std::size_t i = 0; i < impl_->faces.size(); ++i) {
+    for (std::size_t i = 0; i < nf; ++i) {
         const Index f = impl_->faces[i];
         MZ_CHECK(f < mesh.triangles.size(), "FaceIndex: face index out of range");
         const Triangle& t = mesh.triangles[f];
-        impl_->boxes[i] = float_box(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], extent);
+        const FloatBox b =
+            float_box(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], extent);
+        FloatBox& group = impl_->boxes[i / kFacesPerPrimitive];
+        if (i % kFacesPerPrimitive == 0) {
+            group = b;
+        } else {
+            for (int k = 0; k < 3; ++k) {
+                group.lower[k] = std::min(group.lower[k], b.lower[k]);
+                group.upper[k] = std::max(group.upper[k], b.upper[k]);
+            }
+        }
     }
     impl_->extent = extent;
     if (impl_->faces.empty()) return;
@@ -179,7 +207,7 @@ FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_LOW);
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
-    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(impl_->faces.size()));
+    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(primitives));
     rtcSetGeometryUserData(geom, data);
     rtcSetGeometryBoundsFunction(geom, face_bounds, data);
     rtcCommitGeometry(geom);
