@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -16,6 +17,19 @@ inline double median_of(std::vector<double>& values) {
     if (values.size() % 2 == 1) return *mid;
     const double upper = *mid;
     const double lower = *std::max_element(values.begin(), mid);
+    return 0.5 * (lower + upper);
+}
+
+/// median_of the square roots of `squares` (reordered in place), with a square root for the one or
+/// two values picked rather than for every one: sqrt is monotone and correctly rounded, so the order
+/// statistics of the roots are the roots of the order statistics.
+inline double median_of_roots(std::vector<double>& squares) {
+    if (squares.empty()) return 0;
+    const auto mid = squares.begin() + static_cast<std::ptrdiff_t>(squares.size() / 2);
+    std::nth_element(squares.begin(), mid, squares.end());
+    if (squares.size() % 2 == 1) return std::sqrt(*mid);
+    const double upper = std::sqrt(*mid);
+    const double lower = std::sqrt(*std::max_element(squares.begin(), mid));
     return 0.5 * (lower + upper);
 }
 

@@ -178,12 +178,12 @@ std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& 
 }
 
 double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
-    std::vector<double> lengths(g.count());
+    std::vector<double> squares(g.count());  // of the edges' lengths
     for (std::size_t e = 0; e < g.count(); ++e) {
         const Index h = g.sorted[g.begin[e]];
-        lengths[e] = distance(mesh.positions[he_from(mesh, h)], mesh.positions[he_to(mesh, h)]);
+        squares[e] = squared_norm(mesh.positions[he_from(mesh, h)] - mesh.positions[he_to(mesh, h)]);
     }
-    return median_of(lengths);
+    return median_of_roots(squares);
 }
 
 /// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across

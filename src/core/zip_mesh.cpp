@@ -181,8 +181,8 @@ namespace {
 /// vertex, read from the fans the mesh has (faces listed in ascending order) instead of sorting the
 /// scan's half-edges again: each edge counts once, from the first face that has it.
 double median_edge_of_faces(const ZipMesh& zm, Index first_face) {
-    std::vector<double> lengths;
-    lengths.reserve(2 * (zm.face_count() - first_face));
+    std::vector<double> squares;  // of the edges' lengths
+    squares.reserve(2 * (zm.face_count() - first_face));
     for (Index f = first_face; f < zm.face_count(); ++f) {
         const Triangle& t = zm.triangles[f];
         for (int j = 0; j < 3; ++j) {
@@ -196,11 +196,11 @@ double median_edge_of_faces(const ZipMesh& zm, Index first_face) {
                     break;
                 }
             }
-            if (first) lengths.push_back(distance(zm.positions[u], zm.positions[v]));
+            if (first) squares.push_back(squared_norm(zm.positions[u] - zm.positions[v]));
         }
     }
     // The same median as validation's median_edge_length (core/median.h).
-    return median_of(lengths);
+    return median_of_roots(squares);
 }
 
 }  // namespace
@@ -282,20 +282,21 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
 TriangleMesh to_triangle_mesh(const ZipMesh& zm, bool keep_unused_samples) {
     TriangleMesh out;
     const std::size_t nv = zm.positions.size();
-    std::vector<Index> remap(nv, kInvalidIndex);
-    std::vector<bool> used(nv, false);
+    // Bytes, not vector<bool>: the marking is a random write per corner.
+    std::vector<std::uint8_t> used(nv, 0);
     for (Index f = 0; f < zm.triangles.size(); ++f)
         if (zm.face_alive[f])
-            for (Index v : zm.triangles[f]) used[v] = true;
-    std::size_t kept = 0;
-    for (std::size_t v = 0; v < nv; ++v) kept += used[v] || (keep_unused_samples && zm.vertex_original[v]);
+            for (Index v : zm.triangles[f]) used[v] = 1;
+    std::vector<Index> remap(nv, kInvalidIndex);
+    Index kept = 0;
+    for (std::size_t v = 0; v < nv; ++v)
+        if (used[v] || (keep_unused_samples && zm.vertex_original[v])) remap[v] = kept++;
     out.positions.reserve(kept);
     out.vertex_scan.reserve(kept);
     out.triangles.reserve(zm.alive_faces);
     out.face_scan.reserve(zm.alive_faces);
     for (std::size_t v = 0; v < nv; ++v) {
-        if (!used[v] && !(keep_unused_samples && zm.vertex_original[v])) continue;
-        remap[v] = static_cast<Index>(out.positions.size());
+        if (remap[v] == kInvalidIndex) continue;
         out.positions.push_back(zm.positions[v]);
         out.vertex_scan.push_back(zm.vertex_scan[v]);
     }

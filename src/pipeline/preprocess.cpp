@@ -535,6 +535,12 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     // The layout is the caller's to check (zipper() runs validate_layout on every scan first): a
     // second pass over every index here was 2 % of the preprocessing.
     std::vector<bool> keep(mesh.triangles.size(), true);
+    // The steps below count every face they drop (a search of `keep` bit by bit was 2 % of this).
+    const auto faces_dropped = [&] {
+        return report.removed_degenerate_faces + report.removed_duplicate_faces +
+               report.removed_nonmanifold_edge_faces + report.removed_small_component_faces;
+    };
+    const std::size_t dropped_before = faces_dropped();
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
     // One sort of the half-edges for the three steps after (each skips the faces dropped since; the
     // components' roots are their lowest faces whatever the order of the unions).
@@ -547,7 +553,7 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     if (params.remove_nonmanifold_edges)
         report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
-    if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
+    if (faces_dropped() > dropped_before) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {
