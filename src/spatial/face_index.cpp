@@ -37,35 +37,46 @@ RTCDevice shared_device() {
     return device;
 }
 
+// The two roundings below choose between the nearest float and its neighbour by a select, not a
+// branch: which one it is depends on the coordinate's low bits, a coin toss for the branch
+// predictor, and the box build makes six of them per face.
+
 float round_down(double v) {
-    auto f = static_cast<float>(v);
-    if (static_cast<double>(f) > v) {
-        // Every box corner is rounded down: the next float down is the bit pattern one away from
-        // zero for a negative f (-0 included), one toward zero for a positive one, and the smallest
-        // negative subnormal for +0; the same as nextafter towards -inf, without libm's call.
-        const auto bits = std::bit_cast<std::uint32_t>(f);
-        if (bits & 0x80000000u)
-            f = std::bit_cast<float>(bits + 1);
-        else
-            f = std::bit_cast<float>(bits == 0 ? 0x80000001u : bits - 1);
-    }
-    return f;
+    const auto f = static_cast<float>(v);
+    // Every box corner is rounded down: the next float down is the bit pattern one away from zero
+    // for a negative f (-0 included), one toward zero for a positive one, and the smallest negative
+    // subnormal for +0; the same as nextafter towards -inf, without libm's call.
+    const auto bits = std::bit_cast<std::uint32_t>(f);
+    const std::uint32_t below = (bits & 0x80000000u) ? bits + 1 : (bits == 0 ? 0x80000001u : bits - 1);
+    return static_cast<double>(f) > v ? std::bit_cast<float>(below) : f;
 }
 
 float round_up(double v) {
-    auto f = static_cast<float>(v);
-    if (static_cast<double>(f) < v) {
-        // Every query rounds its radius up; for a float with the sign bit clear (below FLT_MAX) the
-        // next one up is the next bit pattern, without libm's call.
-        if (const auto bits = std::bit_cast<std::uint32_t>(f); bits < 0x7f7fffffu)
-            f = std::bit_cast<float>(bits + 1);
-        else
-            f = std::nextafter(f, std::numeric_limits<float>::infinity());
-    }
-    return f;
+    const auto f = static_cast<float>(v);
+    // Every query rounds its radius up, every box corner too: the next float up is the next bit
+    // pattern for a positive f (+0 included; FLT_MAX's is +inf), the one before for a negative one,
+    // and the smallest positive subnormal for -0; the same as nextafter towards +inf, without libm's
+    // call (f is never NaN: zipper() admits finite coordinates only).
+    const auto bits = std::bit_cast<std::uint32_t>(f);
+    const std::uint32_t above = (bits & 0x80000000u) ? (bits == 0x80000000u ? 1u : bits - 1) : bits + 1;
+    return static_cast<double>(f) < v ? std::bit_cast<float>(above) : f;
 }
 
-double max_abs(Vec3 p) { return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}); }
+/// std::min({a, b, c}) and std::max({a, b, c}) (the first of equal ones, as they take it) in a form
+/// the compiler turns into minsd and maxsd rather than a loop over an initializer list.
+double min3(double a, double b, double c) {
+    double m = a;
+    m = b < m ? b : m;
+    return c < m ? c : m;
+}
+
+double max3(double a, double b, double c) {
+    double m = a;
+    m = m < b ? b : m;
+    return m < c ? c : m;
+}
+
+double max_abs(Vec3 p) { return max3(std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)); }
 
 /// A face's box rounded outwards to float, as Embree is given it.
 struct FloatBox {
@@ -76,10 +87,10 @@ struct FloatBox {
 FloatBox float_box(Vec3 p, Vec3 q, Vec3 r, double& extent) {
     // std::min/max, not Box3::add: fmin and fmax are libm calls (half the build's time went to them),
     // and they differ only for NaN coordinates, which zipper() rejects before any index is built.
-    const Vec3 lo{std::min({p.x, q.x, r.x}), std::min({p.y, q.y, r.y}), std::min({p.z, q.z, r.z})};
-    const Vec3 hi{std::max({p.x, q.x, r.x}), std::max({p.y, q.y, r.y}), std::max({p.z, q.z, r.z})};
+    const Vec3 lo{min3(p.x, q.x, r.x), min3(p.y, q.y, r.y), min3(p.z, q.z, r.z)};
+    const Vec3 hi{max3(p.x, q.x, r.x), max3(p.y, q.y, r.y), max3(p.z, q.z, r.z)};
     // The largest |coordinate| of the corners is that of the box's lowest or highest one.
-    extent = std::max({extent, max_abs(lo), max_abs(hi)});
+    extent = max3(extent, max_abs(lo), max_abs(hi));
     return {{round_down(lo.x), round_down(lo.y), round_down(lo.z)},
             {round_up(hi.x), round_up(hi.y), round_up(hi.z)}};
 }
