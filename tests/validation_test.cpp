@@ -1,5 +1,7 @@
 // The named checks of validation.h on hand-built meshes, one per configuration, and on the real
 // zippered bunny (whose topology the data README states).
+#include "core/median.h"
+
 #include <meshzipper/errors.h>
 #include <meshzipper/io.h>
 #include <meshzipper/validation.h>
@@ -9,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include "support/test_data.h"
 
@@ -295,6 +298,25 @@ TEST(CheckMesh, BunnyReference) {
     for (const auto& l : loops) sizes.push_back(l.size());
     std::sort(sizes.begin(), sizes.end());
     EXPECT_EQ(sizes, (std::vector<std::size_t>{22, 39, 40, 42, 80}));
+}
+
+// median_of_roots selects among the squares, and in a band of them for long lists: it must give
+// median_of of the roots exactly, for odd and even counts, short and long lists, narrow and wide
+// spreads, many ties, sorted input and a median at the edge of the band.
+TEST(MedianOfRoots, EqualsTheMedianOfTheRoots) {
+    std::mt19937_64 rng(7);
+    for (int trial = 0; trial < 60; ++trial) {
+        const std::size_t n = trial % 4 == 0 ? rng() % 64 : 16384 + rng() % 150000;
+        std::lognormal_distribution<double> spread(-14, trial % 5 == 0 ? 0.001 : 0.3);
+        std::vector<double> squares(n);
+        for (double& x : squares) x = trial % 6 == 1 ? static_cast<double>(rng() % 4) : spread(rng);
+        if (trial % 7 == 2) std::sort(squares.begin(), squares.end());
+        if (trial % 9 == 3)  // half the values at the largest: the median is the band's last value
+            std::fill(squares.begin() + static_cast<std::ptrdiff_t>(n / 2), squares.end(), 1.0);
+        std::vector<double> roots(n);
+        std::transform(squares.begin(), squares.end(), roots.begin(), [](double x) { return std::sqrt(x); });
+        EXPECT_EQ(median_of_roots(squares), median_of(roots)) << "trial " << trial << ", " << n << " values";
+    }
 }
 
 }  // namespace

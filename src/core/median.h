@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace meshzipper {
@@ -20,17 +21,53 @@ inline double median_of(std::vector<double>& values) {
     return 0.5 * (lower + upper);
 }
 
-/// median_of the square roots of `squares` (reordered in place), with a square root for the one or
-/// two values picked rather than for every one: sqrt is monotone and correctly rounded, so the order
-/// statistics of the roots are the roots of the order statistics.
+/// median_of the square roots of `squares` (reordered in place; the values must not be NaN), with a
+/// square root for the one or two values picked rather than for every one: sqrt is monotone and
+/// correctly rounded, so the order statistics of the roots are the roots of the order statistics.
+/// The spacing of every scan and the check of every mesh take this median of ~10^5 edges: the
+/// selection runs on the values between two quantiles of a sample (a few % of them, one pass to
+/// find them), and on all of them only if the median falls outside.
 inline double median_of_roots(std::vector<double>& squares) {
-    if (squares.empty()) return 0;
-    const auto mid = squares.begin() + static_cast<std::ptrdiff_t>(squares.size() / 2);
+    const std::size_t n = squares.size();
+    if (n == 0) return 0;
+    const std::size_t k = n / 2;  // the upper middle; for an even count the lower one is k - 1
+    const auto pick = [&](double lower, double upper) {
+        return n % 2 == 1 ? std::sqrt(upper) : 0.5 * (std::sqrt(lower) + std::sqrt(upper));
+    };
+    constexpr std::size_t kSample = 1024, kBand = 64;  // the band: +-4 standard errors of the rank
+    if (n >= 16 * kSample) {
+        double sample[kSample];
+        for (std::size_t i = 0; i < kSample; ++i) sample[i] = squares[i * (n / kSample)];
+        std::sort(sample, sample + kSample);
+        const double lo = sample[kSample / 2 - kBand], hi = sample[kSample / 2 + kBand];
+        std::vector<double> band;
+        band.reserve(n / 8);
+        std::size_t below = 0;
+        double max_below = -std::numeric_limits<double>::infinity();
+        for (const double x : squares) {
+            if (x < lo) {
+                ++below;
+                max_below = std::max(max_below, x);
+            } else if (x <= hi) {
+                band.push_back(x);
+            }
+        }
+        // The k-th smallest (and the one before, for an even count) lie in the band, or in the
+        // largest value below it: their ranks are the same in the band shifted by `below`.
+        if (below <= k && k < below + band.size()) {
+            const auto mid = band.begin() + static_cast<std::ptrdiff_t>(k - below);
+            std::nth_element(band.begin(), mid, band.end());
+            const double upper = *mid;
+            const double lower =
+                n % 2 == 1 ? upper : (k > below ? *std::max_element(band.begin(), mid) : max_below);
+            return pick(lower, upper);
+        }
+    }
+    const auto mid = squares.begin() + static_cast<std::ptrdiff_t>(k);
     std::nth_element(squares.begin(), mid, squares.end());
-    if (squares.size() % 2 == 1) return std::sqrt(*mid);
-    const double upper = std::sqrt(*mid);
-    const double lower = std::sqrt(*std::max_element(squares.begin(), mid));
-    return 0.5 * (lower + upper);
+    const double upper = *mid;
+    const double lower = n % 2 == 1 ? upper : *std::max_element(squares.begin(), mid);
+    return pick(lower, upper);
 }
 
 }  // namespace meshzipper
