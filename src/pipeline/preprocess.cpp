@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -48,6 +49,11 @@ std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
 struct HalfEdge {
     Index hi;
     Index corner;  ///< 3 * f + j
+
+    // Left uninitialised by vector::resize (sorted_half_edges writes every one): zeroing them first
+    // was a tenth of the sort.
+    HalfEdge() {}
+    HalfEdge(Index higher, Index c) : hi(higher), corner(c) {}
 
     Index face() const { return corner / 3; }
     Index edge() const { return corner % 3; }
@@ -523,10 +529,12 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* b
 }
 
 std::size_t count_unreferenced(const TriangleMesh& mesh) {
-    std::vector<bool> used(mesh.positions.size(), false);
+    // Bytes, not vector<bool>: the marking is a random write per corner, which bits make a
+    // read-modify-write.
+    std::vector<std::uint8_t> used(mesh.positions.size(), 0);
     for (const Triangle& t : mesh.triangles)
-        for (Index v : t) used[v] = true;
-    return static_cast<std::size_t>(std::count(used.begin(), used.end(), false));
+        for (Index v : t) used[v] = 1;
+    return static_cast<std::size_t>(std::count(used.begin(), used.end(), std::uint8_t{0}));
 }
 
 }  // namespace
