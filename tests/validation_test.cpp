@@ -300,9 +300,10 @@ TEST(CheckMesh, BunnyReference) {
     EXPECT_EQ(sizes, (std::vector<std::size_t>{22, 39, 40, 42, 80}));
 }
 
-// median_of_roots selects among the squares, and in a band of them for long lists: it must give
-// median_of of the roots exactly, for odd and even counts, short and long lists, narrow and wide
-// spreads, many ties, sorted input and a median at the edge of the band.
+// median_of_roots selects among the squares (a list, or a function that gives them), and in a band
+// of them for long lists: it must give median_of of the roots exactly, for odd and even counts,
+// short and long lists, narrow and wide spreads, many ties, sorted input and a median at the edge of
+// the band.
 TEST(MedianOfRoots, EqualsTheMedianOfTheRoots) {
     std::mt19937_64 rng(7);
     for (int trial = 0; trial < 60; ++trial) {
@@ -315,7 +316,10 @@ TEST(MedianOfRoots, EqualsTheMedianOfTheRoots) {
             std::fill(squares.begin() + static_cast<std::ptrdiff_t>(n / 2), squares.end(), 1.0);
         std::vector<double> roots(n);
         std::transform(squares.begin(), squares.end(), roots.begin(), [](double x) { return std::sqrt(x); });
-        EXPECT_EQ(median_of_roots(squares), median_of(roots)) << "trial " << trial << ", " << n << " values";
+        const std::vector<double> given = squares;
+        const double expected = median_of(roots);
+        EXPECT_EQ(median_of_roots(squares), expected) << "trial " << trial << ", " << n << " values";
+        EXPECT_EQ(median_of_roots(n, [&](std::size_t i) { return given[i]; }), expected) << "trial " << trial;
     }
 }
 

@@ -178,12 +178,10 @@ std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& 
 }
 
 double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
-    std::vector<double> squares(g.count());  // of the edges' lengths
-    for (std::size_t e = 0; e < g.count(); ++e) {
+    return median_of_roots(g.count(), [&](std::size_t e) {  // the squared length of edge e
         const Index h = g.sorted[g.begin[e]];
-        squares[e] = squared_norm(mesh.positions[he_from(mesh, h)] - mesh.positions[he_to(mesh, h)]);
-    }
-    return median_of_roots(squares);
+        return squared_norm(mesh.positions[he_from(mesh, h)] - mesh.positions[he_to(mesh, h)]);
+    });
 }
 
 /// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across

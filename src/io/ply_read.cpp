@@ -562,6 +562,9 @@ std::vector<Slot> plan_element(const Element& e, Builder& b, RangeGrid* grid, Re
     std::vector<Slot> slots(e.props.size());
     TriangleMesh& mesh = b.mesh;
     if (e.name == "vertex") {
+        // Room for the few copies of bowtie vertices that preprocessing appends (zip::preprocess_mesh):
+        // without it the first copy moves the whole array to fresh memory (page faults and a copy).
+        mesh.positions.reserve(std::size_t(e.count) + std::size_t(e.count) / 256 + 16);
         mesh.positions.resize(std::size_t(e.count));
         for (std::size_t k = 0; k < e.props.size(); ++k) {
             const Property& p = e.props[k];
