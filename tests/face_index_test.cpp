@@ -93,6 +93,7 @@ TEST(FaceIndex, RespectsMaxDistance) {
         const double r = 1.5;
         const auto got = index.closest(p, r);
         const auto want = brute_force(zm, p);
+        EXPECT_EQ(index.has_face_within(p, r), got.found());
         if (want.distance() <= r) {
             ASSERT_TRUE(got.found());
             EXPECT_EQ(got.where.squared_distance, want.where.squared_distance);
@@ -153,8 +154,10 @@ TEST(FaceIndex, SkipsRemovedFaces) {
     EXPECT_NE(after.face, before.face);
     EXPECT_EQ(after.where.squared_distance, brute_force(zm, p).where.squared_distance);
     // Remove everything: nothing is found.
+    EXPECT_TRUE(index.has_face_within(p, 10));
     for (Index f = 0; f < zm.face_count(); ++f) zm.remove_face(f);
     EXPECT_FALSE(index.closest(p, 10).found());
+    EXPECT_FALSE(index.has_face_within(p, 10));
 }
 
 TEST(FaceIndex, IndexesOnlyTheGivenFaces) {

@@ -152,7 +152,13 @@ std::vector<std::vector<double>> surface_affinity(
     const std::vector<std::pair<std::size_t, std::size_t>>& pairs, double eps) {
     constexpr std::size_t kSamples = 400;
     const std::size_t n = mesh.scans.size();
+    // The lists at their final size at once: grown vertex by vertex, their copies were a third of
+    // this function.
+    std::vector<std::size_t> count(n, 0);
+    for (Index v = 0; v < mesh.vertex_count(); ++v)
+        if (!mesh.vertex_faces[v].empty()) ++count[mesh.vertex_scan[v]];
     std::vector<std::vector<Index>> vertices_of(n);
+    for (std::size_t s = 0; s < n; ++s) vertices_of[s].reserve(count[s]);
     for (Index v = 0; v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_faces[v].empty()) vertices_of[mesh.vertex_scan[v]].push_back(v);
     const auto near_box = [eps](Vec3 p, const Box3& box) {
@@ -164,13 +170,14 @@ std::vector<std::vector<double>> surface_affinity(
     for (const auto& [a, b] : pairs) {
         for (const auto& [s, t] : {std::pair{a, b}, std::pair{b, a}}) {
             std::vector<Index> inside;
+            inside.reserve(vertices_of[s].size());
             for (Index v : vertices_of[s])
                 if (near_box(mesh.positions[v], mesh.scans[t].bbox)) inside.push_back(v);
             if (inside.size() < 50) continue;
             std::size_t projecting = 0, tried = 0;
             const std::size_t step = std::max<std::size_t>(1, inside.size() / kSamples);
             for (std::size_t i = 0; i < inside.size(); i += step, ++tried)
-                if (indices[t].closest(mesh.positions[inside[i]], eps).found()) ++projecting;
+                if (indices[t].has_face_within(mesh.positions[inside[i]], eps)) ++projecting;
             affinity[s][t] = static_cast<double>(projecting) / static_cast<double>(tried);
         }
     }

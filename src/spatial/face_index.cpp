@@ -139,6 +139,7 @@ struct QueryState {
     float pad;  ///< float slack added to every radius given to Embree (rounding of the query point)
     ClosestPoint best;
     Index known = kInvalidIndex;  ///< the face best started as, if any
+    bool any = false;             ///< any face within max_d2 will do: stop at the first
 };
 
 /// Measures face f for the query; true when it is the best so far.
@@ -162,12 +163,17 @@ bool measure_face(QueryState& q, const zip::ZipMesh& mesh, Index f) {
 
 bool visit_face(RTCPointQueryFunctionArguments* args) {
     auto* q = static_cast<QueryState*>(args->userPtr);
+    if (q->any && q->best.found()) return false;
     const IndexData& impl = *q->impl;
     const std::size_t first = std::size_t{args->primID} * kFacesPerPrimitive;
     const std::size_t last = std::min(first + kFacesPerPrimitive, impl.faces.size());
     bool improved = false;
     for (std::size_t i = first; i < last; ++i) improved |= measure_face(*q, *impl.mesh, impl.faces[i]);
     if (!improved) return false;
+    if (q->any) {  // found one: the radius 0 culls the rest of the tree
+        args->query->radius = 0;
+        return true;
+    }
     const float r = round_up(std::sqrt(q->best.where.squared_distance)) + q->pad;
     if (r < args->query->radius) {
         args->query->radius = r;
@@ -238,8 +244,17 @@ const std::vector<Index>& FaceIndex::faces() const { return impl_->faces; }
 
 ClosestPoint FaceIndex::closest(Vec3 p, double max_distance) const { return closest(p, max_distance, {}); }
 
+bool FaceIndex::has_face_within(Vec3 p, double max_distance) const {
+    return query(p, max_distance, {}, true).found();
+}
+
 ClosestPoint FaceIndex::closest(Vec3 p, double max_distance, const ClosestPoint& known) const {
+    return query(p, max_distance, known, false);
+}
+
+ClosestPoint FaceIndex::query(Vec3 p, double max_distance, const ClosestPoint& known, bool any) const {
     QueryState state{impl_.get(), p, 0, 0, {}};
+    state.any = any;
     if (!impl_->scene || !(max_distance >= 0) || !is_finite(p)) return state.best;
     state.max_d2 = max_distance * max_distance;
     // Embree sees the query point rounded to float: pad every radius by a few ulps of the scene's

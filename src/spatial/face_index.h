@@ -35,10 +35,16 @@ public:
     /// neighbouring point), within max_distance. The query starts from it, so the BVH prunes with
     /// its distance and the face itself is not measured again.
     ClosestPoint closest(Vec3 p, double max_distance, const ClosestPoint& known) const;
+    /// closest(p, max_distance).found(), without looking further once one face is within
+    /// max_distance.
+    bool has_face_within(Vec3 p, double max_distance) const;
 
     const std::vector<Index>& faces() const;
 
 private:
+    /// closest(p, max_distance, known), or with `any` some alive face within max_distance.
+    ClosestPoint query(Vec3 p, double max_distance, const ClosestPoint& known, bool any) const;
+
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
