@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -30,7 +31,11 @@ bool has_repeated_index(const Triangle& t) { return t[0] == t[1] || t[1] == t[2]
 bool has_zero_area(const TriangleMesh& mesh, const Triangle& t) {
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
-    return norm(cross(b - a, c - a)) <= 1e-12 * longest;
+    // The same answer without the square root for a face far from the bound (nearly all): with
+    // y * y normal, x > 4 y^2 means sqrt(x) > 1.9 y even after rounding.
+    const double x = squared_norm(cross(b - a, c - a)), y = 1e-12 * longest;
+    if (const double y2 = y * y; y2 >= std::numeric_limits<double>::min() && x > 4 * y2) return false;
+    return std::sqrt(x) <= y;
 }
 
 std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
