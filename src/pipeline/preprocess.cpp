@@ -55,11 +55,6 @@ struct HalfEdge {
     Index hi;
     Index corner;  ///< 3 * f + j
 
-    // Left uninitialised by vector::resize (sorted_half_edges writes every one): zeroing them first
-    // was a tenth of the sort.
-    HalfEdge() {}
-    HalfEdge(Index higher, Index c) : hi(higher), corner(c) {}
-
     Index face() const { return corner / 3; }
     Index edge() const { return corner % 3; }
 };
