@@ -335,7 +335,10 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     std::vector<spatial::FaceIndex> indices;
     indices.reserve(n);
     {
+        std::vector<std::size_t> count(n, 0);  // the lists at their final size at once
+        for (Index f = 0; f < mesh.face_count(); ++f) ++count[mesh.face_scan[f]];
         std::vector<std::vector<Index>> faces_of(n);
+        for (std::size_t s = 0; s < n; ++s) faces_of[s].reserve(count[s]);
         for (Index f = 0; f < mesh.face_count(); ++f) faces_of[mesh.face_scan[f]].push_back(f);
         for (std::size_t s = 0; s < n; ++s) indices.emplace_back(mesh, std::move(faces_of[s]));
     }
