@@ -212,20 +212,25 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         nv += s.mesh.positions.size();
         nf += s.mesh.triangles.size();
     }
-    zm.positions.reserve(nv);
-    zm.vertex_scan.reserve(nv);
-    zm.vertex_original.reserve(nv);
-    zm.vertex_faces.reserve(nv);
-    zm.triangles.reserve(nf);
-    zm.face_scan.reserve(nf);
-    zm.face_alive.reserve(nf);
-    zm.face_seam.reserve(nf);
+    // Clipping, repair and cleaning add vertices and faces (pair: +7 % and +21 %, all ten scans +14 %
+    // and +38 %): room for them from the start, so that no array moves to fresh memory on the way
+    // (each move copied the whole array, and faulted in as many pages: ~700 faults on the pair).
+    // Capacity never used costs address space only.
+    const std::size_t vertex_room = nv + nv / 4 + 1024, face_room = nf + nf / 2 + 1024;
+    zm.positions.reserve(vertex_room);
+    zm.vertex_scan.reserve(vertex_room);
+    zm.vertex_original.reserve(vertex_room);
+    zm.vertex_faces.reserve(vertex_room);
+    zm.triangles.reserve(face_room);
+    zm.face_scan.reserve(face_room);
+    zm.face_alive.reserve(face_room);
+    zm.face_seam.reserve(face_room);
     // United property list: every name any scan has, with the widest type seen first.
     for (const Scan& s : scans)
         for (const PropertyArray& p : s.mesh.vertex_properties)
             if (!find_property(zm.vertex_properties, p.name))
                 zm.vertex_properties.push_back({p.name, p.type, {}});
-    for (PropertyArray& p : zm.vertex_properties) p.values.reserve(nv);
+    for (PropertyArray& p : zm.vertex_properties) p.values.reserve(vertex_room);
 
     for (std::size_t si = 0; si < scans.size(); ++si) {
         const Scan& s = scans[si];
