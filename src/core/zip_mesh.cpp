@@ -214,7 +214,7 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
     }
     // Clipping, repair and cleaning add vertices and faces (pair: +7 % and +21 %, all ten scans +14 %
     // and +38 %): room for them from the start, so that no array moves to fresh memory on the way
-    // (each move copied the whole array, and faulted in as many pages: ~700 faults on the pair).
+    // (each move copied the whole array into fresh pages: ~700 page faults in clipping on the pair).
     // Capacity never used costs address space only.
     const std::size_t vertex_room = nv + nv / 4 + 1024, face_room = nf + nf / 2 + 1024;
     zm.positions.reserve(vertex_room);

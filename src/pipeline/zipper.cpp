@@ -152,8 +152,7 @@ std::vector<std::vector<double>> surface_affinity(
     const std::vector<std::pair<std::size_t, std::size_t>>& pairs, double eps) {
     constexpr std::size_t kSamples = 400;
     const std::size_t n = mesh.scans.size();
-    // The lists at their final size at once: grown vertex by vertex, their copies were a third of
-    // this function.
+    // The lists at their final size at once, rather than grown (and copied over) vertex by vertex.
     std::vector<std::size_t> count(n, 0);
     for (Index v = 0; v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_faces[v].empty()) ++count[mesh.vertex_scan[v]];

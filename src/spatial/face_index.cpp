@@ -105,8 +105,8 @@ constexpr std::size_t kFacesPerPrimitive = 4;
 struct IndexData {
     const zip::ZipMesh* mesh = nullptr;
     std::vector<Index> faces;
-    /// Per primitive, the box of its faces, made in one pass over the faces before the build and freed after
-    /// it: Embree asks for most boxes twice, in no order that keeps the corners in cache.
+    /// Per primitive, the box of its faces, made in one pass over the faces before the build and
+    /// freed after it: Embree asks for most boxes twice, in no order that keeps the corners in cache.
     std::vector<FloatBox> boxes;
     RTCScene scene = nullptr;
     double extent = 0;  ///< max |coordinate| of the indexed vertices: the scale of float rounding

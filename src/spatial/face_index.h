@@ -21,7 +21,9 @@ struct ClosestPoint {
 class FaceIndex {
 public:
     /// Indexes the given faces of mesh (typically the alive faces of one scan). The mesh must outlive
-    /// the index; positions of indexed faces must not change while it is used.
+    /// the index; positions of indexed faces must not change while it is used. Runs of consecutive
+    /// faces of the list share a box in the BVH: a list that keeps neighbours together (a scan's faces
+    /// in index order) makes the fastest queries.
     FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces);
     ~FaceIndex();
     FaceIndex(FaceIndex&&) noexcept;
