@@ -95,12 +95,20 @@ FloatBox float_box(Vec3 p, Vec3 q, Vec3 r, double& extent) {
             {round_up(hi.x), round_up(hi.y), round_up(hi.z)}};
 }
 
-/// Faces per Embree primitive: consecutive faces of the list (neighbours in a range grid's
-/// triangulation, or along the border refinement split) share one box. The BVH of a quarter of the
-/// leaves builds in less than half the time (pair: index 0.029 -> 0.013 s CPU), while a query measures
-/// about four times as many faces (pair: erosion's queries 37 -> 63 M instructions, ~+4 ms); with 8
-/// faces the queries cost more than the build saves.
+/// The most faces per Embree primitive: a run of consecutive faces of the list that all share a
+/// vertex with its first face (neighbours in a range grid's triangulation, or along a border that
+/// refinement split) has one box. A BVH of a third of the leaves builds in less than half the time
+/// (pair: index 0.029 -> 0.013 s CPU) and answers as fast (pair: erosion's queries 37.4 M
+/// instructions either way). The runs must be compact: four faces in list order, taken across the
+/// jumps of the grid's rows and gaps, had boxes across the scan that many queries met (pair: queries
+/// 63 M instructions; all ten scans: clipping 0.7 -> 1.6 s).
 constexpr std::size_t kFacesPerPrimitive = 4;
+
+bool share_a_vertex(const Triangle& a, const Triangle& b) {
+    for (Index u : a)
+        if (u == b[0] || u == b[1] || u == b[2]) return true;
+    return false;
+}
 
 struct IndexData {
     const zip::ZipMesh* mesh = nullptr;
@@ -108,6 +116,8 @@ struct IndexData {
     /// Per primitive, the box of its faces, made in one pass over the faces before the build and
     /// freed after it: Embree asks for most boxes twice, in no order that keeps the corners in cache.
     std::vector<FloatBox> boxes;
+    /// Primitive i is faces[first_face[i]] .. faces[first_face[i + 1] - 1].
+    std::vector<Index> first_face;
     RTCScene scene = nullptr;
     double extent = 0;  ///< max |coordinate| of the indexed vertices: the scale of float rounding
 
@@ -165,8 +175,7 @@ bool visit_face(RTCPointQueryFunctionArguments* args) {
     auto* q = static_cast<QueryState*>(args->userPtr);
     if (q->any && q->best.found()) return false;
     const IndexData& impl = *q->impl;
-    const std::size_t first = std::size_t{args->primID} * kFacesPerPrimitive;
-    const std::size_t last = std::min(first + kFacesPerPrimitive, impl.faces.size());
+    const std::size_t first = impl.first_face[args->primID], last = impl.first_face[args->primID + 1];
     bool improved = false;
     for (std::size_t i = first; i < last; ++i) improved |= measure_face(*q, *impl.mesh, impl.faces[i]);
     if (!improved) return false;
@@ -191,25 +200,32 @@ FaceIndex::FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces) : impl_
     impl_->mesh = &mesh;
     impl_->faces = std::move(faces);
     const std::size_t nf = impl_->faces.size();
-    const std::size_t primitives = (nf + kFacesPerPrimitive - 1) / kFacesPerPrimitive;
-    impl_->boxes.resize(primitives);
+    impl_->boxes.reserve(nf / 2 + 1);
+    impl_->first_face.reserve(nf / 2 + 2);
     double extent = 0;
+    std::size_t run = 0;  // faces in the current primitive
     for (std::size_t i = 0; i < nf; ++i) {
         const Index f = impl_->faces[i];
         MZ_CHECK(f < mesh.triangles.size(), "FaceIndex: face index out of range");
         const Triangle& t = mesh.triangles[f];
         const FloatBox b =
             float_box(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], extent);
-        FloatBox& group = impl_->boxes[i / kFacesPerPrimitive];
-        if (i % kFacesPerPrimitive == 0) {
-            group = b;
-        } else {
-            for (int k = 0; k < 3; ++k) {
-                group.lower[k] = std::min(group.lower[k], b.lower[k]);
-                group.upper[k] = std::max(group.upper[k], b.upper[k]);
-            }
+        if (run == 0 || run == kFacesPerPrimitive ||
+            !share_a_vertex(t, mesh.triangles[impl_->faces[impl_->first_face.back()]])) {
+            impl_->first_face.push_back(static_cast<Index>(i));
+            impl_->boxes.push_back(b);
+            run = 1;
+            continue;
         }
+        FloatBox& group = impl_->boxes.back();
+        for (int k = 0; k < 3; ++k) {
+            group.lower[k] = std::min(group.lower[k], b.lower[k]);
+            group.upper[k] = std::max(group.upper[k], b.upper[k]);
+        }
+        ++run;
     }
+    const std::size_t primitives = impl_->boxes.size();
+    impl_->first_face.push_back(static_cast<Index>(nf));
     impl_->extent = extent;
     if (impl_->faces.empty()) return;
     MZ_CHECK(impl_->faces.size() <= std::numeric_limits<unsigned>::max(), "FaceIndex: too many faces");
