@@ -97,7 +97,7 @@ FloatBox float_box(Vec3 p, Vec3 q, Vec3 r, double& extent) {
 
 /// The most faces per Embree primitive: a run of consecutive faces of the list that all share a
 /// vertex with its first face (neighbours in a range grid's triangulation, or along a border that
-/// refinement split) has one box. A BVH of a third of the leaves builds in less than half the time
+/// refinement split) has one box. The BVH of fewer leaves builds in less than half the time
 /// (pair: index 0.029 -> 0.013 s CPU) and answers as fast (pair: erosion's queries 37.4 M
 /// instructions either way). The runs must be compact: four faces in list order, taken across the
 /// jumps of the grid's rows and gaps, had boxes across the scan that many queries met (pair: queries
