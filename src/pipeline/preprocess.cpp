@@ -14,6 +14,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -29,7 +31,11 @@ bool has_repeated_index(const Triangle& t) { return t[0] == t[1] || t[1] == t[2]
 bool has_zero_area(const TriangleMesh& mesh, const Triangle& t) {
     const Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
     const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
-    return norm(cross(b - a, c - a)) <= 1e-12 * longest;
+    // The same answer without the square root for a face far from the bound (nearly all): with
+    // y * y normal, x > 4 y^2 means sqrt(x) > 1.9 y even after rounding.
+    const double x = squared_norm(cross(b - a, c - a)), y = 1e-12 * longest;
+    if (const double y2 = y * y; y2 >= std::numeric_limits<double>::min() && x > 4 * y2) return false;
+    return std::sqrt(x) <= y;
 }
 
 std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
@@ -523,10 +529,12 @@ std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* b
 }
 
 std::size_t count_unreferenced(const TriangleMesh& mesh) {
-    std::vector<bool> used(mesh.positions.size(), false);
+    // Bytes, not vector<bool>: the marking is a random write per corner, which bits make a
+    // read-modify-write.
+    std::vector<std::uint8_t> used(mesh.positions.size(), 0);
     for (const Triangle& t : mesh.triangles)
-        for (Index v : t) used[v] = true;
-    return static_cast<std::size_t>(std::count(used.begin(), used.end(), false));
+        for (Index v : t) used[v] = 1;
+    return static_cast<std::size_t>(std::count(used.begin(), used.end(), std::uint8_t{0}));
 }
 
 }  // namespace
@@ -535,6 +543,12 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     // The layout is the caller's to check (zipper() runs validate_layout on every scan first): a
     // second pass over every index here was 2 % of the preprocessing.
     std::vector<bool> keep(mesh.triangles.size(), true);
+    // The steps below count every face they drop (a search of `keep` bit by bit was 2 % of this).
+    const auto faces_dropped = [&] {
+        return report.removed_degenerate_faces + report.removed_duplicate_faces +
+               report.removed_nonmanifold_edge_faces + report.removed_small_component_faces;
+    };
+    const std::size_t dropped_before = faces_dropped();
     if (params.remove_degenerate_faces) report.removed_degenerate_faces += drop_degenerate(mesh, keep);
     // One sort of the half-edges for the three steps after (each skips the faces dropped since; the
     // components' roots are their lowest faces whatever the order of the unions).
@@ -547,7 +561,7 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     if (params.remove_nonmanifold_edges)
         report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
-    if (std::find(keep.begin(), keep.end(), false) != keep.end()) filter_faces(mesh, keep);
+    if (faces_dropped() > dropped_before) filter_faces(mesh, keep);
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {

@@ -21,7 +21,9 @@ struct ClosestPoint {
 class FaceIndex {
 public:
     /// Indexes the given faces of mesh (typically the alive faces of one scan). The mesh must outlive
-    /// the index; positions of indexed faces must not change while it is used.
+    /// the index; positions of indexed faces must not change while it is used. Runs of consecutive
+    /// faces of the list share a box in the BVH: a list that keeps neighbours together (a scan's faces
+    /// in index order) makes the fastest queries.
     FaceIndex(const zip::ZipMesh& mesh, std::vector<Index> faces);
     ~FaceIndex();
     FaceIndex(FaceIndex&&) noexcept;
@@ -35,10 +37,16 @@ public:
     /// neighbouring point), within max_distance. The query starts from it, so the BVH prunes with
     /// its distance and the face itself is not measured again.
     ClosestPoint closest(Vec3 p, double max_distance, const ClosestPoint& known) const;
+    /// closest(p, max_distance).found(), without looking further once one face is within
+    /// max_distance.
+    bool has_face_within(Vec3 p, double max_distance) const;
 
     const std::vector<Index>& faces() const;
 
 private:
+    /// closest(p, max_distance, known), or with `any` some alive face within max_distance.
+    ClosestPoint query(Vec3 p, double max_distance, const ClosestPoint& known, bool any) const;
+
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
