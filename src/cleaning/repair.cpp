@@ -115,19 +115,14 @@ void replace_vertex(ZipMesh& mesh, const std::vector<Index>& faces, Index from, 
 /// they leave is filled later), other extra fans get their own copy of the vertex.
 void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& report) {
     const auto n = static_cast<Index>(mesh.vertex_count());
-    // The vertices are read in order, each list of faces somewhere on the heap: asked for a few
-    // vertices ahead (and, half as far ahead, the first and last faces of the lists that came), they
-    // arrive while the fans before them are grouped.
-    constexpr Index kPrefetchAhead = 16;
+    // Only a vertex whose faces changed since it was last found with one fan can have several
+    // (ZipMesh::fans_changed): of the n vertices there are now, those are visited in ascending
+    // order, and the others skipped, as a look at them would leave them alone. A fix changes the
+    // faces of v and of the vertices around it: those above v are visited when the walk gets there;
+    // v, those below it and the new copies stay flagged for the next pass.
     for (Index v = 0; v < n; ++v) {
-        if (v + kPrefetchAhead < n) {
-            __builtin_prefetch(mesh.vertex_faces[v + kPrefetchAhead].data());
-            const std::vector<Index>& nearer = mesh.vertex_faces[v + kPrefetchAhead / 2];
-            if (!nearer.empty()) {
-                __builtin_prefetch(&mesh.triangles[nearer.front()]);
-                __builtin_prefetch(&mesh.triangles[nearer.back()]);
-            }
-        }
+        if (!mesh.fans_changed[v]) continue;
+        mesh.fans_changed[v] = 0;
         if (mesh.vertex_faces[v].size() < 2 || has_at_most_one_fan(mesh, v)) continue;
         const std::vector<std::vector<Index>> fans = fans_of(mesh, v);
         for (std::size_t k = 1; k < fans.size(); ++k) {

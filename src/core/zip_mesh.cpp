@@ -16,6 +16,7 @@ Index ZipMesh::add_vertex(Vec3 p, Index scan, std::span<const std::pair<Index, d
     vertex_scan.push_back(scan);
     vertex_original.push_back(0);
     vertex_faces.emplace_back();
+    fans_changed.push_back(0);  // no face yet: one fan at most
     for (PropertyArray& prop : vertex_properties) {
         double value = 0;
         for (auto [u, w] : blend) value += w * prop.values[u];
@@ -42,7 +43,10 @@ Index ZipMesh::add_face(Triangle t, Index scan, bool seam) {
     face_scan.push_back(scan);
     face_alive.push_back(1);
     face_seam.push_back(seam ? 1 : 0);
-    for (Index v : t) vertex_faces[v].push_back(f);
+    for (Index v : t) {
+        vertex_faces[v].push_back(f);
+        fans_changed[v] = 1;
+    }
     ++alive_faces;
     return f;
 }
@@ -50,12 +54,14 @@ Index ZipMesh::add_face(Triangle t, Index scan, bool seam) {
 void ZipMesh::remove_face(Index f) {
     if (!face_alive[f]) return;
     face_alive[f] = 0;
+    for (Index v : triangles[f]) fans_changed[v] = 1;
     --alive_faces;
 }
 
 void ZipMesh::restore_face(Index f) {
     if (face_alive[f]) return;
     face_alive[f] = 1;
+    for (Index v : triangles[f]) fans_changed[v] = 1;
     ++alive_faces;
 }
 
@@ -216,6 +222,7 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
     zm.vertex_scan.reserve(nv);
     zm.vertex_original.reserve(nv);
     zm.vertex_faces.reserve(nv);
+    zm.fans_changed.reserve(nv);
     zm.triangles.reserve(nf);
     zm.face_scan.reserve(nf);
     zm.face_alive.reserve(nf);
@@ -241,6 +248,9 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
                 p.values.insert(p.values.end(), s.mesh.positions.size(), 0.0);
         }
         zm.vertex_faces.resize(zm.positions.size());
+        // Nobody has looked at the scans' fans here: all of them are to be checked (zipper() clears
+        // the flags when preprocessing has split every bowtie).
+        zm.fans_changed.resize(zm.positions.size(), 1);
         // Each fan's list at its final size at once, rather than grown face by face.
         std::vector<Index> corners(s.mesh.positions.size(), 0);
         for (const Triangle& t : s.mesh.triangles)

@@ -40,6 +40,11 @@ struct ZipMesh {
     std::vector<std::uint8_t> face_seam;  ///< 1: made by refinement or clipping (the seam band)
     // --- adjacency: every face ever incident to a vertex; dead faces are skipped on use ----------
     std::vector<std::vector<Index>> vertex_faces;
+    /// Per vertex: 1 when its alive faces may have changed (add_face, remove_face and restore_face
+    /// set it at the face's corners) since fix_vertices last found it with one fan. A vertex with 0
+    /// has at most one fan, so that fix_vertices visits only the vertices set (see
+    /// split_nonmanifold_vertices). Turning a face's corners (the same edges) leaves it alone.
+    std::vector<std::uint8_t> fans_changed;
     // --- scans --------------------------------------------------------------------------------
     std::vector<ScanInfo> scans;
     std::size_t alive_faces = 0;

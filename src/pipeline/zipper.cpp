@@ -294,6 +294,9 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
                                       " has no faces (after preprocessing); it is left out");
     }
     zip::ZipMesh mesh = zip::build_zip_mesh(scans);
+    // Bowties split, every vertex is one fan: fix_vertices need look only where the stages change faces.
+    if (params.preprocess.split_nonmanifold_vertices)
+        std::fill(mesh.fans_changed.begin(), mesh.fans_changed.end(), 0);
     for (std::size_t i = 0; i < scans.size(); ++i) mesh.scans[i].input_order = canonical[i];
     scans.clear();  // the working mesh holds everything from here on
     clock.stop();
