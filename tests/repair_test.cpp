@@ -18,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -397,6 +398,110 @@ TEST(OrientSeamFaces, InputFacesAndLargeGroupsKeepTheirSide) {
     ASSERT_GT(disputed, 0u);
     EXPECT_EQ(orient_seam_faces(half, 16), 0u);
     EXPECT_EQ(inconsistent_edges(half), disputed);
+}
+
+/// The fans of v's alive faces (faces in one fan when they share an edge at v), counted afresh.
+std::size_t fan_count(const ZipMesh& m, Index v) {
+    std::vector<Index> faces;
+    m.for_each_face_of_vertex(v, [&](Index f) { faces.push_back(f); });
+    std::vector<std::size_t> fan(faces.size());
+    std::iota(fan.begin(), fan.end(), 0);
+    // Relabel until no two faces that share an edge at v have different labels.
+    for (bool changed = true; changed;) {
+        changed = false;
+        for (std::size_t i = 0; i < faces.size(); ++i)
+            for (std::size_t k = 0; k < faces.size(); ++k) {
+                int shared = 0;
+                for (Index x : m.triangles[faces[i]])
+                    for (Index y : m.triangles[faces[k]]) shared += x == y;
+                if (shared >= 2 && fan[k] > fan[i]) {
+                    fan[k] = fan[i];
+                    changed = true;
+                }
+            }
+    }
+    std::sort(fan.begin(), fan.end());
+    return static_cast<std::size_t>(std::unique(fan.begin(), fan.end()) - fan.begin());
+}
+
+/// The journal's promise: every vertex fix_vertices would skip has at most one fan.
+void expect_journal_complete(const ZipMesh& m) {
+    for (Index v = 0; v < m.vertex_count(); ++v) {
+        if (!m.fans_changed[v]) {
+            EXPECT_LE(fan_count(m, v), 1u) << "vertex " << v << " is left out";
+        }
+    }
+}
+
+/// A plane grid (vertices already checked) and, added to it face by face, a vertex v with a fan of
+/// three input faces and a second fan of two seam faces (v a u), (v u b), whose other corner u has
+/// one more face on each side, (u a x) and (b u y): one fan around u while the seam fan is there,
+/// two once fix_vertices removes it. u is made before v when `u_first`.
+ZipMesh cascade(bool u_first, Index& v, Index& u) {
+    ZipMesh m = build_zip_mesh({scan_of(grid(3, {0, 0, 0}), "plane")});
+    std::fill(m.fans_changed.begin(), m.fans_changed.end(), 0);
+    const auto vertex = [&](double x, double y) { return m.add_vertex({x, y, 0}, 0, {}); };
+    u = u_first ? vertex(10, 0) : kInvalidIndex;
+    v = vertex(5, 0);
+    if (!u_first) u = vertex(10, 0);
+    const Index a = vertex(7, 2), b = vertex(7, -2), x = vertex(12, 2), y = vertex(12, -2);
+    const Index p = vertex(4, 1), q = vertex(3, 0), r = vertex(4, -1), s = vertex(5, -2);
+    m.add_face({v, p, q}, 0, false);
+    m.add_face({v, q, r}, 0, false);
+    m.add_face({v, r, s}, 0, false);
+    m.add_face({v, a, u}, 0, true);
+    m.add_face({v, u, b}, 0, true);
+    m.add_face({u, a, x}, 0, false);
+    m.add_face({b, u, y}, 0, false);
+    return m;
+}
+
+/// fix_vertices as it was before the journal: every vertex looked at.
+void fix_all_vertices(ZipMesh& m, std::size_t max_removable, SeamRepairReport& report) {
+    std::fill(m.fans_changed.begin(), m.fans_changed.end(), 1);
+    fix_vertices(m, max_removable, report);
+}
+
+void expect_same_mesh(const ZipMesh& a, const ZipMesh& b) {
+    EXPECT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_EQ(a.triangles, b.triangles);
+    EXPECT_EQ(a.face_alive, b.face_alive);
+}
+
+TEST(FixVertices, JournalPassVisitsAFanARemovalSplitsAboveInThePassAndBelowInTheNext) {
+    for (const bool u_first : {false, true}) {
+        SCOPED_TRACE(u_first ? "u below v" : "u above v");
+        Index v = 0, u = 0;
+        ZipMesh m = cascade(u_first, v, u);
+        ZipMesh full = cascade(u_first, v, u);
+        ASSERT_EQ(fan_count(m, v), 2u);
+        ASSERT_EQ(fan_count(m, u), 1u);
+        expect_journal_complete(m);
+
+        SeamRepairReport journal_report, full_report;
+        fix_vertices(m, 6, journal_report);
+        fix_all_vertices(full, 6, full_report);
+        expect_same_mesh(m, full);
+        expect_journal_complete(m);
+        EXPECT_EQ(journal_report.fans_removed, 1u);
+        EXPECT_EQ(full_report.fans_removed, 1u);
+        EXPECT_EQ(fan_count(m, v), 1u);
+        // u lost the seam fan between its two faces: a vertex above v is split in the same pass, one
+        // below it only in the next (as the pass over all vertices in ascending order does).
+        EXPECT_EQ(journal_report.vertices_split, u_first ? 0u : 1u);
+        EXPECT_EQ(full_report.vertices_split, journal_report.vertices_split);
+        EXPECT_EQ(fan_count(m, u), u_first ? 2u : 1u);
+
+        fix_vertices(m, 6, journal_report);
+        fix_all_vertices(full, 6, full_report);
+        expect_same_mesh(m, full);
+        expect_journal_complete(m);
+        EXPECT_EQ(journal_report.vertices_split, 1u);
+        EXPECT_EQ(full_report.vertices_split, 1u);
+        for (Index w = 0; w < m.vertex_count(); ++w) EXPECT_LE(fan_count(m, w), 1u) << "vertex " << w;
+        // The grid's vertices, untouched, never entered the journal.
+        for (Index w = 0; w < 16; ++w) EXPECT_EQ(m.fans_changed[w], 0) << "vertex " << w;
+    }
 }
 
 }  // namespace

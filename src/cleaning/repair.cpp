@@ -111,8 +111,8 @@ void replace_vertex(ZipMesh& mesh, const std::vector<Index>& faces, Index from, 
     }
 }
 
-/// Fixes the non-manifold vertices: fans of at most `max_removable` seam faces are removed (the hole
-/// they leave is filled later), other extra fans get their own copy of the vertex.
+}  // namespace
+
 void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& report) {
     const auto n = static_cast<Index>(mesh.vertex_count());
     // Only a vertex whose faces changed since it was last found with one fan can have several
@@ -141,6 +141,8 @@ void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& re
         }
     }
 }
+
+namespace {
 
 bool touches_seam(const ZipMesh& mesh, const std::vector<Index>& loop) {
     for (Index v : loop) {
