@@ -120,9 +120,27 @@ void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& re
     // order, and the others skipped, as a look at them would leave them alone. A fix changes the
     // faces of v and of the vertices around it: those above v are visited when the walk gets there;
     // v, those below it and the new copies stay flagged for the next pass.
+    // Each list of faces is somewhere on the heap: asked for a few flagged vertices ahead (and, half
+    // as far ahead, the first and last faces of the lists that came), they arrive while the fans
+    // before them are grouped. (The vertices a fix flags on the way are not asked for: few.)
+    constexpr std::size_t kPrefetchAhead = 16;
+    thread_local std::vector<Index> flagged;  // kept between calls: its pages stay mapped
+    flagged.clear();
+    for (Index v = 0; v < n; ++v)
+        if (mesh.fans_changed[v]) flagged.push_back(v);
+    std::size_t next = 0;  // flagged[next]: the first flagged at the start above the vertex visited
     for (Index v = 0; v < n; ++v) {
         if (!mesh.fans_changed[v]) continue;
         mesh.fans_changed[v] = 0;
+        while (next < flagged.size() && flagged[next] <= v) ++next;
+        if (next + kPrefetchAhead < flagged.size()) {
+            __builtin_prefetch(mesh.vertex_faces[flagged[next + kPrefetchAhead]].data());
+            const std::vector<Index>& nearer = mesh.vertex_faces[flagged[next + kPrefetchAhead / 2]];
+            if (!nearer.empty()) {
+                __builtin_prefetch(&mesh.triangles[nearer.front()]);
+                __builtin_prefetch(&mesh.triangles[nearer.back()]);
+            }
+        }
         if (mesh.vertex_faces[v].size() < 2 || has_at_most_one_fan(mesh, v)) continue;
         const std::vector<std::vector<Index>> fans = fans_of(mesh, v);
         for (std::size_t k = 1; k < fans.size(); ++k) {
