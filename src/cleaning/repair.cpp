@@ -120,6 +120,7 @@ void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& re
     // order, and the others skipped, as a look at them would leave them alone. A fix changes the
     // faces of v and of the vertices around it: those above v are visited when the walk gets there;
     // v, those below it and the new copies stay flagged for the next pass.
+    //
     // Each list of faces is somewhere on the heap: asked for a few flagged vertices ahead (and, half
     // as far ahead, the first and last faces of the lists that came), they arrive while the fans
     // before them are grouped. (The vertices a fix flags on the way are not asked for: few.)

@@ -49,9 +49,9 @@ std::size_t split_nonmanifold_vertices(ZipMesh& mesh);
 /// One pass of the vertex part of repair_seam over the non-manifold vertices: fans of at most
 /// `max_removable` seam faces are removed (the hole they leave is filled later), other extra fans
 /// get their own copy of the vertex (counted in report.fans_removed and vertices_split). Visits, in
-/// ascending order, the vertices v < vertex_count() whose ZipMesh::fans_changed is set, and those
-/// above v that a fix at v sets on its way; a removal can leave a vertex below v, or v's copies,
-/// with two fans, for the next pass.
+/// ascending order, the vertices v < vertex_count() whose ZipMesh::fans_changed is set, those
+/// above v that a fix at v sets included, exactly as a pass over all vertices would change them: a
+/// removal can leave a vertex below v with two fans, flagged for the next pass.
 void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& report);
 
 /// Reverses small groups of seam faces (at most `max_region_faces`, joined by consistently oriented
