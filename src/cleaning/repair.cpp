@@ -111,18 +111,32 @@ void replace_vertex(ZipMesh& mesh, const std::vector<Index>& faces, Index from, 
     }
 }
 
-/// Fixes the non-manifold vertices: fans of at most `max_removable` seam faces are removed (the hole
-/// they leave is filled later), other extra fans get their own copy of the vertex.
+}  // namespace
+
 void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& report) {
     const auto n = static_cast<Index>(mesh.vertex_count());
-    // The vertices are read in order, each list of faces somewhere on the heap: asked for a few
-    // vertices ahead (and, half as far ahead, the first and last faces of the lists that came), they
-    // arrive while the fans before them are grouped.
-    constexpr Index kPrefetchAhead = 16;
+    // Only a vertex whose faces changed since it was last found with one fan can have several
+    // (ZipMesh::fans_changed): of the n vertices there are now, those are visited in ascending
+    // order, and the others skipped, as a look at them would leave them alone. A fix changes the
+    // faces of v and of the vertices around it: those above v are visited when the walk gets there;
+    // v, those below it and the new copies stay flagged for the next pass.
+    //
+    // Each list of faces is somewhere on the heap: asked for a few flagged vertices ahead (and, half
+    // as far ahead, the first and last faces of the lists that came), they arrive while the fans
+    // before them are grouped. (The vertices a fix flags on the way are not asked for: few.)
+    constexpr std::size_t kPrefetchAhead = 16;
+    thread_local std::vector<Index> flagged;  // kept between calls: its pages stay mapped
+    flagged.clear();
+    for (Index v = 0; v < n; ++v)
+        if (mesh.fans_changed[v]) flagged.push_back(v);
+    std::size_t next = 0;  // flagged[next]: the first flagged at the start above the vertex visited
     for (Index v = 0; v < n; ++v) {
-        if (v + kPrefetchAhead < n) {
-            __builtin_prefetch(mesh.vertex_faces[v + kPrefetchAhead].data());
-            const std::vector<Index>& nearer = mesh.vertex_faces[v + kPrefetchAhead / 2];
+        if (!mesh.fans_changed[v]) continue;
+        mesh.fans_changed[v] = 0;
+        while (next < flagged.size() && flagged[next] <= v) ++next;
+        if (next + kPrefetchAhead < flagged.size()) {
+            __builtin_prefetch(mesh.vertex_faces[flagged[next + kPrefetchAhead]].data());
+            const std::vector<Index>& nearer = mesh.vertex_faces[flagged[next + kPrefetchAhead / 2]];
             if (!nearer.empty()) {
                 __builtin_prefetch(&mesh.triangles[nearer.front()]);
                 __builtin_prefetch(&mesh.triangles[nearer.back()]);
@@ -146,6 +160,8 @@ void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& re
         }
     }
 }
+
+namespace {
 
 bool touches_seam(const ZipMesh& mesh, const std::vector<Index>& loop) {
     for (Index v : loop) {
