@@ -59,8 +59,12 @@ using NearFaces = MeshFaceGrid;
 
 /// Remade faces must be proper triangles: the hole had faces before, unlike a collinear crack.
 bool close_with_patch(ZipMesh& mesh, const std::vector<Index>& loop, SeamRepairReport& local) {
-    return loop.size() >= 3 && (fill_hole(mesh, loop, local, false) ||
-                                fan_from_corner(mesh, loop, local, false) || fan_hole(mesh, loop, local));
+    // (The patches tried in turn are checked against the same faces around the loop: one that does
+    // not fit changes nothing.)
+    FacesAroundHole around;
+    return loop.size() >= 3 &&
+           (fill_hole(mesh, loop, local, false, &around) ||
+            fan_from_corner(mesh, loop, local, false, &around) || fan_hole(mesh, loop, local, &around));
 }
 
 /// Where the border loop a removal opened runs on along a border the mesh had before (a scan's own
@@ -357,8 +361,9 @@ std::size_t close_seam_holes(ZipMesh& mesh, std::size_t max_hole_edges, NearFace
             still_open &= mesh.edge_face_count(loop[k], loop[(k + 1) % loop.size()]) == 1;
         if (!still_open || is_outer_border_of_piece(mesh, loop)) continue;
         // Flat patches are refused here: cleaning, which would collapse them, has run.
-        if (fill_hole(mesh, loop, report, false) || fan_from_corner(mesh, loop, report, false) ||
-            fan_hole(mesh, loop, report)) {
+        FacesAroundHole around;  // found once for the patches tried in turn
+        if (fill_hole(mesh, loop, report, false, &around) ||
+            fan_from_corner(mesh, loop, report, false, &around) || fan_hole(mesh, loop, report, &around)) {
             ++closed;
             continue;
         }
