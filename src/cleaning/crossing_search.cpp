@@ -40,6 +40,35 @@ bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const s
 
 namespace {
 
+/// Flags on the faces (or blocks) of a mesh for one search, set without a pass over them all: a
+/// flag is the number of the search that set it, so a new search starts with nothing set and clears
+/// nothing. Relaxation and untangling search a band of a few thousand faces in a mesh of a hundred
+/// thousand, several times per merge, where a fresh array of flags per search cost a memset of the
+/// whole mesh and the page faults of a fresh mapping. Kept per thread, one per use (the searches do
+/// not nest, but one search uses two at once).
+class SearchFlags {
+public:
+    /// A new search over items 0..n-1, none set.
+    void start(std::size_t n) {
+        if (++search_ == 0) {  // wrapped around: the old numbers must not come back
+            std::fill(flags_.begin(), flags_.end(), 0);
+            search_ = 1;
+        }
+        if (flags_.size() < n) flags_.resize(n, 0);
+    }
+    bool is_set(std::size_t i) const { return flags_[i] == search_; }
+    /// Sets item i; false when it was set already.
+    bool set(std::size_t i) {
+        if (flags_[i] == search_) return false;
+        flags_[i] = search_;
+        return true;
+    }
+
+private:
+    std::vector<std::uint32_t> flags_;
+    std::uint32_t search_ = 0;
+};
+
 /// The plane of a face, to show cheaply that most faces near it cannot cross it: a triangle whose
 /// corners that are not corners of the face all lie strictly on one side of the face's plane meets
 /// the face at their common corners only, and triangles_cross says no (sharing no corner or one, one
@@ -314,12 +343,10 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     // The given faces in ascending order, so that a given face g looks only at the given faces below
     // it (each pair of given faces once) and stops early in every cell.
     std::vector<Index> query;
-    std::vector<std::uint8_t> is_query(mesh.face_count(), 0);
-    for (Index f : faces) {
-        if (!mesh.alive(f) || is_query[f]) continue;
-        is_query[f] = 1;
-        query.push_back(f);
-    }
+    thread_local SearchFlags is_query;
+    is_query.start(mesh.face_count());
+    for (Index f : faces)
+        if (mesh.alive(f) && is_query.set(f)) query.push_back(f);
     if (!std::is_sorted(query.begin(), query.end())) std::sort(query.begin(), query.end());
     std::vector<FaceBox> query_box;
     std::vector<FacePlane> query_plane;
@@ -342,7 +369,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         if (!mesh.alive(g)) continue;
         const Triangle& gt = mesh.triangles[g];
         const FaceBox gb = face_box(mesh, gt);
-        const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
+        const bool g_given = is_query.is_set(g), g_seam = mesh.face_seam[g] != 0;
         // Each pair once: when both are given faces, from the higher one only (the test is
         // symmetric) ...
         const Index below = g_given ? g : std::numeric_limits<Index>::max();
@@ -451,18 +478,16 @@ void FaceGrid::near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
 }
 
 std::vector<Index> FaceGrid::listed_in_blocks_of(const std::vector<FaceBox>& boxes) const {
-    std::vector<std::uint8_t> block_taken(added_.size(), 0), face_taken(mesh_.face_count(), 0);
+    thread_local SearchFlags block_taken, face_taken;
+    block_taken.start(added_.size());
+    face_taken.start(mesh_.face_count());
     std::vector<Index> out;
     const auto take = [&](Index f) {
-        if (!face_taken[f]) {
-            face_taken[f] = 1;
-            out.push_back(f);
-        }
+        if (face_taken.set(f)) out.push_back(f);
     };
     for (const FaceBox& box : boxes)
         for_each_block(box, [&](std::size_t k) {
-            if (block_taken[k]) return;
-            block_taken[k] = 1;
+            if (!block_taken.set(k)) return;
             for (Index e = first_[k]; e < first_[k + 1]; ++e) take(entries_[e]);
             for (Index g : added_[k]) take(g);
         });
