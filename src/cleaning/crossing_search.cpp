@@ -12,18 +12,6 @@
 
 namespace meshzipper::zip {
 
-FaceBox face_box(const ZipMesh& mesh, const Triangle& t) {
-    FaceBox b{mesh.positions[t[0]], mesh.positions[t[0]]};
-    for (int j = 1; j < 3; ++j) {
-        const Vec3 p = mesh.positions[t[j]];
-        for (int i = 0; i < 3; ++i) {
-            b.min[i] = std::min(b.min[i], p[i]);
-            b.max[i] = std::max(b.max[i], p[i]);
-        }
-    }
-    return b;
-}
-
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces) {
     // Two triangles that cross have a point in common (a shared corner included), so their closed
     // boxes overlap: the exact test is only needed where they do.

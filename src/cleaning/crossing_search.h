@@ -24,7 +24,19 @@ struct FaceBox {
                min.z <= o.max.z && o.min.z <= max.z;
     }
 };
-FaceBox face_box(const ZipMesh& mesh, const Triangle& t);
+/// (Inline: the searches take the box of every face near a band, tens of thousands per search, and
+/// an out-of-line call each was 7 % of the relaxation in perf.)
+inline FaceBox face_box(const ZipMesh& mesh, const Triangle& t) {
+    FaceBox b{mesh.positions[t[0]], mesh.positions[t[0]]};
+    for (int j = 1; j < 3; ++j) {
+        const Vec3 p = mesh.positions[t[j]];
+        for (int i = 0; i < 3; ++i) {
+            b.min[i] = std::min(b.min[i], p[i]);
+            b.max[i] = std::max(b.max[i], p[i]);
+        }
+    }
+    return b;
+}
 
 /// Whether one of `tris` crosses one of the mesh's `faces` (triangles_cross, where the boxes overlap).
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces);
