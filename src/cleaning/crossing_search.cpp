@@ -121,13 +121,13 @@ bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
     return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
 }
 
-/// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it,
-/// with their boxes, in one array (cell by cell), found through an open-addressing table of the
-/// cells in use (the band around a seam fills a small part of its box). The cell is twice the
-/// median extent of the boxes: a few large faces span many cells, where the largest extent as the
-/// cell put hundreds of faces into each. A coarse dense bitmap of the cells in use answers first,
-/// so that the faces far from every given one cost a few bit tests. The faces must be given in
-/// ascending order: each cell lists them so, and a lookup can stop at a bound.
+/// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it
+/// (their boxes stay in the caller's array, by the faces' places), in one array (cell by cell), found through
+/// an open-addressing table of the cells in use (the band around a seam fills a small part of its box). The
+/// cell is twice the median extent of the boxes: a few large faces span many cells, where the largest extent
+/// as the cell put hundreds of faces into each. A coarse dense bitmap of the cells in use answers first, so
+/// that the faces far from every given one cost a few bit tests. The faces must be given in ascending order:
+/// each cell lists them so, and a lookup can stop at a bound.
 class QueryGrid {
 public:
     /// The axes (bit i: axis i) on which a cell is the first that a box spans. Two boxes that both
@@ -137,8 +137,10 @@ public:
     using FirstOnAxes = std::uint8_t;
     static constexpr FirstOnAxes kFirstOnAllAxes = 7;
 
+    /// A given face in a cell. Its box is not kept here but in the caller's array, read only for
+    /// the entries that pass the test of the first cell: the walk over a cell's entries then reads
+    /// 12 bytes an entry instead of 64 (the search's hottest loop: 0.3 to 0.9 million entries a search).
     struct Entry {
-        FaceBox box;
         Index face;
         Index at;                   ///< the face's place among the given faces
         FirstOnAxes first_on_axes;  ///< of this entry's cell, for the face's box
@@ -193,7 +195,7 @@ public:
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
             fine_.for_each_cell(fine_.range(bounds_, boxes[q]), [&](std::uint64_t c, FirstOnAxes first) {
-                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q), first};
+                entries_[slot(c).end++] = {faces[q], static_cast<Index>(q), first};
             });
     }
 
@@ -368,7 +370,8 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             gb, [&](QueryGrid::FirstOnAxes g_first, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
                 for (; e != last && e->face < below; ++e) {
                     // ... and in the cell of the low corner of the boxes' intersection.
-                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes || !e->box.overlaps(gb))
+                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes ||
+                        !query_box[e->at].overlaps(gb))
                         continue;
                     const Index f = e->face;
                     if (!mesh.face_seam[f] && !g_seam &&
