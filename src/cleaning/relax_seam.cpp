@@ -18,9 +18,20 @@ namespace {
 /// The smallest angle over v's faces with v at `at`, or -1 when a face would turn over (its normal
 /// more than 60° from where it is now) or become degenerate. With `at_least`, also -1 as soon as a
 /// face's angle is below it (the caller only wants a fan that good).
+///
+/// The same number as the minimum of min_angle_deg over the faces, with one atan2 for most fans
+/// instead of one per face: a face whose smallest corner (smallest_corner) is certainly larger than
+/// the smallest corner so far, by the test of corner_angles (the sign of sin(θ − θmin) against a
+/// margin of 1e-9 rad, which no rounding of the two atan2 reverses), cannot lower the minimum and is
+/// not measured. (The minimum only falls, so the test against `at_least` after every face that
+/// lowers it is the test after every face.)
 double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Index>& faces,
                    double at_least = -1) {
+    constexpr double kDegreesPerRadian = 57.29577951308232;  // as min_angle_deg
+    constexpr double kMargin = 1e-9;                         // as corner_angles
     double smallest = 180;
+    bool corner_known = false;  // the smallest corner so far as (|u x v|, u . v)
+    double smallest_sine = 0, smallest_cosine = 0;
     for (Index f : faces) {
         const Triangle& t = mesh.triangles[f];
         std::array<Vec3, 3> p{};
@@ -28,7 +39,26 @@ double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Inde
         const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
         if (!(squared_norm(n) > 0)) return -1;
         if (dot(normalized(n), mesh.face_normal(f)) < 0.5) return -1;
-        smallest = std::min(smallest, min_angle_deg(p[0], p[1], p[2]));
+        double sine = 0, cosine = 0;
+        double angle = 0;
+        if (smallest_corner(p[0], p[1], p[2], sine, cosine)) {
+            if (corner_known) {
+                const double x = smallest_cosine * sine, y = smallest_sine * cosine;
+                const double scale =
+                    (std::fabs(smallest_cosine) + smallest_sine) * (std::fabs(cosine) + sine);
+                if (x - y > kMargin * scale) continue;  // θmin < θ
+            }
+            angle = std::atan2(sine, cosine) * kDegreesPerRadian;
+            if (!(angle < smallest)) continue;
+            corner_known = true;
+            smallest_sine = sine;
+            smallest_cosine = cosine;
+        } else {
+            angle = min_angle_deg(p[0], p[1], p[2]);
+            if (!(angle < smallest)) continue;
+            corner_known = false;  // a corner that corner_angles measures: compared by its angle only
+        }
+        smallest = angle;
         if (smallest < at_least) return -1;
     }
     return smallest;
