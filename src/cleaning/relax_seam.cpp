@@ -32,13 +32,17 @@ double fan_quality(const ZipMesh& mesh, Index v, Vec3 at, const std::vector<Inde
     double smallest = 180;
     bool corner_known = false;  // the smallest corner so far as (|u x v|, u . v)
     double smallest_sine = 0, smallest_cosine = 0;
+    // With v where it is, each face's normal is face_normal(f) itself, to the bit (the same corners,
+    // the same formula), and its dot with itself is 1 up to rounding: no face turns, and the normals
+    // are not computed a second time.
+    const bool moved = !(at == mesh.positions[v]);
     for (Index f : faces) {
         const Triangle& t = mesh.triangles[f];
         std::array<Vec3, 3> p{};
         for (int j = 0; j < 3; ++j) p[j] = t[j] == v ? at : mesh.positions[t[j]];
         const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
         if (!(squared_norm(n) > 0)) return -1;
-        if (dot(normalized(n), mesh.face_normal(f)) < 0.5) return -1;
+        if (moved && dot(normalized(n), mesh.face_normal(f)) < 0.5) return -1;
         double sine = 0, cosine = 0;
         double angle = 0;
         if (smallest_corner(p[0], p[1], p[2], sine, cosine)) {
