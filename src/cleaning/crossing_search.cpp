@@ -12,18 +12,6 @@
 
 namespace meshzipper::zip {
 
-FaceBox face_box(const ZipMesh& mesh, const Triangle& t) {
-    FaceBox b{mesh.positions[t[0]], mesh.positions[t[0]]};
-    for (int j = 1; j < 3; ++j) {
-        const Vec3 p = mesh.positions[t[j]];
-        for (int i = 0; i < 3; ++i) {
-            b.min[i] = std::min(b.min[i], p[i]);
-            b.max[i] = std::max(b.max[i], p[i]);
-        }
-    }
-    return b;
-}
-
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces) {
     // Two triangles that cross have a point in common (a shared corner included), so their closed
     // boxes overlap: the exact test is only needed where they do.
@@ -39,6 +27,35 @@ bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const s
 }
 
 namespace {
+
+/// Flags on the faces (or blocks) of a mesh for one search, set without a pass over them all: a
+/// flag is the number of the search that set it, so a new search starts with nothing set and clears
+/// nothing. Relaxation and untangling search a band of a few thousand faces in a mesh of a hundred
+/// thousand, several times per merge, where a fresh array of flags per search cost a memset of the
+/// whole mesh and the page faults of a fresh mapping. Kept per thread, one per use (the searches do
+/// not nest, but one search uses two at once).
+class SearchFlags {
+public:
+    /// A new search over items 0..n-1, none set.
+    void start(std::size_t n) {
+        if (++search_ == 0) {  // wrapped around: the old numbers must not come back
+            std::fill(flags_.begin(), flags_.end(), 0);
+            search_ = 1;
+        }
+        if (flags_.size() < n) flags_.resize(n, 0);
+    }
+    bool is_set(std::size_t i) const { return flags_[i] == search_; }
+    /// Sets item i; false when it was set already.
+    bool set(std::size_t i) {
+        if (flags_[i] == search_) return false;
+        flags_[i] = search_;
+        return true;
+    }
+
+private:
+    std::vector<std::uint32_t> flags_;
+    std::uint32_t search_ = 0;
+};
 
 /// The plane of a face, to show cheaply that most faces near it cannot cross it: a triangle whose
 /// corners that are not corners of the face all lie strictly on one side of the face's plane meets
@@ -104,13 +121,13 @@ bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
     return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
 }
 
-/// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it,
-/// with their boxes, in one array (cell by cell), found through an open-addressing table of the
-/// cells in use (the band around a seam fills a small part of its box). The cell is twice the
-/// median extent of the boxes: a few large faces span many cells, where the largest extent as the
-/// cell put hundreds of faces into each. A coarse dense bitmap of the cells in use answers first,
-/// so that the faces far from every given one cost a few bit tests. The faces must be given in
-/// ascending order: each cell lists them so, and a lookup can stop at a bound.
+/// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it
+/// (their boxes stay in the caller's array, by the faces' places), in one array (cell by cell), found through
+/// an open-addressing table of the cells in use (the band around a seam fills a small part of its box). The
+/// cell is twice the median extent of the boxes: a few large faces span many cells, where the largest extent
+/// as the cell put hundreds of faces into each. A coarse dense bitmap of the cells in use answers first, so
+/// that the faces far from every given one cost a few bit tests. The faces must be given in ascending order:
+/// each cell lists them so, and a lookup can stop at a bound.
 class QueryGrid {
 public:
     /// The axes (bit i: axis i) on which a cell is the first that a box spans. Two boxes that both
@@ -120,8 +137,10 @@ public:
     using FirstOnAxes = std::uint8_t;
     static constexpr FirstOnAxes kFirstOnAllAxes = 7;
 
+    /// A given face in a cell. Its box is not kept here but in the caller's array, read only for
+    /// the entries that pass the test of the first cell: the walk over a cell's entries then reads
+    /// 12 bytes an entry instead of 64 (the search's hottest loop: 0.3 to 0.9 million entries a search).
     struct Entry {
-        FaceBox box;
         Index face;
         Index at;                   ///< the face's place among the given faces
         FirstOnAxes first_on_axes;  ///< of this entry's cell, for the face's box
@@ -176,7 +195,7 @@ public:
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
             fine_.for_each_cell(fine_.range(bounds_, boxes[q]), [&](std::uint64_t c, FirstOnAxes first) {
-                entries_[slot(c).end++] = {boxes[q], faces[q], static_cast<Index>(q), first};
+                entries_[slot(c).end++] = {faces[q], static_cast<Index>(q), first};
             });
     }
 
@@ -314,12 +333,10 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     // The given faces in ascending order, so that a given face g looks only at the given faces below
     // it (each pair of given faces once) and stops early in every cell.
     std::vector<Index> query;
-    std::vector<std::uint8_t> is_query(mesh.face_count(), 0);
-    for (Index f : faces) {
-        if (!mesh.alive(f) || is_query[f]) continue;
-        is_query[f] = 1;
-        query.push_back(f);
-    }
+    thread_local SearchFlags is_query;
+    is_query.start(mesh.face_count());
+    for (Index f : faces)
+        if (mesh.alive(f) && is_query.set(f)) query.push_back(f);
     if (!std::is_sorted(query.begin(), query.end())) std::sort(query.begin(), query.end());
     std::vector<FaceBox> query_box;
     std::vector<FacePlane> query_plane;
@@ -342,7 +359,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         if (!mesh.alive(g)) continue;
         const Triangle& gt = mesh.triangles[g];
         const FaceBox gb = face_box(mesh, gt);
-        const bool g_given = is_query[g] != 0, g_seam = mesh.face_seam[g] != 0;
+        const bool g_given = is_query.is_set(g), g_seam = mesh.face_seam[g] != 0;
         // Each pair once: when both are given faces, from the higher one only (the test is
         // symmetric) ...
         const Index below = g_given ? g : std::numeric_limits<Index>::max();
@@ -353,7 +370,8 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             gb, [&](QueryGrid::FirstOnAxes g_first, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
                 for (; e != last && e->face < below; ++e) {
                     // ... and in the cell of the low corner of the boxes' intersection.
-                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes || !e->box.overlaps(gb))
+                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes ||
+                        !query_box[e->at].overlaps(gb))
                         continue;
                     const Index f = e->face;
                     if (!mesh.face_seam[f] && !g_seam &&
@@ -451,18 +469,16 @@ void FaceGrid::near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const {
 }
 
 std::vector<Index> FaceGrid::listed_in_blocks_of(const std::vector<FaceBox>& boxes) const {
-    std::vector<std::uint8_t> block_taken(added_.size(), 0), face_taken(mesh_.face_count(), 0);
+    thread_local SearchFlags block_taken, face_taken;
+    block_taken.start(added_.size());
+    face_taken.start(mesh_.face_count());
     std::vector<Index> out;
     const auto take = [&](Index f) {
-        if (!face_taken[f]) {
-            face_taken[f] = 1;
-            out.push_back(f);
-        }
+        if (face_taken.set(f)) out.push_back(f);
     };
     for (const FaceBox& box : boxes)
         for_each_block(box, [&](std::size_t k) {
-            if (block_taken[k]) return;
-            block_taken[k] = 1;
+            if (!block_taken.set(k)) return;
             for (Index e = first_[k]; e < first_[k + 1]; ++e) take(entries_[e]);
             for (Index g : added_[k]) take(g);
         });
