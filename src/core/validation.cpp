@@ -73,19 +73,20 @@ Index he_from(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][
 Index he_to(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][(h % 3 + 1) % 3]; }
 
 EdgeGroups group_edges(const TriangleMesh& mesh) {
-    check_indices(mesh);
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    if (3 * nf >= kInvalidIndex) throw InvalidInput("mesh has too many faces for 32-bit half-edge indices");
-    EdgeGroups g;
-    g.edge_of.assign(3 * nf, kInvalidIndex);
-
-    // Counting sort by the lower vertex of each half-edge, with its higher vertex alongside.
+    // Counting sort by the lower vertex of each half-edge, with its higher vertex alongside. The
+    // count also checks the indices, face by face as check_indices does (the same first error), so
+    // that the faces are read once for both.
     std::vector<Index> start(nv + 1, 0);
     for (std::size_t f = 0; f < nf; ++f) {
         const Triangle& t = mesh.triangles[f];
+        if (t[0] >= nv || t[1] >= nv || t[2] >= nv) check_indices(mesh);  // throws for this face
         if (has_repeated_index(t)) continue;
         for (int j = 0; j < 3; ++j) ++start[std::min(t[j], t[(j + 1) % 3]) + 1];
     }
+    if (3 * nf >= kInvalidIndex) throw InvalidInput("mesh has too many faces for 32-bit half-edge indices");
+    EdgeGroups g;
+    g.edge_of.assign(3 * nf, kInvalidIndex);
     std::partial_sum(start.begin(), start.end(), start.begin());
     g.sorted.resize(start[nv]);
     std::vector<Index> higher(start[nv]);  // of g.sorted[i]
@@ -321,13 +322,10 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
             c.bbox.max[i] = c.bbox.max[i] > x ? c.bbox.max[i] : x;
         }
 
-    std::vector<bool> used(mesh.positions.size(), false);
-    for (const Triangle& t : mesh.triangles) {
-        for (Index v : t) used[v] = true;
-        if (has_repeated_index(t) || has_zero_area(mesh, t)) ++c.degenerate_faces;
-    }
-    c.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), false));
-
+    // One pass over the faces for the used vertices, the degenerate faces and the duplicates.
+    // Bytes, not vector<bool>: the marking is a random write per corner, which bits make a
+    // read-modify-write.
+    std::vector<std::uint8_t> used(mesh.positions.size(), 0);
     // Duplicates: the same vertex set, whatever the order or orientation; each face that an earlier
     // face repeats counts. Two such faces (without a repeated index) share every edge, so a face is
     // only compared with the few others on its first edge, by the vertex opposite that edge, instead
@@ -335,6 +333,8 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     std::vector<Triangle> repeated_keys;  // faces with a repeated index have no edges: sorted apart
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
         const Triangle& t = mesh.triangles[f];
+        for (Index v : t) used[v] = 1;
+        if (has_repeated_index(t) || has_zero_area(mesh, t)) ++c.degenerate_faces;
         if (has_repeated_index(t)) {
             Triangle key = t;
             std::sort(key.begin(), key.end());
@@ -354,6 +354,7 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     std::sort(repeated_keys.begin(), repeated_keys.end());
     for (std::size_t i = 1; i < repeated_keys.size(); ++i)
         if (repeated_keys[i] == repeated_keys[i - 1]) ++c.duplicate_faces;
+    c.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), std::uint8_t{0}));
 
     for (std::size_t e = 0; e < g.count(); ++e) {
         const std::size_t n = g.size(e);
