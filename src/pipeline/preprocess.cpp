@@ -24,6 +24,11 @@ namespace meshzipper::zip {
 
 namespace {
 
+// Flags per face or per vertex as bytes, not vector<bool>: the steps read and write them at random
+// (by face of a half-edge, by vertex of a corner), and bits make each access a shift and mask and
+// each write a read-modify-write (a fifth of the preprocessing's instructions).
+using Flags = std::vector<std::uint8_t>;
+
 bool has_repeated_index(const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[2] == t[0]; }
 
 // The same tolerance as check_mesh (src/core/validation.cpp): the area against the longest edge
@@ -38,11 +43,11 @@ bool has_zero_area(const TriangleMesh& mesh, const Triangle& t) {
     return std::sqrt(x) <= y;
 }
 
-std::size_t drop_degenerate(const TriangleMesh& mesh, std::vector<bool>& keep) {
+std::size_t drop_degenerate(const TriangleMesh& mesh, Flags& keep) {
     std::size_t n = 0;
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
         if (keep[f] && (has_repeated_index(mesh.triangles[f]) || has_zero_area(mesh, mesh.triangles[f]))) {
-            keep[f] = false;
+            keep[f] = 0;
             ++n;
         }
     return n;
@@ -73,8 +78,7 @@ struct SortedHalfEdges {
 };
 
 // `repeated_left`: whether faces with a repeated index may be kept (they get no half-edges).
-SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const std::vector<bool>& keep,
-                                  bool repeated_left) {
+SortedHalfEdges sorted_half_edges(const TriangleMesh& mesh, const Flags& keep, bool repeated_left) {
     // A counting sort by lo puts each vertex's half-edges together in face order, and then only those
     // few are sorted by (hi, face): by an insertion sort on hi, which keeps the face order of equal
     // ones (a comparison sort of all of them was most of the preprocessing; std::sort's call on each
@@ -138,7 +142,7 @@ void for_each_edge(const SortedHalfEdges& edges, Fn&& fn) {
 // sorted_half_edges of the faces kept so far), by the vertex opposite that edge. Faces with a
 // repeated index have no half-edges (they are left only when degenerate faces are kept,
 // `repeated_left`): their vertex triples are sorted apart. The lowest face of each set is kept.
-std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep,
+std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edges, Flags& keep,
                             bool repeated_left) {
     const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
@@ -148,7 +152,7 @@ std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edg
             if (he[b].edge() != 0 || !keep[he[b].face()]) continue;
             for (std::size_t a = first; a < b; ++a)
                 if (keep[he[a].face()] && opposite(he[a]) == opposite(he[b])) {
-                    keep[he[b].face()] = false;
+                    keep[he[b].face()] = 0;
                     ++n;
                     break;
                 }
@@ -165,7 +169,7 @@ std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edg
     std::sort(repeated.begin(), repeated.end());
     for (std::size_t i = 1; i < repeated.size(); ++i)
         if (repeated[i].first == repeated[i - 1].first) {
-            keep[repeated[i].second] = false;
+            keep[repeated[i].second] = 0;
             ++n;
         }
     return n;
@@ -174,8 +178,7 @@ std::size_t drop_duplicates(const TriangleMesh& mesh, const SortedHalfEdges& edg
 // An edge with more than two faces keeps two: the lowest face, and with it the first face that
 // traverses the edge the other way (the pair that can be consistently oriented), else the next face.
 // Dropping faces only lowers other edges' counts, so one pass leaves no non-manifold edge.
-std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, const SortedHalfEdges& edges,
-                                        std::vector<bool>& keep) {
+std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, const SortedHalfEdges& edges, Flags& keep) {
     const std::vector<HalfEdge>& he = edges.he;
     std::size_t n = 0;
     std::vector<std::size_t> alive;
@@ -194,7 +197,7 @@ std::size_t drop_nonmanifold_edge_faces(const TriangleMesh& mesh, const SortedHa
             }
         for (std::size_t i : alive)
             if (i != a && i != b) {
-                keep[he[i].face()] = false;
+                keep[he[i].face()] = 0;
                 ++n;
             }
     });
@@ -279,7 +282,7 @@ bool has_several_fans(const TriangleMesh& mesh, const Index* c, Index n, std::ve
 // Edge-connected components with fewer than min_faces faces are specks of noise or bits of the
 // scanner's background, too small to zip against anything. `he`: the half-edges of the faces kept
 // at some earlier point (sorted_half_edges); the faces dropped since are skipped.
-void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edges, std::vector<bool>& keep,
+void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edges, Flags& keep,
                            std::size_t min_faces, PreprocessReport& report) {
     const std::vector<HalfEdge>& he = edges.he;
     if (min_faces <= 1) return;
@@ -313,7 +316,7 @@ void drop_small_components(const TriangleMesh& mesh, const SortedHalfEdges& edge
         if (!keep[f]) continue;
         const Index root = find_root(parent, static_cast<Index>(f));
         if (size[root] < min_faces && root != largest_root) {
-            keep[f] = false;
+            keep[f] = 0;
             ++report.removed_small_component_faces;
         }
     }
@@ -339,7 +342,7 @@ Vec3 unit_normal(const TriangleMesh& mesh, const Triangle& t) {
 // Returns the number of faces added; `bowties` is set to the vertices that may be bowties afterwards
 // (those that were, and the corners of the faces added: no other vertex's faces changed), `vc` to the
 // corners of the faces there were before (split_bowtie_vertices reads them again).
-std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties, VertexCorners& vc) {
+std::size_t fill_bowtie_wedges(TriangleMesh& mesh, Flags& bowties, VertexCorners& vc) {
     const std::size_t nv = mesh.positions.size();
     vc = corners_by_vertex(mesh);
     const std::vector<Index>&start = vc.start, &corners = vc.corners;
@@ -366,7 +369,7 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties, V
     const auto border = [&](Index a, Index b) { return edge_use(a, b).faces == 1; };
 
     const double max_angle = kMaxWedgeAngleDegrees * std::acos(-1.0) / 180.0;
-    std::vector<bool> touched(nv, false);  // a vertex of a triangle added: its fans are stale
+    Flags touched(nv, 0);  // a vertex of a triangle added: its fans are stale
     std::vector<Index> parent;
     std::vector<std::pair<Index, Index>> neighbour;  // (other vertex of an edge at v, local face)
     const auto group_fans = [&](std::size_t v) {
@@ -375,7 +378,7 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties, V
     // A wedge whose far corners are bowties too lies in a run of cells that touch only at corners
     // (noise, or a surface the scanner saw at a grazing angle): one triangle does not mend that, and
     // the split leaves it to erosion as before.
-    std::vector<bool> pinched(nv, false);
+    Flags pinched(nv, 0);
     for (std::size_t v = 0; v < nv; ++v)
         pinched[v] = vc.count(v) >= 2 && has_several_fans(mesh, vc.of(v), vc.count(v), parent, neighbour);
     std::size_t added = 0;
@@ -452,12 +455,12 @@ std::size_t fill_bowtie_wedges(TriangleMesh& mesh, std::vector<bool>& bowties, V
         mesh.triangles.push_back(best);
         if (!mesh.face_scan.empty()) mesh.face_scan.push_back(mesh.face_scan[best_face]);
         for (PropertyArray& p : mesh.face_properties) p.values.push_back(p.values[best_face]);
-        for (Index u : best) touched[u] = true;
+        for (Index u : best) touched[u] = 1;
         ++added;
     }
     bowties = std::move(pinched);
     for (std::size_t v = 0; v < nv; ++v)
-        if (touched[v]) bowties[v] = true;
+        if (touched[v]) bowties[v] = 1;
     return added;
 }
 
@@ -477,7 +480,7 @@ Index duplicate_vertex(TriangleMesh& mesh, Index v) {
 // share an edge at another vertex u share it at v too, so they keep one copy of v). `known`
 // (optional, with `bowties`): the corners of the faces before the last few were added
 // (fill_bowtie_wedges'), so that only the added faces' corners are grouped again.
-std::size_t split_bowtie_vertices(TriangleMesh& mesh, const std::vector<bool>* bowties = nullptr,
+std::size_t split_bowtie_vertices(TriangleMesh& mesh, const Flags* bowties = nullptr,
                                   const VertexCorners* known = nullptr) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
     VertexCorners all;
@@ -542,7 +545,7 @@ std::size_t count_unreferenced(const TriangleMesh& mesh) {
 void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, PreprocessReport& report) {
     // The layout is the caller's to check (zipper() runs validate_layout on every scan first): a
     // second pass over every index here was 2 % of the preprocessing.
-    std::vector<bool> keep(mesh.triangles.size(), true);
+    Flags keep(mesh.triangles.size(), 1);
     // The steps below count every face they drop (a search of `keep` bit by bit was 2 % of this).
     const auto faces_dropped = [&] {
         return report.removed_degenerate_faces + report.removed_duplicate_faces +
@@ -561,11 +564,12 @@ void preprocess_mesh(TriangleMesh& mesh, const PreprocessParams& params, Preproc
     if (params.remove_nonmanifold_edges)
         report.removed_nonmanifold_edge_faces += drop_nonmanifold_edge_faces(mesh, he, keep);
     drop_small_components(mesh, he, keep, params.min_component_faces, report);
-    if (faces_dropped() > dropped_before) filter_faces(mesh, keep);
+    // filter_faces takes bits; it reads them once, in order, which bits do not slow.
+    if (faces_dropped() > dropped_before) filter_faces(mesh, std::vector<bool>(keep.begin(), keep.end()));
     // Bowtie splitting needs manifold edges to tell the fans apart; with non-manifold edges left in
     // (remove_nonmanifold_edges off) the faces around such an edge simply stay one fan.
     if (params.split_nonmanifold_vertices) {
-        std::vector<bool> bowties;
+        Flags bowties;
         VertexCorners corners;
         if (params.fill_bowtie_wedges) {
             report.bowtie_wedges_filled += fill_bowtie_wedges(mesh, bowties, corners);
