@@ -286,6 +286,7 @@ bool over_border_line(const ZipMesh& mesh, Index g, Vec3 foot, Vec3 p, double be
 ///
 /// With `border` (and a memo), which holds every face of the other scans that may touch their
 /// border now, most samples are shown to project without a closest-face query (same answer).
+/// `border` requires that every vertex's fan is of one scan, as its flags do.
 bool is_redundant(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceIndex>& indices,
                   const std::vector<Index>& others, double eps, double max_gap,
                   std::size_t* samples_tested = nullptr, ClosestFaceMemo* memo = nullptr,

@@ -427,8 +427,11 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                  ++step) {
                 Index best = h;
                 spatial::TrianglePoint best_at = at;
+                // The faces around a corner or across an edge of h are of h's scan s: with `border`,
+                // which the proofs need, every vertex's fan is of one scan (see BorderFaces), so the
+                // scan is not looked up (a miss per face walked).
                 const auto consider = [&](Index g) {
-                    if (g == kInvalidIndex || g == h || mesh.face_scan[g] != s) return;
+                    if (g == kInvalidIndex || g == h) return;
                     const spatial::TrianglePoint tg = measure(g);
                     if (tg.squared_distance < best_at.squared_distance) best = g, best_at = tg;
                 };
