@@ -909,8 +909,9 @@ std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces) {
     std::size_t reversed = 0;
     // Each reversal lowers the number of inconsistent edges, so the passes end; one or two suffice.
     constexpr int kMaxPasses = 8;
-    // Per face: seen in this pass, and in the region being grown (flags, not hash sets: the pass
-    // looks at every seam face).
+    // Per face: seen in this pass (in a region too large to turn: kInLargeRegion), and in the region
+    // being grown (flags, not hash sets: the pass looks at every seam face).
+    constexpr std::uint8_t kInRegion = 1, kInLargeRegion = 2;
     std::vector<std::uint8_t> seen(mesh.face_count()), in_region(mesh.face_count());
     for (int pass = 0; pass < kMaxPasses; ++pass) {
         std::size_t reversed_in_pass = 0;
@@ -930,12 +931,21 @@ std::size_t orient_seam_faces(ZipMesh& mesh, std::size_t max_region_faces) {
                     if (g == kInvalidIndex || in_region[g] || !mesh.face_seam[g] ||
                         !traverses(mesh.triangles[g], b, a))
                         continue;
+                    // A face of a region found too large before: this region is part of the same
+                    // set of consistently joined faces (whose faces none of this pass turned), and
+                    // would grow as large. The seam is one such set, so most regions stop here after
+                    // a few faces instead of growing to the bound from every face left unseen (the
+                    // pair: 3 fan walks per seam face).
+                    if (seen[g] == kInLargeRegion) {
+                        too_large = true;
+                        break;
+                    }
                     too_large = region.size() == max_region_faces;
                     region.push_back(g);
                     in_region[g] = 1;
                 }
             }
-            for (Index r : region) seen[r] = 1;
+            for (Index r : region) seen[r] = too_large ? kInLargeRegion : kInRegion;
             const auto leave_region = [&] {
                 for (Index r : region) in_region[r] = 0;
             };
