@@ -400,6 +400,19 @@ TEST(OrientSeamFaces, InputFacesAndLargeGroupsKeepTheirSide) {
     EXPECT_EQ(inconsistent_edges(half), disputed);
 }
 
+TEST(OrientSeamFaces, ReversedFaceBeyondLargeRegionsIsTurnedBack) {
+    // A cap of 8 faces: the consistent sheet is met as many regions too large to turn, most of which
+    // stop at a face of one grown before; a reversed face past them, in face order and in the
+    // sheet, is still a region of its own that turns.
+    ZipMesh m = build_zip_mesh({scan_of(grid(6, {0, 0, 0}), "plane")});
+    mark_seam(m, 0);
+    const Index deep = 2 * (4 * 6 + 4) + 1;
+    reverse_face(m, deep);
+    ASSERT_EQ(inconsistent_edges(m), 3u);
+    EXPECT_EQ(orient_seam_faces(m, 8), 1u);
+    EXPECT_EQ(inconsistent_edges(m), 0u);
+}
+
 /// The fans of v's alive faces (faces in one fan when they share an edge at v), counted afresh.
 std::size_t fan_count(const ZipMesh& m, Index v) {
     std::vector<Index> faces;
