@@ -301,6 +301,8 @@ ZipperResult zipper(std::vector<Scan> scans, const ZipperParams& params) {
     }
     zip::ZipMesh mesh = zip::build_zip_mesh(scans);
     // Bowties split, every vertex is one fan: fix_vertices need look only where the stages change faces.
+    // This holds because preprocess groups a vertex's faces into fans as has_at_most_one_fan does (faces
+    // sharing an edge at the vertex); if either rule changes, this reset must go.
     if (params.preprocess.split_nonmanifold_vertices)
         std::fill(mesh.fans_changed.begin(), mesh.fans_changed.end(), 0);
     for (std::size_t i = 0; i < scans.size(); ++i) mesh.scans[i].input_order = canonical[i];
