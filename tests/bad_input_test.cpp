@@ -53,11 +53,15 @@ TEST(PlyBadInput, WrongMagic) { expect_bad("plyx\nformat ascii 1.0\nend_header\n
 
 TEST(PlyBadInput, BinaryGarbage) { expect_bad(std::string("\x89PNG\r\n\x1a\n\0\0", 10), "line 1"); }
 
-TEST(PlyBadInput, TruncatedHeader) { expect_bad(kAscii + "element vertex 1\n" + kXyz, "line 6: truncated header"); }
+TEST(PlyBadInput, TruncatedHeader) {
+    expect_bad(kAscii + "element vertex 1\n" + kXyz, "line 6: truncated header");
+}
 
 TEST(PlyBadInput, TruncatedHeaderInsideALine) { expect_bad(kAscii + "element vert", "line 3"); }
 
-TEST(PlyBadInput, UnknownFormat) { expect_bad("ply\nformat binary_middle_endian 1.0\nend_header\n", "line 2"); }
+TEST(PlyBadInput, UnknownFormat) {
+    expect_bad("ply\nformat binary_middle_endian 1.0\nend_header\n", "line 2");
+}
 
 TEST(PlyBadInput, BadFormatVersion) { expect_bad("ply\nformat ascii 2.0\nend_header\n", "line 2"); }
 
@@ -74,11 +78,14 @@ TEST(PlyBadInput, UnknownPropertyType) {
 }
 
 TEST(PlyBadInput, FloatListCount) {
-    expect_bad(kAscii + "element vertex 0\n" + kXyz + "element face 0\nproperty list float int vertex_indices\nend_header\n",
+    expect_bad(kAscii + "element vertex 0\n" + kXyz +
+                   "element face 0\nproperty list float int vertex_indices\nend_header\n",
                "line 8");
 }
 
-TEST(PlyBadInput, NegativeElementCount) { expect_bad(kAscii + "element vertex -1\n" + kXyz + "end_header\n", "line 3"); }
+TEST(PlyBadInput, NegativeElementCount) {
+    expect_bad(kAscii + "element vertex -1\n" + kXyz + "end_header\n", "line 3");
+}
 
 TEST(PlyBadInput, DuplicateElement) {
     expect_bad(kAscii + "element vertex 0\n" + kXyz + "element vertex 0\nend_header\n", "line 7");
@@ -95,7 +102,8 @@ TEST(PlyBadInput, MissingCoordinate) {
 TEST(PlyBadInput, NoVertexElement) { expect_bad(kAscii + "element thing 0\nend_header\n", "bad.ply: line"); }
 
 TEST(PlyBadInput, FaceWithoutIndexList) {
-    expect_bad(kAscii + "element vertex 0\n" + kXyz + "element face 0\nproperty int a\nend_header\n", "line 7");
+    expect_bad(kAscii + "element vertex 0\n" + kXyz + "element face 0\nproperty int a\nend_header\n",
+               "line 7");
 }
 
 TEST(PlyBadInput, CountLargerThanTheFileAscii) {
@@ -115,8 +123,9 @@ TEST(PlyBadInput, HugeFaceCountBinary) {
 }
 
 TEST(PlyBadInput, TruncatedBodyAscii) {
-    expect_bad(kAscii + "element vertex 3\n" + kXyz + "end_header\n0.000000 0.000000 0.000000\n0.000000 0 0\n",
-               "line 10: truncated body");
+    expect_bad(
+        kAscii + "element vertex 3\n" + kXyz + "end_header\n0.000000 0.000000 0.000000\n0.000000 0 0\n",
+        "line 10: truncated body");
 }
 
 TEST(PlyBadInput, TruncatedBodyBinaryVertices) {
@@ -128,40 +137,46 @@ TEST(PlyBadInput, TruncatedBodyBinaryVertices) {
 TEST(PlyBadInput, TruncatedBodyBinaryFaces) {
     const std::string head = kBinary + "element vertex 3\n" + kXyz + "element face 2\n" +
                              "property list uchar int vertex_indices\nend_header\n";
-    const std::string body = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(1) + le(2) +
-                             le<std::uint8_t>(3) + le(0) + le<std::int16_t>(1);
+    const std::string body = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(1) +
+                             le(2) + le<std::uint8_t>(3) + le(0) + le<std::int16_t>(1);
     expect_bad(head + body, "byte offset " + std::to_string(head.size() + 36 + 13 + 1));
 }
 
 TEST(PlyBadInput, BinaryListLongerThanTheFile) {
     const std::string head = kBinary + "element vertex 3\n" + kXyz + "element face 1\n" +
                              "property list uint int vertex_indices\nend_header\n";
-    const std::string body = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint32_t>(4000000000u) + le(0) + le(1) + le(2);
+    const std::string body =
+        floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint32_t>(4000000000u) + le(0) + le(1) + le(2);
     expect_bad(head + body, "byte offset " + std::to_string(head.size() + 36 + 4));
 }
 
 TEST(PlyBadInput, NegativeIndexAscii) {
-    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "line 13");
+    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n",
+               "line 13");
 }
 
 TEST(PlyBadInput, IndexOutOfRangeAscii) {
-    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "line 13");
+    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
+               "line 13");
 }
 
 TEST(PlyBadInput, NegativeIndexBinary) {
     const std::string head = kBinary + "element vertex 3\n" + kXyz + kFace + "end_header\n";
-    const std::string body = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(-5) + le(2);
+    const std::string body =
+        floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(-5) + le(2);
     expect_bad(head + body, "byte offset " + std::to_string(head.size() + 36 + 1 + 4));
 }
 
 TEST(PlyBadInput, IndexOutOfRangeBinary) {
     const std::string head = kBinary + "element vertex 3\n" + kXyz + kFace + "end_header\n";
-    const std::string body = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(1) + le(2000000);
+    const std::string body =
+        floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(1) + le(2000000);
     expect_bad(head + body, "byte offset " + std::to_string(head.size() + 36 + 1 + 8));
 }
 
 TEST(PlyBadInput, FaceWithTwoCornersAscii) {
-    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "line 13");
+    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
+               "line 13");
 }
 
 TEST(PlyBadInput, FaceWithZeroCornersBinary) {
@@ -171,7 +186,8 @@ TEST(PlyBadInput, FaceWithZeroCornersBinary) {
 }
 
 TEST(PlyBadInput, NanCoordinateAscii) {
-    expect_bad(kAscii + "element vertex 3\n" + kXyz + "end_header\n0 0 0\n1 nan 0\n0 1 0\n", "line 9: vertex 1");
+    expect_bad(kAscii + "element vertex 3\n" + kXyz + "end_header\n0 0 0\n1 nan 0\n0 1 0\n",
+               "line 9: vertex 1");
 }
 
 TEST(PlyBadInput, InfCoordinateBinary) {
@@ -204,11 +220,13 @@ TEST(PlyBadInput, NumberWithGarbageSuffix) {
 }
 
 TEST(PlyBadInput, FloatWhereAnIntIsExpected) {
-    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property uchar red\nend_header\n0 0 0 1.5\n", "line 9");
+    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property uchar red\nend_header\n0 0 0 1.5\n",
+               "line 9");
 }
 
 TEST(PlyBadInput, IntegerOutOfRangeForItsType) {
-    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property uchar red\nend_header\n0 0 0 256\n", "line 9");
+    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property uchar red\nend_header\n0 0 0 256\n",
+               "line 9");
 }
 
 TEST(PlyBadInput, TooManyValuesOnALine) {
@@ -220,17 +238,20 @@ TEST(PlyBadInput, TooFewValuesOnALine) {
 }
 
 TEST(PlyBadInput, FaceLineWithTooFewIndices) {
-    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "line 13");
+    expect_bad(kAscii + "element vertex 3\n" + kXyz + kFace + "end_header\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
+               "line 13");
 }
 
 TEST(PlyBadInput, NegativeScanProperty) {
-    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property int scan\nend_header\n0 0 0 -1\n", "vertex 0");
+    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property int scan\nend_header\n0 0 0 -1\n",
+               "vertex 0");
 }
 
 std::string grid_file(int cols, int rows, int entries, const std::string& cells) {
-    return kAscii + "obj_info num_cols " + std::to_string(cols) + "\nobj_info num_rows " + std::to_string(rows) +
-           "\nelement vertex 2\n" + kXyz + "element range_grid " + std::to_string(entries) +
-           "\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n" + cells;
+    return kAscii + "obj_info num_cols " + std::to_string(cols) + "\nobj_info num_rows " +
+           std::to_string(rows) + "\nelement vertex 2\n" + kXyz + "element range_grid " +
+           std::to_string(entries) + "\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n" +
+           cells;
 }
 
 TEST(PlyBadInput, RangeGridSizeDisagreesWithColsTimesRows) {

@@ -126,18 +126,21 @@ Header parse_header(const char* data, std::size_t size, const std::string& name)
             else if (w[1] == "binary_big_endian")
                 h.format = Format::BinaryBigEndian;
             else
-                fail_at_line(name, line_no, "unknown format '" + std::string(w[1]) +
-                                                "' (expected ascii, binary_little_endian or binary_big_endian)");
+                fail_at_line(name, line_no,
+                             "unknown format '" + std::string(w[1]) +
+                                 "' (expected ascii, binary_little_endian or binary_big_endian)");
             have_format = true;
         } else if (key == "element") {
             if (!have_format) fail_at_line(name, line_no, "'element' before the 'format' line");
             Element e;
             if (w.size() != 3 || !parse_unsigned(w[2], e.count))
-                fail_at_line(name, line_no, "bad element line (expected 'element <name> <count>', count >= 0)");
+                fail_at_line(name, line_no,
+                             "bad element line (expected 'element <name> <count>', count >= 0)");
             e.name = std::string(w[1]);
             e.line = line_no;
             for (const Element& other : h.elements)
-                if (other.name == e.name) fail_at_line(name, line_no, "element '" + e.name + "' declared twice");
+                if (other.name == e.name)
+                    fail_at_line(name, line_no, "element '" + e.name + "' declared twice");
             h.elements.push_back(std::move(e));
         } else if (key == "property") {
             if (h.elements.empty()) fail_at_line(name, line_no, "'property' before any 'element'");
@@ -146,7 +149,8 @@ Header parse_header(const char* data, std::size_t size, const std::string& name)
                 const auto ct = io::ply::parse_scalar_type(w[2]);
                 const auto it = io::ply::parse_scalar_type(w[3]);
                 if (!ct || !it) fail_at_line(name, line_no, "unknown type in list property");
-                if (!is_integer_type(*ct)) fail_at_line(name, line_no, "the count type of a list must be an integer type");
+                if (!is_integer_type(*ct))
+                    fail_at_line(name, line_no, "the count type of a list must be an integer type");
                 p.is_list = true;
                 p.count_type = *ct;
                 p.type = *it;
@@ -157,14 +161,16 @@ Header parse_header(const char* data, std::size_t size, const std::string& name)
                 p.type = *t;
                 p.name = std::string(w[2]);
             } else {
-                fail_at_line(name, line_no,
-                             "bad property line (expected 'property <type> <name>' or 'property list <count type> "
-                             "<type> <name>')");
+                fail_at_line(
+                    name, line_no,
+                    "bad property line (expected 'property <type> <name>' or 'property list <count type> "
+                    "<type> <name>')");
             }
             Element& e = h.elements.back();
             for (const Property& q : e.props)
                 if (q.name == p.name)
-                    fail_at_line(name, line_no, "property '" + p.name + "' declared twice in element '" + e.name + "'");
+                    fail_at_line(name, line_no,
+                                 "property '" + p.name + "' declared twice in element '" + e.name + "'");
             e.props.push_back(std::move(p));
         } else if (key == "end_header") {
             if (!have_format) fail_at_line(name, line_no, "no 'format' line before 'end_header'");
@@ -203,8 +209,8 @@ struct Builder {
     const std::string& name;
     TriangleMesh& mesh;
     std::uint64_t vertex_count = 0;
-    std::vector<double> face_values;      // this face instance's scalar values
-    std::vector<Index> polygon;           // this face instance's corners
+    std::vector<double> face_values;  // this face instance's scalar values
+    std::vector<Index> polygon;       // this face instance's corners
     std::vector<std::int32_t>* grid = nullptr;
     std::size_t triangulated_polygons = 0;
     // Where the vertex element starts, so that a bad vertex found later can be located in the file.
@@ -228,8 +234,8 @@ public:
 
     void begin_instance(const Element& e, std::uint64_t i) {
         if (p_ >= end_)
-            fail("truncated body: the file ends before instance " + std::to_string(i) + " of element '" + e.name +
-                 "' (" + std::to_string(e.count) + " declared)");
+            fail("truncated body: the file ends before instance " + std::to_string(i) + " of element '" +
+                 e.name + "' (" + std::to_string(e.count) + " declared)");
         const void* nl = std::memchr(p_, '\n', std::size_t(end_ - p_));
         line_end_ = nl ? static_cast<const char*>(nl) : end_;
         element_ = &e;
@@ -292,7 +298,9 @@ public:
     /// A location to report later: the line.
     std::size_t here() const { return line_; }
     [[noreturn]] void fail(const std::string& what) const { fail_at_line(name_, line_, what); }
-    [[noreturn]] void fail_at(std::size_t where, const std::string& what) const { fail_at_line(name_, where, what); }
+    [[noreturn]] void fail_at(std::size_t where, const std::string& what) const {
+        fail_at_line(name_, where, what);
+    }
 
 private:
     void skip_blanks() {
@@ -321,7 +329,8 @@ public:
     void end_instance() {}
     double scalar(ScalarType t) {
         need(std::size_t(scalar_type_size(t)));
-        const double v = visit_type(t, [this](auto tag) { return double(io::ply::load<decltype(tag), Swap>(p_)); });
+        const double v =
+            visit_type(t, [this](auto tag) { return double(io::ply::load<decltype(tag), Swap>(p_)); });
         p_ += scalar_type_size(t);
         return v;
     }
@@ -343,13 +352,15 @@ public:
     /// A location to report later: the byte offset.
     std::size_t here() const { return offset(); }
     [[noreturn]] void fail(const std::string& what) const { fail_at_byte(name_, offset(), what); }
-    [[noreturn]] void fail_at(std::size_t where, const std::string& what) const { fail_at_byte(name_, where, what); }
+    [[noreturn]] void fail_at(std::size_t where, const std::string& what) const {
+        fail_at_byte(name_, where, what);
+    }
 
 private:
     void need(std::size_t n) const {
         if (remaining() < n)
-            fail("truncated body: the file ends inside instance " + std::to_string(instance_) + " of element '" +
-                 element_->name + "'");
+            fail("truncated body: the file ends inside instance " + std::to_string(instance_) +
+                 " of element '" + element_->name + "'");
     }
 
     const char* begin_;
@@ -367,7 +378,8 @@ Index checked_vertex_index(Source& src, ScalarType t, const Builder& b, const ch
     const double v = src.scalar(t);
     if (!(v >= 0) || v >= double(b.vertex_count) || v != std::floor(v))
         src.fail_at(where, std::string(what) + " vertex index " + std::to_string(static_cast<long long>(v)) +
-                 " is out of range (the file has " + std::to_string(b.vertex_count) + " vertices)");
+                               " is out of range (the file has " + std::to_string(b.vertex_count) +
+                               " vertices)");
     return static_cast<Index>(v);
 }
 
@@ -395,19 +407,28 @@ void read_instances(Source& src, const Element& e, const std::vector<Slot>& slot
             if (!p.is_list) {
                 const double v = src.scalar(p.type);
                 switch (s.kind) {
-                    case SlotKind::Position: b.mesh.positions[i].*s.member = v; break;
-                    case SlotKind::Column: s.column[i] = v; break;
-                    case SlotKind::FaceValue: b.face_values[s.face_value] = v; break;
-                    default: break;
+                    case SlotKind::Position:
+                        b.mesh.positions[i].*s.member = v;
+                        break;
+                    case SlotKind::Column:
+                        s.column[i] = v;
+                        break;
+                    case SlotKind::FaceValue:
+                        b.face_values[s.face_value] = v;
+                        break;
+                    default:
+                        break;
                 }
                 continue;
             }
             const std::uint64_t n = src.list_count(p.count_type, p.type);
             if (s.kind == SlotKind::FaceIndices) {
                 if (n < 3) src.fail("a face with " + std::to_string(n) + " corners (at least 3 are needed)");
-                for (std::uint64_t j = 0; j < n; ++j) b.polygon.push_back(checked_vertex_index(src, p.type, b, "face"));
+                for (std::uint64_t j = 0; j < n; ++j)
+                    b.polygon.push_back(checked_vertex_index(src, p.type, b, "face"));
             } else if (s.kind == SlotKind::GridCell) {
-                if (n > 1) src.fail("a range_grid entry with " + std::to_string(n) + " vertices (0 or 1 expected)");
+                if (n > 1)
+                    src.fail("a range_grid entry with " + std::to_string(n) + " vertices (0 or 1 expected)");
                 (*b.grid)[i] = n == 1 ? std::int32_t(checked_vertex_index(src, p.type, b, "range_grid")) : -1;
             } else {
                 src.skip_items(n, p.type);
@@ -421,8 +442,8 @@ void read_instances(Source& src, const Element& e, const std::vector<Slot>& slot
 /// Decodes `n` values of one scalar property, `stride` bytes apart, into its slot from instance
 /// `first` on. One instantiation per type and byte order: no dispatch inside the loop.
 template <typename T, bool Swap>
-void decode_column(const char* p, std::size_t stride, std::size_t n, const Slot& s, std::vector<Vec3>& positions,
-                   std::size_t first) {
+void decode_column(const char* p, std::size_t stride, std::size_t n, const Slot& s,
+                   std::vector<Vec3>& positions, std::size_t first) {
     if (s.kind == SlotKind::Position) {
         Vec3* out = positions.data() + first;
         for (std::size_t i = 0; i < n; ++i, p += stride) out[i].*s.member = double(io::ply::load<T, Swap>(p));
@@ -435,7 +456,8 @@ void decode_column(const char* p, std::size_t stride, std::size_t n, const Slot&
 /// An element of scalars only: every instance has the same size, so the whole element is one
 /// bounds check and then blocks small enough to stay in cache, decoded property by property.
 template <bool Swap>
-void read_fixed_binary(BinarySource<Swap>& src, const Element& e, const std::vector<Slot>& slots, Builder& b) {
+void read_fixed_binary(BinarySource<Swap>& src, const Element& e, const std::vector<Slot>& slots,
+                       Builder& b) {
     std::size_t stride = 0;
     std::vector<std::size_t> offsets;
     for (const Property& p : e.props) {
@@ -477,27 +499,33 @@ void decode_faces(BinarySource<Swap>& src, const Element& e, Builder& b) {
     };
     for (std::uint64_t i = 0; i < e.count; ++i) {
         if (std::size_t(end - p) < sizeof(C))
-            fail_here(p, "truncated body: the file ends inside instance " + std::to_string(i) + " of element 'face'");
+            fail_here(p, "truncated body: the file ends inside instance " + std::to_string(i) +
+                             " of element 'face'");
         const C count = io::ply::load<C, Swap>(p);
         const char* items = p + sizeof(C);
-        if (!(count >= C(3))) fail_here(p + sizeof(C), "a face with " + std::to_string(count) + " corners (at least 3 are needed)");
+        if (!(count >= C(3)))
+            fail_here(p + sizeof(C),
+                      "a face with " + std::to_string(count) + " corners (at least 3 are needed)");
         const auto n = std::uint64_t(count);
         if (n > std::size_t(end - items) / sizeof(I))
-            fail_here(items, "truncated body: a list of " + std::to_string(n) + " values does not fit in the " +
-                                 std::to_string(end - items) + " bytes left");
+            fail_here(items, "truncated body: a list of " + std::to_string(n) +
+                                 " values does not fit in the " + std::to_string(end - items) +
+                                 " bytes left");
         b.polygon.resize(std::size_t(n));
         for (std::size_t j = 0; j < n; ++j) {
             const I v = io::ply::load<I, Swap>(items + j * sizeof(I));
             if (v < I(0) || std::uint64_t(v) >= nv)
                 fail_here(items + j * sizeof(I), "face vertex index " + std::to_string(v) +
-                                                     " is out of range (the file has " + std::to_string(nv) + " vertices)");
+                                                     " is out of range (the file has " + std::to_string(nv) +
+                                                     " vertices)");
             b.polygon[j] = Index(v);
         }
         if (n == 3) {
             tris.push_back({b.polygon[0], b.polygon[1], b.polygon[2]});
         } else {
             ++b.triangulated_polygons;
-            for (std::size_t k = 1; k + 1 < n; ++k) tris.push_back({b.polygon[0], b.polygon[k], b.polygon[k + 1]});
+            for (std::size_t k = 1; k + 1 < n; ++k)
+                tris.push_back({b.polygon[0], b.polygon[k], b.polygon[k + 1]});
         }
         p = items + n * sizeof(I);
     }
@@ -576,7 +604,8 @@ std::vector<Slot> plan_element(const Element& e, Builder& b, RangeGrid* grid, Re
                 slots[k].kind = SlotKind::Position;
                 slots[k].member = p.name == "x" ? &Vec3::x : p.name == "y" ? &Vec3::y : &Vec3::z;
             } else {
-                mesh.vertex_properties.push_back(PropertyArray{p.name, p.type, std::vector<double>(std::size_t(e.count))});
+                mesh.vertex_properties.push_back(
+                    PropertyArray{p.name, p.type, std::vector<double>(std::size_t(e.count))});
             }
         }
         // Pointers are taken once the vector of properties has stopped growing.
@@ -605,7 +634,8 @@ std::vector<Slot> plan_element(const Element& e, Builder& b, RangeGrid* grid, Re
         b.face_values.assign(mesh.face_properties.size(), 0.0);
         mesh.triangles.reserve(std::size_t(e.count));
         if (!have_indices)
-            fail_at_line(b.name, e.line, "element 'face' has no list property 'vertex_indices' or 'vertex_index'");
+            fail_at_line(b.name, e.line,
+                         "element 'face' has no list property 'vertex_indices' or 'vertex_index'");
     } else if (e.name == "range_grid" && grid) {
         for (std::size_t k = 0; k < e.props.size(); ++k)
             if (e.props[k].is_list && e.props[k].name == "vertex_indices") slots[k].kind = SlotKind::GridCell;
@@ -627,8 +657,11 @@ void check_layout(const Header& h, std::size_t size, const std::string& name, Ra
         if (e.name == "vertex") {
             for (const char* axis : {"x", "y", "z"}) {
                 const Property* p = find_prop(e, axis);
-                if (!p) fail_at_line(name, e.line, std::string("element 'vertex' has no property '") + axis + "'");
-                if (p->is_list) fail_at_line(name, e.line, std::string("vertex property '") + axis + "' is a list");
+                if (!p)
+                    fail_at_line(name, e.line,
+                                 std::string("element 'vertex' has no property '") + axis + "'");
+                if (p->is_list)
+                    fail_at_line(name, e.line, std::string("vertex property '") + axis + "' is a list");
             }
         }
         if (e.name == "range_grid") {
@@ -637,11 +670,14 @@ void check_layout(const Header& h, std::size_t size, const std::string& name, Ra
                 fail_at_line(name, e.line, "element 'range_grid' has no list property 'vertex_indices'");
             const GridShape g = grid_shape(h);
             if (!g.have_cols || !g.have_rows)
-                fail_at_line(name, e.line, "a range_grid needs 'obj_info num_cols' and 'obj_info num_rows' lines");
-            if (g.cols > std::numeric_limits<std::uint32_t>::max() || g.rows > std::numeric_limits<std::uint32_t>::max() ||
-                g.cols * g.rows != e.count)
-                fail_at_line(name, e.line, "range_grid has " + std::to_string(e.count) + " entries but num_cols x num_rows = " +
-                                               std::to_string(g.cols) + " x " + std::to_string(g.rows));
+                fail_at_line(name, e.line,
+                             "a range_grid needs 'obj_info num_cols' and 'obj_info num_rows' lines");
+            if (g.cols > std::numeric_limits<std::uint32_t>::max() ||
+                g.rows > std::numeric_limits<std::uint32_t>::max() || g.cols * g.rows != e.count)
+                fail_at_line(name, e.line,
+                             "range_grid has " + std::to_string(e.count) +
+                                 " entries but num_cols x num_rows = " + std::to_string(g.cols) + " x " +
+                                 std::to_string(g.rows));
             grid->cols = std::uint32_t(g.cols);
             grid->rows = std::uint32_t(g.rows);
         }
@@ -655,7 +691,8 @@ void check_layout(const Header& h, std::size_t size, const std::string& name, Ra
         const std::size_t slack = h.format == Format::Ascii ? 1 : 0;  // the last line may lack its newline
         // Binary: reported at the end of the file, where the data runs out; ASCII: at the header line.
         const auto too_big = [&](const std::string& what) {
-            const std::string msg = what + " (element '" + e.name + "' on header line " + std::to_string(e.line) + ")";
+            const std::string msg =
+                what + " (element '" + e.name + "' on header line " + std::to_string(e.line) + ")";
             if (h.format == Format::Ascii) fail_at_line(name, e.line, msg);
             fail_at_byte(name, size, "truncated body: " + msg);
         };
@@ -664,8 +701,8 @@ void check_layout(const Header& h, std::size_t size, const std::string& name, Ra
                     " bytes of the body can hold");
         need += std::size_t(e.count) * min;
         if (need > body + slack)
-            too_big("the elements up to this one need at least " + std::to_string(need) + " bytes, the body has " +
-                    std::to_string(body));
+            too_big("the elements up to this one need at least " + std::to_string(need) +
+                    " bytes, the body has " + std::to_string(body));
     }
     // Vertex indices are int in every writer, and Index must hold them with room for kInvalidIndex.
     if (vertex->count > std::uint64_t(std::numeric_limits<std::int32_t>::max()))
@@ -703,14 +740,15 @@ void read_body(Source& src, const Header& h, Builder& b, RangeGrid* grid, ReadRe
 /// Moves a "scan" property out of the named properties into the provenance array.
 void take_scan_property(std::vector<PropertyArray>& props, std::vector<Index>& out, const std::string& name,
                         const char* what) {
-    auto it = std::find_if(props.begin(), props.end(), [](const PropertyArray& p) { return p.name == "scan"; });
+    auto it =
+        std::find_if(props.begin(), props.end(), [](const PropertyArray& p) { return p.name == "scan"; });
     if (it == props.end()) return;
     out.resize(it->values.size());
     for (std::size_t i = 0; i < it->values.size(); ++i) {
         const double v = it->values[i];
         if (!(v >= 0) || v > double(std::numeric_limits<Index>::max() - 1) || v != std::floor(v))
-            throw InvalidInput(name + ": " + what + " " + std::to_string(i) + ": property 'scan' = " + std::to_string(v) +
-                               " is not a scan index");
+            throw InvalidInput(name + ": " + what + " " + std::to_string(i) +
+                               ": property 'scan' = " + std::to_string(v) + " is not a scan index");
         out[i] = static_cast<Index>(v);
     }
     props.erase(it);
@@ -732,7 +770,8 @@ ScalarType position_type_of(const Header& h) {
 void apply_policy(TriangleMesh& mesh, NonFinitePolicy policy, const Builder& b, ReadReport& report) {
     std::string where = b.name;
     if (policy == NonFinitePolicy::Error) {
-        const auto bad = std::find_if(mesh.positions.begin(), mesh.positions.end(), [](Vec3 p) { return !is_finite(p); });
+        const auto bad =
+            std::find_if(mesh.positions.begin(), mesh.positions.end(), [](Vec3 p) { return !is_finite(p); });
         if (bad != mesh.positions.end()) where = b.vertex_location(std::size_t(bad - mesh.positions.begin()));
     }
     io::apply_non_finite_policy(mesh, policy, where, &report);
@@ -742,7 +781,8 @@ void apply_policy_to_grid_scan(TriangleMesh& mesh, RangeGrid& grid, NonFinitePol
                                ReadReport& report) {
     std::vector<std::int32_t> remap(mesh.positions.size());
     std::int32_t next = 0;
-    for (std::size_t v = 0; v < mesh.positions.size(); ++v) remap[v] = is_finite(mesh.positions[v]) ? next++ : -1;
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+        remap[v] = is_finite(mesh.positions[v]) ? next++ : -1;
     apply_policy(mesh, policy, b, report);
     if (std::size_t(next) == remap.size()) return;
     for (std::int32_t& c : grid.cells)
@@ -758,8 +798,10 @@ Scan read_ply_buffer(const char* data, std::size_t size, const std::string& name
     const Header h = parse_header(data, size, name);
     RangeGrid grid;
     check_layout(h, size, name, &grid);
-    const bool has_grid = std::any_of(h.elements.begin(), h.elements.end(), [](const Element& e) { return e.name == "range_grid"; });
-    const bool has_faces = std::any_of(h.elements.begin(), h.elements.end(), [](const Element& e) { return e.name == "face"; });
+    const bool has_grid = std::any_of(h.elements.begin(), h.elements.end(),
+                                      [](const Element& e) { return e.name == "range_grid"; });
+    const bool has_faces =
+        std::any_of(h.elements.begin(), h.elements.end(), [](const Element& e) { return e.name == "face"; });
 
     Scan scan;
     TriangleMesh& mesh = scan.mesh;
