@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -172,6 +173,37 @@ TEST(PlyBadInput, IndexOutOfRangeBinary) {
     const std::string body =
         floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0) + le(1) + le(2000000);
     expect_bad(head + body, "byte offset " + std::to_string(head.size() + 36 + 1 + 8));
+}
+
+// Indices of a float type that no integer holds: the message quotes the value as read (the fuzzer
+// found the cast to an integer for that message to be undefined behaviour).
+TEST(PlyBadInput, HugeFloatIndexBinary) {
+    const std::string head = kBinary + "element vertex 3\n" + kXyz +
+                             "element face 1\nproperty list uchar double vertex_indices\nend_header\n";
+    const std::string body =
+        floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + le(0.0) + le(2.84916e154) + le(2.0);
+    expect_bad(head + body, "byte offset " + std::to_string(head.size() + 36 + 1 + 8) +
+                                ": face vertex index 2.84916e+154");
+}
+
+TEST(PlyBadInput, NanIndexBinary) {
+    const std::string head = kBinary + "element vertex 3\n" + kXyz +
+                             "element face 1\nproperty list uchar float vertex_indices\nend_header\n";
+    const std::string body = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) + le<std::uint8_t>(3) + floats({0, NAN, 2});
+    expect_bad(head + body, "face vertex index nan");
+}
+
+TEST(PlyBadInput, HugeFloatIndexAscii) {
+    expect_bad(
+        kAscii + "element vertex 3\n" + kXyz +
+            "element face 1\nproperty list uchar double vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+            "3 0 -1e300 2\n",
+        "line 13");
+}
+
+TEST(PlyBadInput, HugeScanProperty) {
+    expect_bad(kAscii + "element vertex 1\n" + kXyz + "property double scan\nend_header\n0 0 0 1e300\n",
+               "= 1e+300");
 }
 
 TEST(PlyBadInput, FaceWithTwoCornersAscii) {

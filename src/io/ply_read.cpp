@@ -64,6 +64,14 @@ struct Header {
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
+/// A value read from the file, for an error message. Not a cast to an integer type: the value that
+/// is wrong may be NaN or far outside every integer range, and that cast is undefined.
+std::string value_text(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
 std::vector<std::string_view> split_words(std::string_view line) {
     std::vector<std::string_view> words;
     std::size_t i = 0;
@@ -283,7 +291,7 @@ public:
     }
     std::uint64_t list_count(ScalarType t, ScalarType /*item*/) {
         const double c = scalar(t);
-        if (c < 0) fail("negative list count " + std::to_string(static_cast<long long>(c)));
+        if (c < 0) fail("negative list count " + value_text(c));
         return static_cast<std::uint64_t>(c);
     }
     void skip_items(std::uint64_t n, ScalarType t) {
@@ -336,7 +344,7 @@ public:
     }
     std::uint64_t list_count(ScalarType t, ScalarType item) {
         const double c = scalar(t);
-        if (c < 0) fail("negative list count " + std::to_string(static_cast<long long>(c)));
+        if (c < 0) fail("negative list count " + value_text(c));
         const auto n = static_cast<std::uint64_t>(c);
         if (n > remaining() / std::size_t(scalar_type_size(item)))
             fail("truncated body: a list of " + std::to_string(n) + " values does not fit in the " +
@@ -377,7 +385,7 @@ Index checked_vertex_index(Source& src, ScalarType t, const Builder& b, const ch
     const std::size_t where = src.here();
     const double v = src.scalar(t);
     if (!(v >= 0) || v >= double(b.vertex_count) || v != std::floor(v))
-        src.fail_at(where, std::string(what) + " vertex index " + std::to_string(static_cast<long long>(v)) +
+        src.fail_at(where, std::string(what) + " vertex index " + value_text(v) +
                                " is out of range (the file has " + std::to_string(b.vertex_count) +
                                " vertices)");
     return static_cast<Index>(v);
@@ -748,7 +756,7 @@ void take_scan_property(std::vector<PropertyArray>& props, std::vector<Index>& o
         const double v = it->values[i];
         if (!(v >= 0) || v > double(std::numeric_limits<Index>::max() - 1) || v != std::floor(v))
             throw InvalidInput(name + ": " + what + " " + std::to_string(i) +
-                               ": property 'scan' = " + std::to_string(v) + " is not a scan index");
+                               ": property 'scan' = " + value_text(v) + " is not a scan index");
         out[i] = static_cast<Index>(v);
     }
     props.erase(it);
