@@ -32,6 +32,19 @@ double saturation_length(const ZipMesh& mesh, Index scan, const ErosionParams& p
     return params.border_distance_saturation * mesh.scans[scan].spacing;
 }
 
+// A vertex waiting in vertex_border_distance's queue, and the queue's order: by distance, then by
+// vertex, as std::pair's order (which went through three-way compares that the heap's sift loops
+// did not inline: a fifth of the function's time on bun000+bun045).
+struct Reached {
+    double distance;
+    Index vertex;
+};
+struct FartherInQueue {
+    bool operator()(const Reached& x, const Reached& y) const {
+        return x.distance > y.distance || (x.distance == y.distance && x.vertex > y.vertex);
+    }
+};
+
 // Per-vertex shortest-path distance along the edges of each scan's alive faces from that scan's border
 // as it is now (the start of erosion), capped at the saturation length. Dijkstra from all border
 // vertices at once; scans share no vertices before clipping, so one run serves all of them.
@@ -42,12 +55,11 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
     const double inf = std::numeric_limits<double>::infinity();
     const std::size_t nv = mesh.vertex_count();
     std::vector<double> dist(nv, inf);
-    using Item = std::pair<double, Index>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    std::priority_queue<Reached, std::vector<Reached>, FartherInQueue> queue;
     for (Index v = 0; v < nv; ++v)
         if (border[v]) {
             dist[v] = 0;
-            queue.emplace(0.0, v);
+            queue.push({0.0, v});
         }
     // A vertex at or past every scan's cap lets no neighbour closer (the test in the loop below):
     // its fan need not be walked.
@@ -60,7 +72,7 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
         // The walks follow the queue, all over the mesh: the fan popped next is asked for now (its
         // header when it was queued), so that it arrives while this one is walked.
         if (!queue.empty()) {
-            const Index u = queue.top().second;
+            const Index u = queue.top().vertex;
             __builtin_prefetch(mesh.vertex_faces[u].data());
             __builtin_prefetch(&mesh.positions[u]);
         }
@@ -79,7 +91,7 @@ std::vector<double> vertex_border_distance(const ZipMesh& mesh, const ErosionPar
                 if (dw < dist[w] && d < cap) {
                     dist[w] = dw;
                     if (dw < largest_cap) {
-                        queue.emplace(dw, w);
+                        queue.push({dw, w});
                         __builtin_prefetch(&mesh.vertex_faces[w]);
                     }
                 }
