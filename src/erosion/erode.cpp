@@ -343,10 +343,12 @@ ErosionReport erode_borders(ZipMesh& mesh, const std::vector<spatial::FaceIndex>
     e.looked.assign(mesh.face_count(), 0);
     e.own_vertices = own_vertices;
     if (e.own_vertices && e.use_memo) {
-        // Cells of 2ε: a test's look-up (a face and the small radius around it) mostly falls in one
-        // or two per axis, and a face in one or two. (On bun000+bun045 erosion takes 2.5 % more
-        // instructions with cells of 4ε, 12 % more with cells of ε/2.)
-        e.border_faces = std::make_unique<BorderFaces>(mesh, e.border, 2 * eps);
+        // Cells of 2.5ε: a test's look-up (a face and the small radius around it) mostly falls in
+        // one or two per axis, and a face in one or two. (On bun000+bun045, against 2.5ε, erosion
+        // takes 1 % more instructions and 2 % more CPU time with cells of 2ε, 0.5 % more
+        // instructions with 3ε, 8 % more with ε; before, 2.5 % more with 4ε, 12 % more with ε/2
+        // than with 2ε.)
+        e.border_faces = std::make_unique<BorderFaces>(mesh, e.border, 2.5 * eps);
         for (Index f = 0; f < mesh.face_count(); ++f)
             if (mesh.alive(f) && e.border_faces->touches(f)) e.border_faces->add(f);
     }
