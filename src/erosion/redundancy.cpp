@@ -510,7 +510,11 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
                 Index near = kInvalidIndex;
                 std::uint8_t bound = 0;
                 if ((e.empty == 0 || e.empty == ClosestFaceMemo::kNearOnly) && proves(p, k, e, near, bound)) {
-                    memo.put_near(records[m], others[k], near, bound);
+                    // A proof from the slot's own face and bound (most) would write them back as
+                    // they are: the slot is not looked for again.
+                    if (e.empty != ClosestFaceMemo::kNearOnly || e.face != near ||
+                        ClosestFaceMemo::near_bound(e) != bound)
+                        memo.put_near(records[m], others[k], near, bound);
                     return true;
                 }
             }
