@@ -396,11 +396,11 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
     // (a border vertex is the end of one), x is not on the border, so p projects when d <= ε: the
     // query's answer, without knowing which face holds x. The border edges of s near f are found
     // once per test: those of the faces that touch the border (have a corner that is, or may have
-    // become, a border vertex) within `reach` + the small radius of f's centre, which hold every
-    // border edge within d <= small of a sample. h is the sample's own from an earlier proof
-    // (with its bound on d), else the last face seen on s walked downhill across the edge or
-    // around the corner the closest point is at, so that d is nearly the distance to s. On success
-    // `near` and `bound` are what the memo keeps for the next test of the sample.
+    // become, a border vertex) whose boxes come within a little more than the small radius of f's
+    // box, which hold every border edge within d <= small of a sample. h is the sample's own from an earlier
+    // proof (with its bound on d), else the last face seen on s walked downhill across the edge or around the
+    // corner the closest point is at, so that d is nearly the distance to s. On success `near` and `bound`
+    // are what the memo keeps for the next test of the sample.
     const double near_radius = small * kNearSteps / (kNearSteps - 1);  // the largest bound kept
     const auto proves = [&](Vec3 p, std::size_t k, const ClosestFaceMemo::Slot& known, Index& near,
                             std::uint8_t& bound) {
@@ -459,10 +459,15 @@ bool test_face(const ZipMesh& mesh, Index f, const std::vector<spatial::FaceInde
         if (!around.gathered) {
             around.gathered = true;
             around.edges.clear();
-            const double r = reach + near_radius + kEdgeMargin * eps;
+            // f's box grown by a little more than the largest d (near_radius, with its margins):
+            // it holds every point within d of a sample, and is mostly a third of the cube
+            // around f's ball (a face is thin along its normal).
+            const double r = near_radius * (1 + 1e-9) + 2 * kEdgeMargin * eps;
             Box3 box;
-            box.min = centre - Vec3{r, r, r};
-            box.max = centre + Vec3{r, r, r};
+            box.min = Vec3{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})} -
+                      Vec3{r, r, r};
+            box.max = Vec3{std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})} +
+                      Vec3{r, r, r};
             border->for_each_in(s, box, [&](const BorderFaces::Entry& g) {
                 if (mesh.alive(g.face) && border->touches(g.face))
                     border->for_each_flagged_edge(g.face, [&](Index u, Index w) {
