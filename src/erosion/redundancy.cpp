@@ -328,8 +328,9 @@ void seed_hints(const ZipMesh& mesh, const std::vector<Index>& others, Index own
 // Whether every point of triangle (a, b, c) projects on one scan of `others`, shown at once: the
 // distance to a face h of the scan is convex over the triangle, so its largest value D is at a
 // corner, and every sample p (within `reach` of `centre`) has the scan's closest point within D.
-// If no border edge of the scan comes within D of the ball that holds the samples, no sample's
-// closest point is on the border, and with D <= eps every sample projects:
+// If no border edge of the scan comes within D of the ball that holds the samples (looked for
+// among the faces whose boxes come within D of f's box, which hold every edge within D of a
+// sample), no sample's closest point is on the border, and with D <= eps every sample projects:
 // the answer of the test one sample at a time, with three distances and one look-up instead of a
 // proof per sample. h is the scan's hint (seeded from f's corners). False says nothing.
 template <class Memo>
@@ -348,9 +349,15 @@ bool proves_face(const ZipMesh& mesh, const std::vector<Index>& others, Index ow
         const double d = std::sqrt(d2) * kDistanceMargin;
         if (!(d <= eps)) continue;
         const double r = reach + d + kEdgeMargin * eps;
+        // A border edge within D of a sample has its face's box within D of f's box: f's box grown
+        // by D (and the margins) is looked in, mostly a third of the cube around the ball (a face
+        // is thin along its normal). An edge found must also come within D of the ball.
+        const double grow = d + 2 * kEdgeMargin * eps;
         Box3 box;
-        box.min = centre - Vec3{r, r, r};
-        box.max = centre + Vec3{r, r, r};
+        box.min = Vec3{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})} -
+                  Vec3{grow, grow, grow};
+        box.max = Vec3{std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})} +
+                  Vec3{grow, grow, grow};
         bool clear = true;
         border.for_each_in(s, box, [&](const BorderFaces::Entry& g) {
             if (clear && box_within(g.box, centre, r * r) && mesh.alive(g.face) && border.touches(g.face))
