@@ -139,6 +139,70 @@ TEST(CheckMesh, FanAroundAVertexIsManifold) {
     EXPECT_EQ(c.boundary_edges, 12u);
 }
 
+/// The bowtie count the slow way: per vertex, its faces (without a repeated index) joined while two
+/// of them share an edge at it, and the vertices left with more than one group.
+std::size_t bowties_by_brute_force(const TriangleMesh& m) {
+    std::size_t bowties = 0;
+    for (Index v = 0; v < m.positions.size(); ++v) {
+        std::vector<Triangle> faces;
+        for (const Triangle& t : m.triangles)
+            if (std::count(t.begin(), t.end(), v) == 1 && t[0] != t[1] && t[1] != t[2] && t[2] != t[0])
+                faces.push_back(t);
+        if (faces.empty()) continue;
+        std::vector<bool> reached(faces.size(), false);
+        std::vector<std::size_t> todo{0};
+        reached[0] = true;
+        while (!todo.empty()) {
+            const Triangle a = faces[todo.back()];
+            todo.pop_back();
+            for (std::size_t k = 0; k < faces.size(); ++k)
+                for (Index w : a)
+                    if (!reached[k] && w != v && std::count(faces[k].begin(), faces[k].end(), w)) {
+                        reached[k] = true;
+                        todo.push_back(k);
+                    }
+        }
+        bowties += std::count(reached.begin(), reached.end(), false) > 0;
+    }
+    return bowties;
+}
+
+TEST(CheckMesh, BowtiesOfEveryKindAreCountedOnce) {
+    // Vertex 0: a closed fan of 40 faces (more than a small vertex's) and an open fan of 3 touching
+    // it; vertex 1 (on the closed fan's rim): also the corner of a lone face; an edge with three
+    // faces at vertex 2; a face with a repeated index at vertex 3; a vertex in three fans (4).
+    TriangleMesh m;
+    m.positions.push_back({0, 0, 0});
+    constexpr Index kRim = 40;
+    for (Index i = 0; i < kRim; ++i) {
+        const double a = 2 * 3.14159265358979 * i / kRim;
+        m.positions.push_back({std::cos(a), std::sin(a), 0});
+    }
+    for (Index i = 0; i < kRim; ++i) m.triangles.push_back({0, 1 + i, 1 + (i + 1) % kRim});
+    const auto add = [&](Vec3 p) {
+        m.positions.push_back(p);
+        return static_cast<Index>(m.positions.size() - 1);
+    };
+    const Index p = add({0, 0, 1}), q = add({0.5, 0, 1}), r = add({0, 0.5, 1}), s = add({-0.5, 0, 1});
+    m.triangles.push_back({0, p, q});
+    m.triangles.push_back({0, q, r});
+    m.triangles.push_back({0, r, s});
+    m.triangles.push_back({1, add({2, 0, 1}), add({2, 1, 1})});  // vertex 1 in a second fan
+    m.triangles.push_back({2, 3, add({1, 1, 2})});               // edge 2-3: a third face
+    m.triangles.push_back({3, 3, 4});                            // repeated index: no fan
+    const Index c = add({5, 5, 5});
+    for (int k = 0; k < 3; ++k) m.triangles.push_back({c, add({6.0 + k, 5, 5}), add({6.0 + k, 6, 5})});
+    const std::size_t expected = bowties_by_brute_force(m);
+    EXPECT_EQ(expected, 3u);  // 0, 1 and c; the non-manifold edge and the repeated index make none
+    EXPECT_EQ(check_mesh(m).non_manifold_vertices, expected);
+    // And on a grid with random cells removed (many bowties where cells touch at a corner).
+    std::mt19937 rng(12);
+    const TriangleMesh holes = grid(30, [&](std::uint32_t, std::uint32_t) { return rng() % 3 == 0; });
+    const std::size_t holes_expected = bowties_by_brute_force(holes);
+    EXPECT_GT(holes_expected, 10u);
+    EXPECT_EQ(check_mesh(holes).non_manifold_vertices, holes_expected);
+}
+
 TEST(CheckMesh, ThreeFacesOnOneEdge) {
     const TriangleMesh m = make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}},
                                      {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}});

@@ -7,7 +7,6 @@
 // when their vertex set repeats) but take no part in the edge analysis (boundary, manifoldness,
 // orientation, fans); each forms a component of its own. Zero-area faces with three distinct
 // vertices are degenerate too but are ordinary faces for the topology.
-#include "core/fans.h"
 #include "core/median.h"
 
 #include <meshzipper/errors.h>
@@ -192,60 +191,45 @@ double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
 
 /// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across
 /// every edge at that vertex that they share (including non-manifold edges, which are counted on
-/// their own), and a vertex with more than one resulting group is a bowtie.
+/// their own), and a vertex with more than one resulting group is a bowtie. The edge groups already
+/// say which faces share an edge, so the joining needs no search of a vertex's faces: the corners
+/// (3 * f + j) of one group's half-edges at its lower end are one set, and so are those at its
+/// higher end (a set never holds corners of two vertices). A vertex's fans are the sets of its
+/// corners.
 std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    std::vector<Index> start(nv + 1, 0);
-    for (const Triangle& t : mesh.triangles)
-        if (!has_repeated_index(t))
-            for (Index v : t) ++start[v + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<Index> corners(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < nf; ++f)
-        if (!has_repeated_index(mesh.triangles[f]))
-            for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
-
+    DisjointSets fans(3 * nf);
+    // The corner of half-edge h at x, one of its ends.
+    const auto corner_at = [&](Index h, Index x) {
+        return he_from(mesh, h) == x ? h : h - h % 3 + (h % 3 + 1) % 3;
+    };
+    for (std::size_t e = 0; e < g.count(); ++e) {
+        const Index first = g.sorted[g.begin[e]];
+        const Index a = he_from(mesh, first), b = he_to(mesh, first);
+        const Index at_a = corner_at(first, a), at_b = corner_at(first, b);
+        for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i) {
+            const Index h = g.sorted[i];
+            fans.unite(at_a, corner_at(h, a));
+            fans.unite(at_b, corner_at(h, b));
+        }
+    }
+    // Per vertex, the fan of its first corner; a corner in another fan makes it a bowtie.
+    std::vector<Index> first_fan(nv, kInvalidIndex);
+    std::vector<std::uint8_t> bowtie(nv, 0);
     std::size_t bowties = 0;
-    std::vector<std::pair<Index, Index>> edge_face;  // (edge group, local face), reused per vertex
-    std::vector<Index> parent;
-    for (std::size_t v = 0; v < nv; ++v) {
-        const Index n = start[v + 1] - start[v];
-        if (n < 2) continue;
-        if (n <= kSmallFanFaces) {
-            // The faces joined across the edge groups at v they share.
-            const Index* c = corners.data() + start[v];
-            const bool several = has_several_fans_small(n, [&](Index i) {
-                const Index f = c[i] / 3, j = c[i] % 3;
-                return std::pair{g.edge_of[3 * f + j], g.edge_of[3 * f + (j + 2) % 3]};
-            });
-            if (several) ++bowties;
-            continue;
-        }
-        edge_face.clear();
-        for (Index i = 0; i < n; ++i) {
-            const Index c = corners[start[v] + i];
-            const Index f = c / 3, j = c % 3;
-            edge_face.emplace_back(g.edge_of[3 * f + j], i);            // the edge leaving v
-            edge_face.emplace_back(g.edge_of[3 * f + (j + 2) % 3], i);  // the edge arriving at v
-        }
-        std::sort(edge_face.begin(), edge_face.end());
-        parent.resize(n);
-        std::iota(parent.begin(), parent.end(), Index{0});
-        const auto find = [&](Index x) {
-            while (parent[x] != x) x = parent[x] = parent[parent[x]];
-            return x;
-        };
-        Index fans = n;
-        for (std::size_t i = 1; i < edge_face.size(); ++i) {
-            if (edge_face[i].first != edge_face[i - 1].first) continue;
-            const Index a = find(edge_face[i].second), b = find(edge_face[i - 1].second);
-            if (a != b) {
-                parent[std::max(a, b)] = std::min(a, b);
-                --fans;
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) continue;  // no edges: no part in the fans
+        for (Index j = 0; j < 3; ++j) {
+            const Index fan = fans.find(static_cast<Index>(3 * f + j));
+            Index& known = first_fan[t[j]];
+            if (known == kInvalidIndex) {
+                known = fan;
+            } else if (known != fan && !bowtie[t[j]]) {
+                bowtie[t[j]] = 1;
+                ++bowties;
             }
         }
-        if (fans > 1) ++bowties;
     }
     return bowties;
 }
