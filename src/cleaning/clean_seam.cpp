@@ -466,8 +466,10 @@ private:
         // the atan2 of their angles waits until the flip passed every other test.
         const TangentBounds tan_needed(needed * (kPi / 180));
         double s1 = 0, c1 = 0, s2 = 0, c2 = 0;
-        const AngleVersus v1 = compare_min_angle(pa, pd, pc, tan_needed, s1, c1),
-                          v2 = compare_min_angle(pd, pb, pc, tan_needed, s2, c2);
+        // (The second face is not looked at when the first one is below: the flip fails either way.)
+        const AngleVersus v1 = compare_min_angle(pa, pd, pc, tan_needed, s1, c1);
+        const AngleVersus v2 =
+            v1 == AngleVersus::Below ? AngleVersus::Below : compare_min_angle(pd, pb, pc, tan_needed, s2, c2);
         double min1 = 0, min2 = 0;
         const bool measured = v1 == AngleVersus::Unsure || v2 == AngleVersus::Unsure;
         bool below = v1 == AngleVersus::Below || v2 == AngleVersus::Below;
