@@ -1,5 +1,6 @@
 // The named checks of validation.h on hand-built meshes, one per configuration, and on the real
 // zippered bunny (whose topology the data README states).
+#include "core/fans.h"
 #include "core/median.h"
 
 #include <meshzipper/errors.h>
@@ -201,6 +202,56 @@ TEST(CheckMesh, BowtiesOfEveryKindAreCountedOnce) {
     const std::size_t holes_expected = bowties_by_brute_force(holes);
     EXPECT_GT(holes_expected, 10u);
     EXPECT_EQ(check_mesh(holes).non_manifold_vertices, holes_expected);
+}
+
+TEST(SeveralFans, AgreesWithJoiningEveryPairOfFacesThatShareAnEdge) {
+    // Random faces around a vertex: each the pair of its edges' other ends, turned either way, with
+    // fans open and closed, bowties, edges with three faces and the largest small count.
+    std::mt19937 rng(7);
+    std::size_t several = 0, one = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        const Index n = trial == 0 ? kSmallFanFaces : 2 + static_cast<Index>(rng() % 11);
+        const Index ring = 2 + static_cast<Index>(rng() % (trial % 2 ? n + 2 : 2 * n));
+        std::vector<std::pair<Index, Index>> keys;
+        for (Index i = 0; i < n; ++i) {
+            // Mostly consecutive ring vertices (fans), now and then any two, now and then turned.
+            const Index a = static_cast<Index>(rng() % ring);
+            Index b = rng() % 4 ? (a + 1) % ring : static_cast<Index>(rng() % ring);
+            if (b == a) b = (a + 1) % ring;
+            keys.push_back(rng() % 8 ? std::pair{a, b} : std::pair{b, a});
+        }
+        std::vector<Index> root(n);
+        std::iota(root.begin(), root.end(), Index{0});
+        const auto find = [&](Index x) {
+            while (root[x] != x) x = root[x];
+            return x;
+        };
+        for (Index i = 0; i < n; ++i)
+            for (Index j = 0; j < i; ++j)
+                for (Index k : {keys[i].first, keys[i].second})
+                    if (k == keys[j].first || k == keys[j].second) root[find(i)] = find(j);
+        std::size_t fans = 0;
+        for (Index i = 0; i < n; ++i) fans += find(i) == i;
+        const bool expected = fans > 1;
+        ASSERT_EQ(has_several_fans_small(n, [&](Index i) { return keys[i]; }), expected) << "trial " << trial;
+        (expected ? several : one) += 1;
+    }
+    EXPECT_GT(several, 1000u);  // both answers well represented
+    EXPECT_GT(one, 1000u);
+    // Whole fans, listed in any order: closed, open, with a face turned, and two touching.
+    for (Index n = 3; n <= kSmallFanFaces; ++n) {
+        std::vector<std::pair<Index, Index>> fan;
+        for (Index i = 0; i < n; ++i) fan.emplace_back(i, (i + 1) % n);
+        std::shuffle(fan.begin(), fan.end(), rng);
+        const auto keys = [&](Index i) { return fan[i]; };
+        EXPECT_FALSE(has_several_fans_small(n, keys)) << "closed, " << n;
+        EXPECT_FALSE(has_several_fans_small(n - 1, keys)) << "open, " << n;
+        std::swap(fan[n / 2].first, fan[n / 2].second);
+        EXPECT_FALSE(has_several_fans_small(n, keys)) << "a face turned, " << n;
+        if (2 * n > kSmallFanFaces) continue;
+        for (Index i = 0; i < n; ++i) fan.emplace_back(n + i, n + (i + 1) % n);
+        EXPECT_TRUE(has_several_fans_small(2 * n, keys)) << "two fans, " << n;
+    }
 }
 
 TEST(CheckMesh, ThreeFacesOnOneEdge) {

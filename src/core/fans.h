@@ -1,12 +1,14 @@
-// Whether the faces at one vertex fall into several fans: the bowtie test that the mesh checks
-// (core/validation.cpp) and the preprocessing (pipeline/preprocess.cpp) both make for every vertex,
-// on the few faces a vertex has.
+// Whether the faces at one vertex fall into several fans: the bowtie test that the preprocessing
+// (pipeline/preprocess.cpp) makes for every vertex, on the few faces a vertex has. (The mesh checks,
+// core/validation.cpp, join the corners over their edge groups instead.)
 #pragma once
 
 #include <meshzipper/types.h>
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <tuple>
 #include <utility>
 
 namespace meshzipper {
@@ -16,11 +18,38 @@ inline constexpr Index kSmallFanFaces = 32;
 
 /// Whether the n <= kSmallFanFaces faces at a vertex fall into more than one fan, two faces being
 /// in one fan when they share an edge at the vertex: keys_of(i) gives the two edges of local face i
-/// that meet at the vertex, as keys that name an edge (the edge's other vertex, or its edge group).
-/// A union-find on small local arrays, each key matched by a linear search over the keys seen so
+/// that meet at the vertex, as keys that name an edge (the edge's other vertex, or its edge group),
+/// the one the face leaves the vertex by first.
+///
+/// Most vertices are one consistently oriented fan, and a walk around it tells so: face i is
+/// followed by a face whose first key is i's second (the edge after i, turning the way the faces
+/// do). When the walks forward and backward from face 0 reach every face, all share edges with
+/// each other: one fan. Otherwise (a bowtie, a face turned the other way, an edge with three faces)
+/// a union-find on small local arrays, each key matched by a linear search over the keys seen so
 /// far (a vertex has a handful of faces) instead of a sort.
 template <class KeysOf>
 bool has_several_fans_small(Index n, KeysOf&& keys_of) {
+    static_assert(kSmallFanFaces <= 32, "the walk's faces are bits of a 32-bit mask");
+    Index leave[kSmallFanFaces], arrive[kSmallFanFaces];
+    for (Index i = 0; i < n; ++i) std::tie(leave[i], arrive[i]) = keys_of(i);
+    const std::uint32_t all = n == 32 ? ~std::uint32_t{0} : (std::uint32_t{1} << n) - 1;
+    std::uint32_t reached = 1;
+    for (Index at = 0;;) {  // forward: the face leaving by the edge `at` arrives by
+        Index next = 0;
+        while (next < n && leave[next] != arrive[at]) ++next;
+        if (next == n || (reached >> next & 1)) break;
+        reached |= std::uint32_t{1} << next;
+        at = next;
+    }
+    for (Index at = 0; reached != all;) {  // backward
+        Index before = 0;
+        while (before < n && arrive[before] != leave[at]) ++before;
+        if (before == n || (reached >> before & 1)) break;
+        reached |= std::uint32_t{1} << before;
+        at = before;
+    }
+    if (reached == all) return false;
+
     Index root[kSmallFanFaces];
     // The keys seen so far and the first local face with each; one slot more for the search's
     // sentinel.
@@ -47,9 +76,8 @@ bool has_several_fans_small(Index n, KeysOf&& keys_of) {
     };
     for (Index i = 0; i < n; ++i) {
         root[i] = i;
-        const std::pair<Index, Index> keys = keys_of(i);
-        join(keys.first, i);
-        join(keys.second, i);
+        join(leave[i], i);
+        join(arrive[i], i);
     }
     return fans > 1;
 }
