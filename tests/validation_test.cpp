@@ -170,8 +170,10 @@ std::size_t bowties_by_brute_force(const TriangleMesh& m) {
 
 TEST(CheckMesh, BowtiesOfEveryKindAreCountedOnce) {
     // Vertex 0: a closed fan of 40 faces (more than a small vertex's) and an open fan of 3 touching
-    // it; vertex 1 (on the closed fan's rim): also the corner of a lone face; an edge with three
-    // faces at vertex 2; a face with a repeated index at vertex 3; a vertex in three fans (4).
+    // it; vertex 1 (on the closed fan's rim): also the corner of a lone face; a vertex in three fans
+    // (c); a face with a repeated index at vertex 3. Every edge has one face or two traversing it
+    // both ways (check_mesh walks around the vertices); then with three faces on edge 2-3 and with
+    // a face turned (it joins corners instead): the same bowties.
     TriangleMesh m;
     m.positions.push_back({0, 0, 0});
     constexpr Index kRim = 40;
@@ -189,19 +191,45 @@ TEST(CheckMesh, BowtiesOfEveryKindAreCountedOnce) {
     m.triangles.push_back({0, q, r});
     m.triangles.push_back({0, r, s});
     m.triangles.push_back({1, add({2, 0, 1}), add({2, 1, 1})});  // vertex 1 in a second fan
-    m.triangles.push_back({2, 3, add({1, 1, 2})});               // edge 2-3: a third face
     m.triangles.push_back({3, 3, 4});                            // repeated index: no fan
     const Index c = add({5, 5, 5});
     for (int k = 0; k < 3; ++k) m.triangles.push_back({c, add({6.0 + k, 5, 5}), add({6.0 + k, 6, 5})});
     const std::size_t expected = bowties_by_brute_force(m);
-    EXPECT_EQ(expected, 3u);  // 0, 1 and c; the non-manifold edge and the repeated index make none
-    EXPECT_EQ(check_mesh(m).non_manifold_vertices, expected);
-    // And on a grid with random cells removed (many bowties where cells touch at a corner).
+    EXPECT_EQ(expected, 3u);  // 0, 1 and c; the repeated index makes none
+    MeshCheck check = check_mesh(m);
+    EXPECT_EQ(check.non_manifold_edges + check.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(check.non_manifold_vertices, expected);
+
+    TriangleMesh three_on_an_edge = m;  // rim edge 2-3 gets two more faces
+    const auto n = static_cast<Index>(m.positions.size());
+    three_on_an_edge.positions.push_back({1, 1, 2});
+    three_on_an_edge.positions.push_back({1, 1, -2});
+    three_on_an_edge.triangles.push_back({2, 3, n});
+    three_on_an_edge.triangles.push_back({3, 2, n + 1});
+    check = check_mesh(three_on_an_edge);
+    EXPECT_EQ(check.non_manifold_edges, 1u);
+    EXPECT_EQ(bowties_by_brute_force(three_on_an_edge), expected);
+    EXPECT_EQ(check.non_manifold_vertices, expected);
+
+    TriangleMesh turned = m;
+    std::swap(turned.triangles[kRim + 1][1], turned.triangles[kRim + 1][2]);  // (0, q, r) -> (0, r, q)
+    check = check_mesh(turned);
+    EXPECT_GT(check.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(bowties_by_brute_force(turned), expected);
+    EXPECT_EQ(check.non_manifold_vertices, expected);
+
+    // And on grids with random cells removed (many bowties where cells touch at a corner), as they
+    // are and with random faces turned.
     std::mt19937 rng(12);
-    const TriangleMesh holes = grid(30, [&](std::uint32_t, std::uint32_t) { return rng() % 3 == 0; });
-    const std::size_t holes_expected = bowties_by_brute_force(holes);
-    EXPECT_GT(holes_expected, 10u);
-    EXPECT_EQ(check_mesh(holes).non_manifold_vertices, holes_expected);
+    for (int trial = 0; trial < 4; ++trial) {
+        TriangleMesh holes = grid(30, [&](std::uint32_t, std::uint32_t) { return rng() % 3 == 0; });
+        if (trial % 2)
+            for (Triangle& t : holes.triangles)
+                if (rng() % 10 == 0) std::swap(t[1], t[2]);
+        const std::size_t holes_expected = bowties_by_brute_force(holes);
+        EXPECT_GT(holes_expected, 10u);
+        EXPECT_EQ(check_mesh(holes).non_manifold_vertices, holes_expected) << "trial " << trial;
+    }
 }
 
 TEST(SeveralFans, AgreesWithJoiningEveryPairOfFacesThatShareAnEdge) {

@@ -196,7 +196,7 @@ double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
 /// (3 * f + j) of one group's half-edges at its lower end are one set, and so are those at its
 /// higher end (a set never holds corners of two vertices). A vertex's fans are the sets of its
 /// corners.
-std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g) {
+std::size_t count_bowtie_vertices_by_joining(const TriangleMesh& mesh, const EdgeGroups& g) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
     DisjointSets fans(3 * nf);
     // The corner of half-edge h at x, one of its ends.
@@ -232,6 +232,66 @@ std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g)
         }
     }
     return bowties;
+}
+
+/// count_bowtie_vertices_by_joining's count where every edge has one face or two that traverse it
+/// in opposite directions (the meshes the zipper writes). There a face's corner at a vertex is
+/// followed around it by the corner at the end of the half-edge opposite its leaving one, and
+/// preceded by the corner at the start of the one opposite its arriving one: walks forward and
+/// backward from a vertex's first corner meet its whole fan, one load a step, and a vertex whose
+/// walks meet fewer corners than it has is a bowtie.
+std::size_t count_bowtie_vertices_by_walking(const TriangleMesh& mesh, const EdgeGroups& g) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    std::vector<Index> opposite(3 * nf, kInvalidIndex);  // per half-edge (kInvalidIndex: border)
+    for (std::size_t e = 0; e < g.count(); ++e)
+        if (g.size(e) == 2) {
+            const Index a = g.sorted[g.begin[e]], b = g.sorted[g.begin[e] + 1];
+            opposite[a] = b;
+            opposite[b] = a;
+        }
+    std::vector<Index> corners(nv, 0), first(nv, kInvalidIndex);
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) continue;  // no edges: no part in the fans
+        for (Index j = 0; j < 3; ++j)
+            if (corners[t[j]]++ == 0) first[t[j]] = static_cast<Index>(3 * f + j);
+    }
+    // Half-edge h = 3 f + j leaves corner j of f and arrives at corner j + 1.
+    const auto arriving_at = [](Index h) { return h - h % 3 + (h % 3 + 1) % 3; };
+    const auto arriving_half_edge = [](Index c) { return c - c % 3 + (c % 3 + 2) % 3; };
+    std::size_t bowties = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = corners[v], c0 = first[v];
+        if (n < 2) continue;
+        Index met = 1;
+        bool closed = false;
+        for (Index c = c0; met < n;) {  // forward: c leaves v by half-edge c
+            const Index h = opposite[c];
+            if (h == kInvalidIndex) break;
+            c = arriving_at(h);
+            if (c == c0) {
+                closed = true;
+                break;
+            }
+            ++met;
+        }
+        for (Index c = c0; !closed && met < n;) {  // backward
+            const Index h = opposite[arriving_half_edge(c)];
+            if (h == kInvalidIndex) break;
+            c = h;  // the half-edge leaving v is its corner at v
+            ++met;
+        }
+        if (met < n) ++bowties;
+    }
+    return bowties;
+}
+
+/// Vertices whose faces fall into more than one fan: by walking where the edges allow it (no edge
+/// with more than two faces, none traversed twice the same way), else by joining.
+std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g, const MeshCheck& edges) {
+    return edges.non_manifold_edges == 0 && edges.inconsistent_orientation_edges == 0
+               ? count_bowtie_vertices_by_walking(mesh, g)
+               : count_bowtie_vertices_by_joining(mesh, g);
 }
 
 std::vector<std::vector<Index>> loops_of(const TriangleMesh& mesh, const EdgeGroups& g) {
@@ -354,7 +414,7 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     }
     c.median_edge = median_edge(mesh, g);
     c.connected_components = count_components(mesh, g);
-    c.non_manifold_vertices = count_bowtie_vertices(mesh, g);
+    c.non_manifold_vertices = count_bowtie_vertices(mesh, g, c);
     c.boundary_loops = loops_of(mesh, g).size();
     return c;
 }
