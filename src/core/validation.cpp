@@ -63,6 +63,9 @@ struct EdgeGroups {
     std::vector<Index> sorted;   ///< half-edges, grouped by edge (ascending lower, then higher vertex)
     std::vector<Index> begin;    ///< group g is sorted[begin[g] .. begin[g+1])
     std::vector<Index> edge_of;  ///< group of each half-edge (kInvalidIndex when left out)
+    /// With group_edges' `squares`: each group's squared length (its ends are at hand there; read
+    /// later through the faces, they were a gather per edge).
+    std::vector<double> squares;
 
     std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
     std::size_t size(std::size_t g) const { return begin[g + 1] - begin[g]; }
@@ -71,7 +74,7 @@ struct EdgeGroups {
 Index he_from(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][h % 3]; }
 Index he_to(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][(h % 3 + 1) % 3]; }
 
-EdgeGroups group_edges(const TriangleMesh& mesh) {
+EdgeGroups group_edges(const TriangleMesh& mesh, bool squares = false) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
     // Counting sort by the lower vertex of each half-edge, with its higher vertex alongside. The
     // count also checks the indices, face by face as check_indices does (the same first error), so
@@ -105,6 +108,7 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     // them as a sort of (higher, half-edge) pairs does, without std::sort's call for three or four.
     constexpr Index kInsertionSortMax = 16;
     g.begin.reserve(g.sorted.size() / 2 + 1);
+    if (squares) g.squares.reserve(g.sorted.size() / 2 + 1);
     std::vector<std::pair<Index, Index>> keyed;  // (higher, half-edge), for the rare vertex with many
     for (std::size_t v = 0; v < nv; ++v) {
         const Index first = start[v], last = start[v + 1];
@@ -126,7 +130,10 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
             for (Index i = first; i < last; ++i) std::tie(higher[i], g.sorted[i]) = keyed[i - first];
         }
         for (Index i = first; i < last; ++i) {
-            if (i == first || higher[i] != higher[i - 1]) g.begin.push_back(i);
+            if (i == first || higher[i] != higher[i - 1]) {
+                g.begin.push_back(i);
+                if (squares) g.squares.push_back(squared_norm(mesh.positions[v] - mesh.positions[higher[i]]));
+            }
             g.edge_of[g.sorted[i]] = static_cast<Index>(g.begin.size() - 1);
         }
     }
@@ -182,8 +189,9 @@ std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& 
     return label;
 }
 
-double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
-    return median_of_roots(g.count(), [&](std::size_t e) {  // the squared length of edge e
+double median_edge(const TriangleMesh& mesh, EdgeGroups& g) {
+    if (g.squares.size() == g.count()) return median_of_roots(g.squares);  // (reorders them)
+    return median_of_roots(g.count(), [&](std::size_t e) {                 // the squared length of edge e
         const Index h = g.sorted[g.begin[e]];
         return squared_norm(mesh.positions[he_from(mesh, h)] - mesh.positions[he_to(mesh, h)]);
     });
@@ -352,7 +360,7 @@ std::vector<std::vector<Index>> loops_of(const TriangleMesh& mesh, const EdgeGro
 }  // namespace
 
 MeshCheck check_mesh(const TriangleMesh& mesh) {
-    const EdgeGroups g = group_edges(mesh);  // also checks the indices
+    EdgeGroups g = group_edges(mesh, true);  // also checks the indices
     MeshCheck c;
     c.vertices = mesh.positions.size();
     c.faces = mesh.triangles.size();
@@ -427,7 +435,10 @@ std::vector<Index> face_components(const TriangleMesh& mesh, std::size_t* count)
     return label_components(mesh, group_edges(mesh), count);
 }
 
-double median_edge_length(const TriangleMesh& mesh) { return median_edge(mesh, group_edges(mesh)); }
+double median_edge_length(const TriangleMesh& mesh) {
+    EdgeGroups g = group_edges(mesh);
+    return median_edge(mesh, g);
+}
 
 double min_angle_degrees(const TriangleMesh& mesh, Index f) {
     if (f >= mesh.triangles.size())
