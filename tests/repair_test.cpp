@@ -64,6 +64,25 @@ std::vector<CGAL::Triple<int, int, int>> cgal_patch(const ZipMesh& m, const std:
     return patch;
 }
 
+TEST(ZipMeshAdjacency, OppositeFaceIsTheLastOtherAliveFaceOnTheEdge) {
+    // Edge 0-1 of a 2 x 2 grid's first face, then two more faces on it and one of them removed: the
+    // answer is the last alive face other than f in 0's list (ascending ids), as a walk keeps it.
+    ZipMesh m = build_zip_mesh({scan_of(grid(2, {0, 0, 0}), "a")});
+    const Index f = 0;
+    const Index a = m.triangles[f][0], b = m.triangles[f][1];
+    EXPECT_EQ(m.opposite_face(f, a, b), kInvalidIndex);  // a border edge of the grid
+    const Index up = m.add_vertex({0.5, 0, 1}, 0, {}), down = m.add_vertex({0.5, 0, -1}, 0, {});
+    const Index g = m.add_face({b, a, up}, 0, true), h = m.add_face({a, b, down}, 0, true);
+    EXPECT_EQ(m.opposite_face(f, a, b), h);
+    EXPECT_EQ(m.opposite_face(f, b, a), h);
+    EXPECT_EQ(m.opposite_face(h, a, b), g);
+    m.remove_face(h);
+    EXPECT_EQ(m.opposite_face(f, a, b), g);
+    EXPECT_EQ(m.opposite_face(g, a, b), f);
+    m.remove_face(f);
+    EXPECT_EQ(m.opposite_face(g, a, b), kInvalidIndex);
+}
+
 TEST(FillHole, TriangularHoleGetsTheTriangleCgalGivesAndCollinearCornersNone) {
     // fill_hole closes a hole of three edges without asking CGAL (half the holes repair meets); the
     // answer must be CGAL's: the triangle (0, 1, 2), or nothing for collinear corners.

@@ -84,13 +84,16 @@ std::size_t ZipMesh::edge_face_count(Index u, Index v) const {
 }
 
 Index ZipMesh::opposite_face(Index f, Index u, Index v) const {
-    Index other = kInvalidIndex;
-    for_each_face_of_vertex(u, [&](Index g) {
-        if (g == f) return;
+    // The last such face in u's list (the one a walk in order would keep, where an edge has more
+    // than two): looked for from the end, where the walk can stop at the first.
+    const std::vector<Index>& fan = vertex_faces[u];
+    for (auto it = fan.rbegin(); it != fan.rend(); ++it) {
+        const Index g = *it;
+        if (g == f || !face_alive[g]) continue;
         const Triangle& t = triangles[g];
-        if (t[0] == v || t[1] == v || t[2] == v) other = g;
-    });
-    return other;
+        if (t[0] == v || t[1] == v || t[2] == v) return g;
+    }
+    return kInvalidIndex;
 }
 
 bool ZipMesh::is_border_vertex(Index v) const {
