@@ -1,5 +1,6 @@
 // The named checks of validation.h on hand-built meshes, one per configuration, and on the real
 // zippered bunny (whose topology the data README states).
+#include "core/fans.h"
 #include "core/median.h"
 
 #include <meshzipper/errors.h>
@@ -137,6 +138,148 @@ TEST(CheckMesh, FanAroundAVertexIsManifold) {
     EXPECT_EQ(c.non_manifold_vertices, 0u);
     EXPECT_EQ(c.boundary_loops, 1u);
     EXPECT_EQ(c.boundary_edges, 12u);
+}
+
+/// The bowtie count the slow way: per vertex, its faces (without a repeated index) joined while two
+/// of them share an edge at it, and the vertices left with more than one group.
+std::size_t bowties_by_brute_force(const TriangleMesh& m) {
+    std::size_t bowties = 0;
+    for (Index v = 0; v < m.positions.size(); ++v) {
+        std::vector<Triangle> faces;
+        for (const Triangle& t : m.triangles)
+            if (std::count(t.begin(), t.end(), v) == 1 && t[0] != t[1] && t[1] != t[2] && t[2] != t[0])
+                faces.push_back(t);
+        if (faces.empty()) continue;
+        std::vector<bool> reached(faces.size(), false);
+        std::vector<std::size_t> todo{0};
+        reached[0] = true;
+        while (!todo.empty()) {
+            const Triangle a = faces[todo.back()];
+            todo.pop_back();
+            for (std::size_t k = 0; k < faces.size(); ++k)
+                for (Index w : a)
+                    if (!reached[k] && w != v && std::count(faces[k].begin(), faces[k].end(), w)) {
+                        reached[k] = true;
+                        todo.push_back(k);
+                    }
+        }
+        bowties += std::count(reached.begin(), reached.end(), false) > 0;
+    }
+    return bowties;
+}
+
+TEST(CheckMesh, BowtiesOfEveryKindAreCountedOnce) {
+    // Vertex 0: a closed fan of 40 faces (more than a small vertex's) and an open fan of 3 touching
+    // it; vertex 1 (on the closed fan's rim): also the corner of a lone face; a vertex in three fans
+    // (c); a face with a repeated index at vertex 3. Every edge has one face or two traversing it
+    // both ways (check_mesh walks around the vertices); then with three faces on edge 2-3 and with
+    // a face turned (it joins corners instead): the same bowties.
+    TriangleMesh m;
+    m.positions.push_back({0, 0, 0});
+    constexpr Index kRim = 40;
+    for (Index i = 0; i < kRim; ++i) {
+        const double a = 2 * 3.14159265358979 * i / kRim;
+        m.positions.push_back({std::cos(a), std::sin(a), 0});
+    }
+    for (Index i = 0; i < kRim; ++i) m.triangles.push_back({0, 1 + i, 1 + (i + 1) % kRim});
+    const auto add = [&](Vec3 p) {
+        m.positions.push_back(p);
+        return static_cast<Index>(m.positions.size() - 1);
+    };
+    const Index p = add({0, 0, 1}), q = add({0.5, 0, 1}), r = add({0, 0.5, 1}), s = add({-0.5, 0, 1});
+    m.triangles.push_back({0, p, q});
+    m.triangles.push_back({0, q, r});
+    m.triangles.push_back({0, r, s});
+    m.triangles.push_back({1, add({2, 0, 1}), add({2, 1, 1})});  // vertex 1 in a second fan
+    m.triangles.push_back({3, 3, 4});                            // repeated index: no fan
+    const Index c = add({5, 5, 5});
+    for (int k = 0; k < 3; ++k) m.triangles.push_back({c, add({6.0 + k, 5, 5}), add({6.0 + k, 6, 5})});
+    const std::size_t expected = bowties_by_brute_force(m);
+    EXPECT_EQ(expected, 3u);  // 0, 1 and c; the repeated index makes none
+    MeshCheck check = check_mesh(m);
+    EXPECT_EQ(check.non_manifold_edges + check.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(check.non_manifold_vertices, expected);
+
+    TriangleMesh three_on_an_edge = m;  // rim edge 2-3 gets two more faces
+    const auto n = static_cast<Index>(m.positions.size());
+    three_on_an_edge.positions.push_back({1, 1, 2});
+    three_on_an_edge.positions.push_back({1, 1, -2});
+    three_on_an_edge.triangles.push_back({2, 3, n});
+    three_on_an_edge.triangles.push_back({3, 2, n + 1});
+    check = check_mesh(three_on_an_edge);
+    EXPECT_EQ(check.non_manifold_edges, 1u);
+    EXPECT_EQ(bowties_by_brute_force(three_on_an_edge), expected);
+    EXPECT_EQ(check.non_manifold_vertices, expected);
+
+    TriangleMesh turned = m;
+    std::swap(turned.triangles[kRim + 1][1], turned.triangles[kRim + 1][2]);  // (0, q, r) -> (0, r, q)
+    check = check_mesh(turned);
+    EXPECT_GT(check.inconsistent_orientation_edges, 0u);
+    EXPECT_EQ(bowties_by_brute_force(turned), expected);
+    EXPECT_EQ(check.non_manifold_vertices, expected);
+
+    // And on grids with random cells removed (many bowties where cells touch at a corner), as they
+    // are and with random faces turned.
+    std::mt19937 rng(12);
+    for (int trial = 0; trial < 4; ++trial) {
+        TriangleMesh holes = grid(30, [&](std::uint32_t, std::uint32_t) { return rng() % 3 == 0; });
+        if (trial % 2)
+            for (Triangle& t : holes.triangles)
+                if (rng() % 10 == 0) std::swap(t[1], t[2]);
+        const std::size_t holes_expected = bowties_by_brute_force(holes);
+        EXPECT_GT(holes_expected, 10u);
+        EXPECT_EQ(check_mesh(holes).non_manifold_vertices, holes_expected) << "trial " << trial;
+    }
+}
+
+TEST(SeveralFans, AgreesWithJoiningEveryPairOfFacesThatShareAnEdge) {
+    // Random faces around a vertex: each the pair of its edges' other ends, turned either way, with
+    // fans open and closed, bowties, edges with three faces and the largest small count.
+    std::mt19937 rng(7);
+    std::size_t several = 0, one = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        const Index n = trial == 0 ? kSmallFanFaces : 2 + static_cast<Index>(rng() % 11);
+        const Index ring = 2 + static_cast<Index>(rng() % (trial % 2 ? n + 2 : 2 * n));
+        std::vector<std::pair<Index, Index>> keys;
+        for (Index i = 0; i < n; ++i) {
+            // Mostly consecutive ring vertices (fans), now and then any two, now and then turned.
+            const Index a = static_cast<Index>(rng() % ring);
+            Index b = rng() % 4 ? (a + 1) % ring : static_cast<Index>(rng() % ring);
+            if (b == a) b = (a + 1) % ring;
+            keys.push_back(rng() % 8 ? std::pair{a, b} : std::pair{b, a});
+        }
+        std::vector<Index> root(n);
+        std::iota(root.begin(), root.end(), Index{0});
+        const auto find = [&](Index x) {
+            while (root[x] != x) x = root[x];
+            return x;
+        };
+        for (Index i = 0; i < n; ++i)
+            for (Index j = 0; j < i; ++j)
+                for (Index k : {keys[i].first, keys[i].second})
+                    if (k == keys[j].first || k == keys[j].second) root[find(i)] = find(j);
+        std::size_t fans = 0;
+        for (Index i = 0; i < n; ++i) fans += find(i) == i;
+        const bool expected = fans > 1;
+        ASSERT_EQ(has_several_fans_small(n, [&](Index i) { return keys[i]; }), expected) << "trial " << trial;
+        (expected ? several : one) += 1;
+    }
+    EXPECT_GT(several, 1000u);  // both answers well represented
+    EXPECT_GT(one, 1000u);
+    // Whole fans, listed in any order: closed, open, with a face turned, and two touching.
+    for (Index n = 3; n <= kSmallFanFaces; ++n) {
+        std::vector<std::pair<Index, Index>> fan;
+        for (Index i = 0; i < n; ++i) fan.emplace_back(i, (i + 1) % n);
+        std::shuffle(fan.begin(), fan.end(), rng);
+        const auto keys = [&](Index i) { return fan[i]; };
+        EXPECT_FALSE(has_several_fans_small(n, keys)) << "closed, " << n;
+        EXPECT_FALSE(has_several_fans_small(n - 1, keys)) << "open, " << n;
+        std::swap(fan[n / 2].first, fan[n / 2].second);
+        EXPECT_FALSE(has_several_fans_small(n, keys)) << "a face turned, " << n;
+        if (2 * n > kSmallFanFaces) continue;
+        for (Index i = 0; i < n; ++i) fan.emplace_back(n + i, n + (i + 1) % n);
+        EXPECT_TRUE(has_several_fans_small(2 * n, keys)) << "two fans, " << n;
+    }
 }
 
 TEST(CheckMesh, ThreeFacesOnOneEdge) {

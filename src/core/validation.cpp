@@ -7,7 +7,6 @@
 // when their vertex set repeats) but take no part in the edge analysis (boundary, manifoldness,
 // orientation, fans); each forms a component of its own. Zero-area faces with three distinct
 // vertices are degenerate too but are ordinary faces for the topology.
-#include "core/fans.h"
 #include "core/median.h"
 
 #include <meshzipper/errors.h>
@@ -64,6 +63,9 @@ struct EdgeGroups {
     std::vector<Index> sorted;   ///< half-edges, grouped by edge (ascending lower, then higher vertex)
     std::vector<Index> begin;    ///< group g is sorted[begin[g] .. begin[g+1])
     std::vector<Index> edge_of;  ///< group of each half-edge (kInvalidIndex when left out)
+    /// With group_edges' `squares`: each group's squared length (its ends are at hand there; read
+    /// later through the faces, they were a gather per edge).
+    std::vector<double> squares;
 
     std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
     std::size_t size(std::size_t g) const { return begin[g + 1] - begin[g]; }
@@ -72,7 +74,7 @@ struct EdgeGroups {
 Index he_from(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][h % 3]; }
 Index he_to(const TriangleMesh& mesh, Index h) { return mesh.triangles[h / 3][(h % 3 + 1) % 3]; }
 
-EdgeGroups group_edges(const TriangleMesh& mesh) {
+EdgeGroups group_edges(const TriangleMesh& mesh, bool squares = false) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
     // Counting sort by the lower vertex of each half-edge, with its higher vertex alongside. The
     // count also checks the indices, face by face as check_indices does (the same first error), so
@@ -106,6 +108,7 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
     // them as a sort of (higher, half-edge) pairs does, without std::sort's call for three or four.
     constexpr Index kInsertionSortMax = 16;
     g.begin.reserve(g.sorted.size() / 2 + 1);
+    if (squares) g.squares.reserve(g.sorted.size() / 2 + 1);
     std::vector<std::pair<Index, Index>> keyed;  // (higher, half-edge), for the rare vertex with many
     for (std::size_t v = 0; v < nv; ++v) {
         const Index first = start[v], last = start[v + 1];
@@ -127,7 +130,10 @@ EdgeGroups group_edges(const TriangleMesh& mesh) {
             for (Index i = first; i < last; ++i) std::tie(higher[i], g.sorted[i]) = keyed[i - first];
         }
         for (Index i = first; i < last; ++i) {
-            if (i == first || higher[i] != higher[i - 1]) g.begin.push_back(i);
+            if (i == first || higher[i] != higher[i - 1]) {
+                g.begin.push_back(i);
+                if (squares) g.squares.push_back(squared_norm(mesh.positions[v] - mesh.positions[higher[i]]));
+            }
             g.edge_of[g.sorted[i]] = static_cast<Index>(g.begin.size() - 1);
         }
     }
@@ -183,8 +189,9 @@ std::vector<Index> label_components(const TriangleMesh& mesh, const EdgeGroups& 
     return label;
 }
 
-double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
-    return median_of_roots(g.count(), [&](std::size_t e) {  // the squared length of edge e
+double median_edge(const TriangleMesh& mesh, EdgeGroups& g) {
+    if (g.squares.size() == g.count()) return median_of_roots(g.squares);  // (reorders them)
+    return median_of_roots(g.count(), [&](std::size_t e) {                 // the squared length of edge e
         const Index h = g.sorted[g.begin[e]];
         return squared_norm(mesh.positions[he_from(mesh, h)] - mesh.positions[he_to(mesh, h)]);
     });
@@ -192,62 +199,107 @@ double median_edge(const TriangleMesh& mesh, const EdgeGroups& g) {
 
 /// Vertices whose faces fall into more than one fan: the faces around a vertex are joined across
 /// every edge at that vertex that they share (including non-manifold edges, which are counted on
-/// their own), and a vertex with more than one resulting group is a bowtie.
-std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g) {
+/// their own), and a vertex with more than one resulting group is a bowtie. The edge groups already
+/// say which faces share an edge, so the joining needs no search of a vertex's faces: the corners
+/// (3 * f + j) of one group's half-edges at its lower end are one set, and so are those at its
+/// higher end (a set never holds corners of two vertices). A vertex's fans are the sets of its
+/// corners.
+std::size_t count_bowtie_vertices_by_joining(const TriangleMesh& mesh, const EdgeGroups& g) {
     const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
-    std::vector<Index> start(nv + 1, 0);
-    for (const Triangle& t : mesh.triangles)
-        if (!has_repeated_index(t))
-            for (Index v : t) ++start[v + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<Index> corners(start[nv]);
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (std::size_t f = 0; f < nf; ++f)
-        if (!has_repeated_index(mesh.triangles[f]))
-            for (int j = 0; j < 3; ++j) corners[fill[mesh.triangles[f][j]]++] = static_cast<Index>(3 * f + j);
-
+    DisjointSets fans(3 * nf);
+    // The corner of half-edge h at x, one of its ends.
+    const auto corner_at = [&](Index h, Index x) {
+        return he_from(mesh, h) == x ? h : h - h % 3 + (h % 3 + 1) % 3;
+    };
+    for (std::size_t e = 0; e < g.count(); ++e) {
+        const Index first = g.sorted[g.begin[e]];
+        const Index a = he_from(mesh, first), b = he_to(mesh, first);
+        const Index at_a = corner_at(first, a), at_b = corner_at(first, b);
+        for (Index i = g.begin[e] + 1; i < g.begin[e + 1]; ++i) {
+            const Index h = g.sorted[i];
+            fans.unite(at_a, corner_at(h, a));
+            fans.unite(at_b, corner_at(h, b));
+        }
+    }
+    // Per vertex, the fan of its first corner; a corner in another fan makes it a bowtie.
+    std::vector<Index> first_fan(nv, kInvalidIndex);
+    std::vector<std::uint8_t> bowtie(nv, 0);
     std::size_t bowties = 0;
-    std::vector<std::pair<Index, Index>> edge_face;  // (edge group, local face), reused per vertex
-    std::vector<Index> parent;
-    for (std::size_t v = 0; v < nv; ++v) {
-        const Index n = start[v + 1] - start[v];
-        if (n < 2) continue;
-        if (n <= kSmallFanFaces) {
-            // The faces joined across the edge groups at v they share.
-            const Index* c = corners.data() + start[v];
-            const bool several = has_several_fans_small(n, [&](Index i) {
-                const Index f = c[i] / 3, j = c[i] % 3;
-                return std::pair{g.edge_of[3 * f + j], g.edge_of[3 * f + (j + 2) % 3]};
-            });
-            if (several) ++bowties;
-            continue;
-        }
-        edge_face.clear();
-        for (Index i = 0; i < n; ++i) {
-            const Index c = corners[start[v] + i];
-            const Index f = c / 3, j = c % 3;
-            edge_face.emplace_back(g.edge_of[3 * f + j], i);            // the edge leaving v
-            edge_face.emplace_back(g.edge_of[3 * f + (j + 2) % 3], i);  // the edge arriving at v
-        }
-        std::sort(edge_face.begin(), edge_face.end());
-        parent.resize(n);
-        std::iota(parent.begin(), parent.end(), Index{0});
-        const auto find = [&](Index x) {
-            while (parent[x] != x) x = parent[x] = parent[parent[x]];
-            return x;
-        };
-        Index fans = n;
-        for (std::size_t i = 1; i < edge_face.size(); ++i) {
-            if (edge_face[i].first != edge_face[i - 1].first) continue;
-            const Index a = find(edge_face[i].second), b = find(edge_face[i - 1].second);
-            if (a != b) {
-                parent[std::max(a, b)] = std::min(a, b);
-                --fans;
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) continue;  // no edges: no part in the fans
+        for (Index j = 0; j < 3; ++j) {
+            const Index fan = fans.find(static_cast<Index>(3 * f + j));
+            Index& known = first_fan[t[j]];
+            if (known == kInvalidIndex) {
+                known = fan;
+            } else if (known != fan && !bowtie[t[j]]) {
+                bowtie[t[j]] = 1;
+                ++bowties;
             }
         }
-        if (fans > 1) ++bowties;
     }
     return bowties;
+}
+
+/// count_bowtie_vertices_by_joining's count where every edge has one face or two that traverse it
+/// in opposite directions (the meshes the zipper writes). There a face's corner at a vertex is
+/// followed around it by the corner at the end of the half-edge opposite its leaving one, and
+/// preceded by the corner at the start of the one opposite its arriving one: walks forward and
+/// backward from a vertex's first corner meet its whole fan, one load a step, and a vertex whose
+/// walks meet fewer corners than it has is a bowtie.
+std::size_t count_bowtie_vertices_by_walking(const TriangleMesh& mesh, const EdgeGroups& g) {
+    const std::size_t nv = mesh.positions.size(), nf = mesh.triangles.size();
+    std::vector<Index> opposite(3 * nf, kInvalidIndex);  // per half-edge (kInvalidIndex: border)
+    for (std::size_t e = 0; e < g.count(); ++e)
+        if (g.size(e) == 2) {
+            const Index a = g.sorted[g.begin[e]], b = g.sorted[g.begin[e] + 1];
+            opposite[a] = b;
+            opposite[b] = a;
+        }
+    std::vector<Index> corners(nv, 0), first(nv, kInvalidIndex);
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Triangle& t = mesh.triangles[f];
+        if (has_repeated_index(t)) continue;  // no edges: no part in the fans
+        for (Index j = 0; j < 3; ++j)
+            if (corners[t[j]]++ == 0) first[t[j]] = static_cast<Index>(3 * f + j);
+    }
+    // Half-edge h = 3 f + j leaves corner j of f and arrives at corner j + 1.
+    const auto arriving_at = [](Index h) { return h - h % 3 + (h % 3 + 1) % 3; };
+    const auto arriving_half_edge = [](Index c) { return c - c % 3 + (c % 3 + 2) % 3; };
+    std::size_t bowties = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const Index n = corners[v], c0 = first[v];
+        if (n < 2) continue;
+        Index met = 1;
+        bool closed = false;
+        for (Index c = c0; met < n;) {  // forward: c leaves v by half-edge c
+            const Index h = opposite[c];
+            if (h == kInvalidIndex) break;
+            c = arriving_at(h);
+            if (c == c0) {
+                closed = true;
+                break;
+            }
+            ++met;
+        }
+        for (Index c = c0; !closed && met < n;) {  // backward
+            const Index h = opposite[arriving_half_edge(c)];
+            if (h == kInvalidIndex) break;
+            c = h;  // the half-edge leaving v is its corner at v
+            ++met;
+        }
+        if (met < n) ++bowties;
+    }
+    return bowties;
+}
+
+/// Vertices whose faces fall into more than one fan: by walking where the edges allow it (no edge
+/// with more than two faces, none traversed twice the same way), else by joining.
+std::size_t count_bowtie_vertices(const TriangleMesh& mesh, const EdgeGroups& g, const MeshCheck& edges) {
+    return edges.non_manifold_edges == 0 && edges.inconsistent_orientation_edges == 0
+               ? count_bowtie_vertices_by_walking(mesh, g)
+               : count_bowtie_vertices_by_joining(mesh, g);
 }
 
 std::vector<std::vector<Index>> loops_of(const TriangleMesh& mesh, const EdgeGroups& g) {
@@ -308,7 +360,7 @@ std::vector<std::vector<Index>> loops_of(const TriangleMesh& mesh, const EdgeGro
 }  // namespace
 
 MeshCheck check_mesh(const TriangleMesh& mesh) {
-    const EdgeGroups g = group_edges(mesh);  // also checks the indices
+    EdgeGroups g = group_edges(mesh, true);  // also checks the indices
     MeshCheck c;
     c.vertices = mesh.positions.size();
     c.faces = mesh.triangles.size();
@@ -370,7 +422,7 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     }
     c.median_edge = median_edge(mesh, g);
     c.connected_components = count_components(mesh, g);
-    c.non_manifold_vertices = count_bowtie_vertices(mesh, g);
+    c.non_manifold_vertices = count_bowtie_vertices(mesh, g, c);
     c.boundary_loops = loops_of(mesh, g).size();
     return c;
 }
@@ -383,7 +435,10 @@ std::vector<Index> face_components(const TriangleMesh& mesh, std::size_t* count)
     return label_components(mesh, group_edges(mesh), count);
 }
 
-double median_edge_length(const TriangleMesh& mesh) { return median_edge(mesh, group_edges(mesh)); }
+double median_edge_length(const TriangleMesh& mesh) {
+    EdgeGroups g = group_edges(mesh);
+    return median_edge(mesh, g);
+}
 
 double min_angle_degrees(const TriangleMesh& mesh, Index f) {
     if (f >= mesh.triangles.size())
