@@ -9,6 +9,7 @@
 #include <CGAL/intersections.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <random>
 #include <utility>
@@ -170,6 +171,52 @@ TEST(CrossingSearch, FindsInputFacesOfTwoScansOnlyWhenAsked) {
     ASSERT_GT(with_inputs.size(), seam_only.size() + 20);
     EXPECT_EQ(crossings_of(m, some), seam_only);
     EXPECT_EQ(crossings_of(m, some, true), with_inputs);
+}
+
+TEST(CrossingSearch, BandCrossingsFollowMovesAndNewFaces) {
+    // The jagged sheet as input, crossing the flat one, but for the faces of its first rows, which
+    // are seam faces with the big face: the band is those and the input faces at their corners.
+    ZipMesh m = tangle();
+    constexpr Index kFlatFaces = 128, kSeamRows = 40;
+    for (Index f = 0; f < m.face_count(); ++f)
+        m.face_seam[f] = m.face_scan[f] == 2 || (f >= kFlatFaces && f < kFlatFaces + kSeamRows);
+    constexpr Index kRestored = kFlatFaces + kSeamRows + 2;  // an input face in the band
+    m.remove_face(kRestored);
+    MeshFaceGrid near(m, 1.0);
+    const auto band_now = [&] { return brute_force(m, seam_band(m), true); };
+    BandCrossings band(m, near.grid());
+    ASSERT_GT(band.pairs().size(), 10u);
+    ASSERT_EQ(band.pairs(), band_now());
+
+    // A vertex of the jagged sheet moves through the flat one: the pairs of its faces change, and
+    // some of its faces are in the band and some not.
+    const Index moved = 81 + 3 * 14 + 3;
+    m.positions[moved].z = 0.6;
+    near.relist_faces_of(moved);
+    std::vector<Index> changed;
+    m.for_each_face_of_vertex(moved, [&](Index f) { changed.push_back(f); });
+    std::sort(changed.begin(), changed.end());
+    const auto before = band.pairs();
+    EXPECT_EQ(band.refresh_moved(m, changed, near.grid()), brute_force(m, changed, true));
+    EXPECT_EQ(band.pairs(), band_now());
+    EXPECT_NE(band.pairs(), before);
+
+    // Faces made, removed and restored, no vertex moved: a seam face at a vertex of the flat sheet far
+    // from the band brings the input faces there into it, with their pairs with the jagged sheet.
+    const Index at = 5 * 9 + 5;
+    const std::pair<Index, double> same[1] = {{at, 1.0}};
+    const Index w1 = m.add_vertex({5.5, 5.2, 0.3}, 0, same), w2 = m.add_vertex({5.2, 5.5, 0.3}, 0, same);
+    m.add_face({at, w1, w2}, 0, true);
+    m.restore_face(kRestored);
+    m.remove_face(band.pairs().front().first);
+    const auto expected = band_now();
+    const bool joined = std::any_of(expected.begin(), expected.end(), [&](const auto& p) {
+        return p.first < kFlatFaces && !m.face_seam[p.second] &&
+               std::find(m.triangles[p.first].begin(), m.triangles[p.first].end(), at) !=
+                   m.triangles[p.first].end();
+    });
+    ASSERT_TRUE(joined);
+    EXPECT_EQ(band.now(m, near.grid()), expected);
 }
 
 TEST(CrossingSearch, PatchTestAgreesWithTestingEveryFace) {

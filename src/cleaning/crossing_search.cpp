@@ -393,6 +393,65 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     return out;
 }
 
+std::vector<Index> seam_band(const ZipMesh& mesh, std::vector<std::uint8_t>* in_band) {
+    std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && mesh.face_seam[f])
+            for (Index v : mesh.triangles[f]) on_seam[v] = 1;
+    if (in_band) in_band->assign(mesh.face_count(), 0);
+    std::vector<Index> faces;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        if (mesh.face_seam[f] || on_seam[t[0]] || on_seam[t[1]] || on_seam[t[2]]) {
+            faces.push_back(f);
+            if (in_band) (*in_band)[f] = 1;
+        }
+    }
+    return faces;
+}
+
+BandCrossings::BandCrossings(const ZipMesh& mesh, const FaceGrid& grid) : alive_(mesh.face_alive) {
+    pairs_ = crossings_of(mesh, seam_band(mesh, &in_band_), true, &grid);
+}
+
+std::vector<std::pair<Index, Index>> BandCrossings::refresh_moved(const ZipMesh& mesh,
+                                                                  const std::vector<Index>& changed,
+                                                                  const FaceGrid& grid) {
+    const auto is_changed = [&](Index f) { return std::binary_search(changed.begin(), changed.end(), f); };
+    std::erase_if(pairs_, [&](const auto& p) { return is_changed(p.first) || is_changed(p.second); });
+    std::vector<std::pair<Index, Index>> found = crossings_of(mesh, changed, true, &grid);
+    // Moving changes no face's place in the band; a pair of two faces outside it was never kept.
+    for (const auto& p : found)
+        if (in_band_[p.first] || in_band_[p.second]) pairs_.push_back(p);
+    std::sort(pairs_.begin(), pairs_.end());
+    pairs_.erase(std::unique(pairs_.begin(), pairs_.end()), pairs_.end());
+    return found;
+}
+
+std::vector<std::pair<Index, Index>> BandCrossings::now(const ZipMesh& mesh, const FaceGrid& grid) const {
+    std::vector<std::uint8_t> in_band;
+    seam_band(mesh, &in_band);
+    // The faces whose pairs may differ from those kept: made or restored since, or new in the band
+    // (an input face at a corner of a new seam face, whose pairs with faces outside the band then
+    // were not looked for).
+    std::vector<Index> changed;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && (f >= alive_.size() || !alive_[f] || (in_band[f] && !in_band_[f])))
+            changed.push_back(f);
+    const auto still = [&](const std::pair<Index, Index>& p) {
+        return mesh.alive(p.first) && mesh.alive(p.second) && (in_band[p.first] || in_band[p.second]);
+    };
+    std::vector<std::pair<Index, Index>> out;
+    for (const auto& p : pairs_)
+        if (still(p)) out.push_back(p);
+    for (const auto& p : crossings_of(mesh, changed, true, &grid))
+        if (in_band[p.first] || in_band[p.second]) out.push_back(p);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
 FaceGrid::FaceGrid(const ZipMesh& mesh, double cell) : mesh_(mesh) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     // A block of 4 x 4 x 4 cells holds a few hundred faces of a sheet; at most 64 blocks a side, so

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <unordered_map>
 
@@ -112,6 +113,41 @@ private:
     std::vector<std::vector<Index>> added_;  ///< per block, the faces inserted later
 };
 
+/// The seam band that untangling searches for crossings, ascending: the seam faces and every face
+/// with a corner of one. With `in_band`: also a flag per face.
+std::vector<Index> seam_band(const ZipMesh& mesh, std::vector<std::uint8_t>* in_band = nullptr);
+
+/// The crossing pairs of the seam band, crossings_of(mesh, seam_band(mesh), true, grid), found once
+/// and kept with the faces that were alive and in the band then, so that a later search looks only
+/// at what changed: the relaxation searches the whole band once, where it searched the faces it
+/// moved (its pairs are among the band's), and the search of untangling, after the cleaning in
+/// between made a few hundred faces (the pair: 465 of 15.4 k in the band), then looks at those only.
+///
+/// It relies on what a face's crossings depend on: its corners' positions, its corners (never changed
+/// in place before orient_seam_faces), its seam flag and scan (set when it is made). A pair of faces
+/// alive then and now, neither moved, crosses now as it did then; every other pair has a face made or
+/// restored since, moved, or new in the band, and is searched for.
+class BandCrossings {
+public:
+    /// The search of the whole band as it is now; `grid` must list every alive face where it is.
+    BandCrossings(const ZipMesh& mesh, const FaceGrid& grid);
+
+    const std::vector<std::pair<Index, Index>>& pairs() const { return pairs_; }
+
+    /// After vertices moved: `changed` (sorted) are all the faces of the moved vertices, whose pairs
+    /// are searched again. Returns that search, crossings_of(mesh, changed, true, &grid).
+    std::vector<std::pair<Index, Index>> refresh_moved(const ZipMesh& mesh, const std::vector<Index>& changed,
+                                                       const FaceGrid& grid);
+
+    /// crossings_of(mesh, seam_band(mesh), true, &grid) as the mesh is now, where faces were made and
+    /// removed since but no vertex moved (but through refresh_moved), and no face's corners changed.
+    std::vector<std::pair<Index, Index>> now(const ZipMesh& mesh, const FaceGrid& grid) const;
+
+private:
+    std::vector<std::pair<Index, Index>> pairs_;
+    std::vector<std::uint8_t> alive_, in_band_;  ///< per face, when the pairs were found
+};
+
 /// A FaceGrid of the whole mesh, made when first asked for and from then on listing the faces made
 /// since: what the stages after clipping check the faces they would make against. One grid serves
 /// them all (a grid costs a pass over the whole mesh, the checks of one stage a few hundred queries),
@@ -128,6 +164,11 @@ public:
     /// After v moved: its alive faces are listed where they are now (an entry where a face was is
     /// only a candidate that FaceGrid::near sorts out by the face's box).
     void relist_faces_of(Index v);
+
+    /// The band's crossings as the relaxation found them (none when it moved nothing), for the
+    /// search of untangling after it; reset by whatever could make them wrong before that (a vertex
+    /// moved otherwise, faces turned) and by their one use.
+    std::optional<BandCrossings> band_crossings;
 
 private:
     const ZipMesh& mesh_;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <optional>
 #include <unordered_set>
 #include <vector>
 
@@ -160,12 +161,34 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
     // they are now before it runs (which also leaves `near` right for the stages after).
     for (std::size_t i = 0; i < candidates.size(); ++i)
         if (near && !(mesh.positions[candidates[i]] == start[i])) near->relist_faces_of(candidates[i]);
+    // With `near`, the first search is of the whole seam band (BandCrossings), kept up to date as
+    // vertices are put back, so that untangling, which searches the band after the cleaning that
+    // follows, looks only at the faces made since (the pair: cleaning + untangling 100 -> 90 ms). The pairs
+    // with a moved face and a seam face among the band's are what a search of the moved faces finds: each
+    // moved face is in the band, its moved vertex a corner of a seam face as every candidate is.
+    std::optional<BandCrossings>* const band = near ? &near->band_crossings : nullptr;
+    if (band) band->reset();  // the vertices moved: pairs found before are no longer right
+    const auto with_seam_face = [&](const std::pair<Index, Index>& p) {
+        return mesh.face_seam[p.first] || mesh.face_seam[p.second];
+    };
     const auto search = [&](const std::vector<Index>& asked) {
-        return crossings_of(mesh, asked, false, near ? &near->grid() : nullptr);
+        if (!band || !*band) return crossings_of(mesh, asked, false, near ? &near->grid() : nullptr);
+        std::vector<std::pair<Index, Index>> found = (*band)->refresh_moved(mesh, asked, near->grid());
+        std::erase_if(found, [&](const std::pair<Index, Index>& p) { return !with_seam_face(p); });
+        return found;
+    };
+    const auto in = [](const std::vector<Index>& sorted, Index f) {
+        return std::binary_search(sorted.begin(), sorted.end(), f);
     };
     std::vector<Index> moved = moved_faces();
     std::vector<std::pair<Index, Index>> crossings;
-    if (!moved.empty()) crossings = search(moved);
+    if (!moved.empty() && band) {
+        band->emplace(mesh, near->grid());
+        for (const auto& p : (*band)->pairs())
+            if (with_seam_face(p) && (in(moved, p.first) || in(moved, p.second))) crossings.push_back(p);
+    } else if (!moved.empty()) {
+        crossings = search(moved);
+    }
     for (int pass = 0; pass < 4; ++pass) {
         if (moved.empty()) break;
         std::unordered_set<Index> undo;
@@ -180,13 +203,15 @@ std::size_t relax_made_vertices(ZipMesh& mesh, double max_step, int rounds, Mesh
                 --moves;
                 mesh.for_each_face_of_vertex(candidates[i], [&](Index f) { changed.push_back(f); });
             }
-        if (changed.empty() || pass == 3) break;
+        if (changed.empty()) break;
         std::sort(changed.begin(), changed.end());
         changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+        if (pass == 3) {
+            // The last vertices put back: no search for the relaxation, but the band's pairs follow.
+            if (band && *band) (*band)->refresh_moved(mesh, changed, near->grid());
+            break;
+        }
         moved = moved_faces();
-        const auto in = [](const std::vector<Index>& sorted, Index f) {
-            return std::binary_search(sorted.begin(), sorted.end(), f);
-        };
         // The faces still moved are among those of the pass before, and a pair of unchanged faces
         // crosses as it did then.
         std::erase_if(crossings, [&](const std::pair<Index, Index>& p) {

@@ -38,18 +38,17 @@ namespace {
 /// over the other, and two input faces of different scans then cross beside the seam (all ten: the last
 /// crossing pair, and 3 of the 5 on main c51d1e0). Remade with the input faces around (the second ring on),
 /// the seam there clears both.
+///
+/// When the relaxation searched the band (MeshFaceGrid::band_crossings), only what changed since is
+/// searched; the pairs are used once, as the remakes after and orient_seam_faces change faces in
+/// ways they do not follow.
 std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh, MeshFaceGrid& near) {
-    std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
-    for (Index f = 0; f < mesh.face_count(); ++f)
-        if (mesh.alive(f) && mesh.face_seam[f])
-            for (Index v : mesh.triangles[f]) on_seam[v] = 1;
-    std::vector<Index> faces;
-    for (Index f = 0; f < mesh.face_count(); ++f) {
-        if (!mesh.alive(f)) continue;
-        const Triangle& t = mesh.triangles[f];
-        if (mesh.face_seam[f] || on_seam[t[0]] || on_seam[t[1]] || on_seam[t[2]]) faces.push_back(f);
+    if (near.band_crossings) {
+        std::vector<std::pair<Index, Index>> pairs = near.band_crossings->now(mesh, near.grid());
+        near.band_crossings.reset();
+        return pairs;
     }
-    return crossings_of(mesh, faces, true, &near.grid());
+    return crossings_of(mesh, seam_band(mesh), true, &near.grid());
 }
 
 /// The faces of the whole mesh in a grid, built the first time a patch must be checked against
