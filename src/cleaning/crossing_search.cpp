@@ -143,10 +143,12 @@ public:
     struct Entry {
         Index face;
         Index at;                   ///< the face's place among the given faces
+        Index scan;                 ///< the face's scan
         FirstOnAxes first_on_axes;  ///< of this entry's cell, for the face's box
+        bool seam;                  ///< whether the face is a seam face
     };
 
-    QueryGrid(const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
+    QueryGrid(const ZipMesh& mesh, const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
         std::vector<double> extents;
         extents.reserve(boxes.size());
         for (const FaceBox& b : boxes) {
@@ -195,7 +197,8 @@ public:
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
             fine_.for_each_cell(fine_.range(bounds_, boxes[q]), [&](std::uint64_t c, FirstOnAxes first) {
-                entries_[slot(c).end++] = {faces[q], static_cast<Index>(q), first};
+                entries_[slot(c).end++] = {faces[q], static_cast<Index>(q), mesh.face_scan[faces[q]], first,
+                                           mesh.face_seam[faces[q]] != 0};
             });
     }
 
@@ -348,7 +351,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     }
     std::vector<std::pair<Index, Index>> out;
     if (query.empty()) return out;
-    const QueryGrid grid(query, query_box);
+    const QueryGrid grid(mesh, query, query_box);
     // The faces to look up: every face, or those in the blocks of the mesh's grid around the given
     // faces (a small part of the mesh: the band around a seam).
     std::vector<Index> nearby, meeting;
@@ -360,6 +363,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         const Triangle& gt = mesh.triangles[g];
         const FaceBox gb = face_box(mesh, gt);
         const bool g_given = is_query.is_set(g), g_seam = mesh.face_seam[g] != 0;
+        const Index g_scan = mesh.face_scan[g];
         // Each pair once: when both are given faces, from the higher one only (the test is
         // symmetric) ...
         const Index below = g_given ? g : std::numeric_limits<Index>::max();
@@ -370,13 +374,9 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             gb, [&](QueryGrid::FirstOnAxes g_first, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
                 for (; e != last && e->face < below; ++e) {
                     // ... and in the cell of the low corner of the boxes' intersection.
-                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes ||
-                        !query_box[e->at].overlaps(gb))
-                        continue;
-                    const Index f = e->face;
-                    if (!mesh.face_seam[f] && !g_seam &&
-                        (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
-                        continue;
+                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes) continue;
+                    if (!e->seam && !g_seam && (!input_pairs_of_two_scans || e->scan == g_scan)) continue;
+                    if (!query_box[e->at].overlaps(gb)) continue;
                     meeting.push_back(e->at);
                 }
             });
