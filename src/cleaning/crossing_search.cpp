@@ -121,6 +121,14 @@ bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
     return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
 }
 
+}  // namespace
+
+bool certainly_apart(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    return planes_rule_out(FacePlane(mesh, f), FacePlane(mesh, g));
+}
+
+namespace {
+
 /// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it
 /// (their boxes stay in the caller's array, by the faces' places), in one array (cell by cell), found through
 /// an open-addressing table of the cells in use (the band around a seam fills a small part of its box). The

@@ -39,6 +39,12 @@ inline FaceBox face_box(const ZipMesh& mesh, const Triangle& t) {
     return b;
 }
 
+/// True when triangles_cross(mesh, f, g) is false for certain, told in floating point: the corners
+/// of one that the other does not have lie strictly on one side of the other's plane, by a margin
+/// far above the rounding. (triangles_cross asks it first: its exact predicates cost several times
+/// as much, and most pairs of faces with overlapping boxes are neighbours on one sheet.)
+bool certainly_apart(const ZipMesh& mesh, const Triangle& f, const Triangle& g);
+
 /// Whether one of `tris` crosses one of the mesh's `faces` (triangles_cross, where the boxes overlap).
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces);
 

@@ -137,6 +137,7 @@ bool is_sliver(const ZipMesh& mesh, const Triangle& t) {
 /// cross only when they fold onto each other (coplanar, on the same side of the edge); triangles that
 /// share a corner cross when an edge of one opposite that corner passes through the other.
 bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    if (certainly_apart(mesh, f, g)) return false;
     // Corners are compared by position: repair gives the fans of a non-manifold vertex copies of it,
     // and faces meeting at such copies touch there without crossing.
     const auto same = [&](Index a, Index b) { return a == b || mesh.positions[a] == mesh.positions[b]; };
