@@ -210,17 +210,21 @@ public:
             });
     }
 
-    /// Calls fn(first_on_axes, first, last) for every cell that `box` spans where given faces are:
-    /// [first, last) are the cell's entries, by ascending face; first_on_axes is the cell's for
-    /// `box`. (One call per cell, not per entry: the loop over a cell's entries is the caller's, and
-    /// stays in one function.)
-    template <class Fn>
-    void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
-        if (!box.overlaps(bounds_)) return;
+    /// False when no given face's box can overlap `box`: it spans no coarse cell that one spans.
+    bool may_meet(const FaceBox& box) const {
+        if (!box.overlaps(bounds_)) return false;
         bool near = false;
         coarse_.for_each_cell(coarse_.range(bounds_, box),
                               [&](std::uint64_t c, FirstOnAxes) { near |= used_[c] != 0; });
-        if (!near) return;
+        return near;
+    }
+
+    /// Calls fn(first_on_axes, first, last) for every cell that `box` spans where given faces are,
+    /// for a box that may_meet them: [first, last) are the cell's entries, by ascending face;
+    /// first_on_axes is the cell's for `box`. (One call per cell, not per entry: the loop over a
+    /// cell's entries is the caller's, and stays in one function.)
+    template <class Fn>
+    void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
         const CellRange spanned = fine_.range(bounds_, box);
         // A box larger than the given ones together looks at every cell in use instead of every cell
         // it spans.
@@ -370,6 +374,8 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         if (!mesh.alive(g)) continue;
         const Triangle& gt = mesh.triangles[g];
         const FaceBox gb = face_box(mesh, gt);
+        // (Most faces of the blocks around are far from every given face: their flags are not read.)
+        if (!grid.may_meet(gb)) continue;
         const bool g_given = is_query.is_set(g), g_seam = mesh.face_seam[g] != 0;
         const Index g_scan = mesh.face_scan[g];
         // Each pair once: when both are given faces, from the higher one only (the test is
