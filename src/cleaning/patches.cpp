@@ -82,11 +82,8 @@ Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
     fan.clear();
     out.clear();
     mesh.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
-    Vec3 normal{};
     for (Index f : fan) {
         const Triangle& t = mesh.triangles[f];
-        normal +=
-            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
         for (int j = 0; j < 3; ++j) {
             if (t[j] != v) continue;
             const Index w = t[(j + 1) % 3];
@@ -99,6 +96,13 @@ Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
         }
     }
     if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
+    // A pinch: the vertex normal, summed in the fan's order as always (only pinches need it).
+    Vec3 normal{};
+    for (Index f : fan) {
+        const Triangle& t = mesh.triangles[f];
+        normal +=
+            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+    }
     const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
     Index best = kInvalidIndex;
     double best_angle = 10;
