@@ -186,14 +186,22 @@ public:
         coarse_.set_dims(bounds_);
         used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
         // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
+        // The table starts at a guess from the cells spanned, a few times the cells in use (the band
+        // of the pair: 39 k spans of 3.6 k cells), and doubles whenever they would fill an eighth of
+        // it (the cell numbers are their own hash: rows fill runs of slots). Sized for twice every
+        // span, it took 2 MB for the band, cleared per search (the pair: 60 fewer page faults, the
+        // cleaning ~1 ms less CPU, within the noise).
         capacity_ = 16;
-        while (static_cast<double>(capacity_) < 2 * spans) capacity_ *= 2;
+        while (static_cast<double>(capacity_) < spans / 2) capacity_ *= 2;
         slots_.assign(capacity_, Slot{});
+        std::size_t in_use = 0;
         for (const FaceBox& b : boxes) {
             coarse_.for_each_cell(coarse_.range(bounds_, b),
                                   [&](std::uint64_t c, FirstOnAxes) { used_[c] = 1; });
-            fine_.for_each_cell(fine_.range(bounds_, b),
-                                [&](std::uint64_t c, FirstOnAxes) { ++slot(c).end; });
+            fine_.for_each_cell(fine_.range(bounds_, b), [&](std::uint64_t c, FirstOnAxes) {
+                Slot& k = slot(c);
+                if (k.end++ == 0 && 8 * ++in_use > capacity_) grow();
+            });
         }
         Index placed = 0;
         for (Slot& k : slots_)
@@ -271,6 +279,14 @@ private:
             }
         }
     }
+    /// Twice the slots, the cells in use placed again.
+    void grow() {
+        std::vector<Slot> old(2 * capacity_, Slot{});
+        old.swap(slots_);
+        capacity_ *= 2;
+        for (const Slot& k : old)
+            if (k.cell != kNoCell) slot(k.cell) = k;
+    }
     const Slot* find(std::uint64_t c) const {
         for (std::size_t i = hash(c) & (capacity_ - 1);; i = (i + 1) & (capacity_ - 1)) {
             if (slots_[i].cell == c) return &slots_[i];
@@ -332,7 +348,7 @@ private:
     FaceBox bounds_{{kInf, kInf, kInf}, {-kInf, -kInf, -kInf}};
     Layout fine_, coarse_;
     std::vector<std::uint8_t> used_;  // coarse cells spanned by a given box
-    std::size_t capacity_ = 0;        // a power of two, at least twice the cells in use
+    std::size_t capacity_ = 0;        // a power of two, at least 8 times the cells in use
     std::vector<Slot> slots_;
     std::vector<Entry> entries_;
 };
