@@ -562,8 +562,9 @@ std::vector<Index> FaceGrid::listed_in_blocks_of(const std::vector<FaceBox>& box
     block_taken.start(added_.size());
     face_taken.start(mesh_.face_count());
     std::vector<Index> out;
+    // (A third or more of the entries around the seam are faces removed since: left out here.)
     const auto take = [&](Index f) {
-        if (face_taken.set(f)) out.push_back(f);
+        if (mesh_.alive(f) && face_taken.set(f)) out.push_back(f);
     };
     for (const FaceBox& box : boxes)
         for_each_block(box, [&](std::size_t k) {

@@ -85,8 +85,8 @@ public:
     /// that a triangle (a, b, c) could cross.
     void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const;
 
-    /// The listed faces in the blocks that one of `boxes` spans, each once, in no particular order:
-    /// every listed face whose box overlaps one of them.
+    /// The alive listed faces in the blocks that one of `boxes` spans, each once, in no particular
+    /// order: every alive listed face whose box overlaps one of them.
     std::vector<Index> listed_in_blocks_of(const std::vector<FaceBox>& boxes) const;
 
 private:
