@@ -217,6 +217,18 @@ TEST(CrossingSearch, BandCrossingsFollowMovesAndNewFaces) {
     });
     ASSERT_TRUE(joined);
     EXPECT_EQ(band.now(m, near.grid()), expected);
+
+    // Kept as they are now, then more faces made and removed, and faces turned in place (as
+    // orient_seam_faces does): the pairs follow again.
+    EXPECT_EQ(band.update(m, near.grid()), expected);
+    const Index w3 = m.add_vertex({2.5, 2.4, -0.4}, 0, same);
+    m.add_face({at, w2, w3}, 0, true);
+    m.remove_face(expected.back().second);
+    for (Index f = kFlatFaces; f < kFlatFaces + kSeamRows; ++f)
+        std::swap(m.triangles[f][1], m.triangles[f][2]);
+    const auto after = band_now();
+    EXPECT_NE(after, expected);
+    EXPECT_EQ(band.update(m, near.grid()), after);
 }
 
 TEST(CrossingSearch, PatchTestAgreesWithTestingEveryFace) {

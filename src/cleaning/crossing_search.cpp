@@ -461,6 +461,19 @@ std::vector<std::pair<Index, Index>> BandCrossings::refresh_moved(const ZipMesh&
 
 std::vector<std::pair<Index, Index>> BandCrossings::now(const ZipMesh& mesh, const FaceGrid& grid) const {
     std::vector<std::uint8_t> in_band;
+    return now(mesh, grid, in_band);
+}
+
+const std::vector<std::pair<Index, Index>>& BandCrossings::update(const ZipMesh& mesh, const FaceGrid& grid) {
+    std::vector<std::uint8_t> in_band;
+    pairs_ = now(mesh, grid, in_band);
+    alive_ = mesh.face_alive;
+    in_band_ = std::move(in_band);
+    return pairs_;
+}
+
+std::vector<std::pair<Index, Index>> BandCrossings::now(const ZipMesh& mesh, const FaceGrid& grid,
+                                                        std::vector<std::uint8_t>& in_band) const {
     seam_band(mesh, &in_band);
     // The faces whose pairs may differ from those kept: made or restored since, or new in the band
     // (an input face at a corner of a new seam face, whose pairs with faces outside the band then

@@ -129,10 +129,12 @@ std::vector<Index> seam_band(const ZipMesh& mesh, std::vector<std::uint8_t>* in_
 /// moved (its pairs are among the band's), and the search of untangling, after the cleaning in
 /// between made a few hundred faces (the pair: 465 of 15.4 k in the band), then looks at those only.
 ///
-/// It relies on what a face's crossings depend on: its corners' positions, its corners (never changed
-/// in place before orient_seam_faces), its seam flag and scan (set when it is made). A pair of faces
-/// alive then and now, neither moved, crosses now as it did then; every other pair has a face made or
-/// restored since, moved, or new in the band, and is searched for.
+/// It relies on what a face's crossings depend on: its corners' positions and the set of its corners
+/// (orient_seam_faces turns faces in place, which changes neither), its seam flag and scan (set when
+/// it is made). A pair of faces alive then and now, neither moved, crosses now as it did then; every
+/// other pair has a face made or restored since, moved, or new in the band, and is searched for. So
+/// the second untangling of all ten scans, after the first one's remakes, the vertices split and the
+/// faces turned, searches what changed since the first one too.
 class BandCrossings {
 public:
     /// The search of the whole band as it is now; `grid` must list every alive face where it is.
@@ -149,7 +151,14 @@ public:
     /// removed since but no vertex moved (but through refresh_moved), and no face's corners changed.
     std::vector<std::pair<Index, Index>> now(const ZipMesh& mesh, const FaceGrid& grid) const;
 
+    /// now(), kept from then on as the pairs of the band as it is.
+    const std::vector<std::pair<Index, Index>>& update(const ZipMesh& mesh, const FaceGrid& grid);
+
 private:
+    /// now(), with the band's flags as they are now.
+    std::vector<std::pair<Index, Index>> now(const ZipMesh& mesh, const FaceGrid& grid,
+                                             std::vector<std::uint8_t>& in_band) const;
+
     std::vector<std::pair<Index, Index>> pairs_;
     std::vector<std::uint8_t> alive_, in_band_;  ///< per face, when the pairs were found
 };
@@ -171,9 +180,9 @@ public:
     /// only a candidate that FaceGrid::near sorts out by the face's box).
     void relist_faces_of(Index v);
 
-    /// The band's crossings as the relaxation found them (none when it moved nothing), for the
-    /// search of untangling after it; reset by whatever could make them wrong before that (a vertex
-    /// moved otherwise, faces turned) and by their one use.
+    /// The band's crossings as the relaxation or the last untangling found them, for the search of
+    /// the untangling after it (which brings them up to date); whatever moves a vertex must reset
+    /// them or keep them up to date (the relaxation does).
     std::optional<BandCrossings> band_crossings;
 
 private:

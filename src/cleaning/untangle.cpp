@@ -39,16 +39,11 @@ namespace {
 /// crossing pair, and 3 of the 5 on main c51d1e0). Remade with the input faces around (the second ring on),
 /// the seam there clears both.
 ///
-/// When the relaxation searched the band (MeshFaceGrid::band_crossings), only what changed since is
-/// searched; the pairs are used once, as the remakes after and orient_seam_faces change faces in
-/// ways they do not follow.
+/// When the relaxation or an untangling before searched the band (MeshFaceGrid::band_crossings), only
+/// what changed since is searched; the pairs are kept for the next untangling.
 std::vector<std::pair<Index, Index>> crossings_at_seam(const ZipMesh& mesh, MeshFaceGrid& near) {
-    if (near.band_crossings) {
-        std::vector<std::pair<Index, Index>> pairs = near.band_crossings->now(mesh, near.grid());
-        near.band_crossings.reset();
-        return pairs;
-    }
-    return crossings_of(mesh, seam_band(mesh), true, &near.grid());
+    if (near.band_crossings) return near.band_crossings->update(mesh, near.grid());
+    return near.band_crossings.emplace(mesh, near.grid()).pairs();
 }
 
 /// The faces of the whole mesh in a grid, built the first time a patch must be checked against
