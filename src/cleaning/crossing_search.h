@@ -147,8 +147,8 @@ public:
     std::vector<std::pair<Index, Index>> refresh_moved(const ZipMesh& mesh, const std::vector<Index>& changed,
                                                        const FaceGrid& grid);
 
-    /// crossings_of(mesh, seam_band(mesh), true, &grid) as the mesh is now, where faces were made and
-    /// removed since but no vertex moved (but through refresh_moved), and no face's corners changed.
+    /// crossings_of(mesh, seam_band(mesh), true, &grid) as the mesh is now, where faces were made,
+    /// removed, restored and turned since, but no vertex moved (but through refresh_moved).
     std::vector<std::pair<Index, Index>> now(const ZipMesh& mesh, const FaceGrid& grid) const;
 
     /// now(), kept from then on as the pairs of the band as it is.
