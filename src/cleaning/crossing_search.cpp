@@ -121,6 +121,14 @@ bool planes_rule_out(const FacePlane& f, const FacePlane& g) {
     return f.strictly_on_one_side(g.positions, g_shared) || g.strictly_on_one_side(f.positions, f_shared);
 }
 
+}  // namespace
+
+bool certainly_apart(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    return planes_rule_out(FacePlane(mesh, f), FacePlane(mesh, g));
+}
+
+namespace {
+
 /// A uniform grid over the box of the given faces: each cell lists the faces whose boxes span it
 /// (their boxes stay in the caller's array, by the faces' places), in one array (cell by cell), found through
 /// an open-addressing table of the cells in use (the band around a seam fills a small part of its box). The
@@ -143,10 +151,12 @@ public:
     struct Entry {
         Index face;
         Index at;                   ///< the face's place among the given faces
+        Index scan;                 ///< the face's scan
         FirstOnAxes first_on_axes;  ///< of this entry's cell, for the face's box
+        bool seam;                  ///< whether the face is a seam face
     };
 
-    QueryGrid(const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
+    QueryGrid(const ZipMesh& mesh, const std::vector<Index>& faces, const std::vector<FaceBox>& boxes) {
         std::vector<double> extents;
         extents.reserve(boxes.size());
         for (const FaceBox& b : boxes) {
@@ -176,14 +186,22 @@ public:
         coarse_.set_dims(bounds_);
         used_.assign(static_cast<std::size_t>(coarse_.dims[0] * coarse_.dims[1] * coarse_.dims[2]), 0);
         // Count the faces of each cell, then place them: cell k's faces are entries_[begin, end).
+        // The table starts at a guess from the cells spanned, a few times the cells in use (the band
+        // of the pair: 39 k spans of 3.6 k cells), and doubles whenever they would fill an eighth of
+        // it (the cell numbers are their own hash: rows fill runs of slots). Sized for twice every
+        // span, it took 2 MB for the band, cleared per search (the pair: 60 fewer page faults, the
+        // cleaning ~1 ms less CPU, within the noise).
         capacity_ = 16;
-        while (static_cast<double>(capacity_) < 2 * spans) capacity_ *= 2;
+        while (static_cast<double>(capacity_) < spans / 2) capacity_ *= 2;
         slots_.assign(capacity_, Slot{});
+        std::size_t in_use = 0;
         for (const FaceBox& b : boxes) {
             coarse_.for_each_cell(coarse_.range(bounds_, b),
                                   [&](std::uint64_t c, FirstOnAxes) { used_[c] = 1; });
-            fine_.for_each_cell(fine_.range(bounds_, b),
-                                [&](std::uint64_t c, FirstOnAxes) { ++slot(c).end; });
+            fine_.for_each_cell(fine_.range(bounds_, b), [&](std::uint64_t c, FirstOnAxes) {
+                Slot& k = slot(c);
+                if (k.end++ == 0 && 8 * ++in_use > capacity_) grow();
+            });
         }
         Index placed = 0;
         for (Slot& k : slots_)
@@ -195,21 +213,26 @@ public:
         entries_.resize(placed);
         for (std::size_t q = 0; q < boxes.size(); ++q)
             fine_.for_each_cell(fine_.range(bounds_, boxes[q]), [&](std::uint64_t c, FirstOnAxes first) {
-                entries_[slot(c).end++] = {faces[q], static_cast<Index>(q), first};
+                entries_[slot(c).end++] = {faces[q], static_cast<Index>(q), mesh.face_scan[faces[q]], first,
+                                           mesh.face_seam[faces[q]] != 0};
             });
     }
 
-    /// Calls fn(first_on_axes, first, last) for every cell that `box` spans where given faces are:
-    /// [first, last) are the cell's entries, by ascending face; first_on_axes is the cell's for
-    /// `box`. (One call per cell, not per entry: the loop over a cell's entries is the caller's, and
-    /// stays in one function.)
-    template <class Fn>
-    void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
-        if (!box.overlaps(bounds_)) return;
+    /// False when no given face's box can overlap `box`: it spans no coarse cell that one spans.
+    bool may_meet(const FaceBox& box) const {
+        if (!box.overlaps(bounds_)) return false;
         bool near = false;
         coarse_.for_each_cell(coarse_.range(bounds_, box),
                               [&](std::uint64_t c, FirstOnAxes) { near |= used_[c] != 0; });
-        if (!near) return;
+        return near;
+    }
+
+    /// Calls fn(first_on_axes, first, last) for every cell that `box` spans where given faces are,
+    /// for a box that may_meet them: [first, last) are the cell's entries, by ascending face;
+    /// first_on_axes is the cell's for `box`. (One call per cell, not per entry: the loop over a
+    /// cell's entries is the caller's, and stays in one function.)
+    template <class Fn>
+    void for_each_cell_near(const FaceBox& box, Fn&& fn) const {
         const CellRange spanned = fine_.range(bounds_, box);
         // A box larger than the given ones together looks at every cell in use instead of every cell
         // it spans.
@@ -255,6 +278,14 @@ private:
                 return slots_[i];
             }
         }
+    }
+    /// Twice the slots, the cells in use placed again.
+    void grow() {
+        std::vector<Slot> old(2 * capacity_, Slot{});
+        old.swap(slots_);
+        capacity_ *= 2;
+        for (const Slot& k : old)
+            if (k.cell != kNoCell) slot(k.cell) = k;
     }
     const Slot* find(std::uint64_t c) const {
         for (std::size_t i = hash(c) & (capacity_ - 1);; i = (i + 1) & (capacity_ - 1)) {
@@ -317,7 +348,7 @@ private:
     FaceBox bounds_{{kInf, kInf, kInf}, {-kInf, -kInf, -kInf}};
     Layout fine_, coarse_;
     std::vector<std::uint8_t> used_;  // coarse cells spanned by a given box
-    std::size_t capacity_ = 0;        // a power of two, at least twice the cells in use
+    std::size_t capacity_ = 0;        // a power of two, at least 8 times the cells in use
     std::vector<Slot> slots_;
     std::vector<Entry> entries_;
 };
@@ -348,7 +379,7 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
     }
     std::vector<std::pair<Index, Index>> out;
     if (query.empty()) return out;
-    const QueryGrid grid(query, query_box);
+    const QueryGrid grid(mesh, query, query_box);
     // The faces to look up: every face, or those in the blocks of the mesh's grid around the given
     // faces (a small part of the mesh: the band around a seam).
     std::vector<Index> nearby, meeting;
@@ -359,7 +390,10 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
         if (!mesh.alive(g)) continue;
         const Triangle& gt = mesh.triangles[g];
         const FaceBox gb = face_box(mesh, gt);
+        // (Most faces of the blocks around are far from every given face: their flags are not read.)
+        if (!grid.may_meet(gb)) continue;
         const bool g_given = is_query.is_set(g), g_seam = mesh.face_seam[g] != 0;
+        const Index g_scan = mesh.face_scan[g];
         // Each pair once: when both are given faces, from the higher one only (the test is
         // symmetric) ...
         const Index below = g_given ? g : std::numeric_limits<Index>::max();
@@ -370,13 +404,9 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
             gb, [&](QueryGrid::FirstOnAxes g_first, const QueryGrid::Entry* e, const QueryGrid::Entry* last) {
                 for (; e != last && e->face < below; ++e) {
                     // ... and in the cell of the low corner of the boxes' intersection.
-                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes ||
-                        !query_box[e->at].overlaps(gb))
-                        continue;
-                    const Index f = e->face;
-                    if (!mesh.face_seam[f] && !g_seam &&
-                        (!input_pairs_of_two_scans || mesh.face_scan[f] == mesh.face_scan[g]))
-                        continue;
+                    if ((e->first_on_axes | g_first) != QueryGrid::kFirstOnAllAxes) continue;
+                    if (!e->seam && !g_seam && (!input_pairs_of_two_scans || e->scan == g_scan)) continue;
+                    if (!query_box[e->at].overlaps(gb)) continue;
                     meeting.push_back(e->at);
                 }
             });
@@ -388,6 +418,78 @@ std::vector<std::pair<Index, Index>> crossings_of(const ZipMesh& mesh, const std
                 out.emplace_back(std::min(f, g), std::max(f, g));
         }
     }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+std::vector<Index> seam_band(const ZipMesh& mesh, std::vector<std::uint8_t>* in_band) {
+    std::vector<std::uint8_t> on_seam(mesh.vertex_count(), 0);
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && mesh.face_seam[f])
+            for (Index v : mesh.triangles[f]) on_seam[v] = 1;
+    if (in_band) in_band->assign(mesh.face_count(), 0);
+    std::vector<Index> faces;
+    for (Index f = 0; f < mesh.face_count(); ++f) {
+        if (!mesh.alive(f)) continue;
+        const Triangle& t = mesh.triangles[f];
+        if (mesh.face_seam[f] || on_seam[t[0]] || on_seam[t[1]] || on_seam[t[2]]) {
+            faces.push_back(f);
+            if (in_band) (*in_band)[f] = 1;
+        }
+    }
+    return faces;
+}
+
+BandCrossings::BandCrossings(const ZipMesh& mesh, const FaceGrid& grid) : alive_(mesh.face_alive) {
+    pairs_ = crossings_of(mesh, seam_band(mesh, &in_band_), true, &grid);
+}
+
+std::vector<std::pair<Index, Index>> BandCrossings::refresh_moved(const ZipMesh& mesh,
+                                                                  const std::vector<Index>& changed,
+                                                                  const FaceGrid& grid) {
+    const auto is_changed = [&](Index f) { return std::binary_search(changed.begin(), changed.end(), f); };
+    std::erase_if(pairs_, [&](const auto& p) { return is_changed(p.first) || is_changed(p.second); });
+    std::vector<std::pair<Index, Index>> found = crossings_of(mesh, changed, true, &grid);
+    // Moving changes no face's place in the band; a pair of two faces outside it was never kept.
+    for (const auto& p : found)
+        if (in_band_[p.first] || in_band_[p.second]) pairs_.push_back(p);
+    std::sort(pairs_.begin(), pairs_.end());
+    pairs_.erase(std::unique(pairs_.begin(), pairs_.end()), pairs_.end());
+    return found;
+}
+
+std::vector<std::pair<Index, Index>> BandCrossings::now(const ZipMesh& mesh, const FaceGrid& grid) const {
+    std::vector<std::uint8_t> in_band;
+    return now(mesh, grid, in_band);
+}
+
+const std::vector<std::pair<Index, Index>>& BandCrossings::update(const ZipMesh& mesh, const FaceGrid& grid) {
+    std::vector<std::uint8_t> in_band;
+    pairs_ = now(mesh, grid, in_band);
+    alive_ = mesh.face_alive;
+    in_band_ = std::move(in_band);
+    return pairs_;
+}
+
+std::vector<std::pair<Index, Index>> BandCrossings::now(const ZipMesh& mesh, const FaceGrid& grid,
+                                                        std::vector<std::uint8_t>& in_band) const {
+    seam_band(mesh, &in_band);
+    // The faces whose pairs may differ from those kept: made or restored since, or new in the band
+    // (an input face at a corner of a new seam face, whose pairs with faces outside the band then
+    // were not looked for).
+    std::vector<Index> changed;
+    for (Index f = 0; f < mesh.face_count(); ++f)
+        if (mesh.alive(f) && (f >= alive_.size() || !alive_[f] || (in_band[f] && !in_band_[f])))
+            changed.push_back(f);
+    const auto still = [&](const std::pair<Index, Index>& p) {
+        return mesh.alive(p.first) && mesh.alive(p.second) && (in_band[p.first] || in_band[p.second]);
+    };
+    std::vector<std::pair<Index, Index>> out;
+    for (const auto& p : pairs_)
+        if (still(p)) out.push_back(p);
+    for (const auto& p : crossings_of(mesh, changed, true, &grid))
+        if (in_band[p.first] || in_band[p.second]) out.push_back(p);
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -473,8 +575,9 @@ std::vector<Index> FaceGrid::listed_in_blocks_of(const std::vector<FaceBox>& box
     block_taken.start(added_.size());
     face_taken.start(mesh_.face_count());
     std::vector<Index> out;
+    // (A third or more of the entries around the seam are faces removed since: left out here.)
     const auto take = [&](Index f) {
-        if (face_taken.set(f)) out.push_back(f);
+        if (mesh_.alive(f) && face_taken.set(f)) out.push_back(f);
     };
     for (const FaceBox& box : boxes)
         for_each_block(box, [&](std::size_t k) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <unordered_map>
 
@@ -37,6 +38,12 @@ inline FaceBox face_box(const ZipMesh& mesh, const Triangle& t) {
     }
     return b;
 }
+
+/// True when triangles_cross(mesh, f, g) is false for certain, told in floating point: the corners
+/// of one that the other does not have lie strictly on one side of the other's plane, by a margin
+/// far above the rounding. (triangles_cross asks it first: its exact predicates cost several times
+/// as much, and most pairs of faces with overlapping boxes are neighbours on one sheet.)
+bool certainly_apart(const ZipMesh& mesh, const Triangle& f, const Triangle& g);
 
 /// Whether one of `tris` crosses one of the mesh's `faces` (triangles_cross, where the boxes overlap).
 bool crosses_any(const ZipMesh& mesh, const std::vector<Triangle>& tris, const std::vector<Index>& faces);
@@ -78,8 +85,8 @@ public:
     /// that a triangle (a, b, c) could cross.
     void near(Vec3 a, Vec3 b, Vec3 c, std::vector<Index>& out) const;
 
-    /// The listed faces in the blocks that one of `boxes` spans, each once, in no particular order:
-    /// every listed face whose box overlaps one of them.
+    /// The alive listed faces in the blocks that one of `boxes` spans, each once, in no particular
+    /// order: every alive listed face whose box overlaps one of them.
     std::vector<Index> listed_in_blocks_of(const std::vector<FaceBox>& boxes) const;
 
 private:
@@ -112,6 +119,50 @@ private:
     std::vector<std::vector<Index>> added_;  ///< per block, the faces inserted later
 };
 
+/// The seam band that untangling searches for crossings, ascending: the seam faces and every face
+/// with a corner of one. With `in_band`: also a flag per face.
+std::vector<Index> seam_band(const ZipMesh& mesh, std::vector<std::uint8_t>* in_band = nullptr);
+
+/// The crossing pairs of the seam band, crossings_of(mesh, seam_band(mesh), true, grid), found once
+/// and kept with the faces that were alive and in the band then, so that a later search looks only
+/// at what changed: the relaxation searches the whole band once, where it searched the faces it
+/// moved (its pairs are among the band's), and the search of untangling, after the cleaning in
+/// between made a few hundred faces (the pair: 465 of 15.4 k in the band), then looks at those only.
+///
+/// It relies on what a face's crossings depend on: its corners' positions and the set of its corners
+/// (orient_seam_faces turns faces in place, which changes neither), its seam flag and scan (set when
+/// it is made). A pair of faces alive then and now, neither moved, crosses now as it did then; every
+/// other pair has a face made or restored since, moved, or new in the band, and is searched for. So
+/// the second untangling of all ten scans, after the first one's remakes, the vertices split and the
+/// faces turned, searches what changed since the first one too.
+class BandCrossings {
+public:
+    /// The search of the whole band as it is now; `grid` must list every alive face where it is.
+    BandCrossings(const ZipMesh& mesh, const FaceGrid& grid);
+
+    const std::vector<std::pair<Index, Index>>& pairs() const { return pairs_; }
+
+    /// After vertices moved: `changed` (sorted) are all the faces of the moved vertices, whose pairs
+    /// are searched again. Returns that search, crossings_of(mesh, changed, true, &grid).
+    std::vector<std::pair<Index, Index>> refresh_moved(const ZipMesh& mesh, const std::vector<Index>& changed,
+                                                       const FaceGrid& grid);
+
+    /// crossings_of(mesh, seam_band(mesh), true, &grid) as the mesh is now, where faces were made,
+    /// removed, restored and turned since, but no vertex moved (but through refresh_moved).
+    std::vector<std::pair<Index, Index>> now(const ZipMesh& mesh, const FaceGrid& grid) const;
+
+    /// now(), kept from then on as the pairs of the band as it is.
+    const std::vector<std::pair<Index, Index>>& update(const ZipMesh& mesh, const FaceGrid& grid);
+
+private:
+    /// now(), with the band's flags as they are now.
+    std::vector<std::pair<Index, Index>> now(const ZipMesh& mesh, const FaceGrid& grid,
+                                             std::vector<std::uint8_t>& in_band) const;
+
+    std::vector<std::pair<Index, Index>> pairs_;
+    std::vector<std::uint8_t> alive_, in_band_;  ///< per face, when the pairs were found
+};
+
 /// A FaceGrid of the whole mesh, made when first asked for and from then on listing the faces made
 /// since: what the stages after clipping check the faces they would make against. One grid serves
 /// them all (a grid costs a pass over the whole mesh, the checks of one stage a few hundred queries),
@@ -128,6 +179,11 @@ public:
     /// After v moved: its alive faces are listed where they are now (an entry where a face was is
     /// only a candidate that FaceGrid::near sorts out by the face's box).
     void relist_faces_of(Index v);
+
+    /// The band's crossings as the relaxation or the last untangling found them, for the search of
+    /// the untangling after it (which brings them up to date); whatever moves a vertex must reset
+    /// them or keep them up to date (the relaxation does).
+    std::optional<BandCrossings> band_crossings;
 
 private:
     const ZipMesh& mesh_;

@@ -82,11 +82,8 @@ Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
     fan.clear();
     out.clear();
     mesh.for_each_face_of_vertex(v, [&](Index f) { fan.push_back(f); });
-    Vec3 normal{};
     for (Index f : fan) {
         const Triangle& t = mesh.triangles[f];
-        normal +=
-            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
         for (int j = 0; j < 3; ++j) {
             if (t[j] != v) continue;
             const Index w = t[(j + 1) % 3];
@@ -99,6 +96,13 @@ Index next_on_border(const ZipMesh& mesh, Index v, Index prev) {
         }
     }
     if (out.size() <= 1 || prev == kInvalidIndex) return out.size() == 1 ? out.front() : kInvalidIndex;
+    // A pinch: the vertex normal, summed in the fan's order as always (only pinches need it).
+    Vec3 normal{};
+    for (Index f : fan) {
+        const Triangle& t = mesh.triangles[f];
+        normal +=
+            cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+    }
     const Vec3 n = normalized(normal), back = mesh.positions[prev] - mesh.positions[v];
     Index best = kInvalidIndex;
     double best_angle = 10;
@@ -137,6 +141,7 @@ bool is_sliver(const ZipMesh& mesh, const Triangle& t) {
 /// cross only when they fold onto each other (coplanar, on the same side of the edge); triangles that
 /// share a corner cross when an edge of one opposite that corner passes through the other.
 bool triangles_cross(const ZipMesh& mesh, const Triangle& f, const Triangle& g) {
+    if (certainly_apart(mesh, f, g)) return false;
     // Corners are compared by position: repair gives the fans of a non-manifold vertex copies of it,
     // and faces meeting at such copies touch there without crossing.
     const auto same = [&](Index a, Index b) { return a == b || mesh.positions[a] == mesh.positions[b]; };
