@@ -83,6 +83,41 @@ TEST(ZipMeshAdjacency, OppositeFaceIsTheLastOtherAliveFaceOnTheEdge) {
     EXPECT_EQ(m.opposite_face(g, a, b), kInvalidIndex);
 }
 
+TEST(ZipMeshAdjacency, FaceListKeepsItsOrderInlineAndOnTheHeap) {
+    // A vertex's face list holds FaceList::kInline entries in itself and moves to the heap past
+    // them: every step (growth, copies, moves, erasing) must keep the entries and their order, as a
+    // std::vector does (the output depends on fan order).
+    FaceList list;
+    std::vector<Index> expected;
+    for (Index f = 0; f < 3 * FaceList::kInline; ++f) {
+        list.push_back(10 * f + 7);
+        expected.push_back(10 * f + 7);
+        ASSERT_EQ(std::vector<Index>(list.begin(), list.end()), expected);
+        const FaceList copy = list;
+        FaceList taken = copy;
+        const FaceList moved = std::move(taken);
+        EXPECT_EQ(std::vector<Index>(moved.begin(), moved.end()), expected);
+        EXPECT_EQ(copy.size(), list.size());
+    }
+    list.erase(10 * 4 + 7);
+    std::erase(expected, 10 * 4 + 7);
+    list.erase_if([](Index f) { return f % 20 == 7; });
+    std::erase_if(expected, [](Index f) { return f % 20 == 7; });
+    EXPECT_EQ(std::vector<Index>(list.begin(), list.end()), expected);
+    EXPECT_EQ(list.front(), expected.front());
+    EXPECT_EQ(list.back(), expected.back());
+    FaceList small;
+    small.reserve(2);  // within the inline room: stays inline
+    small.push_back(3);
+    small.push_back(1);
+    small = list;  // an inline list assigned a heap one, and back
+    EXPECT_EQ(std::vector<Index>(small.begin(), small.end()), expected);
+    FaceList inline_again;
+    inline_again.push_back(5);
+    small = std::move(inline_again);
+    EXPECT_EQ(std::vector<Index>(small.begin(), small.end()), std::vector<Index>{5});
+}
+
 TEST(FillHole, TriangularHoleGetsTheTriangleCgalGivesAndCollinearCornersNone) {
     // fill_hole closes a hole of three edges without asking CGAL (half the holes repair meets); the
     // answer must be CGAL's: the triangle (0, 1, 2), or nothing for collinear corners.

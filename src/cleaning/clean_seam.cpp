@@ -251,8 +251,8 @@ public:
                 visited[v] = 1;
                 // Every plan walks the fans of the band's vertices, and the stages before leave
                 // thousands of dead faces in them: they go first (the alive faces keep their order).
-                std::vector<Index>& fan = mesh_.vertex_faces[v];
-                std::erase_if(fan, [&](Index g) { return !mesh_.face_alive[g]; });
+                FaceList& fan = mesh_.vertex_faces[v];
+                fan.erase_if([&](Index g) { return !mesh_.face_alive[g]; });
                 for (Index g : fan) {
                     if (mesh_.face_seam[g]) continue;
                     const Triangle& tg = mesh_.triangles[g];
@@ -368,7 +368,7 @@ private:
     void remove_face(Index f) {
         mesh_.remove_face(f);
         removed_since_compact_ = true;
-        for (Index v : mesh_.triangles[f]) std::erase(mesh_.vertex_faces[v], f);
+        for (Index v : mesh_.triangles[f]) mesh_.vertex_faces[v].erase(f);
         touch(mesh_.triangles[f]);
     }
 

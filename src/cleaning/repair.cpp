@@ -136,7 +136,7 @@ void fix_vertices(ZipMesh& mesh, std::size_t max_removable, SeamRepairReport& re
         while (next < flagged.size() && flagged[next] <= v) ++next;
         if (next + kPrefetchAhead < flagged.size()) {
             __builtin_prefetch(mesh.vertex_faces[flagged[next + kPrefetchAhead]].data());
-            const std::vector<Index>& nearer = mesh.vertex_faces[flagged[next + kPrefetchAhead / 2]];
+            const FaceList& nearer = mesh.vertex_faces[flagged[next + kPrefetchAhead / 2]];
             if (!nearer.empty()) {
                 __builtin_prefetch(&mesh.triangles[nearer.front()]);
                 __builtin_prefetch(&mesh.triangles[nearer.back()]);
@@ -515,7 +515,7 @@ std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
     std::vector<Index> fan_heap, next_heap, others_heap;
     Index fan_local[kLocalFaces], next_local[kLocalFaces], others_local[3 * kLocalFaces];
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
-        const std::vector<Index>& listed = mesh.vertex_faces[v];
+        const FaceList& listed = mesh.vertex_faces[v];
         const bool local = listed.size() <= kLocalFaces;
         if (!local) {
             fan_heap.resize(listed.size());

@@ -86,9 +86,9 @@ std::size_t ZipMesh::edge_face_count(Index u, Index v) const {
 Index ZipMesh::opposite_face(Index f, Index u, Index v) const {
     // The last such face in u's list (the one a walk in order would keep, where an edge has more
     // than two): looked for from the end, where the walk can stop at the first.
-    const std::vector<Index>& fan = vertex_faces[u];
-    for (auto it = fan.rbegin(); it != fan.rend(); ++it) {
-        const Index g = *it;
+    const FaceList& fan = vertex_faces[u];
+    for (const Index* it = fan.end(); it != fan.begin();) {
+        const Index g = *--it;
         if (g == f || !face_alive[g]) continue;
         const Triangle& t = triangles[g];
         if (t[0] == v || t[1] == v || t[2] == v) return g;
@@ -179,9 +179,7 @@ double ZipMesh::face_area(Index f) const {
 }
 
 void ZipMesh::compact_adjacency() {
-    for (auto& faces : vertex_faces)
-        faces.erase(std::remove_if(faces.begin(), faces.end(), [&](Index f) { return !face_alive[f]; }),
-                    faces.end());
+    for (FaceList& faces : vertex_faces) faces.erase_if([&](Index f) { return !face_alive[f]; });
 }
 
 namespace {

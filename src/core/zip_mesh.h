@@ -5,6 +5,8 @@
 // confidence and normals are interpolated.
 #pragma once
 
+#include "core/face_list.h"
+
 #include <meshzipper/mesh.h>
 #include <meshzipper/scan.h>
 #include <meshzipper/types.h>
@@ -39,7 +41,7 @@ struct ZipMesh {
     std::vector<std::uint8_t> face_alive;
     std::vector<std::uint8_t> face_seam;  ///< 1: made by refinement or clipping (the seam band)
     // --- adjacency: every face ever incident to a vertex; dead faces are skipped on use ----------
-    std::vector<std::vector<Index>> vertex_faces;
+    std::vector<FaceList> vertex_faces;  ///< short lists inline (core/face_list.h)
     /// Per vertex: 1 when its alive faces may have changed (add_face, remove_face and restore_face
     /// set it at the face's corners) since fix_vertices last found it with one fan. A vertex with 0
     /// has at most one fan, so that fix_vertices visits only the vertices set (see
