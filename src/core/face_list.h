@@ -15,7 +15,9 @@
 
 namespace meshzipper::zip {
 
-class FaceList {
+// Aligned to its size: a list never straddles two cache lines (a vector's block from malloc is
+// 16-aligned only, which would split every other list).
+class alignas(32) FaceList {
 public:
     /// Entries held inside the object: 6 keeps it at 32 bytes, two lists per cache line.
     static constexpr std::uint32_t kInline = 6;
