@@ -257,11 +257,8 @@ ZipMesh build_zip_mesh(const std::vector<Scan>& scans) {
         // Nobody has looked at the scans' fans here: all of them are to be checked (zipper() clears
         // the flags when preprocessing has split every bowtie).
         zm.fans_changed.resize(zm.positions.size(), 1);
-        // Each fan's list at its final size at once, rather than grown face by face.
-        std::vector<Index> corners(s.mesh.positions.size(), 0);
-        for (const Triangle& t : s.mesh.triangles)
-            for (Index v : t) ++corners[v];
-        for (std::size_t v = 0; v < corners.size(); ++v) zm.vertex_faces[offset + v].reserve(corners[v]);
+        // The fans' lists are not sized beforehand: most hold their faces inline (FaceList), and
+        // the few longer ones move to the heap once.
         // add_face for the whole scan at once: the per-face arrays filled in one go each.
         const auto first_face = static_cast<Index>(zm.triangles.size());
         for (const Triangle& t : s.mesh.triangles) {
