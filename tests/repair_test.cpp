@@ -112,6 +112,16 @@ TEST(ZipMeshAdjacency, FaceListKeepsItsOrderInlineAndOnTheHeap) {
     small.push_back(1);
     small = list;  // an inline list assigned a heap one, and back
     EXPECT_EQ(std::vector<Index>(small.begin(), small.end()), expected);
+    // Erasing down to a short list and growing again.
+    list.erase_if([](Index f) { return f > 50; });
+    std::erase_if(expected, [](Index f) { return f > 50; });
+    ASSERT_LE(list.size(), FaceList::kInline);
+    EXPECT_EQ(std::vector<Index>(list.begin(), list.end()), expected);
+    for (Index f = 0; f < 2 * FaceList::kInline; ++f) {
+        list.push_back(1000 + f);
+        expected.push_back(1000 + f);
+    }
+    EXPECT_EQ(std::vector<Index>(list.begin(), list.end()), expected);
     FaceList inline_again;
     inline_again.push_back(5);
     small = std::move(inline_again);
