@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -180,6 +181,13 @@ bool still_open(const ZipMesh& mesh, const std::vector<Index>& loop) {
     return true;
 }
 
+/// The index of the first flag equal to `value`, or flags.size().
+std::size_t first_with(const std::vector<std::uint8_t>& flags, std::uint8_t value) {
+    const void* const found = std::memchr(flags.data(), value, flags.size());
+    return found ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(found) - flags.data())
+                 : flags.size();
+}
+
 /// The boundary loops of at most `max_edges` edges that pass the seam band, each in the direction the faces
 /// traverse their border edges. A pinch vertex (where two fans meet) is on one loop per gap between its fans;
 /// the loop through it follows next_on_border.
@@ -201,11 +209,15 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     std::uint8_t* const place = place_of_vertex.data();
     const std::uint8_t* const alive = mesh.face_alive.data();
     const Triangle* const triangles = mesh.triangles.data();
-    for (std::size_t f = 0; f < face_count; ++f)
-        if (alive[f] && mesh.face_seam[f])
+    // Seam faces are made by the stages (ZipMesh::add_face appends them), and so are the vertices made
+    // here: the scans' faces and samples before them, most of the mesh, are skipped by memchr.
+    const std::uint8_t* const seam = mesh.face_seam.data();
+    for (std::size_t f = first_with(mesh.face_seam, 1); f < face_count; ++f)
+        if (alive[f] && seam[f])
             for (Index v : triangles[f]) place[v] = kInBand;
-    for (std::size_t v = 0; v < vertex_count; ++v)
-        if (!mesh.vertex_original[v]) place[v] = kInBand;
+    const std::uint8_t* const original = mesh.vertex_original.data();
+    for (std::size_t v = first_with(mesh.vertex_original, 0); v < vertex_count; ++v)
+        if (!original[v]) place[v] = kInBand;
     // The faces with a band corner, in face order: the border edges among theirs start the walks.
     band_faces.clear();
     for (Index f = 0; f < face_count; ++f) {
@@ -242,8 +254,26 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
                 if (const Index x = t[(j + k) % 3]; x != v) corners[begin[v]++] = x;
         }
     }
+    // Edge (a, b) is a border edge when b is once in a's corners. Most of a's are twice (a is inside
+    // the surface): told for each vertex once, with a count per corner (at most 2) on a zeroed array
+    // (few cache lines: a vertex's neighbours have nearby numbers), only those with a corner met
+    // once are searched for b. (A search per edge costs a mispredicted exit and two dependent loads.)
+    thread_local std::vector<std::uint8_t> corner_met, single_corner;
+    constexpr std::uint8_t kUnknown = 0, kNone = 1, kSome = 2;
+    corner_met.assign(vertex_count, 0);
+    single_corner.assign(vertex_count, kUnknown);
+    std::uint8_t* const met = corner_met.data();
+    std::uint8_t* const single = single_corner.data();
     const auto is_border_edge = [&](Index a, Index b) {
-        return std::count(corners + (a == 0 ? 0 : begin[a - 1]), corners + begin[a], b) == 1;
+        const Index *const first = corners + (a == 0 ? 0 : begin[a - 1]), *const last = corners + begin[a];
+        if (single[a] == kUnknown) {
+            for (const Index* c = first; c != last; ++c) met[*c] += met[*c] < 2;
+            bool some = false;
+            for (const Index* c = first; c != last; ++c) some |= met[*c] == 1;
+            for (const Index* c = first; c != last; ++c) met[*c] = 0;
+            single[a] = some ? kSome : kNone;
+        }
+        return single[a] == kSome && std::count(first, last, b) == 1;
     };
     std::vector<std::pair<Index, Index>> starts;
     for (Index f : band_faces) {
