@@ -199,7 +199,9 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     // in face order: reading each of those vertices' fans through its list of faces costs a cache
     // miss or more per face, several times the passes. The buffers are kept between calls (this
     // runs four times or more per merge), so that their pages are not faulted in again.
-    constexpr std::uint8_t kOutside = 0, kInBand = 1, kAroundBand = 2;
+    // A vertex's place, bits: in the band; a corner of a face with a band corner (the band's own
+    // too); and, among those, a corner of a face with a corner twice (next_on_border decides there).
+    constexpr std::uint8_t kOutside = 0, kInBand = 1, kAroundBand = 2, kDegenerateFace = 4;
     const std::size_t vertex_count = mesh.vertex_count(), face_count = mesh.face_count();
     thread_local std::vector<std::uint8_t> place_of_vertex;
     thread_local std::vector<Index> band_faces, fan_faces, fan_begin, fan_corners;
@@ -222,12 +224,11 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     band_faces.clear();
     for (Index f = 0; f < face_count; ++f) {
         const Triangle& t = triangles[f];
-        if (alive[f] && (place[t[0]] == kInBand || place[t[1]] == kInBand || place[t[2]] == kInBand))
+        if (alive[f] && ((place[t[0]] | place[t[1]] | place[t[2]]) & kInBand)) {
             band_faces.push_back(f);
+            for (Index v : t) place[v] |= kAroundBand;
+        }
     }
-    for (Index f : band_faces)
-        for (Index v : triangles[f])
-            if (place[v] == kOutside) place[v] = kAroundBand;
     // The fans of those faces' corners (band and around it): each such vertex's faces' other
     // corners, contiguous per vertex (fan_begin[v] is where v's end after the fill; v's begin is
     // fan_begin[v - 1]). Every alive face of such a vertex has a corner marked, so is counted.
@@ -247,9 +248,11 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     Index* const corners = fan_corners.data();
     for (Index f : fan_faces) {
         const Triangle& t = triangles[f];
+        const bool degenerate = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
         for (int j = 0; j < 3; ++j) {
             const Index v = t[j];
             if (place[v] == kOutside) continue;
+            if (degenerate) place[v] |= kDegenerateFace;
             for (int k = 1; k < 3; ++k)
                 if (const Index x = t[(j + k) % 3]; x != v) corners[begin[v]++] = x;
         }
@@ -281,6 +284,20 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
         for (int j = 0; j < 3; ++j)
             if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
+    // next_on_border told from the corners gathered, where v has them and no face with a corner twice:
+    // then they are (after v, before v) per face, and w is on one face of v when it is once among them.
+    // A pinch (two border edges leave v) is left to next_on_border, which turns about v's normal.
+    const auto next_after = [&](Index v, Index prev) {
+        if (!(place[v] & kAroundBand) || (place[v] & kDegenerateFace)) return next_on_border(mesh, v, prev);
+        const Index *const first = corners + (v == 0 ? 0 : begin[v - 1]), *const last = corners + begin[v];
+        Index out = kInvalidIndex;
+        for (const Index* c = first; c < last; c += 2)
+            if (std::count(first, last, *c) == 1) {
+                if (out != kInvalidIndex) return next_on_border(mesh, v, prev);
+                out = *c;
+            }
+        return out;
+    };
     const auto key = [](Index a, Index b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
     std::unordered_set<std::uint64_t> walked;
     walked.reserve(8 * starts.size());  // only asked whether it holds an edge: its order is no matter
@@ -296,7 +313,7 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
                 break;
             }
             loop.push_back(v);
-            const Index next = next_on_border(mesh, v, prev);
+            const Index next = next_after(v, prev);
             if (next == kInvalidIndex) {
                 ok = false;
                 break;
