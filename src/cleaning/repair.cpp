@@ -298,12 +298,22 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
             }
         return out;
     };
-    const auto key = [](Index a, Index b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
-    std::unordered_set<std::uint64_t> walked;
-    walked.reserve(8 * starts.size());  // only asked whether it holds an edge: its order is no matter
+    // The border edges walked: one leaves most vertices, kept per vertex; the others (pinches) in a
+    // set. Only asked whether they hold an edge: their order is no matter.
+    thread_local std::vector<Index> walked_from;
+    walked_from.assign(vertex_count, kInvalidIndex);
+    std::unordered_set<std::uint64_t> walked_at_pinches;
+    const auto newly_walked = [&](Index a, Index b) {  // marks a -> b walked; whether it was not
+        Index& first = walked_from[a];
+        if (first == kInvalidIndex) {
+            first = b;
+            return true;
+        }
+        return first != b && walked_at_pinches.insert((static_cast<std::uint64_t>(a) << 32) | b).second;
+    };
     std::vector<std::vector<Index>> loops;
     for (const auto& [a, b] : starts) {
-        if (!walked.insert(key(a, b)).second) continue;
+        if (!newly_walked(a, b)) continue;
         std::vector<Index> loop{a};
         bool ok = true;
         for (Index prev = a, v = b; v != a;) {
@@ -318,7 +328,7 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
                 ok = false;
                 break;
             }
-            walked.insert(key(v, next));
+            newly_walked(v, next);
             prev = v;
             v = next;
         }
