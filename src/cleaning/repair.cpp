@@ -194,17 +194,18 @@ std::size_t first_with(const std::vector<std::uint8_t>& flags, std::uint8_t valu
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
     // Only loops that touch the seam are wanted (touches_seam): such a loop has a corner with a seam
     // face, so the walks start from the border edges of the faces with a corner in the seam band.
-    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. The fans this asks
-    // about, those of the band's faces' corners, are gathered from a few passes over the face arrays
-    // in face order: reading each of those vertices' fans through its list of faces costs a cache
-    // miss or more per face, several times the passes. The buffers are kept between calls (this
-    // runs four times or more per merge), so that their pages are not faulted in again.
-    // A vertex's place, bits: in the band; a corner of a face with a band corner (the band's own
-    // too); and, among those, a corner of a face with a corner twice (next_on_border decides there).
-    constexpr std::uint8_t kOutside = 0, kInBand = 1, kAroundBand = 2, kDegenerateFace = 4;
+    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. Every face of a
+    // band vertex is such a face: the band vertices' fans are gathered from the passes over the face
+    // arrays in face order that find those faces (reading each fan through its list of faces costs a
+    // cache miss or more per face, several times the passes). An edge of such a face with no end in
+    // the band (one in ten) is asked of the mesh. The buffers are kept between calls (this runs four
+    // times or more per merge), so that their pages are not faulted in again.
+    // A vertex's place, bits: in the band; and, among those, a corner of a face with a corner twice
+    // (next_on_border decides there).
+    constexpr std::uint8_t kOutside = 0, kInBand = 1, kDegenerateFace = 2;
     const std::size_t vertex_count = mesh.vertex_count(), face_count = mesh.face_count();
     thread_local std::vector<std::uint8_t> place_of_vertex;
-    thread_local std::vector<Index> band_faces, fan_faces, fan_begin, fan_corners;
+    thread_local std::vector<Index> band_faces, fan_begin, fan_corners;
     place_of_vertex.assign(vertex_count, kOutside);
     // (Through plain pointers: a byte stored through the vectors could be their own pointers for all
     // the compiler knows, which it would reload after every store.)
@@ -221,37 +222,27 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     for (std::size_t v = first_with(mesh.vertex_original, 0); v < vertex_count; ++v)
         if (!original[v]) place[v] = kInBand;
     // The faces with a band corner, in face order: the border edges among theirs start the walks.
+    // With them, the fans of the band vertices: each one's faces' other corners, contiguous per
+    // vertex (fan_begin[v] is where v's end after the fill; v's begin is fan_begin[v - 1]).
+    fan_begin.assign(vertex_count + 1, 0);
+    Index* const begin = fan_begin.data();
     band_faces.clear();
     for (Index f = 0; f < face_count; ++f) {
         const Triangle& t = triangles[f];
-        if (alive[f] && ((place[t[0]] | place[t[1]] | place[t[2]]) & kInBand)) {
-            band_faces.push_back(f);
-            for (Index v : t) place[v] |= kAroundBand;
-        }
-    }
-    // The fans of those faces' corners (band and around it): each such vertex's faces' other
-    // corners, contiguous per vertex (fan_begin[v] is where v's end after the fill; v's begin is
-    // fan_begin[v - 1]). Every alive face of such a vertex has a corner marked, so is counted.
-    fan_begin.assign(vertex_count + 1, 0);
-    Index* const begin = fan_begin.data();
-    fan_faces.clear();
-    for (Index f = 0; f < face_count; ++f) {
-        const Triangle& t = triangles[f];
-        if (!alive[f] || !(place[t[0]] | place[t[1]] | place[t[2]])) continue;
-        fan_faces.push_back(f);
+        if (!alive[f] || !((place[t[0]] | place[t[1]] | place[t[2]]) & kInBand)) continue;
+        band_faces.push_back(f);
         for (int j = 0; j < 3; ++j)
-            if (place[t[j]] != kOutside)
-                begin[t[j] + 1] += (t[(j + 1) % 3] != t[j]) + (t[(j + 2) % 3] != t[j]);
+            if (place[t[j]] & kInBand) begin[t[j] + 1] += (t[(j + 1) % 3] != t[j]) + (t[(j + 2) % 3] != t[j]);
     }
     for (std::size_t v = 0; v < vertex_count; ++v) begin[v + 1] += begin[v];
     fan_corners.resize(begin[vertex_count]);
     Index* const corners = fan_corners.data();
-    for (Index f : fan_faces) {
+    for (Index f : band_faces) {
         const Triangle& t = triangles[f];
         const bool degenerate = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
         for (int j = 0; j < 3; ++j) {
             const Index v = t[j];
-            if (place[v] == kOutside) continue;
+            if (!(place[v] & kInBand)) continue;
             if (degenerate) place[v] |= kDegenerateFace;
             for (int k = 1; k < 3; ++k)
                 if (const Index x = t[(j + k) % 3]; x != v) corners[begin[v]++] = x;
@@ -267,7 +258,7 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     single_corner.assign(vertex_count, kUnknown);
     std::uint8_t* const met = corner_met.data();
     std::uint8_t* const single = single_corner.data();
-    const auto is_border_edge = [&](Index a, Index b) {
+    const auto border_in_fan = [&](Index a, Index b) {
         const Index *const first = corners + (a == 0 ? 0 : begin[a - 1]), *const last = corners + begin[a];
         if (single[a] == kUnknown) {
             for (const Index* c = first; c != last; ++c) met[*c] += met[*c] < 2;
@@ -278,9 +269,37 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
         }
         return single[a] == kSome && std::count(first, last, b) == 1;
     };
-    std::vector<std::pair<Index, Index>> starts;
-    for (Index f : band_faces) {
+    // (b is once among a's corners as often as a among b's: the faces with both.)
+    const auto is_border_edge = [&](Index a, Index b) {
+        if (place[a] & kInBand) return border_in_fan(a, b);
+        if (place[b] & kInBand) return border_in_fan(b, a);
+        std::size_t times = 0;  // b among a's faces' corners (a face is in a's list once per corner a)
+        mesh.for_each_face_of_vertex(a, [&](Index g) {
+            const Triangle& u = triangles[g];
+            times += (u[0] == b) + (u[1] == b) + (u[2] == b);
+        });
+        return times == 1;
+    };
+    // The fans asked of the mesh are asked for ahead: the list of the first end of an edge with no
+    // end in the band kPrefetchAhead faces ahead, its faces half as far ahead.
+    constexpr std::size_t kPrefetchAhead = 16;
+    const auto for_each_edge_off_band = [&](Index f, auto&& fn) {
         const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (!((place[t[j]] | place[t[(j + 1) % 3]]) & kInBand)) fn(t[j]);
+    };
+    std::vector<std::pair<Index, Index>> starts;
+    for (std::size_t i = 0; i < band_faces.size(); ++i) {
+        if (i + kPrefetchAhead < band_faces.size())
+            for_each_edge_off_band(band_faces[i + kPrefetchAhead],
+                                   [&](Index a) { __builtin_prefetch(&mesh.vertex_faces[a]); });
+        if (i + kPrefetchAhead / 2 < band_faces.size())
+            for_each_edge_off_band(band_faces[i + kPrefetchAhead / 2], [&](Index a) {
+                const auto& faces = mesh.vertex_faces[a];
+                __builtin_prefetch(faces.data());
+                if (!faces.empty()) __builtin_prefetch(&triangles[faces.front()]);
+            });
+        const Triangle& t = triangles[band_faces[i]];
         for (int j = 0; j < 3; ++j)
             if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
@@ -288,7 +307,7 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     // then they are (after v, before v) per face, and w is on one face of v when it is once among them.
     // A pinch (two border edges leave v) is left to next_on_border, which turns about v's normal.
     const auto next_after = [&](Index v, Index prev) {
-        if (!(place[v] & kAroundBand) || (place[v] & kDegenerateFace)) return next_on_border(mesh, v, prev);
+        if (place[v] != kInBand) return next_on_border(mesh, v, prev);
         const Index *const first = corners + (v == 0 ? 0 : begin[v - 1]), *const last = corners + begin[v];
         Index out = kInvalidIndex;
         for (const Index* c = first; c < last; c += 2)
