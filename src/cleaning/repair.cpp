@@ -590,6 +590,8 @@ std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
     std::vector<BorderEdge> edges;
     std::vector<Index> fan_heap, next_heap, others_heap;
     Index fan_local[kLocalFaces], next_local[kLocalFaces], others_local[3 * kLocalFaces];
+    std::vector<std::uint8_t> times_met(mesh.vertex_count(), 0);  // per vertex: among the corners, up to 2
+    std::uint8_t* const met = times_met.data();
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const std::vector<Index>& listed = mesh.vertex_faces[v];
         const bool local = listed.size() <= kLocalFaces;
@@ -611,8 +613,12 @@ std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
             others[corners++] = t[(j + 1) % 3];
             others[corners++] = t[(j + 2) % 3];
         });
+        // Counted on a zeroed array, up to 2 (a vertex's neighbours have nearby numbers: few cache
+        // lines), not searched for once per face: no mispredicted end of a search per face.
+        for (std::size_t k = 0; k < corners; ++k) met[others[k]] += met[others[k]] < 2;
         for (std::size_t i = 0; i < faces; ++i)
-            if (std::count(others, others + corners, next[i]) == 1) edges.push_back({v, next[i], fan[i]});
+            if (met[next[i]] == 1) edges.push_back({v, next[i], fan[i]});
+        for (std::size_t k = 0; k < corners; ++k) met[others[k]] = 0;
     }
     return edges;
 }
