@@ -470,7 +470,22 @@ private:
 /// here (not an input sample) is ever merged away; two input samples are left alone.
 std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     if (!(tolerance > 0)) return 0;
-    const auto is_border = [&](Index v) { return !mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v); };
+    // Whether a vertex is on a border, asked of most vertices near the made ones two or three times
+    // (the made, the grid, the welds): kept per vertex until a weld changes the faces around it.
+    constexpr std::int8_t kNotAsked = -1;
+    std::vector<std::int8_t> on_border(mesh.vertex_count(), kNotAsked);
+    const auto is_border = [&](Index v) {
+        if (on_border[v] == kNotAsked)
+            on_border[v] = !mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v);
+        return on_border[v] == 1;
+    };
+    // A weld removes faces of `from` and adds faces with `to` in from's place: the vertices whose faces
+    // change are corners of faces listed at the two (the removed ones stay listed, dead).
+    const auto forget_around = [&](Index from, Index to) {
+        for (Index x : {from, to})
+            for (Index f : mesh.vertex_faces[x])
+                for (Index c : mesh.triangles[f]) on_border[c] = kNotAsked;
+    };
     // A hash grid of cell `tolerance`: neighbours are in the 27 cells around. Only made vertices are
     // merged away, so only the cells around a made border vertex are ever looked up: the grid lists
     // the border vertices that lie, on each axis, in a slab of cells one of those spans (most
@@ -530,12 +545,12 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     grid.sort();
     std::size_t welded = 0;
     for (Index v : made) {
-        if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
+        if (mesh.vertex_original[v] || !is_border(v)) continue;
         const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
         double best_d = tolerance;
         grid.for_each_around(c, [&](Index w) {
-            if (w == v || !mesh.is_border_vertex(w)) return;
+            if (w == v || !is_border(w)) return;
             // Two made vertices: the lower index stays, so the result does not depend on the order
             // of the visit.
             if (!mesh.vertex_original[w] && w > v) return;
@@ -545,7 +560,10 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
                 best = w;
             }
         });
-        if (best != kInvalidIndex && weld(mesh, v, best)) ++welded;
+        if (best != kInvalidIndex && weld(mesh, v, best)) {
+            forget_around(v, best);
+            ++welded;
+        }
     }
     return welded;
 }
