@@ -494,7 +494,8 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
     std::vector<Index> made;
     std::vector<GridCell> made_cells;
-    for (Index v = 0; v < mesh.vertex_count(); ++v)
+    // (ZipMesh::add_vertex appends the made vertices: the samples before the first are skipped.)
+    for (auto v = static_cast<Index>(first_with(mesh.vertex_original, 0)); v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_original[v] && is_border(v)) {
             made.push_back(v);
             made_cells.push_back(cell_of(mesh.positions[v]));
