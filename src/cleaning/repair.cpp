@@ -322,6 +322,22 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
     thread_local std::vector<Index> walked_from;
     walked_from.assign(vertex_count, kInvalidIndex);
     std::unordered_set<std::uint64_t> walked_at_pinches;
+    // The walks along a long border (one that passes the band, such as a scan's outer border) start
+    // from several of its edges and go over the same vertices again: the answer of next_after is
+    // kept per vertex with the vertex it came from (the first asked), and asked again only from
+    // another (at a pinch). The mesh does not change here, so the answer is the same.
+    thread_local std::vector<Index> asked_from, answer_at;
+    asked_from.assign(vertex_count, kInvalidIndex);
+    if (answer_at.size() < vertex_count) answer_at.resize(vertex_count);  // read only where asked
+    const auto next_in_walk = [&](Index v, Index prev) {
+        if (asked_from[v] == prev) return answer_at[v];
+        const Index next = next_after(v, prev);
+        if (asked_from[v] == kInvalidIndex) {
+            asked_from[v] = prev;
+            answer_at[v] = next;
+        }
+        return next;
+    };
     const auto newly_walked = [&](Index a, Index b) {  // marks a -> b walked; whether it was not
         Index& first = walked_from[a];
         if (first == kInvalidIndex) {
@@ -342,7 +358,7 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
                 break;
             }
             loop.push_back(v);
-            const Index next = next_after(v, prev);
+            const Index next = next_in_walk(v, prev);
             if (next == kInvalidIndex) {
                 ok = false;
                 break;
