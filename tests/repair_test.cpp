@@ -19,6 +19,8 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <random>
+#include <set>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -534,6 +536,98 @@ TEST(FixVertices, JournalPassVisitsAFanARemovalSplitsAboveInThePassAndBelowInThe
         // The grid's vertices, untouched, never entered the journal.
         for (Index w = 0; w < 16; ++w) EXPECT_EQ(m.fans_changed[w], 0) << "vertex " << w;
     }
+}
+
+/// seam_holes as plainly as it is specified: the border edges (one alive face) of the alive faces
+/// with a corner in the band (a seam face's corner or a made vertex), in face order, start the walks
+/// along next_on_border unless walked before; the loops of 3..max_edges edges that touch the seam.
+std::vector<std::vector<Index>> plain_seam_holes(const ZipMesh& m, std::size_t max_edges) {
+    std::vector<std::uint8_t> band(m.vertex_count(), 0);
+    for (Index f = 0; f < m.face_count(); ++f)
+        if (m.alive(f) && m.face_seam[f])
+            for (Index v : m.triangles[f]) band[v] = 1;
+    for (Index v = 0; v < m.vertex_count(); ++v)
+        if (!m.vertex_original[v]) band[v] = 1;
+    std::vector<std::pair<Index, Index>> starts;
+    for (Index f = 0; f < m.face_count(); ++f) {
+        const Triangle& t = m.triangles[f];
+        if (!m.alive(f) || !(band[t[0]] || band[t[1]] || band[t[2]])) continue;
+        for (int j = 0; j < 3; ++j)
+            if (m.is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
+    }
+    const auto touches_seam = [&](const std::vector<Index>& loop) {
+        for (Index v : loop) {
+            bool seam = !m.vertex_original[v];
+            m.for_each_face_of_vertex(v, [&](Index f) { seam |= m.face_seam[f] != 0; });
+            if (seam) return true;
+        }
+        return false;
+    };
+    std::set<std::pair<Index, Index>> walked;
+    std::vector<std::vector<Index>> loops;
+    for (const auto& [a, b] : starts) {
+        if (!walked.insert({a, b}).second) continue;
+        std::vector<Index> loop{a};
+        bool ok = true;
+        for (Index prev = a, v = b; v != a;) {
+            if (loop.size() > max_edges || std::find(loop.begin(), loop.end(), v) != loop.end()) {
+                ok = false;
+                break;
+            }
+            loop.push_back(v);
+            const Index next = next_on_border(m, v, prev);
+            if (next == kInvalidIndex) {
+                ok = false;
+                break;
+            }
+            walked.insert({v, next});
+            prev = v;
+            v = next;
+        }
+        if (ok && loop.size() >= 3 && touches_seam(loop)) loops.push_back(loop);
+    }
+    return loops;
+}
+
+TEST(SeamHoles, SameLoopsFromTheSameStartsAsThePlainWalkOnGridsWithRandomHoles) {
+    // A grid whose cell columns 5..7 are the seam band, one made vertex splitting a face beside it,
+    // and a sixth of the faces removed at random: holes inside the band, beside it (border edges of
+    // band faces with no end in the band), across the grid's own border, pinches where two holes meet
+    // at a vertex, and loops too long to be holes.
+    constexpr std::uint32_t n = 16;
+    std::size_t holes = 0, pinches = 0;
+    for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+        ZipMesh m = build_zip_mesh({scan_of(grid(n, {0, 0, 0}), "a")});
+        for (Index f = 0; f < m.face_count(); ++f)
+            if (const std::uint32_t column = (f / 2) % n; column >= 5 && column <= 7) m.face_seam[f] = 1;
+        const Index split = 2 * (3 * n + 9);  // a face of cell (9, 3), outside the band
+        const Triangle t = m.triangles[split];
+        const std::pair<Index, double> blend[3] = {{t[0], 1.0 / 3}, {t[1], 1.0 / 3}, {t[2], 1.0 / 3}};
+        const Index c =
+            m.add_vertex((m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0, 0, blend);
+        m.remove_face(split);
+        for (int j = 0; j < 3; ++j) m.add_face({t[j], t[(j + 1) % 3], c}, 0, true);
+        std::mt19937 random(seed);
+        for (Index f = 0; f < m.face_count(); ++f)
+            if (random() % 6 == 0) m.remove_face(f);
+        for (std::size_t max_edges : {4, 12, 48}) {
+            const std::vector<std::vector<Index>> expected = plain_seam_holes(m, max_edges);
+            EXPECT_EQ(seam_holes(m, max_edges), expected) << "seed " << seed << ", max_edges " << max_edges;
+            holes += expected.size();
+        }
+        for (Index v = 0; v < m.vertex_count(); ++v) {
+            std::size_t border = 0;
+            m.for_each_face_of_vertex(v, [&](Index f) {
+                const Triangle& u = m.triangles[f];
+                for (int j = 0; j < 3; ++j)
+                    if (u[j] == v) border += m.is_border_edge(v, u[(j + 1) % 3]);
+            });
+            pinches += border >= 2;
+        }
+    }
+    // The cases above occur: holes found, and pinches among the vertices.
+    EXPECT_GT(holes, 30u);
+    EXPECT_GT(pinches, 30u);
 }
 
 }  // namespace
