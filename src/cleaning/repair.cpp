@@ -269,7 +269,8 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
         }
         return single[a] == kSome && std::count(first, last, b) == 1;
     };
-    // (b is once among a's corners as often as a among b's: the faces with both.)
+    // b is as many times among a's corners as a among b's (both count the faces holding a and b):
+    // the edge is asked of whichever end is in the band.
     const auto is_border_edge = [&](Index a, Index b) {
         if (place[a] & kInBand) return border_in_fan(a, b);
         if (place[b] & kInBand) return border_in_fan(b, a);
