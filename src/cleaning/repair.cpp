@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -180,83 +181,175 @@ bool still_open(const ZipMesh& mesh, const std::vector<Index>& loop) {
     return true;
 }
 
+/// The index of the first flag equal to `value`, or flags.size().
+std::size_t first_with(const std::vector<std::uint8_t>& flags, std::uint8_t value) {
+    const void* const found = std::memchr(flags.data(), value, flags.size());
+    return found ? static_cast<std::size_t>(static_cast<const std::uint8_t*>(found) - flags.data())
+                 : flags.size();
+}
+
 /// The boundary loops of at most `max_edges` edges that pass the seam band, each in the direction the faces
 /// traverse their border edges. A pinch vertex (where two fans meet) is on one loop per gap between its fans;
 /// the loop through it follows next_on_border.
 std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t max_edges) {
     // Only loops that touch the seam are wanted (touches_seam): such a loop has a corner with a seam
     // face, so the walks start from the border edges of the faces with a corner in the seam band.
-    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. The fans this asks
-    // about, those of the band's faces' corners, are gathered from a few passes over the face arrays
-    // in face order: reading each of those vertices' fans through its list of faces costs a cache
-    // miss or more per face, several times the passes. The buffers are kept between calls (this
-    // runs four times or more per merge), so that their pages are not faulted in again.
-    constexpr std::uint8_t kOutside = 0, kInBand = 1, kAroundBand = 2;
+    // Edge (a, b) is a border edge when b is a corner of one alive face of a only. Every face of a
+    // band vertex is such a face: the band vertices' fans are gathered from the passes over the face
+    // arrays in face order that find those faces (reading each fan through its list of faces costs a
+    // cache miss or more per face, several times the passes). An edge of such a face with no end in
+    // the band (one in ten) is asked of the mesh. The buffers are kept between calls (this runs four
+    // times or more per merge), so that their pages are not faulted in again.
+    // A vertex's place, bits: in the band; and, among those, a corner of a face with a corner twice
+    // (next_on_border decides there).
+    constexpr std::uint8_t kOutside = 0, kInBand = 1, kDegenerateFace = 2;
     const std::size_t vertex_count = mesh.vertex_count(), face_count = mesh.face_count();
     thread_local std::vector<std::uint8_t> place_of_vertex;
-    thread_local std::vector<Index> band_faces, fan_faces, fan_begin, fan_corners;
+    thread_local std::vector<Index> band_faces, fan_begin, fan_corners;
     place_of_vertex.assign(vertex_count, kOutside);
     // (Through plain pointers: a byte stored through the vectors could be their own pointers for all
     // the compiler knows, which it would reload after every store.)
     std::uint8_t* const place = place_of_vertex.data();
     const std::uint8_t* const alive = mesh.face_alive.data();
     const Triangle* const triangles = mesh.triangles.data();
-    for (std::size_t f = 0; f < face_count; ++f)
-        if (alive[f] && mesh.face_seam[f])
+    // Seam faces are made by the stages (ZipMesh::add_face appends them), and so are the vertices made
+    // here: the scans' faces and samples before them, most of the mesh, are skipped by memchr.
+    const std::uint8_t* const seam = mesh.face_seam.data();
+    for (std::size_t f = first_with(mesh.face_seam, 1); f < face_count; ++f)
+        if (alive[f] && seam[f])
             for (Index v : triangles[f]) place[v] = kInBand;
-    for (std::size_t v = 0; v < vertex_count; ++v)
-        if (!mesh.vertex_original[v]) place[v] = kInBand;
+    const std::uint8_t* const original = mesh.vertex_original.data();
+    for (std::size_t v = first_with(mesh.vertex_original, 0); v < vertex_count; ++v)
+        if (!original[v]) place[v] = kInBand;
     // The faces with a band corner, in face order: the border edges among theirs start the walks.
+    // With them, the fans of the band vertices: each one's faces' other corners, contiguous per
+    // vertex (fan_begin[v] is where v's end after the fill; v's begin is fan_begin[v - 1]).
+    fan_begin.assign(vertex_count + 1, 0);
+    Index* const begin = fan_begin.data();
     band_faces.clear();
     for (Index f = 0; f < face_count; ++f) {
         const Triangle& t = triangles[f];
-        if (alive[f] && (place[t[0]] == kInBand || place[t[1]] == kInBand || place[t[2]] == kInBand))
-            band_faces.push_back(f);
-    }
-    for (Index f : band_faces)
-        for (Index v : triangles[f])
-            if (place[v] == kOutside) place[v] = kAroundBand;
-    // The fans of those faces' corners (band and around it): each such vertex's faces' other
-    // corners, contiguous per vertex (fan_begin[v] is where v's end after the fill; v's begin is
-    // fan_begin[v - 1]). Every alive face of such a vertex has a corner marked, so is counted.
-    fan_begin.assign(vertex_count + 1, 0);
-    Index* const begin = fan_begin.data();
-    fan_faces.clear();
-    for (Index f = 0; f < face_count; ++f) {
-        const Triangle& t = triangles[f];
-        if (!alive[f] || !(place[t[0]] | place[t[1]] | place[t[2]])) continue;
-        fan_faces.push_back(f);
+        if (!alive[f] || !((place[t[0]] | place[t[1]] | place[t[2]]) & kInBand)) continue;
+        band_faces.push_back(f);
         for (int j = 0; j < 3; ++j)
-            if (place[t[j]] != kOutside)
-                begin[t[j] + 1] += (t[(j + 1) % 3] != t[j]) + (t[(j + 2) % 3] != t[j]);
+            if (place[t[j]] & kInBand) begin[t[j] + 1] += (t[(j + 1) % 3] != t[j]) + (t[(j + 2) % 3] != t[j]);
     }
     for (std::size_t v = 0; v < vertex_count; ++v) begin[v + 1] += begin[v];
     fan_corners.resize(begin[vertex_count]);
     Index* const corners = fan_corners.data();
-    for (Index f : fan_faces) {
+    for (Index f : band_faces) {
         const Triangle& t = triangles[f];
+        const bool degenerate = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
         for (int j = 0; j < 3; ++j) {
             const Index v = t[j];
-            if (place[v] == kOutside) continue;
+            if (!(place[v] & kInBand)) continue;
+            if (degenerate) place[v] |= kDegenerateFace;
             for (int k = 1; k < 3; ++k)
                 if (const Index x = t[(j + k) % 3]; x != v) corners[begin[v]++] = x;
         }
     }
+    // Edge (a, b) is a border edge when b is once in a's corners. Most of a's are twice (a is inside
+    // the surface): told for each vertex once, with a count per corner (at most 2) on a zeroed array
+    // (few cache lines: a vertex's neighbours have nearby numbers), only those with a corner met
+    // once are searched for b. (A search per edge costs a mispredicted exit and two dependent loads.)
+    thread_local std::vector<std::uint8_t> corner_met, single_corner;
+    constexpr std::uint8_t kUnknown = 0, kNone = 1, kSome = 2;
+    corner_met.assign(vertex_count, 0);
+    single_corner.assign(vertex_count, kUnknown);
+    std::uint8_t* const met = corner_met.data();
+    std::uint8_t* const single = single_corner.data();
+    const auto border_in_fan = [&](Index a, Index b) {
+        const Index *const first = corners + (a == 0 ? 0 : begin[a - 1]), *const last = corners + begin[a];
+        if (single[a] == kUnknown) {
+            for (const Index* c = first; c != last; ++c) met[*c] += met[*c] < 2;
+            bool some = false;
+            for (const Index* c = first; c != last; ++c) some |= met[*c] == 1;
+            for (const Index* c = first; c != last; ++c) met[*c] = 0;
+            single[a] = some ? kSome : kNone;
+        }
+        return single[a] == kSome && std::count(first, last, b) == 1;
+    };
+    // b is as many times among a's corners as a among b's (both count the faces holding a and b):
+    // the edge is asked of whichever end is in the band.
     const auto is_border_edge = [&](Index a, Index b) {
-        return std::count(corners + (a == 0 ? 0 : begin[a - 1]), corners + begin[a], b) == 1;
+        if (place[a] & kInBand) return border_in_fan(a, b);
+        if (place[b] & kInBand) return border_in_fan(b, a);
+        std::size_t times = 0;  // b among a's faces' corners (a face is in a's list once per corner a)
+        mesh.for_each_face_of_vertex(a, [&](Index g) {
+            const Triangle& u = triangles[g];
+            times += (u[0] == b) + (u[1] == b) + (u[2] == b);
+        });
+        return times == 1;
+    };
+    // The fans asked of the mesh are asked for ahead: the list of the first end of an edge with no
+    // end in the band kPrefetchAhead faces ahead, its faces half as far ahead.
+    constexpr std::size_t kPrefetchAhead = 16;
+    const auto for_each_edge_off_band = [&](Index f, auto&& fn) {
+        const Triangle& t = triangles[f];
+        for (int j = 0; j < 3; ++j)
+            if (!((place[t[j]] | place[t[(j + 1) % 3]]) & kInBand)) fn(t[j]);
     };
     std::vector<std::pair<Index, Index>> starts;
-    for (Index f : band_faces) {
-        const Triangle& t = triangles[f];
+    for (std::size_t i = 0; i < band_faces.size(); ++i) {
+        if (i + kPrefetchAhead < band_faces.size())
+            for_each_edge_off_band(band_faces[i + kPrefetchAhead],
+                                   [&](Index a) { __builtin_prefetch(&mesh.vertex_faces[a]); });
+        if (i + kPrefetchAhead / 2 < band_faces.size())
+            for_each_edge_off_band(band_faces[i + kPrefetchAhead / 2], [&](Index a) {
+                const auto& faces = mesh.vertex_faces[a];
+                __builtin_prefetch(faces.data());
+                if (!faces.empty()) __builtin_prefetch(&triangles[faces.front()]);
+            });
+        const Triangle& t = triangles[band_faces[i]];
         for (int j = 0; j < 3; ++j)
             if (is_border_edge(t[j], t[(j + 1) % 3])) starts.emplace_back(t[j], t[(j + 1) % 3]);
     }
-    const auto key = [](Index a, Index b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
-    std::unordered_set<std::uint64_t> walked;
-    walked.reserve(8 * starts.size());  // only asked whether it holds an edge: its order is no matter
+    // next_on_border told from the corners gathered, where v has them and no face with a corner twice:
+    // then they are (after v, before v) per face, and w is on one face of v when it is once among them.
+    // A pinch (two border edges leave v) is left to next_on_border, which turns about v's normal.
+    const auto next_after = [&](Index v, Index prev) {
+        if (place[v] != kInBand) return next_on_border(mesh, v, prev);
+        const Index *const first = corners + (v == 0 ? 0 : begin[v - 1]), *const last = corners + begin[v];
+        Index out = kInvalidIndex;
+        for (const Index* c = first; c < last; c += 2)
+            if (std::count(first, last, *c) == 1) {
+                if (out != kInvalidIndex) return next_on_border(mesh, v, prev);
+                out = *c;
+            }
+        return out;
+    };
+    // The border edges walked: one leaves most vertices, kept per vertex; the others (pinches) in a
+    // set. Only asked whether they hold an edge: their order is no matter.
+    thread_local std::vector<Index> walked_from;
+    walked_from.assign(vertex_count, kInvalidIndex);
+    std::unordered_set<std::uint64_t> walked_at_pinches;
+    // The walks along a long border (one that passes the band, such as a scan's outer border) start
+    // from several of its edges and go over the same vertices again: the answer of next_after is
+    // kept per vertex with the vertex it came from (the first asked), and asked again only from
+    // another (at a pinch). The mesh does not change here, so the answer is the same.
+    thread_local std::vector<Index> asked_from, answer_at;
+    asked_from.assign(vertex_count, kInvalidIndex);
+    if (answer_at.size() < vertex_count) answer_at.resize(vertex_count);  // read only where asked
+    const auto next_in_walk = [&](Index v, Index prev) {
+        if (asked_from[v] == prev) return answer_at[v];
+        const Index next = next_after(v, prev);
+        if (asked_from[v] == kInvalidIndex) {
+            asked_from[v] = prev;
+            answer_at[v] = next;
+        }
+        return next;
+    };
+    const auto newly_walked = [&](Index a, Index b) {  // marks a -> b walked; whether it was not
+        Index& first = walked_from[a];
+        if (first == kInvalidIndex) {
+            first = b;
+            return true;
+        }
+        return first != b && walked_at_pinches.insert((static_cast<std::uint64_t>(a) << 32) | b).second;
+    };
     std::vector<std::vector<Index>> loops;
     for (const auto& [a, b] : starts) {
-        if (!walked.insert(key(a, b)).second) continue;
+        if (!newly_walked(a, b)) continue;
         std::vector<Index> loop{a};
         bool ok = true;
         for (Index prev = a, v = b; v != a;) {
@@ -266,12 +359,12 @@ std::vector<std::vector<Index>> border_loops(const ZipMesh& mesh, std::size_t ma
                 break;
             }
             loop.push_back(v);
-            const Index next = next_on_border(mesh, v, prev);
+            const Index next = next_in_walk(v, prev);
             if (next == kInvalidIndex) {
                 ok = false;
                 break;
             }
-            walked.insert(key(v, next));
+            newly_walked(v, next);
             prev = v;
             v = next;
         }
@@ -394,7 +487,43 @@ private:
 /// here (not an input sample) is ever merged away; two input samples are left alone.
 std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     if (!(tolerance > 0)) return 0;
-    const auto is_border = [&](Index v) { return !mesh.vertex_faces[v].empty() && mesh.is_border_vertex(v); };
+    // Whether a vertex is on a border, asked of most vertices near the made ones two or three times
+    // (the made, the grid, the welds): kept per vertex until a weld changes the faces around it.
+    // Told as ZipMesh::is_border_vertex tells it (a corner once only among the other two corners of
+    // v's faces), with the corners counted up to 2 on a zeroed per-vertex array rather than sorted;
+    // is_border_vertex itself where a face of v lacks it or the fan is large.
+    constexpr std::int8_t kNotAsked = -1;
+    std::vector<std::int8_t> on_border(mesh.vertex_count(), kNotAsked);
+    std::vector<std::uint8_t> times_met(mesh.vertex_count(), 0);
+    const auto border_vertex = [&](Index v) {
+        constexpr std::size_t kLocal = 64;  // other corners: two per face
+        Index corners[kLocal];
+        std::size_t n = 0;
+        for (Index f : mesh.vertex_faces[v]) {
+            if (!mesh.face_alive[f]) continue;
+            const Triangle& t = mesh.triangles[f];
+            const int j = t[0] == v ? 0 : (t[1] == v ? 1 : (t[2] == v ? 2 : -1));
+            if (j < 0 || n + 2 > kLocal) return mesh.is_border_vertex(v);
+            corners[n++] = t[(j + 1) % 3];
+            corners[n++] = t[(j + 2) % 3];
+        }
+        for (std::size_t k = 0; k < n; ++k) times_met[corners[k]] += times_met[corners[k]] < 2;
+        bool once = false;
+        for (std::size_t k = 0; k < n; ++k) once |= times_met[corners[k]] == 1;
+        for (std::size_t k = 0; k < n; ++k) times_met[corners[k]] = 0;
+        return once;
+    };
+    const auto is_border = [&](Index v) {
+        if (on_border[v] == kNotAsked) on_border[v] = border_vertex(v);
+        return on_border[v] == 1;
+    };
+    // A weld removes faces of `from` and adds faces with `to` in from's place: the vertices whose faces
+    // change are corners of faces listed at the two (the removed ones stay listed, dead).
+    const auto forget_around = [&](Index from, Index to) {
+        for (Index x : {from, to})
+            for (Index f : mesh.vertex_faces[x])
+                for (Index c : mesh.triangles[f]) on_border[c] = kNotAsked;
+    };
     // A hash grid of cell `tolerance`: neighbours are in the 27 cells around. Only made vertices are
     // merged away, so only the cells around a made border vertex are ever looked up: the grid lists
     // the border vertices that lie, on each axis, in a slab of cells one of those spans (most
@@ -403,7 +532,8 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     const auto cell_of = [&](Vec3 p) { return grid_cell(p, tolerance); };
     std::vector<Index> made;
     std::vector<GridCell> made_cells;
-    for (Index v = 0; v < mesh.vertex_count(); ++v)
+    // (ZipMesh::add_vertex appends the made vertices: the samples before the first are skipped.)
+    for (auto v = static_cast<Index>(first_with(mesh.vertex_original, 0)); v < mesh.vertex_count(); ++v)
         if (!mesh.vertex_original[v] && is_border(v)) {
             made.push_back(v);
             made_cells.push_back(cell_of(mesh.positions[v]));
@@ -454,12 +584,12 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     grid.sort();
     std::size_t welded = 0;
     for (Index v : made) {
-        if (mesh.vertex_original[v] || mesh.vertex_faces[v].empty() || !mesh.is_border_vertex(v)) continue;
+        if (mesh.vertex_original[v] || !is_border(v)) continue;
         const GridCell c = cell_of(mesh.positions[v]);
         Index best = kInvalidIndex;
         double best_d = tolerance;
         grid.for_each_around(c, [&](Index w) {
-            if (w == v || !mesh.is_border_vertex(w)) return;
+            if (w == v || !is_border(w)) return;
             // Two made vertices: the lower index stays, so the result does not depend on the order
             // of the visit.
             if (!mesh.vertex_original[w] && w > v) return;
@@ -469,7 +599,10 @@ std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
                 best = w;
             }
         });
-        if (best != kInvalidIndex && weld(mesh, v, best)) ++welded;
+        if (best != kInvalidIndex && weld(mesh, v, best)) {
+            forget_around(v, best);
+            ++welded;
+        }
     }
     return welded;
 }
@@ -514,6 +647,8 @@ std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
     std::vector<BorderEdge> edges;
     std::vector<Index> fan_heap, next_heap, others_heap;
     Index fan_local[kLocalFaces], next_local[kLocalFaces], others_local[3 * kLocalFaces];
+    std::vector<std::uint8_t> times_met(mesh.vertex_count(), 0);  // per vertex: among the corners, up to 2
+    std::uint8_t* const met = times_met.data();
     for (Index v = 0; v < mesh.vertex_count(); ++v) {
         const FaceList& listed = mesh.vertex_faces[v];
         const bool local = listed.size() <= kLocalFaces;
@@ -535,8 +670,12 @@ std::vector<BorderEdge> directed_border_edges(const ZipMesh& mesh) {
             others[corners++] = t[(j + 1) % 3];
             others[corners++] = t[(j + 2) % 3];
         });
+        // Counted on a zeroed array, up to 2 (a vertex's neighbours have nearby numbers: few cache
+        // lines), not searched for once per face: no mispredicted end of a search per face.
+        for (std::size_t k = 0; k < corners; ++k) met[others[k]] += met[others[k]] < 2;
         for (std::size_t i = 0; i < faces; ++i)
-            if (std::count(others, others + corners, next[i]) == 1) edges.push_back({v, next[i], fan[i]});
+            if (met[next[i]] == 1) edges.push_back({v, next[i], fan[i]});
+        for (std::size_t k = 0; k < corners; ++k) met[others[k]] = 0;
     }
     return edges;
 }
