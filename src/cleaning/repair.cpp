@@ -487,34 +487,13 @@ private:
 /// here (not an input sample) is ever merged away; two input samples are left alone.
 std::size_t weld_border_vertices(ZipMesh& mesh, double tolerance) {
     if (!(tolerance > 0)) return 0;
-    // Whether a vertex is on a border, asked of most vertices near the made ones two or three times
-    // (the made, the grid, the welds): kept per vertex until a weld changes the faces around it.
-    // Told as ZipMesh::is_border_vertex tells it (a corner once only among the other two corners of
-    // v's faces), with the corners counted up to 2 on a zeroed per-vertex array rather than sorted;
-    // is_border_vertex itself where a face of v lacks it or the fan is large.
+    // Whether a vertex is on a border (ZipMesh::is_border_vertex), asked of most vertices near the
+    // made ones two or three times (the made, the grid, the welds): kept per vertex until a weld
+    // changes the faces around it.
     constexpr std::int8_t kNotAsked = -1;
     std::vector<std::int8_t> on_border(mesh.vertex_count(), kNotAsked);
-    std::vector<std::uint8_t> times_met(mesh.vertex_count(), 0);
-    const auto border_vertex = [&](Index v) {
-        constexpr std::size_t kLocal = 64;  // other corners: two per face
-        Index corners[kLocal];
-        std::size_t n = 0;
-        for (Index f : mesh.vertex_faces[v]) {
-            if (!mesh.face_alive[f]) continue;
-            const Triangle& t = mesh.triangles[f];
-            const int j = t[0] == v ? 0 : (t[1] == v ? 1 : (t[2] == v ? 2 : -1));
-            if (j < 0 || n + 2 > kLocal) return mesh.is_border_vertex(v);
-            corners[n++] = t[(j + 1) % 3];
-            corners[n++] = t[(j + 2) % 3];
-        }
-        for (std::size_t k = 0; k < n; ++k) times_met[corners[k]] += times_met[corners[k]] < 2;
-        bool once = false;
-        for (std::size_t k = 0; k < n; ++k) once |= times_met[corners[k]] == 1;
-        for (std::size_t k = 0; k < n; ++k) times_met[corners[k]] = 0;
-        return once;
-    };
     const auto is_border = [&](Index v) {
-        if (on_border[v] == kNotAsked) on_border[v] = border_vertex(v);
+        if (on_border[v] == kNotAsked) on_border[v] = mesh.is_border_vertex(v);
         return on_border[v] == 1;
     };
     // A weld removes faces of `from` and adds faces with `to` in from's place: the vertices whose faces
